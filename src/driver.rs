@@ -1,0 +1,224 @@
+//! The fixed-step driver: at every control step it reads the joint state,
+//! asks the controller for torques, hands the sample to an observer, and holds
+//! the torques over the physics sub-steps of the control period (zero-order
+//! hold, as MatODE does). Generic over the engine, the controller and the task.
+
+use thiserror::Error;
+
+use crate::control::{Controller, Observation};
+use crate::engine::{Engine, EngineError};
+use crate::kinematics::Kinematics;
+use crate::model::{check_range, ModelError};
+use crate::target::Target;
+
+/// The time grid of a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Timing {
+    /// Simulated time (s).
+    pub duration: f64,
+    /// Control period (s): torques are recomputed once per period.
+    pub control_period: f64,
+    /// Physics steps per control period; the physics step is
+    /// `control_period / substeps`.
+    pub substeps: u32,
+}
+
+impl Timing {
+    /// Checks every value: duration > 0, 0 < control period <= duration,
+    /// 1 <= substeps <= 10000, and at most 1e9 control steps.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        check_range("sim.duration", self.duration, 0.0, 1e7, true)?;
+        check_range("sim.control_period", self.control_period, 0.0, 1.0, true)?;
+        if self.control_period > self.duration {
+            return Err(ModelError::new(
+                "sim.control_period",
+                self.control_period,
+                format!("must not exceed sim.duration ({} s)", self.duration),
+            ));
+        }
+        if !(1..=10_000).contains(&self.substeps) {
+            return Err(ModelError::new(
+                "sim.substeps",
+                self.substeps,
+                "must be in 1 ..= 10000",
+            ));
+        }
+        let steps = self.duration / self.control_period;
+        if steps > 1e9 {
+            return Err(ModelError::new(
+                "sim.duration / sim.control_period",
+                steps,
+                "at most 1e9 control steps",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Number of control steps: duration / control period, rounded to the
+    /// nearest integer (so that 60 s at 1 ms is exactly 60000).
+    pub fn steps(&self) -> usize {
+        (self.duration / self.control_period).round() as usize
+    }
+
+    /// Time (s) of control step k, computed from k (no accumulated rounding).
+    pub fn time(&self, k: usize) -> f64 {
+        k as f64 * self.control_period
+    }
+
+    /// The physics step (s).
+    pub fn physics_step(&self) -> f64 {
+        self.control_period / f64::from(self.substeps)
+    }
+}
+
+/// One control step: the state at t_k and the torque applied over [t_k, t_k + dt).
+#[derive(Debug, Clone, Copy)]
+pub struct Sample<'a> {
+    /// Control step index k.
+    pub step: usize,
+    /// Time t_k (s).
+    pub t: f64,
+    /// Fingertip (m).
+    pub fingertip: [f64; 2],
+    /// Target (m).
+    pub target: [f64; 2],
+    /// Joint angles (rad).
+    pub theta: &'a [f64],
+    /// Joint rates (rad/s).
+    pub omega: &'a [f64],
+    /// Joint torques (N m) held over the coming control period.
+    pub tau: &'a [f64],
+}
+
+/// Receives every sample of a run, in order.
+pub trait Observer {
+    /// Called once per control step.
+    fn observe(&mut self, sample: &Sample<'_>) -> anyhow::Result<()>;
+}
+
+impl<A: Observer, B: Observer> Observer for (A, B) {
+    fn observe(&mut self, sample: &Sample<'_>) -> anyhow::Result<()> {
+        self.0.observe(sample)?;
+        self.1.observe(sample)
+    }
+}
+
+impl<O: Observer + ?Sized> Observer for &mut O {
+    fn observe(&mut self, sample: &Sample<'_>) -> anyhow::Result<()> {
+        (**self).observe(sample)
+    }
+}
+
+/// An observer that ignores everything.
+impl Observer for () {
+    fn observe(&mut self, _: &Sample<'_>) -> anyhow::Result<()> {
+        Ok(())
+    }
+}
+
+/// Why a run stopped early.
+#[derive(Debug, Error)]
+pub enum DriverError {
+    /// The simulation diverged: a state or torque became NaN or infinite.
+    #[error("simulation diverged at step {step} (t = {t:.6} s): {what}")]
+    NonFinite { step: usize, t: f64, what: String },
+    /// The engine failed.
+    #[error("engine failed at step {step} (t = {t:.6} s): {source}")]
+    Engine {
+        step: usize,
+        t: f64,
+        source: EngineError,
+    },
+    /// The observer (output writing, metrics) failed.
+    #[error("at step {step} (t = {t:.6} s): {source:#}")]
+    Observer {
+        step: usize,
+        t: f64,
+        source: anyhow::Error,
+    },
+    /// The engine and the controller disagree on the number of joints.
+    #[error("the engine has {engine} joints but the kinematics has {kinematics}")]
+    JointCount { engine: usize, kinematics: usize },
+}
+
+fn first_non_finite(name: &str, v: &[f64]) -> Option<String> {
+    v.iter()
+        .position(|x| !x.is_finite())
+        .map(|i| format!("{name}{} = {}", i + 1, v[i]))
+}
+
+/// Runs `timing.steps()` control steps. The state is checked every step: the
+/// run stops with [`DriverError::NonFinite`] naming the step, the time and the
+/// offending value, rather than producing rows of NaN.
+pub fn run<E, C, T, O>(
+    engine: &mut E,
+    controller: &mut C,
+    target: &T,
+    kin: &Kinematics,
+    timing: &Timing,
+    observer: &mut O,
+) -> Result<(), DriverError>
+where
+    E: Engine + ?Sized,
+    C: Controller + ?Sized,
+    T: Target + ?Sized,
+    O: Observer + ?Sized,
+{
+    let n = engine.joints();
+    if n != kin.joints() {
+        return Err(DriverError::JointCount {
+            engine: n,
+            kinematics: kin.joints(),
+        });
+    }
+    let mut theta = vec![0.0; n];
+    let mut omega = vec![0.0; n];
+    let mut tau = vec![0.0; n];
+    let dt = timing.control_period;
+    let h = timing.physics_step();
+    let steps = timing.steps();
+    for k in 0..=steps {
+        let t = timing.time(k);
+        engine.angles(&mut theta);
+        engine.rates(&mut omega);
+        if let Some(what) =
+            first_non_finite("theta", &theta).or_else(|| first_non_finite("omega", &omega))
+        {
+            return Err(DriverError::NonFinite { step: k, t, what });
+        }
+        if k == steps {
+            // The final state is checked, not controlled.
+            break;
+        }
+        let tip = kin.fingertip(&theta);
+        let obs = Observation {
+            t,
+            theta: &theta,
+            omega: &omega,
+            fingertip: [tip[0], tip[1]],
+            target: target.position(t),
+        };
+        controller.torque(&obs, kin, dt, &mut tau);
+        if let Some(what) = first_non_finite("tau", &tau) {
+            return Err(DriverError::NonFinite { step: k, t, what });
+        }
+        let sample = Sample {
+            step: k,
+            t,
+            fingertip: obs.fingertip,
+            target: obs.target,
+            theta: &theta,
+            omega: &omega,
+            tau: &tau,
+        };
+        observer
+            .observe(&sample)
+            .map_err(|source| DriverError::Observer { step: k, t, source })?;
+        for _ in 0..timing.substeps {
+            engine
+                .step(&tau, h)
+                .map_err(|source| DriverError::Engine { step: k, t, source })?;
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,158 @@
+//! The arm built in ODE as the original MatODE configuration: one body per
+//! segment at its centre of mass in the initial posture, hinge joints with axis
+//! +z attached (child, parent) and anchored at the joints, ERP and CFM set on
+//! the world, `dWorldStep` by default.
+//!
+//! The construction follows the call order of the C reference
+//! (`csrc/hinge_chain.c`) exactly; a test checks that both give the same bits.
+
+use serde::{Deserialize, Serialize};
+
+use super::{Engine, EngineError};
+use crate::model::Arm;
+use crate::ode::{Body, Hinge, Mass, World};
+
+/// ODE's step function.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Stepper {
+    /// `dWorldStep`, the direct solver (MatODE's).
+    Step,
+    /// `dWorldQuickStep`, the iterative solver.
+    Quick,
+}
+
+/// World settings for the ODE arm.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OdeSettings {
+    /// Gravity (m/s^2) in the x-y plane.
+    pub gravity: [f64; 2],
+    /// Error reduction parameter (MatODE: 0.2).
+    pub erp: f64,
+    /// Constraint force mixing (MatODE: 0).
+    pub cfm: f64,
+    /// Step function.
+    pub stepper: Stepper,
+    /// Iterations of the quick stepper.
+    pub quick_iterations: u16,
+}
+
+impl Default for OdeSettings {
+    /// MatODE's settings with gravity 9.81 m/s^2 along -y.
+    fn default() -> Self {
+        OdeSettings {
+            gravity: [0.0, -9.81],
+            erp: 0.2,
+            cfm: 0.0,
+            stepper: Stepper::Step,
+            quick_iterations: 20,
+        }
+    }
+}
+
+/// The arm in an ODE world borrowed for `'w`.
+pub struct OdeArm<'w> {
+    world: &'w World,
+    bodies: Vec<Body<'w>>,
+    hinges: Vec<Hinge<'w>>,
+    stepper: Stepper,
+    theta0: Vec<f64>,
+    /// Whole turns to add to ODE's wrapped hinge angle, updated every step.
+    turns: Vec<f64>,
+    /// Last raw (wrapped) hinge angle read from ODE (rad).
+    last_raw: Vec<f64>,
+}
+
+impl<'w> OdeArm<'w> {
+    /// Builds `arm` in `world` (which should be empty) with `settings`.
+    pub fn new(world: &'w World, arm: &Arm, settings: &OdeSettings) -> Result<Self, EngineError> {
+        world.set_gravity([settings.gravity[0], settings.gravity[1], 0.0])?;
+        world.set_erp(settings.erp)?;
+        world.set_cfm(settings.cfm)?;
+        world.set_quick_step_iterations(settings.quick_iterations)?;
+
+        let geometry = arm.geometry(arm.initial_angles());
+        let n = arm.len();
+        let mut bodies = Vec::with_capacity(n);
+        for i in 0..n {
+            let body = world.create_body();
+            // The inertia about z is the paper's; x and y get the same value,
+            // which the hinges make irrelevant to the planar motion.
+            let inertia = arm.inertias()[i];
+            body.set_mass(&Mass::diagonal(arm.masses()[i], [inertia; 3])?);
+            let c = geometry.coms[i];
+            body.set_position([c[0], c[1], 0.0])?;
+            bodies.push(body);
+        }
+        let mut hinges = Vec::with_capacity(n);
+        for i in 0..n {
+            let parent = if i > 0 { Some(bodies[i - 1]) } else { None };
+            let hinge = world.create_hinge(bodies[i], parent)?;
+            let p = geometry.joints[i];
+            hinge.set_anchor([p[0], p[1], 0.0])?;
+            hinge.set_axis([0.0, 0.0, 1.0])?;
+            hinges.push(hinge);
+        }
+        Ok(OdeArm {
+            world,
+            bodies,
+            hinges,
+            stepper: settings.stepper,
+            theta0: arm.initial_angles().to_vec(),
+            turns: vec![0.0; n],
+            last_raw: vec![0.0; n],
+        })
+    }
+
+    /// The bodies, shoulder outwards.
+    pub fn bodies(&self) -> &[Body<'w>] {
+        &self.bodies
+    }
+
+    /// The hinges, shoulder outwards.
+    pub fn hinges(&self) -> &[Hinge<'w>] {
+        &self.hinges
+    }
+}
+
+impl Engine for OdeArm<'_> {
+    fn joints(&self) -> usize {
+        self.hinges.len()
+    }
+
+    fn angles(&self, out: &mut [f64]) {
+        for i in 0..self.hinges.len() {
+            let raw = self.last_raw[i] + std::f64::consts::TAU * self.turns[i];
+            out[i] = self.theta0[i] + raw;
+        }
+    }
+
+    fn rates(&self, out: &mut [f64]) {
+        for (o, h) in out.iter_mut().zip(&self.hinges) {
+            *o = h.angle_rate();
+        }
+    }
+
+    fn step(&mut self, tau: &[f64], dt: f64) -> Result<(), EngineError> {
+        for (h, t) in self.hinges.iter().zip(tau) {
+            h.add_torque(*t)?;
+        }
+        match self.stepper {
+            Stepper::Step => self.world.step(dt)?,
+            Stepper::Quick => self.world.quick_step(dt)?,
+        }
+        // ODE wraps the hinge angle into [-pi, pi]; a joint moves far less than
+        // pi in one step, so a jump of more than pi is a wrap, counted in turns.
+        for i in 0..self.hinges.len() {
+            let raw = self.hinges[i].angle();
+            let d = raw - self.last_raw[i];
+            if d > std::f64::consts::PI {
+                self.turns[i] -= 1.0;
+            } else if d < -std::f64::consts::PI {
+                self.turns[i] += 1.0;
+            }
+            self.last_raw[i] = raw;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,187 @@
+//! Measurements taken while a run goes (nothing holds the trajectory): per
+//! window of one task cycle (2 s in the paper), the energy measures of SPEC.md
+//! section 2, the RMS tracking error and the vertical displacement.
+
+use serde::{Deserialize, Serialize};
+
+use crate::driver::{Observer, Sample};
+
+/// The measures of one window [t_start, t_end).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CycleMetrics {
+    /// Window index, from 0.
+    pub index: usize,
+    /// Start of the window (s).
+    pub t_start: f64,
+    /// End of the window (s): Table I's "time".
+    pub t_end: f64,
+    /// The paper's energy: E = 2 pi sum_i integral |tau_i thetadot_i| dt (J).
+    pub energy_j: f64,
+    /// Absolute work W_abs = sum_i integral |tau_i thetadot_i| dt (J).
+    pub work_abs_j: f64,
+    /// Positive work W_pos = sum_i integral max(tau_i thetadot_i, 0) dt (J).
+    pub work_pos_j: f64,
+    /// RMS of |x - r| over the window (m).
+    pub rms_error_m: f64,
+    /// Peak-to-peak fingertip y over the window (m).
+    pub vertical_displacement_m: f64,
+    /// Peak-to-peak shoulder torque over the window (N m).
+    pub shoulder_torque_p2p_nm: f64,
+}
+
+/// Accumulates [`CycleMetrics`] over windows of a fixed number of control steps.
+#[derive(Debug, Clone)]
+pub struct MetricsRecorder {
+    window_steps: usize,
+    dt: f64,
+    done: Vec<CycleMetrics>,
+    // Running sums of the current window.
+    count: usize,
+    start_step: usize,
+    work_abs: f64,
+    work_pos: f64,
+    err2: f64,
+    y_min: f64,
+    y_max: f64,
+    tau1_min: f64,
+    tau1_max: f64,
+}
+
+impl MetricsRecorder {
+    /// Windows of `window_steps` control steps of `dt` seconds each.
+    pub fn new(window_steps: usize, dt: f64) -> MetricsRecorder {
+        assert!(window_steps > 0, "a metrics window needs at least one step");
+        MetricsRecorder {
+            window_steps,
+            dt,
+            done: Vec::new(),
+            count: 0,
+            start_step: 0,
+            work_abs: 0.0,
+            work_pos: 0.0,
+            err2: 0.0,
+            y_min: f64::INFINITY,
+            y_max: f64::NEG_INFINITY,
+            tau1_min: f64::INFINITY,
+            tau1_max: f64::NEG_INFINITY,
+        }
+    }
+
+    /// The complete windows so far; an incomplete last window is left out.
+    pub fn cycles(&self) -> &[CycleMetrics] {
+        &self.done
+    }
+
+    /// Consumes the recorder, returning the complete windows.
+    pub fn into_cycles(self) -> Vec<CycleMetrics> {
+        self.done
+    }
+
+    fn close_window(&mut self) {
+        let index = self.done.len();
+        let t_start = self.start_step as f64 * self.dt;
+        let t_end = (self.start_step + self.count) as f64 * self.dt;
+        self.done.push(CycleMetrics {
+            index,
+            t_start,
+            t_end,
+            energy_j: std::f64::consts::TAU * self.work_abs,
+            work_abs_j: self.work_abs,
+            work_pos_j: self.work_pos,
+            rms_error_m: (self.err2 / self.count as f64).sqrt(),
+            vertical_displacement_m: self.y_max - self.y_min,
+            shoulder_torque_p2p_nm: self.tau1_max - self.tau1_min,
+        });
+        let next = self.start_step + self.count;
+        *self = MetricsRecorder {
+            done: std::mem::take(&mut self.done),
+            start_step: next,
+            ..MetricsRecorder::new(self.window_steps, self.dt)
+        };
+    }
+}
+
+impl Observer for MetricsRecorder {
+    fn observe(&mut self, s: &Sample<'_>) -> anyhow::Result<()> {
+        for (tau, omega) in s.tau.iter().zip(s.omega) {
+            // Power of joint i over [t_k, t_k + dt): the held torque times the
+            // rate at t_k (rectangle rule on the control grid).
+            let p = tau * omega;
+            self.work_abs += p.abs() * self.dt;
+            self.work_pos += p.max(0.0) * self.dt;
+        }
+        let ex = s.fingertip[0] - s.target[0];
+        let ey = s.fingertip[1] - s.target[1];
+        self.err2 += ex * ex + ey * ey;
+        self.y_min = self.y_min.min(s.fingertip[1]);
+        self.y_max = self.y_max.max(s.fingertip[1]);
+        self.tau1_min = self.tau1_min.min(s.tau[0]);
+        self.tau1_max = self.tau1_max.max(s.tau[0]);
+        self.count += 1;
+        if self.count == self.window_steps {
+            self.close_window();
+        }
+        Ok(())
+    }
+}
+
+/// The window ending at `t_end` (s), if one does (to within half a step).
+pub fn window_ending_at(cycles: &[CycleMetrics], t_end: f64, dt: f64) -> Option<&CycleMetrics> {
+    cycles.iter().find(|c| (c.t_end - t_end).abs() < 0.5 * dt)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn feed(rec: &mut MetricsRecorder, steps: usize, dt: f64, f: impl Fn(f64) -> (f64, f64, f64)) {
+        for k in 0..steps {
+            let t = k as f64 * dt;
+            let (y, tau, omega) = f(t);
+            let theta = [0.0];
+            let s = Sample {
+                step: k,
+                t,
+                fingertip: [0.3, y],
+                target: [0.3, -0.3],
+                theta: &theta,
+                omega: &[omega],
+                tau: &[tau],
+            };
+            rec.observe(&s).unwrap();
+        }
+    }
+
+    #[test]
+    fn constant_power_integrates_exactly() {
+        let dt = 0.001;
+        let mut rec = MetricsRecorder::new(2000, dt);
+        // tau * omega = -2 W for 2 s: |work| = 4 J, positive work 0.
+        feed(&mut rec, 4500, dt, |_| (-0.3, 1.0, -2.0));
+        let c = rec.cycles();
+        assert_eq!(c.len(), 2, "the incomplete third window is left out");
+        approx::assert_relative_eq!(c[0].work_abs_j, 4.0, max_relative = 1e-9);
+        approx::assert_relative_eq!(
+            c[0].energy_j,
+            8.0 * std::f64::consts::PI,
+            max_relative = 1e-9
+        );
+        assert_eq!(c[0].work_pos_j, 0.0);
+        assert_eq!(c[0].rms_error_m, 0.0);
+        approx::assert_abs_diff_eq!(c[1].t_end, 4.0, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn sine_displacement_and_error() {
+        let dt = 0.001;
+        let mut rec = MetricsRecorder::new(2000, dt);
+        let w = std::f64::consts::PI; // 0.5 Hz
+        feed(&mut rec, 2000, dt, |t| {
+            (-0.3 + 0.1 * (w * t).sin(), 0.0, 0.0)
+        });
+        let c = &rec.cycles()[0];
+        approx::assert_abs_diff_eq!(c.vertical_displacement_m, 0.2, epsilon = 1e-6);
+        // RMS of 0.1 sin over whole cycles is 0.1 / sqrt 2.
+        approx::assert_abs_diff_eq!(c.rms_error_m, 0.1 / 2f64.sqrt(), epsilon = 1e-6);
+    }
+}

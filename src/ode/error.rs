@@ -1,0 +1,31 @@
+use thiserror::Error;
+
+/// A value rejected before it could reach ODE.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum OdeError {
+    /// A quantity was NaN or infinite.
+    #[error("{what} must be finite")]
+    NotFinite { what: &'static str },
+    /// A scalar was outside its allowed range.
+    #[error("{what} = {value} is out of range: allowed {allowed}")]
+    OutOfRange {
+        what: &'static str,
+        value: f64,
+        allowed: &'static str,
+    },
+    /// The inertia tensor was not symmetric positive definite (with margin).
+    #[error("inertia tensor is not positive definite: {detail}")]
+    InertiaNotPositiveDefinite { detail: String },
+    /// A direction vector had (near) zero length.
+    #[error("{what} must have non-zero length")]
+    ZeroVector { what: &'static str },
+    /// A joint was asked to attach a body to itself.
+    #[error("a joint cannot attach a body to itself")]
+    SelfAttachment,
+    /// A handle from one world was used with another world.
+    #[error("{what} belongs to a different world")]
+    ForeignWorld { what: &'static str },
+    /// ODE itself reported failure (for example, out of memory in a step).
+    #[error("ODE call {call} failed")]
+    Ode { call: &'static str },
+}

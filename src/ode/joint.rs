@@ -1,0 +1,82 @@
+use std::marker::PhantomData;
+
+use super::{check_finite, check_finite3, OdeError, Vec3, World};
+
+/// A hinge joint of a [`World`] (`dJointID` of type hinge), borrowed from it.
+///
+/// Attached at creation ([`World::create_hinge`]) to a child body (ODE's body
+/// 1) and a parent body or the static environment (body 2).
+#[derive(Clone, Copy, Debug)]
+pub struct Hinge<'w> {
+    id: ode_sys::dJointID,
+    _world: PhantomData<&'w World>,
+}
+
+impl<'w> Hinge<'w> {
+    pub(crate) fn from_raw(id: ode_sys::dJointID) -> Hinge<'w> {
+        Hinge {
+            id,
+            _world: PhantomData,
+        }
+    }
+
+    /// Sets the anchor point (m, world frame). The hinge angle is zero in the
+    /// configuration of the bodies when the anchor and axis are set.
+    pub fn set_anchor(&self, p: Vec3) -> Result<(), OdeError> {
+        check_finite3("hinge anchor", p)?;
+        // SAFETY: live joint of a live world.
+        unsafe { ode_sys::dJointSetHingeAnchor(self.id, p[0], p[1], p[2]) };
+        Ok(())
+    }
+
+    /// The anchor point on the child body (m, world frame).
+    pub fn anchor(&self) -> Vec3 {
+        let mut p = [0.0; 4];
+        // SAFETY: live joint; writes a dVector3.
+        unsafe { ode_sys::dJointGetHingeAnchor(self.id, p.as_mut_ptr()) };
+        [p[0], p[1], p[2]]
+    }
+
+    /// Sets the hinge axis (world frame); ODE normalises it.
+    pub fn set_axis(&self, a: Vec3) -> Result<(), OdeError> {
+        check_finite3("hinge axis", a)?;
+        let norm2 = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
+        if !(norm2 > 1e-12) {
+            return Err(OdeError::ZeroVector { what: "hinge axis" });
+        }
+        // SAFETY: live joint; the axis is finite and of non-zero length, so
+        // ODE's normalisation cannot assert.
+        unsafe { ode_sys::dJointSetHingeAxis(self.id, a[0], a[1], a[2]) };
+        Ok(())
+    }
+
+    /// The unit hinge axis (world frame).
+    pub fn axis(&self) -> Vec3 {
+        let mut a = [0.0; 4];
+        // SAFETY: live joint; writes a dVector3.
+        unsafe { ode_sys::dJointGetHingeAxis(self.id, a.as_mut_ptr()) };
+        [a[0], a[1], a[2]]
+    }
+
+    /// The hinge angle (rad), child relative to parent about the axis, wrapped
+    /// by ODE into [-pi, pi].
+    pub fn angle(&self) -> f64 {
+        // SAFETY: live joint.
+        unsafe { ode_sys::dJointGetHingeAngle(self.id) }
+    }
+
+    /// The hinge angle rate (rad/s): axis . (w_child - w_parent).
+    pub fn angle_rate(&self) -> f64 {
+        // SAFETY: live joint.
+        unsafe { ode_sys::dJointGetHingeAngleRate(self.id) }
+    }
+
+    /// Adds torque `t` (N m) about the axis: +t on the child, -t on the parent.
+    /// ODE clears accumulated torques after every step.
+    pub fn add_torque(&self, t: f64) -> Result<(), OdeError> {
+        check_finite("hinge torque", t)?;
+        // SAFETY: live joint.
+        unsafe { ode_sys::dJointAddHingeTorque(self.id, t) };
+        Ok(())
+    }
+}

@@ -1,0 +1,73 @@
+//! A safe wrapper over the parts of ODE (through `ode-sys`) that this project uses:
+//! worlds, rigid bodies, masses and hinge joints.
+//!
+//! # Ownership
+//! A [`World`] owns every body and joint created in it; ODE frees them all in
+//! `dWorldDestroy` when the world is dropped. [`Body`] and [`Hinge`] are
+//! `Copy` handles that borrow their world (`Body<'w>` cannot outlive `&'w World`),
+//! and no handle can destroy its object, so nothing is freed twice and no
+//! handle dangles:
+//!
+//! ```compile_fail
+//! use tacit_reach::ode::World;
+//! let body = {
+//!     let world = World::new();
+//!     world.create_body()
+//! }; // the world, and with it the body, is gone here
+//! let _ = body.position();
+//! ```
+//!
+//! # Threads
+//! ODE keeps per-thread data (its memory arenas and, with the TLS manager,
+//! collision caches) that `dAllocateODEDataForThread` must set up in each thread
+//! that calls into ODE. The wrapper does this lazily for the current thread
+//! whenever a world is created or stepped. A `World` may therefore be moved to
+//! another thread (`Send`), but it is never shared between threads: it is
+//! `!Sync`, because every method mutates ODE's state through `&self`.
+//!
+//! ```compile_fail
+//! fn shared<T: Sync>() {}
+//! shared::<tacit_reach::ode::World>();
+//! ```
+//!
+//! # Checked values
+//! ODE aborts the whole process on some invalid values (a bad mass, a zero
+//! step, a joint attached to one body twice). Every value is checked here in
+//! Rust first and rejected with an [`OdeError`] naming the quantity and its
+//! allowed range.
+
+mod body;
+mod error;
+mod init;
+mod joint;
+mod mass;
+pub mod reference;
+mod world;
+
+pub use body::Body;
+pub use error::OdeError;
+pub use init::{configuration, has_configuration, init};
+pub use joint::Hinge;
+pub use mass::Mass;
+pub use world::World;
+
+/// A 3-vector in world coordinates (m, m/s, rad/s or N m, as documented per method).
+pub type Vec3 = [f64; 3];
+
+/// Checks that every component of `v` is finite.
+fn check_finite3(what: &'static str, v: Vec3) -> Result<(), OdeError> {
+    if v.iter().all(|c| c.is_finite()) {
+        Ok(())
+    } else {
+        Err(OdeError::NotFinite { what })
+    }
+}
+
+/// Checks that `x` is finite.
+fn check_finite(what: &'static str, x: f64) -> Result<(), OdeError> {
+    if x.is_finite() {
+        Ok(())
+    } else {
+        Err(OdeError::NotFinite { what })
+    }
+}

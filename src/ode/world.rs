@@ -1,0 +1,209 @@
+use std::cell::Cell;
+use std::marker::PhantomData;
+
+use super::{check_finite, check_finite3, init, Body, Hinge, OdeError, Vec3};
+
+/// An ODE world (`dWorldID`): the gravity, the solver settings, and every body
+/// and joint created in it, all freed together when the world is dropped.
+///
+/// `Send` (it may be moved to another thread, which gets ODE's per-thread data
+/// on first use) but not `Sync`: all methods mutate ODE state through `&self`,
+/// so that the handles borrowing the world can be used while it steps.
+pub struct World {
+    id: ode_sys::dWorldID,
+    // Makes World !Sync (Cell is !Sync) without affecting Send.
+    _not_sync: PhantomData<Cell<()>>,
+}
+
+// SAFETY: a dWorld is a heap object with no affinity to the thread that made
+// it; ODE only needs per-thread data in whichever thread calls into it, which
+// `init()` allocates (every stepping method calls it). World is !Sync, and all
+// handles borrowing it are !Send (they hold &World), so no two threads can
+// touch the same world at once.
+unsafe impl Send for World {}
+
+impl Default for World {
+    fn default() -> Self {
+        World::new()
+    }
+}
+
+impl World {
+    /// A new, empty world with ODE's defaults (gravity zero, ERP 0.2, CFM 1e-10).
+    pub fn new() -> World {
+        init();
+        // SAFETY: ODE is initialised; dWorldCreate returns a fresh world that
+        // this value owns until Drop.
+        let id = unsafe { ode_sys::dWorldCreate() };
+        assert!(!id.is_null(), "dWorldCreate returned null");
+        World {
+            id,
+            _not_sync: PhantomData,
+        }
+    }
+
+    /// Sets the gravity vector (m/s^2, world frame).
+    pub fn set_gravity(&self, g: Vec3) -> Result<(), OdeError> {
+        check_finite3("gravity", g)?;
+        // SAFETY: `self.id` is a live world owned by self.
+        unsafe { ode_sys::dWorldSetGravity(self.id, g[0], g[1], g[2]) };
+        Ok(())
+    }
+
+    /// The gravity vector (m/s^2, world frame).
+    pub fn gravity(&self) -> Vec3 {
+        let mut g = [0.0; 4];
+        // SAFETY: live world; dWorldGetGravity writes a dVector3 (4 reals).
+        unsafe { ode_sys::dWorldGetGravity(self.id, g.as_mut_ptr()) };
+        [g[0], g[1], g[2]]
+    }
+
+    /// Sets the global error reduction parameter, in [0, 1].
+    pub fn set_erp(&self, erp: f64) -> Result<(), OdeError> {
+        check_finite("ERP", erp)?;
+        if !(0.0..=1.0).contains(&erp) {
+            return Err(OdeError::OutOfRange {
+                what: "ERP",
+                value: erp,
+                allowed: "0 ..= 1",
+            });
+        }
+        // SAFETY: live world.
+        unsafe { ode_sys::dWorldSetERP(self.id, erp) };
+        Ok(())
+    }
+
+    /// The global error reduction parameter.
+    pub fn erp(&self) -> f64 {
+        // SAFETY: live world.
+        unsafe { ode_sys::dWorldGetERP(self.id) }
+    }
+
+    /// Sets the global constraint force mixing, finite and >= 0 (0 makes the
+    /// constraints hard, as MatODE does).
+    pub fn set_cfm(&self, cfm: f64) -> Result<(), OdeError> {
+        check_finite("CFM", cfm)?;
+        if cfm < 0.0 {
+            return Err(OdeError::OutOfRange {
+                what: "CFM",
+                value: cfm,
+                allowed: ">= 0",
+            });
+        }
+        // SAFETY: live world.
+        unsafe { ode_sys::dWorldSetCFM(self.id, cfm) };
+        Ok(())
+    }
+
+    /// The global constraint force mixing.
+    pub fn cfm(&self) -> f64 {
+        // SAFETY: live world.
+        unsafe { ode_sys::dWorldGetCFM(self.id) }
+    }
+
+    /// Sets the number of iterations of [`World::quick_step`] (ODE's default is 20).
+    pub fn set_quick_step_iterations(&self, iterations: u16) -> Result<(), OdeError> {
+        if iterations == 0 {
+            return Err(OdeError::OutOfRange {
+                what: "quick-step iterations",
+                value: 0.0,
+                allowed: "1 ..= 65535",
+            });
+        }
+        // SAFETY: live world.
+        unsafe { ode_sys::dWorldSetQuickStepNumIterations(self.id, iterations.into()) };
+        Ok(())
+    }
+
+    /// Creates a body at the origin, at rest, with ODE's default mass (a unit
+    /// sphere of density 1); set its [`crate::ode::Mass`] before stepping.
+    pub fn create_body(&self) -> Body<'_> {
+        // SAFETY: live world; the body is owned by the world and freed with it.
+        let id = unsafe { ode_sys::dBodyCreate(self.id) };
+        assert!(!id.is_null(), "dBodyCreate returned null");
+        Body::from_raw(id)
+    }
+
+    /// Creates a hinge joint attached to `child` (ODE's body 1) and `parent`
+    /// (body 2), or to `child` and the static environment when `parent` is
+    /// `None`. The hinge angle is measured as child relative to parent about
+    /// the axis, and zero in the configuration the bodies have when the anchor
+    /// and axis are set.
+    pub fn create_hinge<'w>(
+        &'w self,
+        child: Body<'w>,
+        parent: Option<Body<'w>>,
+    ) -> Result<Hinge<'w>, OdeError> {
+        if child.world_id() != self.id {
+            return Err(OdeError::ForeignWorld { what: "child body" });
+        }
+        if let Some(p) = parent {
+            if p.world_id() != self.id {
+                return Err(OdeError::ForeignWorld {
+                    what: "parent body",
+                });
+            }
+            if p.id() == child.id() {
+                return Err(OdeError::SelfAttachment);
+            }
+        }
+        // SAFETY: live world; a null group puts the joint in the world's list.
+        let id = unsafe { ode_sys::dJointCreateHinge(self.id, std::ptr::null_mut()) };
+        assert!(!id.is_null(), "dJointCreateHinge returned null");
+        let parent_id = parent.map_or(std::ptr::null_mut(), |p| p.id());
+        // SAFETY: the joint and both bodies are live in this world (checked
+        // above) and distinct, which is all dJointAttach asserts.
+        unsafe { ode_sys::dJointAttach(id, child.id(), parent_id) };
+        Ok(Hinge::from_raw(id))
+    }
+
+    fn check_step(dt: f64) -> Result<(), OdeError> {
+        check_finite("step size", dt)?;
+        if dt <= 0.0 {
+            return Err(OdeError::OutOfRange {
+                what: "step size (s)",
+                value: dt,
+                allowed: "> 0",
+            });
+        }
+        Ok(())
+    }
+
+    /// Advances the world by `dt` seconds with the direct ("big matrix")
+    /// solver, `dWorldStep`. Torques and forces added before the call are
+    /// applied and then cleared by ODE.
+    pub fn step(&self, dt: f64) -> Result<(), OdeError> {
+        Self::check_step(dt)?;
+        init();
+        // SAFETY: live world, dt > 0 and finite (checked), thread data allocated.
+        let ok = unsafe { ode_sys::dWorldStep(self.id, dt) };
+        if ok == 0 {
+            return Err(OdeError::Ode { call: "dWorldStep" });
+        }
+        Ok(())
+    }
+
+    /// Advances the world by `dt` seconds with the iterative solver,
+    /// `dWorldQuickStep`.
+    pub fn quick_step(&self, dt: f64) -> Result<(), OdeError> {
+        Self::check_step(dt)?;
+        init();
+        // SAFETY: as in `step`.
+        let ok = unsafe { ode_sys::dWorldQuickStep(self.id, dt) };
+        if ok == 0 {
+            return Err(OdeError::Ode {
+                call: "dWorldQuickStep",
+            });
+        }
+        Ok(())
+    }
+}
+
+impl Drop for World {
+    fn drop(&mut self) {
+        // SAFETY: `self.id` is live and owned; no handle borrows the world any
+        // more (their lifetimes end before Drop), and dWorldDestroy frees the
+        // bodies and joints with it exactly once.
+        unsafe { ode_sys::dWorldDestroy(self.id) };
+    }
+}
