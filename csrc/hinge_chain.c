@@ -13,6 +13,14 @@ int hc_run(const hc_params *p, double dt, int substeps, size_t steps,
 
     const int n = p->n;
     dWorldID world = dWorldCreate();
+    /* ODE's default stepping implementation is process-global and not
+     * thread-safe; a world of its own lets references run in parallel. */
+    dThreadingImplementationID threading = dThreadingAllocateSelfThreadedImplementation();
+    if (!threading) {
+        dWorldDestroy(world);
+        return -1;
+    }
+    dWorldSetStepThreadingImplementation(world, dThreadingImplementationGetFunctions(threading), threading);
     dWorldSetGravity(world, p->gravity[0], p->gravity[1], p->gravity[2]);
     dWorldSetERP(world, p->erp);
     dWorldSetCFM(world, p->cfm);
@@ -68,5 +76,6 @@ int hc_run(const hc_params *p, double dt, int substeps, size_t steps,
     }
 
     dWorldDestroy(world);
+    dThreadingFreeImplementation(threading);
     return 0;
 }

@@ -11,6 +11,11 @@ use super::{check_finite, check_finite3, init, Body, Hinge, OdeError, Vec3};
 /// so that the handles borrowing the world can be used while it steps.
 pub struct World {
     id: ode_sys::dWorldID,
+    /// This world's own self-threaded stepping implementation. Without one,
+    /// ODE steps every world through a single process-global implementation
+    /// that is not thread-safe: two worlds stepped at once in two threads abort
+    /// in `dxSelfWakeup::WaitWakeup` (seen with Debian's libode 0.16.2).
+    threading: ode_sys::dThreadingImplementationID,
     // Makes World !Sync (Cell is !Sync) without affecting Send.
     _not_sync: PhantomData<Cell<()>>,
 }
@@ -36,8 +41,19 @@ impl World {
         // this value owns until Drop.
         let id = unsafe { ode_sys::dWorldCreate() };
         assert!(!id.is_null(), "dWorldCreate returned null");
+        // SAFETY: ODE is initialised; the implementation is owned by this
+        // World and freed in Drop after the world that uses it.
+        let threading = unsafe { ode_sys::dThreadingAllocateSelfThreadedImplementation() };
+        assert!(!threading.is_null(), "dThreadingAllocateSelfThreadedImplementation returned null");
+        // SAFETY: both objects are live; the functions table belongs to the
+        // implementation and lives as long as it does.
+        unsafe {
+            let functions = ode_sys::dThreadingImplementationGetFunctions(threading);
+            ode_sys::dWorldSetStepThreadingImplementation(id, functions, threading);
+        }
         World {
             id,
+            threading,
             _not_sync: PhantomData,
         }
     }
@@ -205,5 +221,8 @@ impl Drop for World {
         // more (their lifetimes end before Drop), and dWorldDestroy frees the
         // bodies and joints with it exactly once.
         unsafe { ode_sys::dWorldDestroy(self.id) };
+        // SAFETY: the only world using this implementation is destroyed, and
+        // no thread serves a self-threaded implementation.
+        unsafe { ode_sys::dThreadingFreeImplementation(self.threading) };
     }
 }
