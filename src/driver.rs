@@ -119,9 +119,10 @@ impl Observer for () {
 /// Why a run stopped early.
 #[derive(Debug, Error)]
 pub enum DriverError {
-    /// The simulation diverged: a state or torque became NaN or infinite.
+    /// The simulation diverged: a state or torque became NaN, infinite, or
+    /// larger than any arm can reach (see [`MAX_JOINT_RATE`], [`MAX_TORQUE`]).
     #[error("simulation diverged at step {step} (t = {t:.6} s): {what}")]
-    NonFinite { step: usize, t: f64, what: String },
+    Diverged { step: usize, t: f64, what: String },
     /// The engine failed.
     #[error("engine failed at step {step} (t = {t:.6} s): {source}")]
     Engine {
@@ -141,14 +142,25 @@ pub enum DriverError {
     JointCount { engine: usize, kinematics: usize },
 }
 
-fn first_non_finite(name: &str, v: &[f64]) -> Option<String> {
-    v.iter()
-        .position(|x| !x.is_finite())
-        .map(|i| format!("{name}{} = {}", i + 1, v[i]))
+/// Largest joint rate (rad/s) of a run that has not diverged: far beyond any
+/// arm, and well inside what ODE can step without overflow.
+pub const MAX_JOINT_RATE: f64 = 1e4;
+/// Largest joint torque (N m) of a run that has not diverged.
+pub const MAX_TORQUE: f64 = 1e8;
+
+/// The first value of `v` that is not finite or exceeds `limit` in magnitude.
+fn first_out_of_range(name: &str, v: &[f64], limit: f64) -> Option<String> {
+    v.iter().position(|x| x.is_nan() || x.abs() > limit).map(|i| {
+        format!(
+            "{name}{} = {:e} (allowed: finite, |{name}| <= {limit:e})",
+            i + 1,
+            v[i]
+        )
+    })
 }
 
 /// Runs `timing.steps()` control steps. The state is checked every step: the
-/// run stops with [`DriverError::NonFinite`] naming the step, the time and the
+/// run stops with [`DriverError::Diverged`] naming the step, the time and the
 /// offending value, rather than producing rows of NaN.
 pub fn run<E, C, T, O>(
     engine: &mut E,
@@ -181,10 +193,10 @@ where
         let t = timing.time(k);
         engine.angles(&mut theta);
         engine.rates(&mut omega);
-        if let Some(what) =
-            first_non_finite("theta", &theta).or_else(|| first_non_finite("omega", &omega))
+        if let Some(what) = first_out_of_range("theta", &theta, f64::MAX)
+            .or_else(|| first_out_of_range("omega", &omega, MAX_JOINT_RATE))
         {
-            return Err(DriverError::NonFinite { step: k, t, what });
+            return Err(DriverError::Diverged { step: k, t, what });
         }
         if k == steps {
             // The final state is checked, not controlled.
@@ -199,8 +211,8 @@ where
             target: target.position(t),
         };
         controller.torque(&obs, kin, dt, &mut tau);
-        if let Some(what) = first_non_finite("tau", &tau) {
-            return Err(DriverError::NonFinite { step: k, t, what });
+        if let Some(what) = first_out_of_range("tau", &tau, MAX_TORQUE) {
+            return Err(DriverError::Diverged { step: k, t, what });
         }
         let sample = Sample {
             step: k,

@@ -93,7 +93,7 @@ mod tests {
     #[test]
     fn jacobian_matches_finite_differences() {
         let k = Kinematics::new(&[0.31, 0.27, 0.10]);
-        for theta in [[0.0, 1.5708, 0.0], [0.3, 0.9, -0.4], [-1.0, 2.0, 0.7]] {
+        for theta in [[0.0, 1.5, 0.0], [0.3, 0.9, -0.4], [-1.0, 2.0, 0.7]] {
             let j = k.jacobian(&theta);
             let h = 1e-6;
             for col in 0..3 {

@@ -8,6 +8,9 @@
 //! [`metrics`] taken while running, the [`config`]uration, and the
 //! [`experiment`] that ties them together for the command line.
 
+// Numeric code indexes parallel per-joint arrays; index loops say so plainly.
+#![allow(clippy::needless_range_loop)]
+
 pub mod config;
 pub mod control;
 pub mod driver;

@@ -8,7 +8,7 @@ use tacit_reach::engine::ode_arm::{OdeSettings, Stepper};
 use tacit_reach::engine::{Engine, OdeArm};
 use tacit_reach::model::Arm;
 use tacit_reach::ode::reference::{run_chain, ChainParams, VALUES_PER_JOINT};
-use tacit_reach::ode::{has_configuration, Mass, OdeError, World};
+use tacit_reach::ode::{has_configuration, set_random_seed, Mass, OdeError, World};
 
 const G: f64 = 9.81;
 
@@ -160,7 +160,11 @@ fn sign_conventions() {
     assert!(elbow.angle() > 0.0, "elbow angle {}", elbow.angle());
     assert!(elbow.angle_rate() > 0.0);
     // The reaction -t acts on the parent: the upper segment turns clockwise.
-    assert!(shoulder.angle() < 0.0, "shoulder angle {}", shoulder.angle());
+    assert!(
+        shoulder.angle() < 0.0,
+        "shoulder angle {}",
+        shoulder.angle()
+    );
     // The rate is the axis component of the relative angular velocity.
     let rel = child.angular_velocity()[2] - parent.angular_velocity()[2];
     approx::assert_relative_eq!(elbow.angle_rate(), rel, max_relative = 1e-12);
@@ -170,9 +174,18 @@ fn sign_conventions() {
 fn invalid_values_are_rejected_before_ode() {
     let world = World::new();
     assert!(matches!(world.step(0.0), Err(OdeError::OutOfRange { .. })));
-    assert!(matches!(world.step(-1e-3), Err(OdeError::OutOfRange { .. })));
-    assert!(matches!(world.step(f64::NAN), Err(OdeError::NotFinite { .. })));
-    assert!(matches!(world.quick_step(0.0), Err(OdeError::OutOfRange { .. })));
+    assert!(matches!(
+        world.step(-1e-3),
+        Err(OdeError::OutOfRange { .. })
+    ));
+    assert!(matches!(
+        world.step(f64::NAN),
+        Err(OdeError::NotFinite { .. })
+    ));
+    assert!(matches!(
+        world.quick_step(0.0),
+        Err(OdeError::OutOfRange { .. })
+    ));
     assert!(world.set_erp(1.5).is_err());
     assert!(world.set_cfm(-1.0).is_err());
     assert!(world.set_gravity([0.0, f64::INFINITY, 0.0]).is_err());
@@ -231,13 +244,17 @@ fn torque_sequence(n: usize, steps: usize, dt: f64) -> Vec<f64> {
 fn compare_with_reference(stepper: Stepper, substeps: u32) {
     let cfg = Config::paper();
     let arm = Arm::new(cfg.arm.clone()).unwrap();
-    let mut settings = OdeSettings::default();
-    settings.stepper = stepper;
+    let settings = OdeSettings {
+        stepper,
+        ..OdeSettings::default()
+    };
     let n = arm.len();
     let dt = 1e-3;
     let steps = 5000;
     let tau = torque_sequence(n, steps, dt);
 
+    // The quick stepper reorders constraints from ODE's global generator.
+    set_random_seed(0);
     let reference = run_chain(
         &ChainParams {
             length: arm.lengths(),
@@ -256,6 +273,7 @@ fn compare_with_reference(stepper: Stepper, substeps: u32) {
     )
     .unwrap();
 
+    set_random_seed(0);
     let world = World::new();
     let mut ode = OdeArm::new(&world, &arm, &settings).unwrap();
     for k in 0..steps {
@@ -292,4 +310,29 @@ fn wrapper_matches_c_reference_bit_for_bit() {
 #[test]
 fn wrapper_matches_c_reference_with_quick_step_and_substeps() {
     compare_with_reference(Stepper::Quick, 3);
+}
+
+/// Pushing a body ever faster ends in an error before ODE's quaternion update
+/// could overflow and abort the process.
+#[test]
+fn runaway_state_is_an_error_not_an_abort() {
+    let world = World::new();
+    let body = world.create_body();
+    body.set_mass(&Mass::diagonal(1e-9, [1e-12; 3]).unwrap());
+    let hinge = world.create_hinge(body, None).unwrap();
+    hinge.set_axis([0.0, 0.0, 1.0]).unwrap();
+    let mut result = Ok(());
+    for _ in 0..10_000 {
+        hinge.add_torque(1e9).unwrap();
+        result = world.step(1.0);
+        if result.is_err() {
+            break;
+        }
+    }
+    assert!(
+        matches!(result, Err(OdeError::StateOutOfRange { .. })),
+        "{result:?}"
+    );
+    assert!(body.set_angular_velocity([0.0, 0.0, 1e7]).is_err());
+    assert!(world.step(11.0).is_err());
 }

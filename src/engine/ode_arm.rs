@@ -65,7 +65,13 @@ pub struct OdeArm<'w> {
 
 impl<'w> OdeArm<'w> {
     /// Builds `arm` in `world` (which should be empty) with `settings`.
+    ///
+    /// With the quick stepper this resets ODE's global random seed to 0, so
+    /// that a run is reproducible (see [`crate::ode::set_random_seed`]).
     pub fn new(world: &'w World, arm: &Arm, settings: &OdeSettings) -> Result<Self, EngineError> {
+        if settings.stepper == Stepper::Quick {
+            crate::ode::set_random_seed(0);
+        }
         world.set_gravity([settings.gravity[0], settings.gravity[1], 0.0])?;
         world.set_erp(settings.erp)?;
         world.set_cfm(settings.cfm)?;

@@ -1,6 +1,24 @@
 use std::marker::PhantomData;
 
+use super::world::{MAX_POSITION, MAX_SPEED};
 use super::{check_finite3, Mass, OdeError, Vec3, World};
+
+fn check_norm(what: &'static str, v: Vec3, limit: f64) -> Result<(), OdeError> {
+    check_finite3(what, v)?;
+    let norm = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    if norm > limit {
+        return Err(OdeError::OutOfRange {
+            what,
+            value: norm,
+            allowed: if limit == MAX_SPEED {
+                "magnitude <= 1e6"
+            } else {
+                "magnitude <= 1e9"
+            },
+        });
+    }
+    Ok(())
+}
 
 /// A rigid body of a [`World`] (`dBodyID`), borrowed from it.
 ///
@@ -52,7 +70,7 @@ impl<'w> Body<'w> {
 
     /// Sets the position of the centre of mass (m, world frame).
     pub fn set_position(&self, p: Vec3) -> Result<(), OdeError> {
-        check_finite3("body position", p)?;
+        check_norm("body position (m)", p, MAX_POSITION)?;
         // SAFETY: live body.
         unsafe { ode_sys::dBodySetPosition(self.id, p[0], p[1], p[2]) };
         Ok(())
@@ -73,7 +91,7 @@ impl<'w> Body<'w> {
             });
         }
         let norm2: f64 = q.iter().map(|c| c * c).sum();
-        if !(norm2 > 1e-12) {
+        if norm2 <= 1e-12 {
             return Err(OdeError::ZeroVector {
                 what: "body quaternion",
             });
@@ -100,7 +118,7 @@ impl<'w> Body<'w> {
 
     /// Sets the linear velocity of the centre of mass (m/s, world frame).
     pub fn set_linear_velocity(&self, v: Vec3) -> Result<(), OdeError> {
-        check_finite3("body linear velocity", v)?;
+        check_norm("body linear velocity (m/s)", v, MAX_SPEED)?;
         // SAFETY: live body.
         unsafe { ode_sys::dBodySetLinearVel(self.id, v[0], v[1], v[2]) };
         Ok(())
@@ -115,7 +133,7 @@ impl<'w> Body<'w> {
 
     /// Sets the angular velocity (rad/s, world frame).
     pub fn set_angular_velocity(&self, w: Vec3) -> Result<(), OdeError> {
-        check_finite3("body angular velocity", w)?;
+        check_norm("body angular velocity (rad/s)", w, MAX_SPEED)?;
         // SAFETY: live body.
         unsafe { ode_sys::dBodySetAngularVel(self.id, w[0], w[1], w[2]) };
         Ok(())

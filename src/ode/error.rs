@@ -25,6 +25,15 @@ pub enum OdeError {
     /// A handle from one world was used with another world.
     #[error("{what} belongs to a different world")]
     ForeignWorld { what: &'static str },
+    /// A body's state left the range in which ODE can step it safely: the
+    /// simulation has diverged.
+    #[error("body {body}: {what} = {value:e} exceeds {limit:e}; the simulation has diverged")]
+    StateOutOfRange {
+        body: usize,
+        what: &'static str,
+        value: f64,
+        limit: f64,
+    },
     /// ODE itself reported failure (for example, out of memory in a step).
     #[error("ODE call {call} failed")]
     Ode { call: &'static str },

@@ -101,3 +101,17 @@ pub fn has_configuration(token: &str) -> bool {
     // SAFETY: ODE is initialised and `token` is a valid NUL-terminated string.
     unsafe { ode_sys::dCheckConfiguration(token.as_ptr()) == 1 }
 }
+
+/// Sets ODE's process-global random seed (`dRandSetSeed`).
+///
+/// `dWorldQuickStep` reorders constraints at random from this generator, so a
+/// quick-step run is reproducible only from a known seed, and runs that step
+/// with the quick stepper in several threads at once share (and race on) the
+/// one generator. `dWorldStep`, the default, uses no random numbers.
+pub fn set_random_seed(seed: u64) {
+    init();
+    // The C type is unsigned long (64 bits on the platforms Debian's libode
+    // targets that this crate supports); truncation elsewhere is harmless.
+    // SAFETY: ODE is initialised; dRandSetSeed only stores the value.
+    unsafe { ode_sys::dRandSetSeed(seed as _) };
+}

@@ -2,6 +2,9 @@ use std::marker::PhantomData;
 
 use super::{check_finite, check_finite3, OdeError, Vec3, World};
 
+/// Largest torque (N m) one call may add to a hinge.
+pub const MAX_TORQUE: f64 = 1e9;
+
 /// A hinge joint of a [`World`] (`dJointID` of type hinge), borrowed from it.
 ///
 /// Attached at creation ([`World::create_hinge`]) to a child body (ODE's body
@@ -41,7 +44,7 @@ impl<'w> Hinge<'w> {
     pub fn set_axis(&self, a: Vec3) -> Result<(), OdeError> {
         check_finite3("hinge axis", a)?;
         let norm2 = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
-        if !(norm2 > 1e-12) {
+        if norm2 <= 1e-12 {
             return Err(OdeError::ZeroVector { what: "hinge axis" });
         }
         // SAFETY: live joint; the axis is finite and of non-zero length, so
@@ -71,10 +74,17 @@ impl<'w> Hinge<'w> {
         unsafe { ode_sys::dJointGetHingeAngleRate(self.id) }
     }
 
-    /// Adds torque `t` (N m) about the axis: +t on the child, -t on the parent.
-    /// ODE clears accumulated torques after every step.
+    /// Adds torque `t` (N m, |t| <= [`MAX_TORQUE`]) about the axis: +t on the
+    /// child, -t on the parent. ODE clears accumulated torques after every step.
     pub fn add_torque(&self, t: f64) -> Result<(), OdeError> {
         check_finite("hinge torque", t)?;
+        if t.abs() > MAX_TORQUE {
+            return Err(OdeError::OutOfRange {
+                what: "hinge torque (N m)",
+                value: t,
+                allowed: "|t| <= 1e9",
+            });
+        }
         // SAFETY: live joint.
         unsafe { ode_sys::dJointAddHingeTorque(self.id, t) };
         Ok(())

@@ -83,6 +83,11 @@ impl Mass {
     pub(crate) fn raw(&self) -> &ode_sys::dMass {
         &self.raw
     }
+
+    /// Wraps a dMass that ODE already accepted for a body (so it passed the checks).
+    pub(crate) fn from_checked_raw(raw: ode_sys::dMass) -> Mass {
+        Mass { raw }
+    }
 }
 
 /// Cholesky factorisation with a margin: every pivot must lie in
@@ -161,12 +166,5 @@ mod tests {
         let m = Mass::new(1.0, [2.0, 2.0, 2.0], [0.5, 0.1, -0.2]).unwrap();
         assert_eq!(m.inertia()[0][1], 0.5);
         assert_eq!(m.inertia()[1][0], 0.5);
-    }
-}
-
-impl Mass {
-    /// Wraps a dMass that ODE already accepted for a body (so it passed the checks).
-    pub(crate) fn from_checked_raw(raw: ode_sys::dMass) -> Mass {
-        Mass { raw }
     }
 }

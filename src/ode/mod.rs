@@ -46,10 +46,10 @@ mod world;
 
 pub use body::Body;
 pub use error::OdeError;
-pub use init::{configuration, has_configuration, init};
-pub use joint::Hinge;
-pub use mass::Mass;
-pub use world::World;
+pub use init::{configuration, has_configuration, init, set_random_seed};
+pub use joint::{Hinge, MAX_TORQUE};
+pub use mass::{Mass, INERTIA_RANGE, MASS_RANGE};
+pub use world::{World, MAX_POSITION, MAX_SPEED, MAX_STEP};
 
 /// A 3-vector in world coordinates (m, m/s, rad/s or N m, as documented per method).
 pub type Vec3 = [f64; 3];

@@ -1,7 +1,18 @@
-use std::cell::Cell;
+use std::cell::{Cell, RefCell};
 use std::marker::PhantomData;
 
 use super::{check_finite, check_finite3, init, Body, Hinge, OdeError, Vec3};
+
+/// Largest step size (s) the wrapper passes to ODE.
+pub const MAX_STEP: f64 = 10.0;
+/// Largest body speed (m/s) and angular speed (rad/s) with which a world may
+/// be stepped, and largest distance of a body from the origin (m). Within these
+/// bounds, and with the bounded masses, torques and steps the wrapper accepts,
+/// one ODE step cannot overflow; beyond them ODE's quaternion update can reach
+/// infinity, and ODE aborts the process in `dNormalize4` (seen with 0.16.2).
+pub const MAX_SPEED: f64 = 1e6;
+/// See [`MAX_SPEED`].
+pub const MAX_POSITION: f64 = 1e9;
 
 /// An ODE world (`dWorldID`): the gravity, the solver settings, and every body
 /// and joint created in it, all freed together when the world is dropped.
@@ -16,6 +27,8 @@ pub struct World {
     /// that is not thread-safe: two worlds stepped at once in two threads abort
     /// in `dxSelfWakeup::WaitWakeup` (seen with Debian's libode 0.16.2).
     threading: ode_sys::dThreadingImplementationID,
+    /// Every body of the world, for the state check before each step.
+    bodies: RefCell<Vec<ode_sys::dBodyID>>,
     // Makes World !Sync (Cell is !Sync) without affecting Send.
     _not_sync: PhantomData<Cell<()>>,
 }
@@ -44,7 +57,10 @@ impl World {
         // SAFETY: ODE is initialised; the implementation is owned by this
         // World and freed in Drop after the world that uses it.
         let threading = unsafe { ode_sys::dThreadingAllocateSelfThreadedImplementation() };
-        assert!(!threading.is_null(), "dThreadingAllocateSelfThreadedImplementation returned null");
+        assert!(
+            !threading.is_null(),
+            "dThreadingAllocateSelfThreadedImplementation returned null"
+        );
         // SAFETY: both objects are live; the functions table belongs to the
         // implementation and lives as long as it does.
         unsafe {
@@ -54,6 +70,7 @@ impl World {
         World {
             id,
             threading,
+            bodies: RefCell::new(Vec::new()),
             _not_sync: PhantomData,
         }
     }
@@ -137,6 +154,7 @@ impl World {
         // SAFETY: live world; the body is owned by the world and freed with it.
         let id = unsafe { ode_sys::dBodyCreate(self.id) };
         assert!(!id.is_null(), "dBodyCreate returned null");
+        self.bodies.borrow_mut().push(id);
         Body::from_raw(id)
     }
 
@@ -173,14 +191,38 @@ impl World {
         Ok(Hinge::from_raw(id))
     }
 
-    fn check_step(dt: f64) -> Result<(), OdeError> {
+    /// Checks the step size and the state of every body before a step.
+    fn check_step(&self, dt: f64) -> Result<(), OdeError> {
         check_finite("step size", dt)?;
-        if dt <= 0.0 {
+        if dt <= 0.0 || dt > MAX_STEP {
             return Err(OdeError::OutOfRange {
                 what: "step size (s)",
                 value: dt,
-                allowed: "> 0",
+                allowed: "0 < dt <= 10",
             });
+        }
+        for (i, body) in self.bodies.borrow().iter().enumerate() {
+            let b = Body::from_raw(*body);
+            let checks = [
+                ("body position (m)", b.position(), MAX_POSITION),
+                ("body linear velocity (m/s)", b.linear_velocity(), MAX_SPEED),
+                (
+                    "body angular velocity (rad/s)",
+                    b.angular_velocity(),
+                    MAX_SPEED,
+                ),
+            ];
+            for (what, v, limit) in checks {
+                let norm = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+                if norm.is_nan() || norm > limit {
+                    return Err(OdeError::StateOutOfRange {
+                        body: i,
+                        what,
+                        value: norm,
+                        limit,
+                    });
+                }
+            }
         }
         Ok(())
     }
@@ -189,9 +231,10 @@ impl World {
     /// solver, `dWorldStep`. Torques and forces added before the call are
     /// applied and then cleared by ODE.
     pub fn step(&self, dt: f64) -> Result<(), OdeError> {
-        Self::check_step(dt)?;
+        self.check_step(dt)?;
         init();
-        // SAFETY: live world, dt > 0 and finite (checked), thread data allocated.
+        // SAFETY: live world, dt in range and every body's state bounded
+        // (checked), thread data allocated.
         let ok = unsafe { ode_sys::dWorldStep(self.id, dt) };
         if ok == 0 {
             return Err(OdeError::Ode { call: "dWorldStep" });
@@ -202,7 +245,7 @@ impl World {
     /// Advances the world by `dt` seconds with the iterative solver,
     /// `dWorldQuickStep`.
     pub fn quick_step(&self, dt: f64) -> Result<(), OdeError> {
-        Self::check_step(dt)?;
+        self.check_step(dt)?;
         init();
         // SAFETY: as in `step`.
         let ok = unsafe { ode_sys::dWorldQuickStep(self.id, dt) };

@@ -1,0 +1,98 @@
+//! The experiment end to end on ODE: the arm's masses, centres of mass and
+//! signs against a hand computation, and the paper run.
+
+use tacit_reach::config::{Config, ControllerKind};
+use tacit_reach::engine::{Engine, EngineKind, OdeArm};
+use tacit_reach::experiment;
+use tacit_reach::ode::World;
+
+/// Holding torques of the paper's arm in its initial posture (0, 90, 0) deg,
+/// computed by hand. Masses 0.3 x (1.93, 1.32, 0.35) = (0.579, 0.396, 0.105) kg;
+/// centres of mass at mid-segment: upper arm (0, -0.155), forearm
+/// (0.135, -0.31), hand (0.27 + 0.05, -0.31) m; joints at (0, 0), (0, -0.31),
+/// (0.27, -0.31). Joint j must cancel the gravity moment of every segment
+/// beyond it: tau_j = g sum_{i >= j} m_i (x_com_i - x_joint_j).
+fn hand_computed_holding_torque() -> [f64; 3] {
+    let g = 9.81;
+    let tau3 = g * 0.105 * 0.05;
+    let tau2 = g * (0.396 * 0.135 + 0.105 * 0.32);
+    let tau1 = g * (0.579 * 0.0 + 0.396 * 0.135 + 0.105 * 0.32);
+    [tau1, tau2, tau3]
+}
+
+fn max_angle_change(torque: [f64; 3], seconds: f64) -> f64 {
+    let config = Config::paper();
+    let arm = config.arm().unwrap();
+    let world = World::new();
+    let mut ode = OdeArm::new(&world, &arm, &config.ode_settings()).unwrap();
+    let mut theta = [0.0; 3];
+    let mut worst: f64 = 0.0;
+    let steps = (seconds / 1e-3) as usize;
+    for _ in 0..steps {
+        ode.step(&torque, 1e-3).unwrap();
+        ode.angles(&mut theta);
+        for (t, t0) in theta.iter().zip(arm.initial_angles()) {
+            worst = worst.max((t - t0).abs());
+        }
+    }
+    worst
+}
+
+#[test]
+fn static_gravity_torque_holds_the_arm_still() {
+    let held = max_angle_change(hand_computed_holding_torque(), 2.0);
+    assert!(held < 1e-6, "arm moved {held} rad under the holding torque");
+    // Without the torque (or with a wrong sign) the arm falls: the test can fail.
+    let fallen = max_angle_change([0.0; 3], 2.0);
+    assert!(fallen > 0.1, "arm moved only {fallen} rad without torque");
+    let [a, b, c] = hand_computed_holding_torque();
+    let wrong = max_angle_change([-a, -b, -c], 0.5);
+    assert!(
+        wrong > 0.1,
+        "arm moved only {wrong} rad under reversed torque"
+    );
+}
+
+#[test]
+fn the_paper_run_completes_and_tacit_tracks_better() {
+    let config = Config::paper();
+    let pd = experiment::run(&config, ControllerKind::Pd, EngineKind::Ode, None).unwrap();
+    let tacit = experiment::run(&config, ControllerKind::Tacit, EngineKind::Ode, None).unwrap();
+    assert_eq!(pd.cycles.len(), 30);
+    assert_eq!(tacit.cycles.len(), 30);
+    let (p, t) = (pd.last_cycle().unwrap(), tacit.last_cycle().unwrap());
+    assert!((p.t_end - 60.0).abs() < 1e-9);
+    assert!(
+        t.rms_error_m < p.rms_error_m,
+        "tacit RMS error {} m is not below PD's {} m",
+        t.rms_error_m,
+        p.rms_error_m
+    );
+    for c in pd.cycles.iter().chain(&tacit.cycles) {
+        assert!(c.energy_j.is_finite() && c.energy_j > 0.0);
+        assert!(c.work_pos_j <= c.work_abs_j);
+        approx::assert_relative_eq!(
+            c.energy_j,
+            std::f64::consts::TAU * c.work_abs_j,
+            max_relative = 1e-12
+        );
+    }
+}
+
+#[test]
+fn divergence_stops_with_step_and_time() {
+    // A stiff field with a coarse step makes the explicit control loop unstable.
+    let config = Config::load(
+        None,
+        &[
+            "controller.k=1e7".into(),
+            "sim.control_period=0.01".into(),
+            "sim.duration=20".into(),
+        ],
+    )
+    .unwrap();
+    let err = experiment::run(&config, ControllerKind::Pd, EngineKind::Ode, None).unwrap_err();
+    let msg = format!("{err:#}");
+    assert!(msg.contains("diverged at step"), "{msg}");
+    assert!(msg.contains("t = "), "{msg}");
+}
