@@ -49,10 +49,10 @@ enum Command {
         #[arg(long, value_enum)]
         engine: Option<EngineKind>,
         /// Simulated time (s), overriding sim.duration.
-        #[arg(long, value_name = "S")]
+        #[arg(long, value_name = "S", allow_negative_numbers = true)]
         duration: Option<f64>,
         /// Control period (s), overriding sim.control_period.
-        #[arg(long, value_name = "S")]
+        #[arg(long, value_name = "S", allow_negative_numbers = true)]
         dt: Option<f64>,
         /// Write the time series (one row per control step) to this CSV file.
         #[arg(long, value_name = "FILE.csv")]

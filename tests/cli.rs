@@ -1,0 +1,295 @@
+//! The `reach` binary: bad input is refused with a message naming the field,
+//! exit status 2 and nothing written; good input gives the documented files,
+//! byte for byte the same on every run.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn reach(args: &[&str], cwd: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_reach"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("the reach binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn files_in(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = walk(dir)
+        .into_iter()
+        .map(|p| p.strip_prefix(dir).unwrap().display().to_string())
+        .collect();
+    v.sort();
+    v
+}
+
+fn walk(dir: &Path) -> Vec<std::path::PathBuf> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            out.extend(walk(&p));
+        }
+        out.push(p);
+    }
+    out
+}
+
+/// Runs `args` (with `--out` into the scratch folder for run and replicate)
+/// and checks exit status 2, a message containing every `needle`, and that the
+/// scratch folder holds nothing but what the test put there.
+fn refused(cmd: &str, extra: &[&str], needles: &[&str]) {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("bad.toml"), "[controller\nk = 1\n").unwrap();
+    std::fs::write(dir.path().join("unknown.toml"), "[arm]\nlegnth = 1\n").unwrap();
+    std::fs::write(dir.path().join("a-file"), "").unwrap();
+    let before = files_in(dir.path());
+    let mut args = vec![cmd];
+    args.extend_from_slice(extra);
+    match cmd {
+        "run" if !extra.contains(&"--out") => args.extend(["--out", "out/run.csv"]),
+        "replicate" if !extra.contains(&"--out") => args.extend(["--out", "out"]),
+        _ => {}
+    }
+    let o = reach(&args, dir.path());
+    let msg = stderr(&o);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{args:?}: status {:?}, stderr {msg}",
+        o.status
+    );
+    for n in needles {
+        assert!(msg.contains(n), "{args:?}: message lacks {n:?}: {msg}");
+    }
+    assert_eq!(files_in(dir.path()), before, "{args:?} left files behind");
+}
+
+#[test]
+fn bad_arm_values_are_refused() {
+    for (key, value) in [
+        ("arm.segments[0].length", "nan"),
+        ("arm.segments[0].length", "0"),
+        ("arm.segments[1].length", "-0.2"),
+        ("arm.segments[1].mass", "inf"),
+        ("arm.segments[1].mass", "0"),
+        ("arm.segments[2].mass", "-1"),
+        ("arm.segments[2].inertia", "0"),
+        ("arm.segments[0].inertia", "-1e-3"),
+        ("arm.segments[0].inertia", "nan"),
+        ("arm.mass_scale", "0"),
+        ("arm.mass_scale", "-0.3"),
+        ("arm.inertia_scale", "nan"),
+        ("arm.segments[0].com_fraction", "1.5"),
+    ] {
+        let set = format!("{key}={value}");
+        refused("run", &["--set", &set], &[key, "must be"]);
+    }
+}
+
+#[test]
+fn bad_time_grid_is_refused() {
+    for dt in ["0", "-0.001", "nan", "120"] {
+        refused("run", &["--dt", dt], &["sim.control_period"]);
+    }
+    for d in ["0", "-5"] {
+        refused("run", &["--duration", d], &["sim.duration"]);
+    }
+    refused("run", &["--set", "sim.substeps=0"], &["sim.substeps"]);
+    // A step that does not divide the 2-s cycle into whole steps.
+    refused(
+        "run",
+        &["--dt", "0.0007"],
+        &["sim.control_period", "whole steps"],
+    );
+}
+
+#[test]
+fn wrong_per_joint_counts_are_refused() {
+    refused(
+        "run",
+        &["--set", "controller.a=[1.0, 2.0]"],
+        &["controller.a", "one per joint"],
+    );
+    refused(
+        "run",
+        &["--set", "arm.initial_angles_deg=[0.0]"],
+        &["arm.initial_angles_deg"],
+    );
+    refused(
+        "replicate",
+        &["--set", "controller.c=[1.0,1.0,1.0,1.0]"],
+        &["controller.c"],
+    );
+}
+
+#[test]
+fn malformed_configuration_is_refused() {
+    refused(
+        "run",
+        &["--config", "bad.toml"],
+        &["malformed TOML", "bad.toml"],
+    );
+    refused("replicate", &["--config", "unknown.toml"], &["legnth"]);
+    refused("run", &["--config", "missing.toml"], &["missing.toml"]);
+    refused(
+        "config",
+        &["--set", "controller.kk=1"],
+        &["unknown key", "kk"],
+    );
+    refused("run", &["--set", "controller.k"], &["KEY=VALUE"]);
+    refused(
+        "run",
+        &["--set", "controller.k=fast"],
+        &["controller.k", "float"],
+    );
+    refused("run", &["--set", "world.stepper=sideways"], &["sideways"]);
+    refused("run", &["--set", "controller.a[7]=1"], &["index 7"]);
+}
+
+#[test]
+fn unwritable_output_is_refused() {
+    refused("replicate", &["--out", "a-file/results"], &["a-file"]);
+    refused("run", &["--out", "a-file/run.csv"], &["a-file"]);
+}
+
+#[test]
+fn clap_usage_errors_exit_2() {
+    refused("run", &["--controller", "pid"], &["pid"]);
+    refused("run", &["--duration", "soon"], &["soon"]);
+}
+
+#[test]
+fn config_prints_the_effective_configuration() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = reach(&["config", "--set", "controller.k=150"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8(o.stdout).unwrap();
+    let parsed: toml::Table = toml::from_str(&text).unwrap();
+    assert_eq!(parsed["controller"]["k"].as_float(), Some(150.0));
+    assert_eq!(parsed["arm"]["mass_scale"].as_float(), Some(0.3));
+    // The printed configuration loads back as a file.
+    std::fs::write(dir.path().join("c.toml"), &text).unwrap();
+    let o = reach(&["config", "--config", "c.toml"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(String::from_utf8(o.stdout).unwrap(), text);
+}
+
+#[test]
+fn run_writes_the_schema_and_is_deterministic() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = [
+        "run",
+        "--controller",
+        "tacit",
+        "--duration",
+        "4",
+        "--out",
+        "a.csv",
+    ];
+    let o = reach(&args, dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("E (J)"), "{stdout}");
+    let a = std::fs::read(dir.path().join("a.csv")).unwrap();
+    let text = String::from_utf8(a.clone()).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "t,x,y,target_x,target_y,theta1,theta2,theta3,omega1,omega2,omega3,tau1,tau2,tau3"
+    );
+    assert_eq!(lines.count(), 4000, "4 s at 1 ms is 4000 rows");
+    let o = reach(
+        &[
+            "run",
+            "--controller",
+            "tacit",
+            "--duration",
+            "4",
+            "--out",
+            "b.csv",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success());
+    assert_eq!(a, std::fs::read(dir.path().join("b.csv")).unwrap());
+    // Without --out, no time series is written.
+    let before = files_in(dir.path());
+    let o = reach(&["run", "--duration", "2"], dir.path());
+    assert!(o.status.success());
+    assert_eq!(files_in(dir.path()), before);
+}
+
+#[test]
+fn replicate_writes_four_files_deterministically() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = reach(&["replicate", "--out", "r1"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("paper PD"), "{stdout}");
+    let o = reach(&["replicate", "--out", "r2"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in ["pd.csv", "tacit.csv", "table1.csv", "summary.json"] {
+        let a = std::fs::read(dir.path().join("r1").join(f)).unwrap();
+        let b = std::fs::read(dir.path().join("r2").join(f)).unwrap();
+        assert!(a == b, "{f} differs between two identical runs");
+    }
+    let table = std::fs::read_to_string(dir.path().join("r1/table1.csv")).unwrap();
+    let mut rows = table.lines();
+    assert_eq!(
+        rows.next().unwrap(),
+        "time_s,pd_j,tacit_j,paper_pd_j,paper_tacit_j"
+    );
+    let times: Vec<&str> = rows.map(|r| r.split(',').next().unwrap()).collect();
+    assert_eq!(times, ["2", "10", "20", "30", "40", "50", "60"]);
+    let pd = std::fs::read_to_string(dir.path().join("r1/pd.csv")).unwrap();
+    assert_eq!(pd.lines().count(), 60_001);
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("r1/summary.json")).unwrap())
+            .unwrap();
+    assert!(summary["versions"]["ode_configuration"]
+        .as_str()
+        .unwrap()
+        .contains("ODE_double_precision"));
+    assert_eq!(summary["config"]["controller"]["k"].as_f64(), Some(100.0));
+    assert_eq!(summary["tacit"]["cycles"].as_array().unwrap().len(), 30);
+    // No temporary file is left behind.
+    let leftovers: Vec<String> = files_in(&dir.path().join("r1"))
+        .into_iter()
+        .filter(|f| f.starts_with('.'))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+}
+
+#[test]
+fn divergence_exits_1_and_leaves_no_time_series() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = reach(
+        &[
+            "run",
+            "--set",
+            "controller.k=1e7",
+            "--dt",
+            "0.01",
+            "--duration",
+            "10",
+            "--out",
+            "d.csv",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let msg = stderr(&o);
+    assert!(
+        msg.contains("diverged at step") && msg.contains("t = "),
+        "{msg}"
+    );
+    assert!(
+        files_in(dir.path()).is_empty(),
+        "{:?}",
+        files_in(dir.path())
+    );
+}
