@@ -37,3 +37,25 @@ int hc_run(const hc_params *p, double dt, int substeps, size_t steps,
            const double *torques, double *out);
 
 #endif
+
+/* Gains of eq. (1) for the C controller loop; per-joint arrays of length n. */
+typedef struct {
+    double k;                  /* N/m */
+    const double *a;           /* N m/rad */
+    const double *b;           /* N m s/rad */
+    const double *c;           /* 1/s */
+    const double *neutral;     /* rad */
+    int integral;              /* 0: PD, 1: tacit "feedback" mode, 2: tacit "output" mode */
+    double target_center[2];   /* m */
+    double target_amplitude;   /* m */
+    double target_frequency;   /* Hz */
+} hc_controller;
+
+/* The whole experiment loop in C: the chain of hc_run driven by the controller
+ * of src/control.rs at control period dt with one ODE step per period, for
+ * `steps` periods. Writes the final joint angles (rad, SPEC convention) to
+ * final_theta[n]. The benchmark baseline for the Rust driver over the wrapper.
+ * Returns 0 on success, -1 on bad arguments, -2 when a joint rate exceeds
+ * 1e4 rad/s (divergence; stopped before ODE could abort). */
+int hc_run_controlled(const hc_params *p, const hc_controller *ctl, double dt,
+                      size_t steps, double *final_theta);

@@ -106,7 +106,11 @@ pub fn run(
     let kin = Kinematics::new(arm.lengths());
     let timing = config.timing();
     let mut ctrl = config.controller(controller);
-    let mut metrics = MetricsRecorder::new(config.window_steps(), timing.control_period);
+    let mut metrics = MetricsRecorder::with_capacity(
+        config.window_steps(),
+        timing.control_period,
+        timing.steps() / config.window_steps() + 1,
+    );
     let mut series = csv.map(|p| CsvSeries::create(p, arm.len())).transpose()?;
 
     match engine {

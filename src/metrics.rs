@@ -48,6 +48,15 @@ pub struct MetricsRecorder {
 }
 
 impl MetricsRecorder {
+    /// Windows of `window_steps` control steps of `dt` seconds each, with
+    /// room for `expected_windows` windows so that the run does not allocate.
+    pub fn with_capacity(window_steps: usize, dt: f64, expected_windows: usize) -> MetricsRecorder {
+        MetricsRecorder {
+            done: Vec::with_capacity(expected_windows),
+            ..MetricsRecorder::new(window_steps, dt)
+        }
+    }
+
     /// Windows of `window_steps` control steps of `dt` seconds each.
     pub fn new(window_steps: usize, dt: f64) -> MetricsRecorder {
         assert!(window_steps > 0, "a metrics window needs at least one step");

@@ -336,3 +336,78 @@ fn runaway_state_is_an_error_not_an_abort() {
     assert!(body.set_angular_velocity([0.0, 0.0, 1e7]).is_err());
     assert!(world.step(11.0).is_err());
 }
+
+/// The whole experiment loop in C (arm, eq. 1, target) and the Rust driver
+/// over the safe wrapper end on the same bits: the benchmark baseline computes
+/// exactly what the Rust path computes.
+#[test]
+fn c_controller_loop_matches_rust_driver() {
+    use tacit_reach::config::ControllerKind;
+    use tacit_reach::control::IntegralMode;
+    use tacit_reach::driver;
+    use tacit_reach::kinematics::Kinematics;
+    use tacit_reach::ode::reference::{run_controlled, ControllerParams};
+
+    let config = Config::load(None, &["sim.duration=5".into()]).unwrap();
+    let arm = config.arm().unwrap();
+    let gains = config.gains();
+    for kind in [ControllerKind::Pd, ControllerKind::Tacit] {
+        let settings = config.ode_settings();
+        let c_final = run_controlled(
+            &ChainParams {
+                length: arm.lengths(),
+                mass: arm.masses(),
+                inertia: arm.inertias(),
+                com_fraction: arm.com_fractions(),
+                theta0: arm.initial_angles(),
+                gravity: [settings.gravity[0], settings.gravity[1], 0.0],
+                erp: settings.erp,
+                cfm: settings.cfm,
+                quick_step: false,
+            },
+            &ControllerParams {
+                k: gains.k,
+                a: &gains.a,
+                b: &gains.b,
+                c: &gains.c,
+                neutral: &gains.neutral,
+                integral_output: match kind {
+                    ControllerKind::Pd => None,
+                    ControllerKind::Tacit => {
+                        Some(config.controller.integral == IntegralMode::Output)
+                    }
+                },
+                target_center: config.target.center,
+                target_amplitude: config.target.amplitude,
+                target_frequency: config.target.frequency,
+            },
+            config.sim.control_period,
+            config.timing().steps(),
+        )
+        .unwrap();
+
+        let world = World::new();
+        let mut ode = OdeArm::new(&world, &arm, &settings).unwrap();
+        let mut ctrl = config.controller(kind);
+        driver::run(
+            &mut ode,
+            &mut ctrl,
+            &config.target,
+            &Kinematics::new(arm.lengths()),
+            &config.timing(),
+            &mut (),
+        )
+        .unwrap();
+        let mut theta = [0.0; 3];
+        ode.angles(&mut theta);
+        for i in 0..3 {
+            assert_eq!(
+                theta[i].to_bits(),
+                c_final[i].to_bits(),
+                "{kind:?} joint {i}: Rust {} vs C {}",
+                theta[i],
+                c_final[i]
+            );
+        }
+    }
+}

@@ -27,7 +27,27 @@ struct HcParams {
     quick_step: c_int,
 }
 
+#[repr(C)]
+struct HcController {
+    k: c_double,
+    a: *const c_double,
+    b: *const c_double,
+    c: *const c_double,
+    neutral: *const c_double,
+    integral: c_int,
+    target_center: [c_double; 2],
+    target_amplitude: c_double,
+    target_frequency: c_double,
+}
+
 extern "C" {
+    fn hc_run_controlled(
+        p: *const HcParams,
+        ctl: *const HcController,
+        dt: c_double,
+        steps: usize,
+        final_theta: *mut c_double,
+    ) -> c_int;
     fn hc_run(
         p: *const HcParams,
         dt: c_double,
@@ -53,6 +73,136 @@ pub struct ChainParams<'a> {
     pub quick_step: bool,
 }
 
+/// The controller and task of the C experiment loop (eq. 1 and the vertical
+/// sine), per-joint slices of the chain's length.
+#[derive(Debug, Clone)]
+pub struct ControllerParams<'a> {
+    /// Attractive-field stiffness (N/m).
+    pub k: f64,
+    /// Joint stiffness (N m/rad).
+    pub a: &'a [f64],
+    /// Joint damping (N m s/rad).
+    pub b: &'a [f64],
+    /// Integral gains (1/s).
+    pub c: &'a [f64],
+    /// Neutral posture (rad).
+    pub neutral: &'a [f64],
+    /// `None` for PD; `Some(false)` for the "feedback" integral, `Some(true)` for "output".
+    pub integral_output: Option<bool>,
+    /// Target centre (m), amplitude (m) and frequency (Hz).
+    pub target_center: [f64; 2],
+    pub target_amplitude: f64,
+    pub target_frequency: f64,
+}
+
+impl ChainParams<'_> {
+    fn check(&self) -> Result<HcParams, OdeError> {
+        let n = self.length.len();
+        if n == 0 || n > MAX_SEGMENTS {
+            return Err(OdeError::OutOfRange {
+                what: "segments",
+                value: n as f64,
+                allowed: "1 ..= 16",
+            });
+        }
+        for s in [self.mass, self.inertia, self.com_fraction, self.theta0] {
+            if s.len() != n {
+                return Err(OdeError::OutOfRange {
+                    what: "per-segment slice length",
+                    value: s.len() as f64,
+                    allowed: "equal to the number of lengths",
+                });
+            }
+        }
+        // The reference builds with the same checked values the wrapper accepts.
+        for i in 0..n {
+            super::Mass::diagonal(self.mass[i], [self.inertia[i]; 3])?;
+        }
+        Ok(HcParams {
+            n: n as c_int,
+            length: self.length.as_ptr(),
+            mass: self.mass.as_ptr(),
+            inertia: self.inertia.as_ptr(),
+            com: self.com_fraction.as_ptr(),
+            theta0: self.theta0.as_ptr(),
+            gravity: self.gravity,
+            erp: self.erp,
+            cfm: self.cfm,
+            quick_step: c_int::from(self.quick_step),
+        })
+    }
+}
+
+fn check_dt(dt: f64) -> Result<(), OdeError> {
+    if !(dt.is_finite() && dt > 0.0 && dt <= super::MAX_STEP) {
+        return Err(OdeError::OutOfRange {
+            what: "step size (s)",
+            value: dt,
+            allowed: "0 < dt <= 10",
+        });
+    }
+    Ok(())
+}
+
+/// Runs the whole experiment loop in C (`hc_run_controlled`): the chain driven
+/// by eq. (1) at control period `dt` (s), one `dWorldStep` per period, for
+/// `steps` periods. Returns the final joint angles (rad). The loop stops with
+/// an error when a joint rate exceeds 1e4 rad/s (divergence), before ODE could
+/// abort; it has no other checks (it is the benchmark baseline).
+pub fn run_controlled(
+    p: &ChainParams<'_>,
+    ctl: &ControllerParams<'_>,
+    dt: f64,
+    steps: usize,
+) -> Result<Vec<f64>, OdeError> {
+    let raw = p.check()?;
+    let n = p.length.len();
+    check_dt(dt)?;
+    for s in [ctl.a, ctl.b, ctl.c, ctl.neutral] {
+        if s.len() != n {
+            return Err(OdeError::OutOfRange {
+                what: "per-joint gain slice length",
+                value: s.len() as f64,
+                allowed: "equal to the number of segments",
+            });
+        }
+    }
+    let c = HcController {
+        k: ctl.k,
+        a: ctl.a.as_ptr(),
+        b: ctl.b.as_ptr(),
+        c: ctl.c.as_ptr(),
+        neutral: ctl.neutral.as_ptr(),
+        integral: match ctl.integral_output {
+            None => 0,
+            Some(false) => 1,
+            Some(true) => 2,
+        },
+        target_center: ctl.target_center,
+        target_amplitude: ctl.target_amplitude,
+        target_frequency: ctl.target_frequency,
+    };
+    let mut out = vec![0.0; n];
+    init();
+    // SAFETY: ODE is initialised for this thread; every pointer is valid for n
+    // doubles, and the masses passed the wrapper's checks.
+    let rc = unsafe { hc_run_controlled(&raw, &c, dt, steps, out.as_mut_ptr()) };
+    if rc == -2 {
+        return Err(OdeError::StateOutOfRange {
+            body: 0,
+            what: "joint rate (rad/s) in the C loop",
+            value: f64::INFINITY,
+            limit: 1e4,
+        });
+    }
+    if rc != 0 {
+        return Err(OdeError::Ode {
+            call: "hc_run_controlled",
+        });
+    }
+    Ok(out)
+}
+
 /// Runs the C reference: `torques.len() / n` control periods of `substeps` ODE
 /// steps of `dt` (s), torque row k held over period k. Returns the recorded
 /// state, [`VALUES_PER_JOINT`] values per joint per period.
@@ -62,34 +212,9 @@ pub fn run_chain(
     substeps: u32,
     torques: &[f64],
 ) -> Result<Vec<f64>, OdeError> {
+    let raw = p.check()?;
     let n = p.length.len();
-    if n == 0 || n > MAX_SEGMENTS {
-        return Err(OdeError::OutOfRange {
-            what: "segments",
-            value: n as f64,
-            allowed: "1 ..= 16",
-        });
-    }
-    for s in [p.mass, p.inertia, p.com_fraction, p.theta0] {
-        if s.len() != n {
-            return Err(OdeError::OutOfRange {
-                what: "per-segment slice length",
-                value: s.len() as f64,
-                allowed: "equal to the number of lengths",
-            });
-        }
-    }
-    // The reference builds with the same checked values the wrapper accepts.
-    for i in 0..n {
-        super::Mass::diagonal(p.mass[i], [p.inertia[i]; 3])?;
-    }
-    if !(dt.is_finite() && dt > 0.0) {
-        return Err(OdeError::OutOfRange {
-            what: "step size (s)",
-            value: dt,
-            allowed: "> 0",
-        });
-    }
+    check_dt(dt)?;
     if substeps == 0 || substeps > i32::MAX as u32 {
         return Err(OdeError::OutOfRange {
             what: "substeps",
@@ -104,18 +229,6 @@ pub fn run_chain(
     }
     let steps = torques.len() / n;
     let mut out = vec![0.0; steps * n * VALUES_PER_JOINT];
-    let raw = HcParams {
-        n: n as c_int,
-        length: p.length.as_ptr(),
-        mass: p.mass.as_ptr(),
-        inertia: p.inertia.as_ptr(),
-        com: p.com_fraction.as_ptr(),
-        theta0: p.theta0.as_ptr(),
-        gravity: p.gravity,
-        erp: p.erp,
-        cfm: p.cfm,
-        quick_step: c_int::from(p.quick_step),
-    };
     init();
     // SAFETY: ODE is initialised for this thread; every pointer is valid for n
     // (params) or steps * n (torques) or steps * n * 4 (out) doubles, and the
