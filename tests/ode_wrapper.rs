@@ -411,3 +411,32 @@ fn c_controller_loop_matches_rust_driver() {
         }
     }
 }
+
+/// ODE's message handler reaches the `log` facade.
+#[test]
+fn ode_messages_reach_the_log() {
+    use std::sync::Mutex;
+    struct Capture(Mutex<Vec<String>>);
+    impl log::Log for Capture {
+        fn enabled(&self, _: &log::Metadata<'_>) -> bool {
+            true
+        }
+        fn log(&self, r: &log::Record<'_>) {
+            self.0
+                .lock()
+                .unwrap()
+                .push(format!("{} {}", r.level(), r.args()));
+        }
+        fn flush(&self) {}
+    }
+    static CAPTURE: Capture = Capture(Mutex::new(Vec::new()));
+    log::set_logger(&CAPTURE).unwrap();
+    log::set_max_level(log::LevelFilter::Trace);
+    tacit_reach::ode::send_message(42, "hello from a test, 100% routed");
+    let seen = CAPTURE.0.lock().unwrap().clone();
+    assert!(
+        seen.iter()
+            .any(|m| m == "WARN ODE message 42: hello from a test, 100% routed"),
+        "{seen:?}"
+    );
+}

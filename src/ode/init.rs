@@ -102,6 +102,17 @@ pub fn has_configuration(token: &str) -> bool {
     unsafe { ode_sys::dCheckConfiguration(token.as_ptr()) == 1 }
 }
 
+/// Sends `text` through ODE's message handler (`dMessage`), as ODE does for
+/// its warnings; it arrives in the `log` facade at level `warn` as
+/// `ODE message {errnum}: {text}`. Useful to check the routing.
+pub fn send_message(errnum: i32, text: &str) {
+    init();
+    let text = std::ffi::CString::new(text.replace('\0', " ")).expect("NULs were replaced");
+    // SAFETY: ODE is initialised; "%s" with one valid C string argument is a
+    // well-formed call of the variadic dMessage.
+    unsafe { ode_sys::dMessage(errnum, c"%s".as_ptr(), text.as_ptr()) };
+}
+
 /// Sets ODE's process-global random seed (`dRandSetSeed`).
 ///
 /// `dWorldQuickStep` reorders constraints at random from this generator, so a

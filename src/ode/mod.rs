@@ -25,6 +25,17 @@
 //! another thread (`Send`), but it is never shared between threads: it is
 //! `!Sync`, because every method mutates ODE's state through `&self`.
 //!
+//! The same holds for joints:
+//!
+//! ```compile_fail
+//! use tacit_reach::ode::World;
+//! let world = World::new();
+//! let body = world.create_body();
+//! let hinge = world.create_hinge(body, None).unwrap();
+//! drop(world); // cannot move out of `world` while `hinge` borrows it
+//! let _ = hinge.angle();
+//! ```
+//!
 //! ```compile_fail
 //! fn shared<T: Sync>() {}
 //! shared::<tacit_reach::ode::World>();
@@ -46,7 +57,7 @@ mod world;
 
 pub use body::Body;
 pub use error::OdeError;
-pub use init::{configuration, has_configuration, init, set_random_seed};
+pub use init::{configuration, has_configuration, init, send_message, set_random_seed};
 pub use joint::{Hinge, MAX_TORQUE};
 pub use mass::{Mass, INERTIA_RANGE, MASS_RANGE};
 pub use world::{World, MAX_POSITION, MAX_SPEED, MAX_STEP};

@@ -1,0 +1,65 @@
+//! The 60-s paper run (tacit, 1 ms) through the safe wrapper and the Rust
+//! driver, against the same loop written in C over ODE's C API
+//! (`csrc/hinge_chain.c`, `hc_run_controlled`), which computes the same bits.
+//! `make bench` prints the ratios from criterion's estimates.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+
+use tacit_reach::config::{Config, ControllerKind};
+use tacit_reach::control::IntegralMode;
+use tacit_reach::driver;
+use tacit_reach::engine::OdeArm;
+use tacit_reach::kinematics::Kinematics;
+use tacit_reach::ode::reference::{run_controlled, ChainParams, ControllerParams};
+use tacit_reach::ode::World;
+
+fn paper_run(c: &mut Criterion) {
+    let config = Config::paper();
+    let arm = config.arm().unwrap();
+    let kin = Kinematics::new(arm.lengths());
+    let timing = config.timing();
+    let settings = config.ode_settings();
+    let gains = config.gains();
+
+    let mut group = c.benchmark_group("paper_run_60s");
+    group.sample_size(20);
+
+    group.bench_function("ode_wrapper", |b| {
+        b.iter(|| {
+            let world = World::new();
+            let mut ode = OdeArm::new(&world, &arm, &settings).unwrap();
+            let mut ctrl = config.controller(ControllerKind::Tacit);
+            driver::run(&mut ode, &mut ctrl, &config.target, &kin, &timing, &mut ()).unwrap();
+        })
+    });
+
+    let chain = ChainParams {
+        length: arm.lengths(),
+        mass: arm.masses(),
+        inertia: arm.inertias(),
+        com_fraction: arm.com_fractions(),
+        theta0: arm.initial_angles(),
+        gravity: [settings.gravity[0], settings.gravity[1], 0.0],
+        erp: settings.erp,
+        cfm: settings.cfm,
+        quick_step: false,
+    };
+    let ctl = ControllerParams {
+        k: gains.k,
+        a: &gains.a,
+        b: &gains.b,
+        c: &gains.c,
+        neutral: &gains.neutral,
+        integral_output: Some(config.controller.integral == IntegralMode::Output),
+        target_center: config.target.center,
+        target_amplitude: config.target.amplitude,
+        target_frequency: config.target.frequency,
+    };
+    group.bench_function("c_reference", |b| {
+        b.iter(|| run_controlled(&chain, &ctl, timing.control_period, timing.steps()).unwrap())
+    });
+    group.finish();
+}
+
+criterion_group!(benches, paper_run);
+criterion_main!(benches);
