@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use crate::control::{Gains, IntegralMode, TacitController};
 use crate::driver::Timing;
 use crate::engine::ode_arm::{OdeSettings, Stepper};
-use crate::engine::EngineKind;
+use crate::engine::{EngineKind, Integrator};
 use crate::model::{check_range, Arm, ArmConfig, ModelError};
 use crate::target::VerticalSine;
 
@@ -81,8 +81,13 @@ pub struct SimConfig {
     pub control_period: f64,
     /// Physics sub-steps per control period, torque held over them.
     pub substeps: u32,
-    /// The engine.
+    /// The engine: "ode" or "rigid".
     pub engine: EngineKind,
+    /// The rigid engine's integrator: "sie" (semi-implicit Euler, the
+    /// default, which matches ODE's dWorldStep) or "rk4" (classic
+    /// Runge-Kutta). ODE ignores it.
+    #[serde(default)]
+    pub integrator: Integrator,
 }
 
 /// The measurement windows and Table I's times.
@@ -150,6 +155,7 @@ impl Config {
                 control_period: 0.001,
                 substeps: 1,
                 engine: EngineKind::Ode,
+                integrator: Integrator::Sie,
             },
             metrics: MetricsConfig {
                 table_times: PAPER_TABLE1.iter().map(|r| r.0).collect(),

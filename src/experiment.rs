@@ -9,7 +9,7 @@ use serde::Serialize;
 
 use crate::config::{Config, ControllerKind, PAPER_TABLE1};
 use crate::driver::{self, Observer, Sample};
-use crate::engine::{EngineKind, OdeArm};
+use crate::engine::{Engine, EngineKind, OdeArm, RigidArm};
 use crate::kinematics::Kinematics;
 use crate::metrics::{window_ending_at, CycleMetrics, MetricsRecorder};
 use crate::ode::World;
@@ -95,11 +95,34 @@ impl RunResult {
 
 /// Runs `config` with `controller` on `engine`, streaming the time series to
 /// `csv` when given. A divergence is an error naming the step and time.
+/// The rigid engine integrates with `config.sim.integrator`.
 pub fn run(
     config: &Config,
     controller: ControllerKind,
     engine: EngineKind,
     csv: Option<&Path>,
+) -> anyhow::Result<RunResult> {
+    config.validate()?;
+    let joints = config.arm.segments.len();
+    let mut series = csv.map(|p| CsvSeries::create(p, joints)).transpose()?;
+    let result = match series.as_mut() {
+        Some(s) => run_observed(config, controller, engine, s)?,
+        None => run_observed(config, controller, engine, &mut ())?,
+    };
+    if let Some(s) = series {
+        s.finish()?;
+    }
+    Ok(result)
+}
+
+/// Runs `config` with `controller` on `engine`, handing every sample to
+/// `observer` as well as to the metrics. The rigid engine integrates with
+/// `config.sim.integrator`.
+pub fn run_observed<O: Observer + ?Sized>(
+    config: &Config,
+    controller: ControllerKind,
+    engine: EngineKind,
+    observer: &mut O,
 ) -> anyhow::Result<RunResult> {
     config.validate()?;
     let arm = config.arm()?;
@@ -111,34 +134,26 @@ pub fn run(
         timing.control_period,
         timing.steps() / config.window_steps() + 1,
     );
-    let mut series = csv.map(|p| CsvSeries::create(p, arm.len())).transpose()?;
-
+    let mut drive = |e: &mut dyn Engine| {
+        driver::run(
+            e,
+            &mut ctrl,
+            &config.target,
+            &kin,
+            &timing,
+            &mut (&mut metrics, &mut *observer),
+        )
+    };
     match engine {
         EngineKind::Ode => {
             let world = World::new();
             let mut ode_arm = OdeArm::new(&world, &arm, &config.ode_settings())?;
-            match series.as_mut() {
-                Some(s) => driver::run(
-                    &mut ode_arm,
-                    &mut ctrl,
-                    &config.target,
-                    &kin,
-                    &timing,
-                    &mut (&mut metrics, s),
-                )?,
-                None => driver::run(
-                    &mut ode_arm,
-                    &mut ctrl,
-                    &config.target,
-                    &kin,
-                    &timing,
-                    &mut metrics,
-                )?,
-            }
+            drive(&mut ode_arm)?;
         }
-    }
-    if let Some(s) = series {
-        s.finish()?;
+        EngineKind::Rigid => {
+            let mut rigid = RigidArm::new(&arm, config.world.gravity, config.sim.integrator)?;
+            drive(&mut rigid)?;
+        }
     }
     Ok(RunResult {
         controller,

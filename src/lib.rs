@@ -5,8 +5,9 @@
 //! The pieces are kept apart so that each can be swapped: the [`model`] of the
 //! arm, the [`kinematics`] a controller may know, the [`control`]lers, the
 //! [`target`] task, the physics [`engine`]s, the fixed-step [`driver`], the
-//! [`metrics`] taken while running, the [`config`]uration, and the
-//! [`experiment`] that ties them together for the command line.
+//! [`metrics`] taken while running, the [`config`]uration, the
+//! [`experiment`] that ties them together for the command line, and the
+//! cross-validation ([`xval`]) of the pure-Rust rigid engine against ODE.
 
 // Numeric code indexes parallel per-joint arrays; index loops say so plainly.
 #![allow(clippy::needless_range_loop)]
@@ -22,3 +23,4 @@ pub mod model;
 pub mod ode;
 pub mod output;
 pub mod target;
+pub mod xval;

@@ -8,9 +8,10 @@ use clap::{Args, Parser, Subcommand};
 use serde::Serialize;
 
 use tacit_reach::config::{Config, ControllerKind};
-use tacit_reach::engine::EngineKind;
+use tacit_reach::engine::{EngineKind, Integrator};
 use tacit_reach::experiment::{self, RunResult};
 use tacit_reach::output::write_atomic;
+use tacit_reach::xval::{self, Tolerances};
 
 #[derive(Parser)]
 #[command(
@@ -48,6 +49,9 @@ enum Command {
         /// The physics engine (default: the configuration's sim.engine).
         #[arg(long, value_enum)]
         engine: Option<EngineKind>,
+        /// The rigid engine's integrator, overriding sim.integrator.
+        #[arg(long, value_enum)]
+        integrator: Option<Integrator>,
         /// Simulated time (s), overriding sim.duration.
         #[arg(long, value_name = "S", allow_negative_numbers = true)]
         duration: Option<f64>,
@@ -62,15 +66,66 @@ enum Command {
     Replicate {
         #[command(flatten)]
         cfg: ConfigArgs,
-        /// Output folder for pd.csv, tacit.csv, table1.csv and summary.json.
+        /// Output folder for pd.csv, tacit.csv, table1.csv and summary.json (ODE),
+        /// and pd_rigid.csv, tacit_rigid.csv, table1_rigid.csv and
+        /// summary_rigid.json (the rigid engine).
         #[arg(long, value_name = "DIR", default_value = "results")]
         out: PathBuf,
+        /// The physics engine, or both (default: the configuration's sim.engine).
+        #[arg(long, value_enum)]
+        engine: Option<EngineChoice>,
+        /// The rigid engine's integrator, overriding sim.integrator.
+        #[arg(long, value_enum)]
+        integrator: Option<Integrator>,
+    },
+    /// Cross-validate: run the same configuration on ODE and on the rigid
+    /// engine, print the differences, and exit with status 1 if any exceeds its
+    /// tolerance.
+    #[command(
+        long_about = "Runs the same configuration on ODE and on the rigid engine \
+                  (with sim.integrator, semi-implicit Euler by default) and prints the maximum \
+                  and RMS differences, per control step, of the endpoint (m), the joint angles \
+                  (rad) and the torques (N m), and per cycle of the energy (relative). \
+                  Tolerances: endpoint 1e-4 m, angles 1e-3 rad, torques 1e-2 N m, energy 0.1 %. \
+                  Exits with status 1 naming every difference over its tolerance."
+    )]
+    Xval {
+        #[command(flatten)]
+        cfg: ConfigArgs,
+        /// The controller(s) to compare.
+        #[arg(long, value_enum, default_value = "both")]
+        controller: ControllerChoice,
+        /// Simulated time (s), overriding sim.duration.
+        #[arg(long, value_name = "S")]
+        duration: Option<f64>,
     },
     /// Print the effective configuration as TOML.
     Config {
         #[command(flatten)]
         cfg: ConfigArgs,
     },
+}
+
+/// `--engine` of `reach replicate`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum EngineChoice {
+    /// ODE only.
+    Ode,
+    /// The rigid engine only.
+    Rigid,
+    /// ODE, then the rigid engine.
+    Both,
+}
+
+/// `--controller` of `reach xval`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum ControllerChoice {
+    /// PD control.
+    Pd,
+    /// Tacit learning.
+    Tacit,
+    /// PD, then tacit learning.
+    Both,
 }
 
 /// An error in what the user asked for (exit status 2), as opposed to a
@@ -138,6 +193,62 @@ struct Summary<'a> {
     tacit: &'a RunResult,
 }
 
+/// The engine as printed: "ode" or "rigid (sie)".
+fn engine_label(engine: EngineKind, config: &Config) -> String {
+    match engine {
+        EngineKind::Ode => engine.to_string(),
+        EngineKind::Rigid => format!("{engine} ({})", config.sim.integrator),
+    }
+}
+
+/// Runs PD and tacit on `engine` and writes the time series, Table I and the
+/// summary into `out`, the file names ending in `suffix` ("" for ODE: pd.csv,
+/// tacit.csv, table1.csv, summary.json).
+fn replicate(config: &Config, engine: EngineKind, out: &Path, suffix: &str) -> anyhow::Result<()> {
+    let mut results = Vec::new();
+    for kind in [ControllerKind::Pd, ControllerKind::Tacit] {
+        eprintln!(
+            "running {} on {} ({} s)...",
+            kind.name(),
+            engine_label(engine, config),
+            config.sim.duration
+        );
+        let csv = out.join(format!("{}{suffix}.csv", kind.name()));
+        results.push(experiment::run(config, kind, engine, Some(&csv))?);
+    }
+    let (pd, tacit) = (&results[0], &results[1]);
+    let rows = experiment::table1(config, pd, tacit);
+    experiment::write_table1(&out.join(format!("table1{suffix}.csv")), &rows)?;
+    let summary = Summary {
+        versions: Versions {
+            crate_version: env!("CARGO_PKG_VERSION"),
+            ode_configuration: tacit_reach::ode::configuration(),
+        },
+        config,
+        table1: &rows,
+        pd,
+        tacit,
+    };
+    let mut json = serde_json::to_vec_pretty(&summary)?;
+    json.push(b'\n');
+    write_atomic(&out.join(format!("summary{suffix}.json")), &json)?;
+    match engine {
+        EngineKind::Ode => {
+            println!("Table I: energy per cycle (J), the 2-s window ending at each time")
+        }
+        EngineKind::Rigid => println!(
+            "Table I on {}: energy per cycle (J), the 2-s window ending at each time",
+            engine_label(engine, config)
+        ),
+    }
+    print!("{}", experiment::format_table1(&rows));
+    for r in [pd, tacit] {
+        print!("{}: ", r.controller.name());
+        print_summary(r);
+    }
+    Ok(())
+}
+
 fn main_inner(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Config { cfg } => {
@@ -148,6 +259,7 @@ fn main_inner(cli: Cli) -> anyhow::Result<()> {
             cfg,
             controller,
             engine,
+            integrator,
             duration,
             dt,
             out,
@@ -158,6 +270,9 @@ fn main_inner(cli: Cli) -> anyhow::Result<()> {
             }
             if let Some(d) = dt {
                 extra.push(format!("sim.control_period={d:?}"));
+            }
+            if let Some(i) = integrator {
+                extra.push(format!("sim.integrator={i}"));
             }
             let config = load(&cfg, &extra)?;
             let controller = controller.unwrap_or(config.controller.kind);
@@ -171,50 +286,73 @@ fn main_inner(cli: Cli) -> anyhow::Result<()> {
             println!(
                 "{} on {}: {} s at {} s control period",
                 controller.name(),
-                engine,
+                engine_label(engine, &config),
                 config.sim.duration,
                 config.sim.control_period
             );
             print!("{}", experiment::format_cycles(&r));
             print_summary(&r);
         }
-        Command::Replicate { cfg, out } => {
-            let config = load(&cfg, &[])?;
-            prepare_dir(&out)?;
-            let engine = config.sim.engine;
-            let mut results = Vec::new();
-            for kind in [ControllerKind::Pd, ControllerKind::Tacit] {
-                eprintln!(
-                    "running {} on {engine} ({} s)...",
-                    kind.name(),
-                    config.sim.duration
-                );
-                let csv = out.join(format!("{}.csv", kind.name()));
-                results.push(experiment::run(&config, kind, engine, Some(&csv))?);
+        Command::Replicate {
+            cfg,
+            out,
+            engine,
+            integrator,
+        } => {
+            let mut extra = Vec::new();
+            if let Some(i) = integrator {
+                extra.push(format!("sim.integrator={i}"));
             }
-            let (pd, tacit) = (&results[0], &results[1]);
-            let rows = experiment::table1(&config, pd, tacit);
-            experiment::write_table1(&out.join("table1.csv"), &rows)?;
-            let summary = Summary {
-                versions: Versions {
-                    crate_version: env!("CARGO_PKG_VERSION"),
-                    ode_configuration: tacit_reach::ode::configuration(),
-                },
-                config: &config,
-                table1: &rows,
-                pd,
-                tacit,
+            let config = load(&cfg, &extra)?;
+            prepare_dir(&out)?;
+            let engines: &[EngineKind] = match engine {
+                None => std::slice::from_ref(&config.sim.engine),
+                Some(EngineChoice::Ode) => &[EngineKind::Ode],
+                Some(EngineChoice::Rigid) => &[EngineKind::Rigid],
+                Some(EngineChoice::Both) => &[EngineKind::Ode, EngineKind::Rigid],
             };
-            let mut json = serde_json::to_vec_pretty(&summary)?;
-            json.push(b'\n');
-            write_atomic(&out.join("summary.json"), &json)?;
-            println!("Table I: energy per cycle (J), the 2-s window ending at each time");
-            print!("{}", experiment::format_table1(&rows));
-            for r in [pd, tacit] {
-                print!("{}: ", r.controller.name());
-                print_summary(r);
+            for &e in engines {
+                let suffix = match e {
+                    EngineKind::Ode => "",
+                    EngineKind::Rigid => "_rigid",
+                };
+                replicate(&config, e, &out, suffix)?;
             }
             println!("wrote {}", out.display());
+        }
+        Command::Xval {
+            cfg,
+            controller,
+            duration,
+        } => {
+            let mut extra = Vec::new();
+            if let Some(d) = duration {
+                extra.push(format!("sim.duration={d:?}"));
+            }
+            let config = load(&cfg, &extra)?;
+            let kinds: &[ControllerKind] = match controller {
+                ControllerChoice::Pd => &[ControllerKind::Pd],
+                ControllerChoice::Tacit => &[ControllerKind::Tacit],
+                ControllerChoice::Both => &[ControllerKind::Pd, ControllerKind::Tacit],
+            };
+            let tol = Tolerances::default();
+            let mut exceeded = Vec::new();
+            for &kind in kinds {
+                eprintln!(
+                    "cross-validating {} on ode and {} ({} s)...",
+                    kind.name(),
+                    engine_label(EngineKind::Rigid, &config),
+                    config.sim.duration
+                );
+                let c = xval::compare(&config, kind)?;
+                print!("{}", c.format(&tol));
+                exceeded.extend(c.exceeded(&tol));
+            }
+            if !exceeded.is_empty() {
+                let list: Vec<String> = exceeded.iter().map(|e| e.to_string()).collect();
+                anyhow::bail!("cross-validation failed: {}", list.join("; "));
+            }
+            println!("cross-validation passed");
         }
     }
     Ok(())

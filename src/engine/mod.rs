@@ -3,11 +3,13 @@
 //! and the pure-Rust rigid-body engine plug into the same place.
 
 pub mod ode_arm;
+pub mod rigid;
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 pub use ode_arm::{OdeArm, Stepper};
+pub use rigid::{Integrator, PlanarChain, RigidArm};
 
 /// An engine failed to build or to step.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -26,12 +28,16 @@ pub enum EngineError {
 pub enum EngineKind {
     /// The Open Dynamics Engine, as MatODE used it.
     Ode,
+    /// The pure-Rust reduced-coordinate rigid-body engine ([`rigid`]), with
+    /// the integrator of `sim.integrator`.
+    Rigid,
 }
 
 impl std::fmt::Display for EngineKind {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(match self {
             EngineKind::Ode => "ode",
+            EngineKind::Rigid => "rigid",
         })
     }
 }
