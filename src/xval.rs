@@ -99,6 +99,11 @@ impl Default for Tolerances {
     }
 }
 
+/// Whether a difference is within its tolerance (a NaN never is).
+pub fn within(difference: f64, tolerance: f64) -> bool {
+    difference <= tolerance
+}
+
 /// Maximum and RMS of a difference, and where the maximum is.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct DiffStat {
@@ -214,7 +219,7 @@ impl Comparison {
     pub fn exceeded(&self, tol: &Tolerances) -> Vec<Exceeded> {
         self.rows(tol)
             .into_iter()
-            .filter(|(_, _, s, t)| !(s.max <= *t))
+            .filter(|(_, _, s, t)| !within(s.max, *t))
             .map(|(quantity, unit, s, tolerance)| Exceeded {
                 controller: self.controller,
                 quantity,
@@ -248,7 +253,7 @@ impl Comparison {
                 st.rms,
                 t,
                 st.at_t,
-                if st.max <= t { "yes" } else { "NO" }
+                if within(st.max, t) { "yes" } else { "NO" }
             );
         }
         s
@@ -390,6 +395,6 @@ mod tests {
         let s = acc.stat();
         assert!(s.max.is_nan());
         assert_eq!(s.at_t, 1.0);
-        assert!(!(s.max <= 1e-4), "a NaN must fail every tolerance");
+        assert!(!within(s.max, 1e-4), "a NaN must fail every tolerance");
     }
 }

@@ -17,11 +17,19 @@
 //! +tau_i on segment i and -tau_i on its parent (the ground for i = 1), as an
 //! ODE hinge torque does.
 //!
-//! Inverse dynamics is the recursive Newton-Euler algorithm ([`PlanarChain::
-//! inverse_dynamics`]); the mass matrix is built column by column from it with
-//! zero rates and unit accelerations and no gravity; forward dynamics solves
-//! M qdd = tau - c - g by Cholesky. Every buffer is allocated when the chain is
-//! built: nothing is allocated per step.
+//! Inverse dynamics is the recursive Newton-Euler algorithm
+//! ([`PlanarChain::inverse_dynamics`]); the mass matrix is built column by
+//! column from it with zero rates and unit accelerations and no gravity;
+//! forward dynamics solves M qdd = tau - c - g by Cholesky. Every buffer is
+//! allocated when the chain is built: nothing is allocated per step.
+//!
+//! Against ODE: semi-implicit Euler at 1 ms follows ODE's `dWorldStep` on the
+//! paper's 60-s runs to about 1e-5 m of endpoint; RK4 differs from both by
+//! about 4e-4 m, the first-order error of the two Euler-type steppers
+//! (`reach xval`, [`crate::xval`]). Semi-implicit Euler on (q, qd) is not
+//! symplectic when M depends on q: without torque its energy error is first
+//! order in h and creeps over long runs (0.7 % at 10 s, 1.5 % at 20 s on a
+//! free triple-pendulum swing at 1 ms), where ODE's stayed within 0.3 %.
 
 use nalgebra::{Cholesky, DMatrix, DVector, Vector2};
 use serde::{Deserialize, Serialize};
@@ -496,7 +504,7 @@ mod tests {
     }
 
     const STATES: [([f64; 3], [f64; 3]); 3] = [
-        ([0.0, 1.5708, 0.0], [0.0, 0.0, 0.0]),
+        ([0.0, 1.5, 0.0], [0.0, 0.0, 0.0]),
         ([0.3, 0.9, -0.4], [1.0, -2.0, 3.0]),
         ([-1.0, 2.0, 0.7], [-4.0, 0.5, 6.0]),
     ];
