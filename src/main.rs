@@ -96,7 +96,7 @@ enum Command {
         #[arg(long, value_enum, default_value = "both")]
         controller: ControllerChoice,
         /// Simulated time (s), overriding sim.duration.
-        #[arg(long, value_name = "S")]
+        #[arg(long, value_name = "S", allow_negative_numbers = true)]
         duration: Option<f64>,
     },
     /// Print the effective configuration as TOML.
