@@ -10,7 +10,7 @@ DEB_PACKAGES := libode-dev libclang-dev pkg-config gcc
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all deps build release test replicate fmt clippy doc clean
+.PHONY: all deps build release test replicate xval fmt clippy doc clean
 
 all: build
 
@@ -41,6 +41,11 @@ test: deps
 
 replicate: release
 	./target/release/reach replicate --out $(OUT)
+
+# Cross-validation: ODE against the pure-Rust engine (semi-implicit Euler) on
+# the paper preset, PD and tacit; fails when a difference exceeds its tolerance.
+xval: release
+	./target/release/reach xval --controller both
 
 fmt:
 	$(CARGO) fmt --all
