@@ -1,14 +1,16 @@
 //! The 60-s paper run (tacit, 1 ms) through the safe wrapper and the Rust
 //! driver, against the same loop written in C over ODE's C API
 //! (`csrc/hinge_chain.c`, `hc_run_controlled`), which computes the same bits.
-//! `make bench` prints the ratios from criterion's estimates.
+//! The same run on the pure-Rust engine (semi-implicit Euler) shows the cost
+//! of dynamics plus controller per step. `make bench` prints the ratios from
+//! criterion's estimates.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 
 use tacit_reach::config::{Config, ControllerKind};
 use tacit_reach::control::IntegralMode;
 use tacit_reach::driver;
-use tacit_reach::engine::OdeArm;
+use tacit_reach::engine::{Integrator, OdeArm, RigidArm};
 use tacit_reach::kinematics::Kinematics;
 use tacit_reach::ode::reference::{run_controlled, ChainParams, ControllerParams};
 use tacit_reach::ode::World;
@@ -57,6 +59,13 @@ fn paper_run(c: &mut Criterion) {
     };
     group.bench_function("c_reference", |b| {
         b.iter(|| run_controlled(&chain, &ctl, timing.control_period, timing.steps()).unwrap())
+    });
+    group.bench_function("rigid_sie", |b| {
+        b.iter(|| {
+            let mut rigid = RigidArm::new(&arm, config.world.gravity, Integrator::Sie).unwrap();
+            let mut ctrl = config.controller(ControllerKind::Tacit);
+            driver::run(&mut rigid, &mut ctrl, &config.target, &kin, &timing, &mut ()).unwrap();
+        })
     });
     group.finish();
 }
