@@ -157,11 +157,27 @@ impl Config {
         }
     }
 
+    /// A built-in preset by name (one of [`PRESETS`]): `paper`, the readings
+    /// of SPEC.md with section 4's preliminary gains, or `paper-calibrated`,
+    /// the gains found by `reach calibrate` (presets/paper-calibrated.toml).
+    pub fn preset(name: &str) -> anyhow::Result<Config> {
+        Config::from_tree(preset_tree(name)?)
+    }
+
     /// Loads a configuration: the paper preset, then `file` (if any) replacing
     /// the keys it gives, then each `key=value` override. Unknown keys and
     /// values of the wrong type are errors; the result is validated.
     pub fn load(file: Option<&Path>, overrides: &[String]) -> anyhow::Result<Config> {
-        let mut tree = toml::Value::try_from(Config::paper()).context("serialising the preset")?;
+        Config::load_preset("paper", file, overrides)
+    }
+
+    /// [`Config::load`] starting from the named preset instead of `paper`.
+    pub fn load_preset(
+        preset: &str,
+        file: Option<&Path>,
+        overrides: &[String],
+    ) -> anyhow::Result<Config> {
+        let mut tree = preset_tree(preset)?;
         if let Some(path) = file {
             let text = std::fs::read_to_string(path)
                 .with_context(|| format!("cannot read configuration file {}", path.display()))?;
@@ -172,6 +188,12 @@ impl Config {
         for o in overrides {
             apply_override(&mut tree, o)?;
         }
+        Config::from_tree(tree)
+    }
+
+    /// A configuration from a TOML tree holding every key (such as a preset's
+    /// tree after [`merge`] and [`set_key`]), validated.
+    pub fn from_tree(tree: toml::Value) -> anyhow::Result<Config> {
         let config: Config = tree.try_into().map_err(|e: toml::de::Error| {
             anyhow::anyhow!("invalid configuration: {}", e.message())
         })?;
@@ -309,9 +331,33 @@ impl Config {
     }
 }
 
+/// The names of the built-in presets, for `--preset`.
+pub const PRESETS: [&str; 2] = ["paper", "paper-calibrated"];
+
+/// The calibrated preset's keys, merged over the paper preset.
+const PAPER_CALIBRATED_TOML: &str = include_str!("../presets/paper-calibrated.toml");
+
+/// A preset as a TOML tree holding every key.
+pub fn preset_tree(name: &str) -> anyhow::Result<toml::Value> {
+    let mut tree = toml::Value::try_from(Config::paper()).context("serialising the preset")?;
+    match name {
+        "paper" => {}
+        "paper-calibrated" => {
+            let user: toml::Value = toml::from_str(PAPER_CALIBRATED_TOML)
+                .context("malformed built-in preset presets/paper-calibrated.toml")?;
+            merge(&mut tree, user);
+        }
+        other => bail!(
+            "unknown preset {other:?}: expected one of {}",
+            PRESETS.join(", ")
+        ),
+    }
+    Ok(tree)
+}
+
 /// Replaces, key by key, the parts of `base` that `user` gives (tables merge,
 /// everything else, arrays included, is replaced whole).
-fn merge(base: &mut toml::Value, user: toml::Value) {
+pub fn merge(base: &mut toml::Value, user: toml::Value) {
     match (base, user) {
         (toml::Value::Table(b), toml::Value::Table(u)) => {
             for (k, v) in u {
@@ -329,7 +375,7 @@ fn merge(base: &mut toml::Value, user: toml::Value) {
 
 /// Applies one `dotted.key=value` override; the value is TOML (`0.5`,
 /// `[1, 2, 3]`, `"quick"`), or a bare word taken as a string.
-fn apply_override(tree: &mut toml::Value, text: &str) -> anyhow::Result<()> {
+pub fn apply_override(tree: &mut toml::Value, text: &str) -> anyhow::Result<()> {
     let Some((key, value)) = text.split_once('=') else {
         bail!("--set {text:?}: expected KEY=VALUE, such as controller.k=150");
     };
@@ -349,35 +395,48 @@ fn apply_override(tree: &mut toml::Value, text: &str) -> anyhow::Result<()> {
         }
         Err(e) => bail!("--set {key}: cannot parse value {value:?}: {}", e.message()),
     };
+    set_key(tree, key, parsed).map_err(|e| anyhow::anyhow!("--set {e}"))
+}
+
+/// The slot of a `dotted.key` (with `name[i]` for array elements) in `tree`;
+/// an error names the key and what is wrong with it.
+pub fn key_slot<'a>(tree: &'a mut toml::Value, key: &str) -> anyhow::Result<&'a mut toml::Value> {
     let mut slot = tree;
     let parts: Vec<&str> = key.split('.').collect();
     for (depth, part) in parts.iter().enumerate() {
-        let (name, index) = split_index(part)
-            .with_context(|| format!("--set {key}: malformed key part {part:?}"))?;
+        let (name, index) =
+            split_index(part).with_context(|| format!("{key}: malformed key part {part:?}"))?;
         let table = slot
             .as_table_mut()
-            .with_context(|| format!("--set {key}: {} is not a table", parts[..depth].join(".")))?;
+            .with_context(|| format!("{key}: {} is not a table", parts[..depth].join(".")))?;
         slot = table
             .get_mut(name)
-            .with_context(|| format!("--set {key}: unknown key {name:?}"))?;
+            .with_context(|| format!("{key}: unknown key {name:?}"))?;
         if let Some(i) = index {
             let arr = slot
                 .as_array_mut()
-                .with_context(|| format!("--set {key}: {name} is not an array"))?;
+                .with_context(|| format!("{key}: {name} is not an array"))?;
             let len = arr.len();
             slot = arr
                 .get_mut(i)
-                .with_context(|| format!("--set {key}: index {i} out of range (0 ..< {len})"))?;
+                .with_context(|| format!("{key}: index {i} out of range (0 ..< {len})"))?;
         }
     }
-    if !same_kind(slot, &parsed) {
+    Ok(slot)
+}
+
+/// Sets the existing `dotted.key` of `tree` to `value`, which must be of the
+/// same TOML type (an integer may stand for a float).
+pub fn set_key(tree: &mut toml::Value, key: &str, value: toml::Value) -> anyhow::Result<()> {
+    let slot = key_slot(tree, key)?;
+    if !same_kind(slot, &value) {
         bail!(
-            "--set {key}: value {value:?} is a {}, but {key} takes a {}",
-            parsed.type_str(),
+            "{key}: value {value} is a {}, but {key} takes a {}",
+            value.type_str(),
             slot.type_str()
         );
     }
-    *slot = coerce(slot, parsed);
+    *slot = coerce(slot, value);
     Ok(())
 }
 
@@ -426,6 +485,19 @@ mod tests {
         assert_eq!(back, c);
         assert_eq!(c.window_steps(), 2000);
         assert_eq!(c.timing().steps(), 60000);
+    }
+
+    #[test]
+    fn presets_load_and_differ() {
+        let paper = Config::preset("paper").unwrap();
+        assert_eq!(paper, Config::paper());
+        let cal = Config::preset("paper-calibrated").unwrap();
+        assert_ne!(cal.controller, paper.controller);
+        assert_eq!(cal.arm, paper.arm);
+        let c = Config::load_preset("paper-calibrated", None, &["sim.duration=4".into()]).unwrap();
+        assert_eq!(c.controller, cal.controller);
+        let e = Config::preset("nope").unwrap_err();
+        assert!(e.to_string().contains("paper-calibrated"), "{e}");
     }
 
     #[test]

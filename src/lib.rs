@@ -11,6 +11,7 @@
 // Numeric code indexes parallel per-joint arrays; index loops say so plainly.
 #![allow(clippy::needless_range_loop)]
 
+pub mod calibrate;
 pub mod config;
 pub mod control;
 pub mod driver;
@@ -21,4 +22,5 @@ pub mod metrics;
 pub mod model;
 pub mod ode;
 pub mod output;
+pub mod sweep;
 pub mod target;

@@ -11,6 +11,7 @@ use tacit_reach::config::{Config, ControllerKind};
 use tacit_reach::engine::EngineKind;
 use tacit_reach::experiment::{self, RunResult};
 use tacit_reach::output::write_atomic;
+use tacit_reach::{calibrate, sweep};
 
 #[derive(Parser)]
 #[command(
@@ -28,6 +29,11 @@ struct Cli {
 
 #[derive(Args, Clone)]
 struct ConfigArgs {
+    /// The built-in configuration to start from: `paper` (SPEC.md's readings and
+    /// preliminary gains) or `paper-calibrated` (the gains `reach calibrate` found).
+    #[arg(long, value_name = "NAME", default_value = "paper",
+          value_parser = clap::builder::PossibleValuesParser::new(tacit_reach::config::PRESETS))]
+    preset: String,
     /// A TOML configuration file; its keys replace the paper preset's.
     #[arg(long, value_name = "FILE")]
     config: Option<PathBuf>,
@@ -71,6 +77,78 @@ enum Command {
         #[command(flatten)]
         cfg: ConfigArgs,
     },
+    /// Run a sweep: every run of a specification (a base configuration and axes
+    /// over configuration keys), in parallel, into DIR/summary.csv (see docs/sweeps.md).
+    Sweep {
+        /// The sweep specification (TOML).
+        spec: PathBuf,
+        /// Output folder (default: results/sweeps/NAME, NAME the file name of SPEC without .toml).
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Worker threads (default: the number of CPUs).
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+        jobs: Option<u16>,
+        /// Run only shard I of N (0-based: the runs whose index % N == I), such as
+        /// `--shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT`.
+        #[arg(long, value_name = "I/N")]
+        shard: Option<sweep::Shard>,
+        /// Keep the completed runs already in DIR and do only the rest.
+        #[arg(long)]
+        resume: bool,
+        /// Also write each run's time series to DIR/series/ID.csv (ID the run id).
+        #[arg(long)]
+        series: bool,
+        /// No progress output.
+        #[arg(long, short)]
+        quiet: bool,
+        /// Stop after starting N runs, leaving DIR as a kill would (for tests).
+        #[arg(long, value_name = "N", hide = true)]
+        stop_after: Option<usize>,
+    },
+    /// Join the output folders of a sweep's shards into one, with the summary a
+    /// single-machine sweep would write.
+    Merge {
+        /// The shards' output folders.
+        #[arg(required = true, value_name = "DIR")]
+        dirs: Vec<PathBuf>,
+        /// The merged output folder.
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+    },
+    /// Search k, A, B, C for the best match to the paper's Table I and its
+    /// tacit/PD vertical displacement ratio, under each reading of SPEC.md section 2.
+    Calibrate {
+        #[command(flatten)]
+        cfg: ConfigArgs,
+        /// The physics engine (default: the configuration's sim.engine).
+        #[arg(long, value_enum)]
+        engine: Option<EngineKind>,
+        /// Simulated runs to spend (each sim.duration long; half on a random
+        /// search, half on a Nelder-Mead search per reading).
+        #[arg(long, value_name = "N", default_value_t = 600)]
+        budget: usize,
+        /// Seed of the random search.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Worker threads (default: the number of CPUs).
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+        jobs: Option<u16>,
+        /// Search A, B and C per joint.
+        #[arg(long)]
+        per_joint: bool,
+        /// Also search the inertia scale factor (arm.inertia_scale).
+        #[arg(long)]
+        search_inertia: bool,
+        /// Also search the control period (sim.control_period).
+        #[arg(long)]
+        search_step: bool,
+        /// Output folder.
+        #[arg(long, value_name = "DIR", default_value = "results/calibrate")]
+        out: PathBuf,
+        /// No progress output.
+        #[arg(long, short)]
+        quiet: bool,
+    },
 }
 
 /// An error in what the user asked for (exit status 2), as opposed to a
@@ -92,7 +170,11 @@ fn input<T>(r: anyhow::Result<T>) -> anyhow::Result<T> {
 fn load(cfg: &ConfigArgs, extra: &[String]) -> anyhow::Result<Config> {
     let mut set = cfg.set.clone();
     set.extend_from_slice(extra);
-    input(Config::load(cfg.config.as_deref(), &set))
+    input(Config::load_preset(
+        &cfg.preset,
+        cfg.config.as_deref(),
+        &set,
+    ))
 }
 
 /// Checks that `dir` exists (creating it) and is writable, before any run.
@@ -138,8 +220,105 @@ struct Summary<'a> {
     tacit: &'a RunResult,
 }
 
+fn jobs(n: Option<u16>) -> usize {
+    n.map(usize::from).unwrap_or_else(|| {
+        std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1)
+    })
+}
+
 fn main_inner(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
+        Command::Sweep {
+            spec,
+            out,
+            jobs: n,
+            shard,
+            resume,
+            series,
+            quiet,
+            stop_after,
+        } => {
+            let plan = input(sweep::Plan::from_file(&spec))?;
+            let out = out.unwrap_or_else(|| {
+                let name = spec.file_stem().unwrap_or_default();
+                Path::new("results").join("sweeps").join(name)
+            });
+            prepare_dir(&out)?;
+            let opts = sweep::Options {
+                out: out.clone(),
+                jobs: jobs(n),
+                shard: shard.unwrap_or(sweep::Shard::ALL),
+                resume,
+                series,
+                progress: if quiet {
+                    sweep::Progress::Quiet
+                } else {
+                    sweep::Progress::Auto
+                },
+                stop_after,
+            };
+            let r = sweep::run(&plan, &opts)?;
+            if r.stopped {
+                anyhow::bail!(
+                    "stopped after {} runs (--stop-after); `--resume` goes on",
+                    r.ran
+                );
+            }
+            println!(
+                "{} runs ({} distinct; {} kept, {} run now), {} failed: {}",
+                r.runs,
+                r.distinct,
+                r.kept,
+                r.ran,
+                r.failed,
+                out.join("summary.csv").display()
+            );
+        }
+        Command::Merge { dirs, out } => {
+            let r = input(sweep::merge(&dirs, &out))?;
+            println!(
+                "{} runs, {} failed: {}",
+                r.runs,
+                r.failed,
+                out.join("summary.csv").display()
+            );
+        }
+        Command::Calibrate {
+            cfg,
+            engine,
+            budget,
+            seed,
+            jobs: n,
+            per_joint,
+            search_inertia,
+            search_step,
+            out,
+            quiet,
+        } => {
+            let base = load(&cfg, &[])?;
+            prepare_dir(&out)?;
+            let opts = calibrate::Options {
+                engine: engine.unwrap_or(base.sim.engine),
+                base,
+                budget,
+                seed,
+                jobs: jobs(n),
+                space: calibrate::Space {
+                    per_joint,
+                    inertia: search_inertia,
+                    step: search_step,
+                },
+                progress: !quiet,
+            };
+            let cal = input(calibrate::calibrate(&opts))?;
+            calibrate::write(&out, &cal)?;
+            for r in &cal.readings {
+                println!("{}", calibrate::format_fit(r));
+            }
+            println!("{} runs; wrote {}", cal.runs, out.display());
+        }
         Command::Config { cfg } => {
             let config = load(&cfg, &[])?;
             print!("{}", config.to_toml());

@@ -1,0 +1,241 @@
+//! `reach sweep` and `reach merge` end to end: the summary's bytes do not
+//! depend on the number of workers, on interruptions, or on sharding; failed
+//! runs are recorded and do not stop the sweep.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use tacit_reach::sweep::{self, Plan, Progress, Shard};
+
+/// 2 values of k x 2 of C x both controllers = 8 runs of 3 s.
+const SPEC: &str = r#"
+description = "test sweep"
+[base]
+set = ["sim.duration=3"]
+[[axis]]
+key = "controller.k"
+values = [80.0, 120.0]
+[[axis]]
+key = "controller.c"
+start = 0.5
+stop = 1.5
+step = 1.0
+"#;
+
+fn reach(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_reach"))
+        .args(args)
+        .output()
+        .expect("run reach")
+}
+
+fn ok(out: &Output) {
+    assert!(
+        out.status.success(),
+        "status {:?}\nstdout:\n{}\nstderr:\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+fn write_spec(dir: &Path, text: &str) -> PathBuf {
+    let p = dir.join("spec.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn summary(dir: &Path) -> String {
+    std::fs::read_to_string(dir.join("summary.csv")).unwrap()
+}
+
+fn sweep_cli(spec: &Path, out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "sweep",
+        spec.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    reach(&args)
+}
+
+#[test]
+fn summary_is_the_same_whatever_the_jobs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = write_spec(tmp.path(), SPEC);
+    let (a, b) = (tmp.path().join("j1"), tmp.path().join("j2"));
+    ok(&sweep_cli(&spec, &a, &["--jobs", "1"]));
+    ok(&sweep_cli(&spec, &b, &["--jobs", "2"]));
+    let s = summary(&a);
+    assert_eq!(s, summary(&b));
+    let lines: Vec<&str> = s.lines().collect();
+    assert_eq!(lines.len(), 9, "{s}");
+    assert!(lines[0].starts_with(
+        "index,id,controller.k,controller.c,controller,engine,status,cycles,t_end_s,energy_j,"
+    ));
+    assert!(lines[1].starts_with("0,"), "{}", lines[1]);
+    assert!(lines[1].contains(",80,0.5,pd,ode,ok,1,2,"), "{}", lines[1]);
+    assert!(lines[8].contains(",120,1.5,tacit,ode,ok,"), "{}", lines[8]);
+    // One record per run, each holding its configuration.
+    assert_eq!(std::fs::read_dir(a.join("runs")).unwrap().count(), 8);
+}
+
+#[test]
+fn a_killed_sweep_resumes_to_the_same_summary() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = write_spec(tmp.path(), SPEC);
+    let straight = tmp.path().join("straight");
+    ok(&sweep_cli(&spec, &straight, &["--jobs", "2"]));
+
+    // Stopped after 3 runs, as a kill would: no summary.
+    let cut = tmp.path().join("cut");
+    let out = sweep_cli(&spec, &cut, &["--jobs", "2", "--stop-after", "3"]);
+    assert!(!out.status.success());
+    assert!(!cut.join("summary.csv").exists());
+    let mut records: Vec<PathBuf> = std::fs::read_dir(cut.join("runs"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    records.sort();
+    assert_eq!(records.len(), 3);
+    // A run cut off while writing leaves a temporary file; a damaged record
+    // (truncated) must not count as complete either.
+    std::fs::write(
+        cut.join("runs").join(".0123456789abcdef.json.tmp-99999"),
+        "{\"id\": \"0123",
+    )
+    .unwrap();
+    let text = std::fs::read_to_string(&records[0]).unwrap();
+    std::fs::write(&records[0], &text[..text.len() / 2]).unwrap();
+
+    let out = sweep_cli(&spec, &cut, &["--jobs", "2", "--resume"]);
+    ok(&out);
+    let said = String::from_utf8_lossy(&out.stdout);
+    assert!(said.contains("2 kept, 6 run now"), "{said}");
+    assert_eq!(summary(&cut), summary(&straight));
+
+    // Resuming a complete sweep runs nothing.
+    let out = sweep_cli(&spec, &cut, &["--resume"]);
+    ok(&out);
+    assert!(String::from_utf8_lossy(&out.stdout).contains("8 kept, 0 run now"));
+    assert_eq!(summary(&cut), summary(&straight));
+}
+
+#[test]
+fn merged_shards_equal_the_whole_sweep() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = write_spec(tmp.path(), SPEC);
+    let whole = tmp.path().join("whole");
+    ok(&sweep_cli(&spec, &whole, &["--jobs", "2"]));
+    let (s0, s1) = (tmp.path().join("s0"), tmp.path().join("s1"));
+    ok(&sweep_cli(&spec, &s0, &["--shard", "0/2", "--jobs", "1"]));
+    ok(&sweep_cli(&spec, &s1, &["--shard", "1/2", "--jobs", "1"]));
+    // Each shard's summary holds its own rows: the even and the odd indices.
+    let rows0: Vec<String> = summary(&s0).lines().skip(1).map(String::from).collect();
+    assert_eq!(rows0.len(), 4);
+    assert!(rows0
+        .iter()
+        .all(|r| r.split(',').next().unwrap().parse::<usize>().unwrap() % 2 == 0));
+
+    let merged = tmp.path().join("merged");
+    let out = reach(&[
+        "merge",
+        s0.to_str().unwrap(),
+        s1.to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    ok(&out);
+    assert_eq!(summary(&merged), summary(&whole));
+    assert_eq!(
+        std::fs::read(merged.join("sweep.json")).unwrap(),
+        std::fs::read(whole.join("sweep.json")).unwrap()
+    );
+
+    // A missing shard is an input error naming the missing runs.
+    let out = reach(&[
+        "merge",
+        s0.to_str().unwrap(),
+        "--out",
+        tmp.path().join("half").to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("4 run(s) have no complete record"), "{err}");
+}
+
+#[test]
+fn a_diverging_run_is_recorded_and_the_others_finish() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = write_spec(
+        tmp.path(),
+        "controllers = \"tacit\"\n[base]\nset = [\"sim.duration=2\"]\n\
+         [[axis]]\nkey = \"controller.k\"\nvalues = [100.0, 1e9, 150.0]\n",
+    );
+    let out = tmp.path().join("out");
+    let o = sweep_cli(&spec, &out, &["--jobs", "2"]);
+    ok(&o);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("1 failed"));
+    let s = summary(&out);
+    let rows: Vec<&str> = s.lines().skip(1).collect();
+    assert_eq!(rows.len(), 3);
+    assert!(rows[0].contains(",tacit,ode,ok,"), "{}", rows[0]);
+    assert!(rows[1].contains("diverged at step"), "{}", rows[1]);
+    assert!(rows[2].contains(",tacit,ode,ok,"), "{}", rows[2]);
+}
+
+#[test]
+fn a_sweep_with_no_runs_is_an_input_error() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = write_spec(
+        tmp.path(),
+        "[[axis]]\nkey = \"controller.k\"\nvalues = []\n",
+    );
+    let o = sweep_cli(&spec, &tmp.path().join("out"), &[]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no runs"));
+    let spec = write_spec(
+        tmp.path(),
+        "[[axis]]\nkey = \"controller.kk\"\nvalues = [1.0]\n",
+    );
+    let o = sweep_cli(&spec, &tmp.path().join("out"), &[]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("controller.kk"));
+    let o = sweep_cli(&spec, &tmp.path().join("out"), &["--shard", "2/2"]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn library_sweep_with_series_and_sample() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = write_spec(
+        tmp.path(),
+        "controllers = [\"pd\"]\n[base.config.sim]\nduration = 2.0\n\
+         [sample]\nseed = 11\ncount = 3\n\
+         [[axis]]\nkey = \"controller.b\"\nmin = 0.5\nmax = 2.0\nlog = true\n",
+    );
+    let plan = Plan::from_file(&spec).unwrap();
+    assert_eq!(plan.runs.len(), 3);
+    let opts = sweep::Options {
+        out: tmp.path().join("out"),
+        jobs: 2,
+        shard: Shard::ALL,
+        resume: false,
+        series: true,
+        progress: Progress::Quiet,
+        stop_after: None,
+    };
+    let r = sweep::run(&plan, &opts).unwrap();
+    assert_eq!((r.runs, r.ran, r.failed, r.stopped), (3, 3, 0, false));
+    for run in &plan.runs {
+        let csv = opts.out.join("series").join(format!("{}.csv", run.id));
+        let text = std::fs::read_to_string(csv).unwrap();
+        assert_eq!(text.lines().count(), 2001);
+        let rec = sweep::read_record(&opts.out, &run.id).unwrap();
+        assert!(rec.ok());
+        // The record's configuration reproduces the run.
+        let c: tacit_reach::config::Config = toml::from_str(&rec.config).unwrap();
+        assert_eq!(sweep::run_id(&c), run.id);
+    }
+}
