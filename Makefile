@@ -10,7 +10,7 @@ DEB_PACKAGES := libode-dev libclang-dev pkg-config gcc
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all deps build release test replicate xval fmt clippy doc clean
+.PHONY: all deps build release test replicate xval sweep calibrate fmt clippy doc clean
 
 all: build
 
@@ -46,6 +46,22 @@ replicate: release
 # the paper preset, PD and tacit; fails when a difference exceeds its tolerance.
 xval: release
 	./target/release/reach xval --controller both
+
+# Every sweeps/*.toml into $(OUT)/sweeps/<name>; SWEEP_FLAGS="--resume" keeps completed runs.
+SWEEPS := $(wildcard sweeps/*.toml)
+SWEEP_FLAGS ?=
+CALIBRATE_FLAGS ?= --budget 1500 --seed 1
+
+sweep: release
+	@set -e; for spec in $(SWEEPS); do \
+	  name=$$(basename $$spec .toml); \
+	  echo "make sweep: $$spec -> $(OUT)/sweeps/$$name"; \
+	  ./target/release/reach sweep $$spec --out $(OUT)/sweeps/$$name $(SWEEP_FLAGS); \
+	done
+
+# Reproduces presets/paper-calibrated.toml (about 5 minutes on 2 cores).
+calibrate: release
+	./target/release/reach calibrate $(CALIBRATE_FLAGS) --out $(OUT)/calibrate
 
 fmt:
 	$(CARGO) fmt --all

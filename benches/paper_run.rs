@@ -64,7 +64,15 @@ fn paper_run(c: &mut Criterion) {
         b.iter(|| {
             let mut rigid = RigidArm::new(&arm, config.world.gravity, Integrator::Sie).unwrap();
             let mut ctrl = config.controller(ControllerKind::Tacit);
-            driver::run(&mut rigid, &mut ctrl, &config.target, &kin, &timing, &mut ()).unwrap();
+            driver::run(
+                &mut rigid,
+                &mut ctrl,
+                &config.target,
+                &kin,
+                &timing,
+                &mut (),
+            )
+            .unwrap();
         })
     });
     group.finish();

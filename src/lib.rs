@@ -12,6 +12,7 @@
 // Numeric code indexes parallel per-joint arrays; index loops say so plainly.
 #![allow(clippy::needless_range_loop)]
 
+pub mod calibrate;
 pub mod config;
 pub mod control;
 pub mod driver;
@@ -22,5 +23,6 @@ pub mod metrics;
 pub mod model;
 pub mod ode;
 pub mod output;
+pub mod sweep;
 pub mod target;
 pub mod xval;
