@@ -58,13 +58,32 @@ enum Command {
         #[arg(long, value_name = "FILE.csv")]
         out: Option<PathBuf>,
     },
-    /// Reproduce the paper: PD and tacit on the preset, Table I beside the paper's.
+    /// Reproduce the paper: PD and tacit on the preset, Table I beside the paper's,
+    /// the claims C1-C7 judged, the figures and report.md.
     Replicate {
         #[command(flatten)]
         cfg: ConfigArgs,
-        /// Output folder for pd.csv, tacit.csv, table1.csv and summary.json.
+        /// Output folder for pd.csv, tacit.csv, table1.csv, summary.json, claims.json,
+        /// claims.md, the figures (PNG and SVG) and report.md.
         #[arg(long, value_name = "DIR", default_value = "results")]
         out: PathBuf,
+    },
+    /// Draw figs. 3-6 (path, phase portraits, torque portraits, shoulder torque)
+    /// of one time series, as DIR/STEM_fig*.png and .svg.
+    Plot {
+        /// A time series written by `reach run --out` or `reach replicate`.
+        #[arg(value_name = "RUN.csv")]
+        csv: PathBuf,
+        /// Output folder (default: the CSV's folder).
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// The task cycle (s): axes fit the data after the first cycle, and
+        /// the torque figure prints the last cycle's alignment ratio.
+        #[arg(long, value_name = "S", default_value_t = 2.0)]
+        period: f64,
+        /// The time colour map (the paper: cool for PD, jet for tacit).
+        #[arg(long, value_enum, default_value = "jet")]
+        colormap: tacit_reach::figures::Colormap,
     },
     /// Print the effective configuration as TOML.
     Config {
@@ -208,13 +227,39 @@ fn main_inner(cli: Cli) -> anyhow::Result<()> {
             let mut json = serde_json::to_vec_pretty(&summary)?;
             json.push(b'\n');
             write_atomic(&out.join("summary.json"), &json)?;
+            let rep = tacit_reach::report::write_replication(&out, &config, &rows)?;
             println!("Table I: energy per cycle (J), the 2-s window ending at each time");
             print!("{}", experiment::format_table1(&rows));
             for r in [pd, tacit] {
                 print!("{}: ", r.controller.name());
                 print_summary(r);
             }
+            for c in &rep.claims {
+                println!("{}: {} ({})", c.id, c.verdict, c.reason);
+            }
             println!("wrote {}", out.display());
+        }
+        Command::Plot {
+            csv,
+            out,
+            period,
+            colormap,
+        } => {
+            if !(period.is_finite() && period > 0.0) {
+                return input(Err(anyhow::anyhow!("--period must be > 0 s, got {period}")));
+            }
+            let dir = out.unwrap_or_else(|| match csv.parent() {
+                Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+                _ => PathBuf::from("."),
+            });
+            prepare_dir(&dir)?;
+            let series =
+                input(tacit_reach::series::Series::read(&csv).map_err(anyhow::Error::from))?;
+            let stem = tacit_reach::report::run_stem(&csv);
+            let files = tacit_reach::report::plot_series(&series, &stem, &dir, period, colormap)?;
+            for f in files {
+                println!("wrote {}", f.display());
+            }
         }
     }
     Ok(())
