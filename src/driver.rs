@@ -150,13 +150,15 @@ pub const MAX_TORQUE: f64 = 1e8;
 
 /// The first value of `v` that is not finite or exceeds `limit` in magnitude.
 fn first_out_of_range(name: &str, v: &[f64], limit: f64) -> Option<String> {
-    v.iter().position(|x| x.is_nan() || x.abs() > limit).map(|i| {
-        format!(
-            "{name}{} = {:e} (allowed: finite, |{name}| <= {limit:e})",
-            i + 1,
-            v[i]
-        )
-    })
+    v.iter()
+        .position(|x| x.is_nan() || x.abs() > limit)
+        .map(|i| {
+            format!(
+                "{name}{} = {:e} (allowed: finite, |{name}| <= {limit:e})",
+                i + 1,
+                v[i]
+            )
+        })
 }
 
 /// Runs `timing.steps()` control steps. The state is checked every step: the

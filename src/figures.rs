@@ -850,11 +850,7 @@ impl EnergyFigure<'_> {
             .label_font(font(DESC_PX))
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
-            .position(if paper {
-                SeriesLabelPosition::UpperRight
-            } else {
-                SeriesLabelPosition::LowerRight
-            })
+            .position(SeriesLabelPosition::UpperRight)
             .draw()?;
         Ok(())
     }
