@@ -5,8 +5,9 @@
 CARGO ?= cargo
 OUT ?= results
 # Debian packages the build needs: libode (the physics engine, with its
-# pkg-config file), libclang (for bindgen), pkg-config, a C compiler.
-DEB_PACKAGES := libode-dev libclang-dev pkg-config gcc
+# pkg-config file), libclang (for bindgen), pkg-config, a C compiler, and the
+# DejaVu font that the figures are labelled with.
+DEB_PACKAGES := libode-dev libclang-dev pkg-config gcc fonts-dejavu-core
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 

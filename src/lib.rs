@@ -8,21 +8,28 @@
 //! [`metrics`] taken while running, the [`config`]uration, the
 //! [`experiment`] that ties them together for the command line, and the
 //! cross-validation ([`xval`]) of the pure-Rust rigid engine against ODE.
+//! Batch work: parameter [`sweep`]s and the [`calibrate`]d gains. The results:
+//! the time [`series`] read back, the [`claims`] measured and judged, the
+//! [`figures`] and the [`report`].
 
 // Numeric code indexes parallel per-joint arrays; index loops say so plainly.
 #![allow(clippy::needless_range_loop)]
 
 pub mod calibrate;
+pub mod claims;
 pub mod config;
 pub mod control;
 pub mod driver;
 pub mod engine;
 pub mod experiment;
+pub mod figures;
 pub mod kinematics;
 pub mod metrics;
 pub mod model;
 pub mod ode;
 pub mod output;
+pub mod report;
+pub mod series;
 pub mod sweep;
 pub mod target;
 pub mod xval;

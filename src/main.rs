@@ -68,13 +68,15 @@ enum Command {
         #[arg(long, value_name = "FILE.csv")]
         out: Option<PathBuf>,
     },
-    /// Reproduce the paper: PD and tacit on the preset, Table I beside the paper's.
+    /// Reproduce the paper: PD and tacit on the preset, Table I beside the paper's,
+    /// the claims C1-C7 judged, the figures and report.md.
     Replicate {
         #[command(flatten)]
         cfg: ConfigArgs,
         /// Output folder for pd.csv, tacit.csv, table1.csv and summary.json (ODE),
-        /// and pd_rigid.csv, tacit_rigid.csv, table1_rigid.csv and
-        /// summary_rigid.json (the rigid engine).
+        /// pd_rigid.csv, tacit_rigid.csv, table1_rigid.csv and summary_rigid.json
+        /// (the rigid engine), and claims.json, claims.md, the figures (PNG and
+        /// SVG) and report.md (from the ODE runs when ODE ran).
         #[arg(long, value_name = "DIR", default_value = "results")]
         out: PathBuf,
         /// The physics engine, or both (default: the configuration's sim.engine).
@@ -104,6 +106,23 @@ enum Command {
         /// Simulated time (s), overriding sim.duration.
         #[arg(long, value_name = "S", allow_negative_numbers = true)]
         duration: Option<f64>,
+    },
+    /// Draw figs. 3-6 (path, phase portraits, torque portraits, shoulder torque)
+    /// of one time series, as DIR/STEM_fig*.png and .svg.
+    Plot {
+        /// A time series written by `reach run --out` or `reach replicate`.
+        #[arg(value_name = "RUN.csv")]
+        csv: PathBuf,
+        /// Output folder (default: the CSV's folder).
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// The task cycle (s): axes fit the data after the first cycle, and
+        /// the torque figure prints the last cycle's alignment ratio.
+        #[arg(long, value_name = "S", default_value_t = 2.0)]
+        period: f64,
+        /// The time colour map (the paper: cool for PD, jet for tacit).
+        #[arg(long, value_enum, default_value = "jet")]
+        colormap: tacit_reach::figures::Colormap,
     },
     /// Print the effective configuration as TOML.
     Config {
@@ -286,7 +305,12 @@ fn engine_label(engine: EngineKind, config: &Config) -> String {
 /// Runs PD and tacit on `engine` and writes the time series, Table I and the
 /// summary into `out`, the file names ending in `suffix` ("" for ODE: pd.csv,
 /// tacit.csv, table1.csv, summary.json).
-fn replicate(config: &Config, engine: EngineKind, out: &Path, suffix: &str) -> anyhow::Result<()> {
+fn replicate(
+    config: &Config,
+    engine: EngineKind,
+    out: &Path,
+    suffix: &str,
+) -> anyhow::Result<Vec<experiment::TableRow>> {
     let mut results = Vec::new();
     for kind in [ControllerKind::Pd, ControllerKind::Tacit] {
         eprintln!(
@@ -328,7 +352,7 @@ fn replicate(config: &Config, engine: EngineKind, out: &Path, suffix: &str) -> a
         print!("{}: ", r.controller.name());
         print_summary(r);
     }
-    Ok(())
+    Ok(rows)
 }
 
 fn jobs(n: Option<u16>) -> usize {
@@ -490,12 +514,19 @@ fn main_inner(cli: Cli) -> anyhow::Result<()> {
                 Some(EngineChoice::Rigid) => &[EngineKind::Rigid],
                 Some(EngineChoice::Both) => &[EngineKind::Ode, EngineKind::Rigid],
             };
+            let mut tables = Vec::new();
             for &e in engines {
                 let suffix = match e {
                     EngineKind::Ode => "",
                     EngineKind::Rigid => "_rigid",
                 };
-                replicate(&config, e, &out, suffix)?;
+                tables.push((suffix, replicate(&config, e, &out, suffix)?));
+            }
+            // The report is drawn from the first engine's runs (ODE when it ran).
+            let (suffix, rows) = &tables[0];
+            let rep = tacit_reach::report::write_replication(&out, suffix, &config, rows)?;
+            for c in &rep.claims {
+                println!("{}: {} ({})", c.id, c.verdict, c.reason);
             }
             println!("wrote {}", out.display());
         }
@@ -532,6 +563,28 @@ fn main_inner(cli: Cli) -> anyhow::Result<()> {
                 anyhow::bail!("cross-validation failed: {}", list.join("; "));
             }
             println!("cross-validation passed");
+        }
+        Command::Plot {
+            csv,
+            out,
+            period,
+            colormap,
+        } => {
+            if !(period.is_finite() && period > 0.0) {
+                return input(Err(anyhow::anyhow!("--period must be > 0 s, got {period}")));
+            }
+            let dir = out.unwrap_or_else(|| match csv.parent() {
+                Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+                _ => PathBuf::from("."),
+            });
+            prepare_dir(&dir)?;
+            let series =
+                input(tacit_reach::series::Series::read(&csv).map_err(anyhow::Error::from))?;
+            let stem = tacit_reach::report::run_stem(&csv);
+            let files = tacit_reach::report::plot_series(&series, &stem, &dir, period, colormap)?;
+            for f in files {
+                println!("wrote {}", f.display());
+            }
         }
     }
     Ok(())
