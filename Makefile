@@ -11,7 +11,7 @@ DEB_PACKAGES := libode-dev libclang-dev pkg-config gcc fonts-dejavu-core
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all deps build release test replicate xval sweep calibrate fmt clippy doc clean
+.PHONY: all deps build release test replicate xval sweep calibrate bench fmt clippy doc clean
 
 all: build
 
@@ -63,6 +63,22 @@ sweep: release
 # Reproduces presets/paper-calibrated.toml (about 5 minutes on 2 cores).
 calibrate: release
 	./target/release/reach calibrate $(CALIBRATE_FLAGS) --out $(OUT)/calibrate
+
+# Benchmarks (criterion) and their ratios; then whole-process timings and peak
+# memory with GNU time (Debian package `time`, installed when missing).
+bench: release
+	@command -v /usr/bin/time >/dev/null || { echo "make bench: installing time"; \
+	  $(SUDO) apt-get install -y -qq time; }
+	$(CARGO) bench --bench paper_run --bench sweep
+	$(CARGO) run --release -q --example bench_report
+	@mkdir -p $(OUT)/bench
+	@echo "reach replicate as a whole process (both controllers, figures included):"
+	@/usr/bin/time -f "  %e s wall, %M KB peak resident" \
+	  ./target/release/reach replicate --out $(OUT)/bench/replicate > /dev/null
+	@echo "a 1-hour simulated run writing its CSV (target: peak resident < 50 MB):"
+	@/usr/bin/time -f "  %e s wall, %M KB peak resident" \
+	  ./target/release/reach run --duration 3600 --out $(OUT)/bench/hour.csv > /dev/null
+	@rm -f $(OUT)/bench/hour.csv
 
 fmt:
 	$(CARGO) fmt --all
