@@ -40,8 +40,12 @@ test: deps
 	$(CARGO) test --workspace
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --workspace --no-deps
 
+# The paper with the built-in paper preset (SPEC.md's readings and preliminary
+# gains) into $(OUT)/, then the same with the calibrated gains
+# (--preset paper-calibrated) into $(OUT)/calibrated/.
 replicate: release
 	./target/release/reach replicate --out $(OUT)
+	./target/release/reach replicate --preset paper-calibrated --out $(OUT)/calibrated
 
 # Cross-validation: ODE against the pure-Rust engine (semi-implicit Euler) on
 # the paper preset, PD and tacit; fails when a difference exceeds its tolerance.

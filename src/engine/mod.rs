@@ -28,7 +28,7 @@ pub enum EngineError {
 pub enum EngineKind {
     /// The Open Dynamics Engine, as MatODE used it.
     Ode,
-    /// The pure-Rust reduced-coordinate rigid-body engine ([`rigid`]), with
+    /// The pure-Rust reduced-coordinate rigid-body engine (module `rigid`), with
     /// the integrator of `sim.integrator`.
     Rigid,
 }
