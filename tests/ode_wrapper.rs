@@ -192,6 +192,19 @@ fn invalid_values_are_rejected_before_ode() {
     let b = world.create_body();
     assert!(b.set_position([f64::NAN, 0.0, 0.0]).is_err());
     assert!(b.set_quaternion([0.0; 4]).is_err());
+    assert!(b.set_rotation([[0.0; 3]; 3]).is_err());
+    assert!(b
+        .set_rotation([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]])
+        .is_err());
+    // A quarter turn about z is accepted and reads back.
+    let quarter = [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]];
+    b.set_rotation(quarter).unwrap();
+    for (got, want) in b.rotation().iter().flatten().zip(quarter.iter().flatten()) {
+        approx::assert_abs_diff_eq!(got, want, epsilon = 1e-12);
+    }
+    let q = b.quaternion();
+    approx::assert_abs_diff_eq!(q[0], std::f64::consts::FRAC_1_SQRT_2, epsilon = 1e-12);
+    b.set_quaternion([1.0, 0.0, 0.0, 0.0]).unwrap();
     assert!(matches!(
         world.create_hinge(b, Some(b)),
         Err(OdeError::SelfAttachment)

@@ -109,6 +109,49 @@ impl<'w> Body<'w> {
         [q[0], q[1], q[2], q[3]]
     }
 
+    /// Sets the orientation from a rotation matrix (body to world, row-major),
+    /// which must be orthonormal with determinant +1 to within 1e-9.
+    pub fn set_rotation(&self, r: [[f64; 3]; 3]) -> Result<(), OdeError> {
+        if !r.iter().flatten().all(|c| c.is_finite()) {
+            return Err(OdeError::NotFinite {
+                what: "body rotation",
+            });
+        }
+        // R R^T = I and det R = +1: a proper rotation, so ODE's conversion to
+        // a quaternion and its normalisation cannot fail.
+        for i in 0..3 {
+            for j in 0..3 {
+                let dot: f64 = (0..3).map(|k| r[i][k] * r[j][k]).sum();
+                let want = if i == j { 1.0 } else { 0.0 };
+                if (dot - want).abs() > 1e-9 {
+                    return Err(OdeError::OutOfRange {
+                        what: "body rotation (R R^T - I)",
+                        value: dot - want,
+                        allowed: "orthonormal to within 1e-9",
+                    });
+                }
+            }
+        }
+        let det = r[0][0] * (r[1][1] * r[2][2] - r[1][2] * r[2][1])
+            - r[0][1] * (r[1][0] * r[2][2] - r[1][2] * r[2][0])
+            + r[0][2] * (r[1][0] * r[2][1] - r[1][1] * r[2][0]);
+        if (det - 1.0).abs() > 1e-9 {
+            return Err(OdeError::OutOfRange {
+                what: "body rotation determinant",
+                value: det,
+                allowed: "+1 (a proper rotation)",
+            });
+        }
+        let m = [
+            r[0][0], r[0][1], r[0][2], 0.0, r[1][0], r[1][1], r[1][2], 0.0, r[2][0], r[2][1],
+            r[2][2], 0.0,
+        ];
+        // SAFETY: live body; ODE reads a dMatrix3 (12 reals), here a checked
+        // proper rotation.
+        unsafe { ode_sys::dBodySetRotation(self.id, m.as_ptr()) };
+        Ok(())
+    }
+
     /// The rotation matrix (body to world), row-major.
     pub fn rotation(&self) -> [[f64; 3]; 3] {
         // SAFETY: live body; ODE returns its dMatrix3 (3 rows of 4 reals).
