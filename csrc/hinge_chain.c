@@ -58,6 +58,14 @@ int hc_run(const hc_params *p, double dt, int substeps, size_t steps,
 
     for (size_t k = 0; k < steps; k++) {
         for (int s = 0; s < substeps; s++) {
+            /* Diverged: stop before a runaway state makes ODE abort. */
+            for (int i = 0; i < n; i++) {
+                if (!(fabs(dJointGetHingeAngleRate(joint[i])) <= 1e4)) {
+                    dWorldDestroy(world);
+                    dThreadingFreeImplementation(threading);
+                    return -2;
+                }
+            }
             for (int i = 0; i < n; i++)
                 dJointAddHingeTorque(joint[i], torques[k * (size_t)n + (size_t)i]);
             if (p->quick_step)
@@ -162,6 +170,11 @@ int hc_run_controlled(const hc_params *p, const hc_controller *ctl, double dt,
             if (ctl->integral) {
                 tau = u[i] + ctl->c[i] * acc[i];
                 acc[i] += (ctl->integral == 1 ? u[i] : tau) * dt;
+            }
+            if (!(fabs(tau) <= 1e9)) { /* diverged (or a NaN gain): stop */
+                dWorldDestroy(world);
+                dThreadingFreeImplementation(threading);
+                return -2;
             }
             dJointAddHingeTorque(joint[i], tau);
         }

@@ -32,11 +32,11 @@ typedef struct {
 /* Steps the chain `steps` control periods of `substeps` ODE steps of size dt (s).
  * torques[k * n + i] (N m) is applied to joint i, held over the sub-steps of
  * period k; after each period the state is written to
- * out[k * n * HC_VALUES_PER_JOINT ...]. Returns 0 on success, -1 on bad arguments. */
+ * out[k * n * HC_VALUES_PER_JOINT ...]. Returns 0 on success, -1 on bad arguments,
+ * -2 when a joint rate exceeds 1e4 rad/s before a step (divergence; stopped
+ * before ODE could abort). */
 int hc_run(const hc_params *p, double dt, int substeps, size_t steps,
            const double *torques, double *out);
-
-#endif
 
 /* Gains of eq. (1) for the C controller loop; per-joint arrays of length n. */
 typedef struct {
@@ -59,3 +59,5 @@ typedef struct {
  * 1e4 rad/s (divergence; stopped before ODE could abort). */
 int hc_run_controlled(const hc_params *p, const hc_controller *ctl, double dt,
                       size_t steps, double *final_theta);
+
+#endif

@@ -262,7 +262,9 @@ impl Config {
         self.timing().validate()?;
         let period = 1.0 / self.target.frequency;
         let window_steps = period / self.sim.control_period;
-        if (window_steps - window_steps.round()).abs() > 1e-6 || window_steps.round() < 1.0 {
+        // Written so that a NaN or infinite ratio fails too.
+        let whole = (window_steps - window_steps.round()).abs() <= 1e-6;
+        if !(whole && window_steps.round() >= 1.0 && window_steps <= 1e9) {
             return Err(ModelError::new(
                 "sim.control_period",
                 self.sim.control_period,

@@ -24,11 +24,13 @@ pub struct Timing {
 }
 
 impl Timing {
-    /// Checks every value: duration > 0, 0 < control period <= duration,
-    /// 1 <= substeps <= 10000, and at most 1e9 control steps.
+    /// Checks every value: duration > 0, 1e-6 s <= control period <= 1 s and
+    /// <= duration, the duration a whole number of control periods,
+    /// 1 <= substeps <= 10000 with a physics step of at least 1e-9 s, and at
+    /// most 1e9 control steps.
     pub fn validate(&self) -> Result<(), ModelError> {
         check_range("sim.duration", self.duration, 0.0, 1e7, true)?;
-        check_range("sim.control_period", self.control_period, 0.0, 1.0, true)?;
+        check_range("sim.control_period", self.control_period, 1e-6, 1.0, false)?;
         if self.control_period > self.duration {
             return Err(ModelError::new(
                 "sim.control_period",
@@ -44,6 +46,25 @@ impl Timing {
             ));
         }
         let steps = self.duration / self.control_period;
+        // Written so that a NaN ratio fails too.
+        let whole = (steps - steps.round()).abs() <= 1e-6 * steps.max(1.0);
+        if !whole {
+            return Err(ModelError::new(
+                "sim.duration",
+                self.duration,
+                format!(
+                    "must be a whole number of control periods (sim.control_period = {} s)",
+                    self.control_period
+                ),
+            ));
+        }
+        if self.physics_step() < 1e-9 {
+            return Err(ModelError::new(
+                "sim.substeps",
+                self.substeps,
+                "the physics step sim.control_period / sim.substeps must be >= 1e-9 s",
+            ));
+        }
         if steps > 1e9 {
             return Err(ModelError::new(
                 "sim.duration / sim.control_period",

@@ -9,7 +9,7 @@ use serde::Serialize;
 
 use crate::config::{Config, ControllerKind, PAPER_TABLE1};
 use crate::driver::{self, Observer, Sample};
-use crate::engine::{Engine, EngineKind, OdeArm, RigidArm};
+use crate::engine::{Engine, EngineKind, OdeArm, RigidArm, Stepper};
 use crate::kinematics::Kinematics;
 use crate::metrics::{window_ending_at, CycleMetrics, MetricsRecorder};
 use crate::ode::World;
@@ -144,6 +144,10 @@ pub fn run_observed<O: Observer + ?Sized>(
             &mut (&mut metrics, &mut *observer),
         )
     };
+    // Quick-step runs take turns process-wide (they share ODE's random
+    // generator), so a sweep's results do not depend on its thread count.
+    let _quick = (engine == EngineKind::Ode && config.world.stepper == Stepper::Quick)
+        .then(crate::ode::quick_step_run);
     match engine {
         EngineKind::Ode => {
             let world = World::new();

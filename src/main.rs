@@ -254,14 +254,37 @@ fn load(cfg: &ConfigArgs, extra: &[String]) -> anyhow::Result<Config> {
 /// Checks that `dir` exists (creating it) and is writable, before any run.
 fn prepare_dir(dir: &Path) -> anyhow::Result<()> {
     input((|| {
+        // Remember the folders this run creates, so that a failure removes
+        // them again when they are still empty (see `main`).
+        let mut missing = Vec::new();
+        let mut d = Some(dir);
+        while let Some(p) = d.filter(|p| !p.as_os_str().is_empty() && !p.exists()) {
+            missing.push(p.to_path_buf());
+            d = p.parent();
+        }
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create output folder {}", dir.display()))?;
+        CREATED_DIRS.with(|c| c.borrow_mut().extend(missing));
         let probe = dir.join(format!(".reach-probe-{}", std::process::id()));
         std::fs::write(&probe, b"")
             .with_context(|| format!("output folder {} is not writable", dir.display()))?;
         let _ = std::fs::remove_file(probe);
         Ok(())
     })())
+}
+
+thread_local! {
+    /// Output folders created by this process, innermost first.
+    static CREATED_DIRS: std::cell::RefCell<Vec<PathBuf>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// Removes the folders this process created, where they are still empty.
+fn remove_created_dirs() {
+    CREATED_DIRS.with(|c| {
+        for d in c.borrow().iter() {
+            let _ = std::fs::remove_dir(d);
+        }
+    });
 }
 
 fn print_summary(r: &RunResult) {
@@ -312,6 +335,7 @@ fn replicate(
     suffix: &str,
 ) -> anyhow::Result<Vec<experiment::TableRow>> {
     let mut results = Vec::new();
+    let mut series = Vec::new();
     for kind in [ControllerKind::Pd, ControllerKind::Tacit] {
         eprintln!(
             "running {} on {} ({} s)...",
@@ -319,8 +343,35 @@ fn replicate(
             engine_label(engine, config),
             config.sim.duration
         );
-        let csv = out.join(format!("{}{suffix}.csv", kind.name()));
-        results.push(experiment::run(config, kind, engine, Some(&csv))?);
+        // Each series goes to a hidden pending name first: the pair is renamed
+        // into place only once both runs have succeeded, so a failure never
+        // leaves a new pd.csv beside an old tacit.csv.
+        let pending = out.join(format!(
+            ".{}{suffix}.csv.pending-{}",
+            kind.name(),
+            std::process::id()
+        ));
+        let done = out.join(format!("{}{suffix}.csv", kind.name()));
+        match experiment::run(config, kind, engine, Some(&pending)) {
+            Ok(r) => {
+                results.push(r);
+                series.push((pending, done));
+            }
+            Err(e) => {
+                for (p, _) in &series {
+                    let _ = std::fs::remove_file(p);
+                }
+                return Err(e.context(format!(
+                    "the {} run on {}",
+                    kind.name(),
+                    engine_label(engine, config)
+                )));
+            }
+        }
+    }
+    for (pending, done) in &series {
+        std::fs::rename(pending, done)
+            .with_context(|| format!("cannot create {}", done.display()))?;
     }
     let (pd, tacit) = (&results[0], &results[1]);
     let rows = experiment::table1(config, pd, tacit);
@@ -494,6 +545,13 @@ fn main_inner(cli: Cli) -> anyhow::Result<()> {
                 config.sim.control_period
             );
             print!("{}", experiment::format_cycles(&r));
+            if r.cycles.is_empty() {
+                eprintln!(
+                    "note: the run is shorter than one task cycle ({} s), so there are no \
+                     per-cycle metrics",
+                    1.0 / config.target.frequency
+                );
+            }
             print_summary(&r);
         }
         Command::Replicate {
@@ -577,9 +635,9 @@ fn main_inner(cli: Cli) -> anyhow::Result<()> {
                 Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
                 _ => PathBuf::from("."),
             });
-            prepare_dir(&dir)?;
             let series =
                 input(tacit_reach::series::Series::read(&csv).map_err(anyhow::Error::from))?;
+            prepare_dir(&dir)?;
             let stem = tacit_reach::report::run_stem(&csv);
             let files = tacit_reach::report::plot_series(&series, &stem, &dir, period, colormap)?;
             for f in files {
@@ -595,6 +653,7 @@ fn main() -> ExitCode {
     match main_inner(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
+            remove_created_dirs();
             eprintln!("error: {e:#}");
             if e.downcast_ref::<InputError>().is_some() {
                 ExitCode::from(2)

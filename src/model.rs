@@ -46,9 +46,11 @@ pub(crate) fn check_range(
         Ok(())
     } else {
         let low = if open_low { "<" } else { "<=" };
+        // Debug formatting keeps tiny and huge values short (1e-310, not
+        // three hundred zeros).
         Err(ModelError::new(
             field,
-            x,
+            format!("{x:?}"),
             format!("must be finite and {lo:e} {low} value <= {hi:e}"),
         ))
     }

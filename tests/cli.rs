@@ -102,8 +102,32 @@ fn bad_time_grid_is_refused() {
     // A step that does not divide the 2-s cycle into whole steps.
     refused(
         "run",
-        &["--dt", "0.0007"],
+        &["--dt", "0.0007", "--duration", "0.7"],
         &["sim.control_period", "whole steps"],
+    );
+    // A duration that is not a whole number of control periods.
+    refused(
+        "run",
+        &["--duration", "2.0004"],
+        &["sim.duration", "whole number"],
+    );
+    // Steps too small for ODE (1/h overflows): refused before ODE sees them.
+    refused(
+        "run",
+        &["--dt", "1e-310", "--duration", "1e-310"],
+        &["sim.control_period"],
+    );
+    refused(
+        "run",
+        &[
+            "--set",
+            "sim.substeps=10000",
+            "--dt",
+            "1e-6",
+            "--duration",
+            "1e-3",
+        ],
+        &["sim.substeps"],
     );
 }
 
@@ -262,6 +286,40 @@ fn replicate_writes_four_files_deterministically() {
         .filter(|f| f.starts_with('.'))
         .collect();
     assert!(leftovers.is_empty(), "{leftovers:?}");
+}
+
+#[test]
+fn a_failed_replication_leaves_nothing_behind() {
+    let dir = tempfile::tempdir().unwrap();
+    // The literal "output" integral with a high gain grows without bound: the
+    // tacit run diverges after PD has completed.
+    let o = reach(
+        &[
+            "replicate",
+            "--set",
+            "controller.integral=output",
+            "--set",
+            "controller.c=[5,5,5]",
+            "--set",
+            "sim.duration=40",
+            "--set",
+            "metrics.table_times=[2,10]",
+            "--out",
+            "new/results",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let msg = stderr(&o);
+    assert!(
+        msg.contains("the tacit run on ode") && msg.contains("diverged"),
+        "{msg}"
+    );
+    assert!(
+        files_in(dir.path()).is_empty(),
+        "{:?}",
+        files_in(dir.path())
+    );
 }
 
 #[test]

@@ -81,6 +81,28 @@ fn summary_is_the_same_whatever_the_jobs() {
     assert_eq!(std::fs::read_dir(a.join("runs")).unwrap().count(), 8);
 }
 
+/// The quick stepper draws from ODE's process-global random generator;
+/// quick-step runs take turns, so their results do not depend on the workers.
+#[test]
+fn quick_step_summary_is_the_same_whatever_the_jobs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = write_spec(
+        tmp.path(),
+        r#"
+controllers = "tacit"
+[base]
+set = ["sim.duration=6", "world.stepper=quick"]
+[[axis]]
+key = "controller.k"
+values = [60.0, 80.0, 100.0, 120.0]
+"#,
+    );
+    let (a, b) = (tmp.path().join("j1"), tmp.path().join("j2"));
+    ok(&sweep_cli(&spec, &a, &["--jobs", "1"]));
+    ok(&sweep_cli(&spec, &b, &["--jobs", "2"]));
+    assert_eq!(summary(&a), summary(&b));
+}
+
 #[test]
 fn a_killed_sweep_resumes_to_the_same_summary() {
     let tmp = tempfile::tempdir().unwrap();

@@ -61,6 +61,8 @@ pub struct OdeArm<'w> {
     turns: Vec<f64>,
     /// Last raw (wrapped) hinge angle read from ODE (rad).
     last_raw: Vec<f64>,
+    /// Hinge rates (rad/s) before the current step, for the unwrapping.
+    rate_before: Vec<f64>,
 }
 
 impl<'w> OdeArm<'w> {
@@ -107,6 +109,7 @@ impl<'w> OdeArm<'w> {
             theta0: arm.initial_angles().to_vec(),
             turns: vec![0.0; n],
             last_raw: vec![0.0; n],
+            rate_before: vec![0.0; n],
         })
     }
 
@@ -140,6 +143,9 @@ impl Engine for OdeArm<'_> {
     }
 
     fn step(&mut self, tau: &[f64], dt: f64) -> Result<(), EngineError> {
+        for (r, h) in self.rate_before.iter_mut().zip(&self.hinges) {
+            *r = h.angle_rate();
+        }
         for (h, t) in self.hinges.iter().zip(tau) {
             h.add_torque(*t)?;
         }
@@ -147,16 +153,15 @@ impl Engine for OdeArm<'_> {
             Stepper::Step => self.world.step(dt)?,
             Stepper::Quick => self.world.quick_step(dt)?,
         }
-        // ODE wraps the hinge angle into [-pi, pi]; a joint moves far less than
-        // pi in one step, so a jump of more than pi is a wrap, counted in turns.
+        // ODE wraps the hinge angle into [-pi, pi]. The true change over the
+        // step is close to rate * dt (exact to O(dt^2)); the wrapped change
+        // differs from it by whole turns, which are counted. This holds at
+        // any rate, not only below pi per step.
         for i in 0..self.hinges.len() {
             let raw = self.hinges[i].angle();
-            let d = raw - self.last_raw[i];
-            if d > std::f64::consts::PI {
-                self.turns[i] -= 1.0;
-            } else if d < -std::f64::consts::PI {
-                self.turns[i] += 1.0;
-            }
+            let wrapped = raw - self.last_raw[i];
+            let predicted = 0.5 * (self.rate_before[i] + self.hinges[i].angle_rate()) * dt;
+            self.turns[i] += ((predicted - wrapped) / std::f64::consts::TAU).round();
             self.last_raw[i] = raw;
         }
         Ok(())

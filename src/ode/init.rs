@@ -3,7 +3,7 @@
 
 use std::cell::Cell;
 use std::ffi::{c_char, c_int, CStr};
-use std::sync::Once;
+use std::sync::{Mutex, MutexGuard, Once};
 
 static INIT: Once = Once::new();
 
@@ -113,14 +113,38 @@ pub fn send_message(errnum: i32, text: &str) {
     unsafe { ode_sys::dMessage(errnum, c"%s".as_ptr(), text.as_ptr()) };
 }
 
+/// Serialises every use of ODE's process-global random generator (`dRand`,
+/// which `dWorldQuickStep` draws from and which is not thread-safe), so that
+/// no two threads touch it at once.
+pub(crate) static RANDOM: Mutex<()> = Mutex::new(());
+
+/// Held for a whole quick-step run (see [`quick_step_run`]).
+static QUICK_RUN: Mutex<()> = Mutex::new(());
+
+pub(crate) fn lock_random() -> MutexGuard<'static, ()> {
+    RANDOM.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Makes runs that use the quick stepper take turns, process-wide: hold the
+/// guard for the whole run, and set the seed at its start. Each run then draws
+/// ODE's random numbers alone, in the same order, so its result does not
+/// depend on how many other runs go on in other threads. (`dWorldStep`, the
+/// default, uses no random numbers and needs none of this.) Do not take it
+/// twice in one thread.
+pub fn quick_step_run() -> MutexGuard<'static, ()> {
+    QUICK_RUN.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 /// Sets ODE's process-global random seed (`dRandSetSeed`).
 ///
 /// `dWorldQuickStep` reorders constraints at random from this generator, so a
 /// quick-step run is reproducible only from a known seed, and runs that step
-/// with the quick stepper in several threads at once share (and race on) the
-/// one generator. `dWorldStep`, the default, uses no random numbers.
+/// with the quick stepper in several threads at once would interleave their
+/// draws (see [`quick_step_run`]). `dWorldStep`, the default, uses no random
+/// numbers.
 pub fn set_random_seed(seed: u64) {
     init();
+    let _random = lock_random();
     // The C type is unsigned long (64 bits on the platforms Debian's libode
     // targets that this crate supports); truncation elsewhere is harmless.
     // SAFETY: ODE is initialised; dRandSetSeed only stores the value.

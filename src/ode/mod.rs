@@ -57,10 +57,12 @@ mod world;
 
 pub use body::Body;
 pub use error::OdeError;
-pub use init::{configuration, has_configuration, init, send_message, set_random_seed};
+pub use init::{
+    configuration, has_configuration, init, quick_step_run, send_message, set_random_seed,
+};
 pub use joint::{Hinge, MAX_TORQUE};
 pub use mass::{Mass, INERTIA_RANGE, MASS_RANGE};
-pub use world::{World, MAX_POSITION, MAX_SPEED, MAX_STEP};
+pub use world::{World, MAX_POSITION, MAX_SPEED, MAX_STEP, MIN_STEP};
 
 /// A 3-vector in world coordinates (m, m/s, rad/s or N m, as documented per method).
 pub type Vec3 = [f64; 3];

@@ -58,6 +58,15 @@ extern "C" {
     ) -> c_int;
 }
 
+/// What the C loops report when a joint rate passes 1e4 rad/s, or a torque
+/// 1e9 N m: they stop before ODE could abort.
+const C_LOOP_DIVERGED: OdeError = OdeError::StateOutOfRange {
+    body: 0,
+    what: "joint rate (rad/s) or torque (N m) in the C loop",
+    value: f64::INFINITY,
+    limit: 1e4,
+};
+
 /// The chain's parameters, per segment (all slices of equal length), already
 /// scaled: the values that reach ODE.
 #[derive(Debug, Clone)]
@@ -117,7 +126,15 @@ impl ChainParams<'_> {
         // The reference builds with the same checked values the wrapper accepts.
         for i in 0..n {
             super::Mass::diagonal(self.mass[i], [self.inertia[i]; 3])?;
+            in_range("segment length (m)", self.length[i], 1e-6, 100.0)?;
+            in_range("centre-of-mass fraction", self.com_fraction[i], 0.0, 1.0)?;
+            in_range("initial angle (rad)", self.theta0[i], -10.0, 10.0)?;
         }
+        for g in self.gravity {
+            in_range("gravity (m/s^2)", g, -1e3, 1e3)?;
+        }
+        in_range("ERP", self.erp, 0.0, 1.0)?;
+        in_range("CFM", self.cfm, 0.0, 1e6)?;
         Ok(HcParams {
             n: n as c_int,
             length: self.length.as_ptr(),
@@ -133,12 +150,25 @@ impl ChainParams<'_> {
     }
 }
 
+/// Checks `lo <= x <= hi` (and so that `x` is finite).
+fn in_range(what: &'static str, x: f64, lo: f64, hi: f64) -> Result<(), OdeError> {
+    if x >= lo && x <= hi {
+        Ok(())
+    } else {
+        Err(OdeError::OutOfRange {
+            what,
+            value: x,
+            allowed: "the range of the C reference (see its documentation)",
+        })
+    }
+}
+
 fn check_dt(dt: f64) -> Result<(), OdeError> {
-    if !(dt.is_finite() && dt > 0.0 && dt <= super::MAX_STEP) {
+    if !(dt.is_finite() && (super::MIN_STEP..=super::MAX_STEP).contains(&dt)) {
         return Err(OdeError::OutOfRange {
             what: "step size (s)",
             value: dt,
-            allowed: "0 < dt <= 10",
+            allowed: "1e-9 <= dt <= 10",
         });
     }
     Ok(())
@@ -167,6 +197,18 @@ pub fn run_controlled(
             });
         }
     }
+    in_range("k (N/m)", ctl.k, 0.0, 1e9)?;
+    for i in 0..n {
+        in_range("A (N m/rad)", ctl.a[i], 0.0, 1e9)?;
+        in_range("B (N m s/rad)", ctl.b[i], 0.0, 1e9)?;
+        in_range("C (1/s)", ctl.c[i], 0.0, 1e9)?;
+        in_range("neutral angle (rad)", ctl.neutral[i], -10.0, 10.0)?;
+    }
+    for x in ctl.target_center {
+        in_range("target centre (m)", x, -1e3, 1e3)?;
+    }
+    in_range("target amplitude (m)", ctl.target_amplitude, 0.0, 1e3)?;
+    in_range("target frequency (Hz)", ctl.target_frequency, 1e-9, 1e3)?;
     let c = HcController {
         k: ctl.k,
         a: ctl.a.as_ptr(),
@@ -188,12 +230,7 @@ pub fn run_controlled(
     // doubles, and the masses passed the wrapper's checks.
     let rc = unsafe { hc_run_controlled(&raw, &c, dt, steps, out.as_mut_ptr()) };
     if rc == -2 {
-        return Err(OdeError::StateOutOfRange {
-            body: 0,
-            what: "joint rate (rad/s) in the C loop",
-            value: f64::INFINITY,
-            limit: 1e4,
-        });
+        return Err(C_LOOP_DIVERGED);
     }
     if rc != 0 {
         return Err(OdeError::Ode {
@@ -205,7 +242,9 @@ pub fn run_controlled(
 
 /// Runs the C reference: `torques.len() / n` control periods of `substeps` ODE
 /// steps of `dt` (s), torque row k held over period k. Returns the recorded
-/// state, [`VALUES_PER_JOINT`] values per joint per period.
+/// state, [`VALUES_PER_JOINT`] values per joint per period. Every value is
+/// checked first; the loop stops with an error when a joint rate passes
+/// 1e4 rad/s, before ODE could abort.
 pub fn run_chain(
     p: &ChainParams<'_>,
     dt: f64,
@@ -222,10 +261,15 @@ pub fn run_chain(
             allowed: ">= 1",
         });
     }
-    if torques.len() % n != 0 || torques.iter().any(|t| !t.is_finite()) {
-        return Err(OdeError::NotFinite {
-            what: "torque sequence (finite, a multiple of the joint count)",
+    if torques.len() % n != 0 {
+        return Err(OdeError::OutOfRange {
+            what: "torque sequence length",
+            value: torques.len() as f64,
+            allowed: "a multiple of the joint count",
         });
+    }
+    for t in torques {
+        in_range("torque (N m)", *t, -super::MAX_TORQUE, super::MAX_TORQUE)?;
     }
     let steps = torques.len() / n;
     let mut out = vec![0.0; steps * n * VALUES_PER_JOINT];
@@ -243,6 +287,9 @@ pub fn run_chain(
             out.as_mut_ptr(),
         )
     };
+    if rc == -2 {
+        return Err(C_LOOP_DIVERGED);
+    }
     if rc != 0 {
         return Err(OdeError::Ode { call: "hc_run" });
     }

@@ -5,6 +5,9 @@ use super::{check_finite, check_finite3, init, Body, Hinge, OdeError, Vec3};
 
 /// Largest step size (s) the wrapper passes to ODE.
 pub const MAX_STEP: f64 = 10.0;
+/// Smallest step size (s) the wrapper passes to ODE: ODE divides by the step,
+/// and a step of 1e-310 s aborts it in `dNormalize4` even for a body at rest.
+pub const MIN_STEP: f64 = 1e-9;
 /// Largest body speed (m/s) and angular speed (rad/s) with which a world may
 /// be stepped, and largest distance of a body from the origin (m). Within these
 /// bounds, and with the bounded masses, torques and steps the wrapper accepts,
@@ -194,11 +197,11 @@ impl World {
     /// Checks the step size and the state of every body before a step.
     fn check_step(&self, dt: f64) -> Result<(), OdeError> {
         check_finite("step size", dt)?;
-        if dt <= 0.0 || dt > MAX_STEP {
+        if !(MIN_STEP..=MAX_STEP).contains(&dt) {
             return Err(OdeError::OutOfRange {
                 what: "step size (s)",
                 value: dt,
-                allowed: "0 < dt <= 10",
+                allowed: "1e-9 <= dt <= 10",
             });
         }
         for (i, body) in self.bodies.borrow().iter().enumerate() {
@@ -247,7 +250,9 @@ impl World {
     pub fn quick_step(&self, dt: f64) -> Result<(), OdeError> {
         self.check_step(dt)?;
         init();
-        // SAFETY: as in `step`.
+        // The quick stepper draws from ODE's global random generator.
+        let _random = super::init::lock_random();
+        // SAFETY: as in `step`; the generator is locked.
         let ok = unsafe { ode_sys::dWorldQuickStep(self.id, dt) };
         if ok == 0 {
             return Err(OdeError::Ode {
