@@ -10,9 +10,10 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use tacit_reach::config::{Config, ControllerKind};
 use tacit_reach::control::IntegralMode;
 use tacit_reach::driver;
+use tacit_reach::engine::ode_arm::reference_params;
 use tacit_reach::engine::{Integrator, OdeArm, RigidArm};
 use tacit_reach::kinematics::Kinematics;
-use tacit_reach::ode::reference::{run_controlled, ChainParams, ControllerParams};
+use tacit_reach::ode::reference::{run_controlled, ControllerParams};
 use tacit_reach::ode::World;
 
 fn paper_run(c: &mut Criterion) {
@@ -35,17 +36,7 @@ fn paper_run(c: &mut Criterion) {
         })
     });
 
-    let chain = ChainParams {
-        length: arm.lengths(),
-        mass: arm.masses(),
-        inertia: arm.inertias(),
-        com_fraction: arm.com_fractions(),
-        theta0: arm.initial_angles(),
-        gravity: [settings.gravity[0], settings.gravity[1], 0.0],
-        erp: settings.erp,
-        cfm: settings.cfm,
-        quick_step: false,
-    };
+    let chain = reference_params(&arm, &settings);
     let ctl = ControllerParams {
         k: gains.k,
         a: &gains.a,

@@ -1,34 +1,48 @@
-/* See hinge_chain.h. The call order here is the contract that the Rust arm
- * builder (src/engine/ode_arm.rs) follows, so that both produce the same bits. */
+/* See hinge_chain.h. The call order in build_chain is the contract that the
+ * Rust arm builder (src/engine/ode_arm.rs) follows, so that both produce the
+ * same bits. */
 #include "hinge_chain.h"
 
 #include <math.h>
 #include <ode/ode.h>
 
-int hc_run(const hc_params *p, double dt, int substeps, size_t steps,
-           const double *torques, double *out)
-{
-    if (!p || p->n < 1 || p->n > HC_MAX_SEGMENTS || !(dt > 0) || substeps < 1 || !torques || !out)
-        return -1;
+/* The limits of the Rust driver: past them a run has diverged, and a further
+ * step could make ODE abort. */
+#define HC_MAX_RATE 1e4   /* rad/s */
+#define HC_MAX_TORQUE 1e9 /* N m */
 
-    const int n = p->n;
-    dWorldID world = dWorldCreate();
-    /* ODE's default stepping implementation is process-global and not
-     * thread-safe; a world of its own lets references run in parallel. */
-    dThreadingImplementationID threading = dThreadingAllocateSelfThreadedImplementation();
-    if (!threading) {
-        dWorldDestroy(world);
-        return -1;
-    }
-    dWorldSetStepThreadingImplementation(world, dThreadingImplementationGetFunctions(threading), threading);
-    dWorldSetGravity(world, p->gravity[0], p->gravity[1], p->gravity[2]);
-    dWorldSetERP(world, p->erp);
-    dWorldSetCFM(world, p->cfm);
-
+typedef struct {
+    dWorldID world;
+    dThreadingImplementationID threading;
     dBodyID body[HC_MAX_SEGMENTS];
     dJointID joint[HC_MAX_SEGMENTS];
-    double joint_x[HC_MAX_SEGMENTS], joint_y[HC_MAX_SEGMENTS];
+} chain;
 
+static void free_chain(chain *c)
+{
+    dWorldDestroy(c->world);
+    dThreadingFreeImplementation(c->threading);
+}
+
+/* Builds the chain of `p` in a new world. Returns 0, or -1 on failure. */
+static int build_chain(const hc_params *p, chain *c)
+{
+    const int n = p->n;
+    c->world = dWorldCreate();
+    /* ODE's default stepping implementation is process-global and not
+     * thread-safe; a world of its own lets references run in parallel. */
+    c->threading = dThreadingAllocateSelfThreadedImplementation();
+    if (!c->threading) {
+        dWorldDestroy(c->world);
+        return -1;
+    }
+    dWorldSetStepThreadingImplementation(
+        c->world, dThreadingImplementationGetFunctions(c->threading), c->threading);
+    dWorldSetGravity(c->world, p->gravity[0], p->gravity[1], p->gravity[2]);
+    dWorldSetERP(c->world, p->erp);
+    dWorldSetCFM(c->world, p->cfm);
+
+    double joint_x[HC_MAX_SEGMENTS], joint_y[HC_MAX_SEGMENTS];
     /* Rest geometry: phi is the absolute segment angle from the downward vertical. */
     double phi = 0.0, px = 0.0, py = 0.0;
     for (int i = 0; i < n; i++) {
@@ -39,52 +53,68 @@ int hc_run(const hc_params *p, double dt, int substeps, size_t steps,
         joint_x[i] = px;
         joint_y[i] = py;
 
-        body[i] = dBodyCreate(world);
+        c->body[i] = dBodyCreate(c->world);
         dMass m;
         dMassSetParameters(&m, p->mass[i], 0.0, 0.0, 0.0,
                            p->inertia[i], p->inertia[i], p->inertia[i], 0.0, 0.0, 0.0);
-        dBodySetMass(body[i], &m);
-        dBodySetPosition(body[i], px + d * ux, py + d * uy, 0.0);
+        dBodySetMass(c->body[i], &m);
+        dBodySetPosition(c->body[i], px + d * ux, py + d * uy, 0.0);
 
         px = px + p->length[i] * ux;
         py = py + p->length[i] * uy;
     }
     for (int i = 0; i < n; i++) {
-        joint[i] = dJointCreateHinge(world, 0);
-        dJointAttach(joint[i], body[i], i > 0 ? body[i - 1] : 0);
-        dJointSetHingeAnchor(joint[i], joint_x[i], joint_y[i], 0.0);
-        dJointSetHingeAxis(joint[i], 0.0, 0.0, 1.0);
+        c->joint[i] = dJointCreateHinge(c->world, 0);
+        dJointAttach(c->joint[i], c->body[i], i > 0 ? c->body[i - 1] : 0);
+        dJointSetHingeAnchor(c->joint[i], joint_x[i], joint_y[i], 0.0);
+        dJointSetHingeAxis(c->joint[i], 0.0, 0.0, 1.0);
     }
+    return 0;
+}
+
+/* Whether some joint of the chain moves faster than HC_MAX_RATE. */
+static int diverged(const chain *c, int n)
+{
+    for (int i = 0; i < n; i++)
+        if (!(fabs(dJointGetHingeAngleRate(c->joint[i])) <= HC_MAX_RATE))
+            return 1;
+    return 0;
+}
+
+int hc_run(const hc_params *p, double dt, int substeps, size_t steps,
+           const double *torques, double *out)
+{
+    if (!p || p->n < 1 || p->n > HC_MAX_SEGMENTS || !(dt > 0) || substeps < 1 || !torques || !out)
+        return -1;
+    const int n = p->n;
+    chain c;
+    if (build_chain(p, &c) != 0)
+        return -1;
 
     for (size_t k = 0; k < steps; k++) {
         for (int s = 0; s < substeps; s++) {
-            /* Diverged: stop before a runaway state makes ODE abort. */
-            for (int i = 0; i < n; i++) {
-                if (!(fabs(dJointGetHingeAngleRate(joint[i])) <= 1e4)) {
-                    dWorldDestroy(world);
-                    dThreadingFreeImplementation(threading);
-                    return -2;
-                }
+            if (diverged(&c, n)) {
+                free_chain(&c);
+                return -2;
             }
             for (int i = 0; i < n; i++)
-                dJointAddHingeTorque(joint[i], torques[k * (size_t)n + (size_t)i]);
+                dJointAddHingeTorque(c.joint[i], torques[k * (size_t)n + (size_t)i]);
             if (p->quick_step)
-                dWorldQuickStep(world, dt);
+                dWorldQuickStep(c.world, dt);
             else
-                dWorldStep(world, dt);
+                dWorldStep(c.world, dt);
         }
         double *row = out + k * (size_t)n * HC_VALUES_PER_JOINT;
         for (int i = 0; i < n; i++) {
-            const dReal *pos = dBodyGetPosition(body[i]);
-            row[HC_VALUES_PER_JOINT * i + 0] = dJointGetHingeAngle(joint[i]);
-            row[HC_VALUES_PER_JOINT * i + 1] = dJointGetHingeAngleRate(joint[i]);
+            const dReal *pos = dBodyGetPosition(c.body[i]);
+            row[HC_VALUES_PER_JOINT * i + 0] = dJointGetHingeAngle(c.joint[i]);
+            row[HC_VALUES_PER_JOINT * i + 1] = dJointGetHingeAngleRate(c.joint[i]);
             row[HC_VALUES_PER_JOINT * i + 2] = pos[0];
             row[HC_VALUES_PER_JOINT * i + 3] = pos[1];
         }
     }
 
-    dWorldDestroy(world);
-    dThreadingFreeImplementation(threading);
+    free_chain(&c);
     return 0;
 }
 
@@ -93,60 +123,27 @@ int hc_run_controlled(const hc_params *p, const hc_controller *ctl, double dt,
 {
     if (!p || !ctl || p->n < 1 || p->n > HC_MAX_SEGMENTS || !(dt > 0) || !final_theta)
         return -1;
-
     const int n = p->n;
-    dWorldID world = dWorldCreate();
-    dThreadingImplementationID threading = dThreadingAllocateSelfThreadedImplementation();
-    if (!threading) {
-        dWorldDestroy(world);
+    chain c;
+    if (build_chain(p, &c) != 0)
         return -1;
-    }
-    dWorldSetStepThreadingImplementation(world, dThreadingImplementationGetFunctions(threading), threading);
-    dWorldSetGravity(world, p->gravity[0], p->gravity[1], p->gravity[2]);
-    dWorldSetERP(world, p->erp);
-    dWorldSetCFM(world, p->cfm);
-
-    dBodyID body[HC_MAX_SEGMENTS];
-    dJointID joint[HC_MAX_SEGMENTS];
-    double joint_x[HC_MAX_SEGMENTS], joint_y[HC_MAX_SEGMENTS];
-    double phi = 0.0, px = 0.0, py = 0.0;
-    for (int i = 0; i < n; i++) {
-        phi = phi + p->theta0[i];
-        const double ux = sin(phi), uy = -cos(phi);
-        const double d = p->com[i] * p->length[i];
-        joint_x[i] = px;
-        joint_y[i] = py;
-        body[i] = dBodyCreate(world);
-        dMass m;
-        dMassSetParameters(&m, p->mass[i], 0.0, 0.0, 0.0,
-                           p->inertia[i], p->inertia[i], p->inertia[i], 0.0, 0.0, 0.0);
-        dBodySetMass(body[i], &m);
-        dBodySetPosition(body[i], px + d * ux, py + d * uy, 0.0);
-        px = px + p->length[i] * ux;
-        py = py + p->length[i] * uy;
-    }
-    for (int i = 0; i < n; i++) {
-        joint[i] = dJointCreateHinge(world, 0);
-        dJointAttach(joint[i], body[i], i > 0 ? body[i - 1] : 0);
-        dJointSetHingeAnchor(joint[i], joint_x[i], joint_y[i], 0.0);
-        dJointSetHingeAxis(joint[i], 0.0, 0.0, 1.0);
-    }
 
     double theta[HC_MAX_SEGMENTS], omega[HC_MAX_SEGMENTS], u[HC_MAX_SEGMENTS];
     double acc[HC_MAX_SEGMENTS] = {0};
     const double two_pi = 6.283185307179586;
     for (size_t k = 0; k < steps; k++) {
         const double t = (double)k * dt;
-        for (int i = 0; i < n; i++) {
-            theta[i] = p->theta0[i] + dJointGetHingeAngle(joint[i]);
-            omega[i] = dJointGetHingeAngleRate(joint[i]);
-            if (!(fabs(omega[i]) <= 1e4)) { /* diverged: stop before ODE aborts */
-                dWorldDestroy(world);
-                dThreadingFreeImplementation(threading);
-                return -2;
-            }
+        if (diverged(&c, n)) {
+            free_chain(&c);
+            return -2;
         }
-        /* Fingertip, and each segment's J^T contribution, tip inwards. */
+        for (int i = 0; i < n; i++) {
+            theta[i] = p->theta0[i] + dJointGetHingeAngle(c.joint[i]);
+            omega[i] = dJointGetHingeAngleRate(c.joint[i]);
+        }
+        /* Fingertip, and each segment's J^T contribution, tip inwards: the
+         * same operations, in the same order, as src/kinematics.rs and
+         * src/control.rs. */
         double tipx = 0.0, tipy = 0.0, ph = 0.0;
         for (int i = 0; i < n; i++) {
             ph += theta[i];
@@ -171,19 +168,17 @@ int hc_run_controlled(const hc_params *p, const hc_controller *ctl, double dt,
                 tau = u[i] + ctl->c[i] * acc[i];
                 acc[i] += (ctl->integral == 1 ? u[i] : tau) * dt;
             }
-            if (!(fabs(tau) <= 1e9)) { /* diverged (or a NaN gain): stop */
-                dWorldDestroy(world);
-                dThreadingFreeImplementation(threading);
+            if (!(fabs(tau) <= HC_MAX_TORQUE)) { /* diverged (or a NaN gain): stop */
+                free_chain(&c);
                 return -2;
             }
-            dJointAddHingeTorque(joint[i], tau);
+            dJointAddHingeTorque(c.joint[i], tau);
         }
-        dWorldStep(world, dt);
+        dWorldStep(c.world, dt);
     }
     for (int i = 0; i < n; i++)
-        final_theta[i] = p->theta0[i] + dJointGetHingeAngle(joint[i]);
+        final_theta[i] = p->theta0[i] + dJointGetHingeAngle(c.joint[i]);
 
-    dWorldDestroy(world);
-    dThreadingFreeImplementation(threading);
+    free_chain(&c);
     return 0;
 }

@@ -4,10 +4,10 @@
 use std::f64::consts::PI;
 
 use tacit_reach::config::Config;
-use tacit_reach::engine::ode_arm::{OdeSettings, Stepper};
+use tacit_reach::engine::ode_arm::{reference_params, OdeSettings, Stepper};
 use tacit_reach::engine::{Engine, OdeArm};
 use tacit_reach::model::Arm;
-use tacit_reach::ode::reference::{run_chain, ChainParams, VALUES_PER_JOINT};
+use tacit_reach::ode::reference::{run_chain, VALUES_PER_JOINT};
 use tacit_reach::ode::{has_configuration, set_random_seed, Mass, OdeError, World};
 
 const G: f64 = 9.81;
@@ -268,23 +268,7 @@ fn compare_with_reference(stepper: Stepper, substeps: u32) {
 
     // The quick stepper reorders constraints from ODE's global generator.
     set_random_seed(0);
-    let reference = run_chain(
-        &ChainParams {
-            length: arm.lengths(),
-            mass: arm.masses(),
-            inertia: arm.inertias(),
-            com_fraction: arm.com_fractions(),
-            theta0: arm.initial_angles(),
-            gravity: [settings.gravity[0], settings.gravity[1], 0.0],
-            erp: settings.erp,
-            cfm: settings.cfm,
-            quick_step: stepper == Stepper::Quick,
-        },
-        dt,
-        substeps,
-        &tau,
-    )
-    .unwrap();
+    let reference = run_chain(&reference_params(&arm, &settings), dt, substeps, &tau).unwrap();
 
     set_random_seed(0);
     let world = World::new();
@@ -367,17 +351,7 @@ fn c_controller_loop_matches_rust_driver() {
     for kind in [ControllerKind::Pd, ControllerKind::Tacit] {
         let settings = config.ode_settings();
         let c_final = run_controlled(
-            &ChainParams {
-                length: arm.lengths(),
-                mass: arm.masses(),
-                inertia: arm.inertias(),
-                com_fraction: arm.com_fractions(),
-                theta0: arm.initial_angles(),
-                gravity: [settings.gravity[0], settings.gravity[1], 0.0],
-                erp: settings.erp,
-                cfm: settings.cfm,
-                quick_step: false,
-            },
+            &reference_params(&arm, &settings),
             &ControllerParams {
                 k: gains.k,
                 a: &gains.a,

@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{Engine, EngineError};
 use crate::model::Arm;
+use crate::ode::reference::ChainParams;
 use crate::ode::{Body, Hinge, Mass, World};
 
 /// ODE's step function.
@@ -47,6 +48,22 @@ impl Default for OdeSettings {
             stepper: Stepper::Step,
             quick_iterations: 20,
         }
+    }
+}
+
+/// The parameters of the C reference (`crate::ode::reference`) that build the
+/// same chain as [`OdeArm::new`] does for `arm` and `settings`.
+pub fn reference_params<'a>(arm: &'a Arm, settings: &OdeSettings) -> ChainParams<'a> {
+    ChainParams {
+        length: arm.lengths(),
+        mass: arm.masses(),
+        inertia: arm.inertias(),
+        com_fraction: arm.com_fractions(),
+        theta0: arm.initial_angles(),
+        gravity: [settings.gravity[0], settings.gravity[1], 0.0],
+        erp: settings.erp,
+        cfm: settings.cfm,
+        quick_step: settings.stepper == Stepper::Quick,
     }
 }
 
