@@ -1,6 +1,12 @@
 //! Measurements taken while a run goes (nothing holds the trajectory): per
 //! window of one task cycle (2 s in the paper), the energy measures of SPEC.md
 //! section 2, the RMS tracking error and the vertical displacement.
+//!
+//! Everything is sampled on the control grid: the power of a control period is
+//! the held torque times the joint rate at its start (a rectangle rule). With
+//! one physics step per control period (the paper's 1 ms) that is the step's
+//! own rate; with several sub-steps the rate inside the period is not seen, so
+//! the energy integral is only as fine as the control period.
 
 use serde::{Deserialize, Serialize};
 
