@@ -7,7 +7,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::kinematics::Kinematics;
+use crate::kinematics::{Kinematics, Pose};
 
 /// What a controller observes at one control step.
 #[derive(Debug, Clone, Copy)]
@@ -18,8 +18,8 @@ pub struct Observation<'a> {
     pub theta: &'a [f64],
     /// Joint rates (rad/s).
     pub omega: &'a [f64],
-    /// Fingertip position (m), from the kinematics.
-    pub fingertip: [f64; 2],
+    /// The posture (segment directions and fingertip), from the kinematics.
+    pub pose: &'a Pose,
     /// Target position (m).
     pub target: [f64; 2],
 }
@@ -95,12 +95,10 @@ impl TacitController {
     /// The feedback torque u = -J^T k dx - A (theta - theta_n) - B thetadot (N m).
     fn feedback_torque(&mut self, obs: &Observation<'_>, kin: &Kinematics) {
         let g = &self.gains;
-        let dx = [
-            obs.fingertip[0] - obs.target[0],
-            obs.fingertip[1] - obs.target[1],
-        ];
+        let tip = obs.pose.fingertip();
+        let dx = [tip[0] - obs.target[0], tip[1] - obs.target[1]];
         let force = [-g.k * dx[0], -g.k * dx[1]];
-        kin.jacobian_transpose_times(obs.theta, force, &mut self.feedback);
+        kin.jacobian_transpose_at(obs.pose, force, &mut self.feedback);
         for i in 0..self.feedback.len() {
             self.feedback[i] += -g.a[i] * (obs.theta[i] - g.neutral[i]) - g.b[i] * obs.omega[i];
         }
@@ -148,13 +146,19 @@ mod tests {
         Kinematics::new(&[0.31, 0.27, 0.10])
     }
 
+    /// The pose of `theta`, leaked so that observations can borrow it.
+    fn pose_of(theta: &[f64]) -> &'static Pose {
+        let mut pose = kin().new_pose();
+        kin().set_pose(theta, &mut pose);
+        Box::leak(Box::new(pose))
+    }
+
     fn obs_at<'a>(theta: &'a [f64], omega: &'a [f64], target: [f64; 2]) -> Observation<'a> {
-        let tip = kin().fingertip(theta);
         Observation {
             t: 0.0,
             theta,
             omega,
-            fingertip: [tip[0], tip[1]],
+            pose: pose_of(theta),
             target,
         }
     }
@@ -163,8 +167,8 @@ mod tests {
     fn zero_error_and_rates_give_zero_torque() {
         let theta = [0.0, std::f64::consts::FRAC_PI_2, 0.0];
         let omega = [0.0; 3];
-        let tip = kin().fingertip(&theta);
-        let obs = obs_at(&theta, &omega, [tip[0], tip[1]]);
+        let tip = pose_of(&theta).fingertip();
+        let obs = obs_at(&theta, &omega, tip);
         for mut c in [
             TacitController::pd(gains()),
             TacitController::tacit(gains(), IntegralMode::Feedback),

@@ -209,6 +209,7 @@ where
     let mut theta = vec![0.0; n];
     let mut omega = vec![0.0; n];
     let mut tau = vec![0.0; n];
+    let mut pose = kin.new_pose();
     let dt = timing.control_period;
     let h = timing.physics_step();
     let steps = timing.steps();
@@ -225,12 +226,12 @@ where
             // The final state is checked, not controlled.
             break;
         }
-        let tip = kin.fingertip(&theta);
+        kin.set_pose(&theta, &mut pose);
         let obs = Observation {
             t,
             theta: &theta,
             omega: &omega,
-            fingertip: [tip[0], tip[1]],
+            pose: &pose,
             target: target.position(t),
         };
         controller.torque(&obs, kin, dt, &mut tau);
@@ -240,7 +241,7 @@ where
         let sample = Sample {
             step: k,
             t,
-            fingertip: obs.fingertip,
+            fingertip: pose.fingertip(),
             target: obs.target,
             theta: &theta,
             omega: &omega,

@@ -6,6 +6,24 @@
 
 use nalgebra::{DMatrix, Vector2};
 
+/// The chain in one posture: cos and sin of each segment's absolute angle
+/// phi_i, and the fingertip (m). Computed once per control step
+/// ([`Kinematics::set_pose`]) and shared by everything that needs the
+/// posture, so that the trigonometry is done once.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Pose {
+    cos: Vec<f64>,
+    sin: Vec<f64>,
+    tip: [f64; 2],
+}
+
+impl Pose {
+    /// The fingertip position (m).
+    pub fn fingertip(&self) -> [f64; 2] {
+        self.tip
+    }
+}
+
 /// The kinematic chain: segment lengths (m).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Kinematics {
@@ -28,6 +46,44 @@ impl Kinematics {
     /// Segment lengths (m).
     pub fn lengths(&self) -> &[f64] {
         &self.lengths
+    }
+
+    /// A pose for this chain (its values are set by [`Kinematics::set_pose`]).
+    pub fn new_pose(&self) -> Pose {
+        let n = self.joints();
+        Pose {
+            cos: vec![1.0; n],
+            sin: vec![0.0; n],
+            tip: [0.0; 2],
+        }
+    }
+
+    /// Sets `pose` to joint angles `theta` (rad), without allocating.
+    pub fn set_pose(&self, theta: &[f64], pose: &mut Pose) {
+        let mut phi = 0.0;
+        let mut tip = [0.0; 2];
+        for i in 0..self.joints() {
+            phi += theta[i];
+            let (s, c) = f64::sin_cos(phi);
+            pose.sin[i] = s;
+            pose.cos[i] = c;
+            let l = self.lengths[i];
+            tip[0] += l * s;
+            tip[1] += -l * c;
+        }
+        pose.tip = tip;
+    }
+
+    /// `out = J^T f` at `pose`, as [`Kinematics::jacobian_transpose_times`]
+    /// but with the posture's trigonometry already done.
+    pub fn jacobian_transpose_at(&self, pose: &Pose, f: [f64; 2], out: &mut [f64]) {
+        let n = self.joints();
+        for i in 0..n {
+            out[i] = self.lengths[i] * (pose.cos[i] * f[0] + pose.sin[i] * f[1]);
+        }
+        for i in (0..n.saturating_sub(1)).rev() {
+            out[i] += out[i + 1];
+        }
     }
 
     /// Fingertip position (m) for joint angles `theta` (rad).
@@ -119,6 +175,21 @@ mod tests {
         for i in 0..3 {
             approx::assert_abs_diff_eq!(out[i], expect[i], epsilon = 1e-14);
         }
+    }
+
+    #[test]
+    fn pose_agrees_with_the_direct_functions() {
+        let k = Kinematics::new(&[0.31, 0.27, 0.10]);
+        let theta = [0.2, 1.1, -0.3];
+        let mut pose = k.new_pose();
+        k.set_pose(&theta, &mut pose);
+        let tip = k.fingertip(&theta);
+        approx::assert_abs_diff_eq!(pose.fingertip()[0], tip[0], epsilon = 1e-15);
+        approx::assert_abs_diff_eq!(pose.fingertip()[1], tip[1], epsilon = 1e-15);
+        let (mut a, mut b) = ([0.0; 3], [0.0; 3]);
+        k.jacobian_transpose_times(&theta, [3.0, -2.0], &mut a);
+        k.jacobian_transpose_at(&pose, [3.0, -2.0], &mut b);
+        assert_eq!(a, b);
     }
 
     #[test]

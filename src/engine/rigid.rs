@@ -20,8 +20,10 @@
 //! Inverse dynamics is the recursive Newton-Euler algorithm
 //! ([`PlanarChain::inverse_dynamics`]); the mass matrix is built column by
 //! column from it with zero rates and unit accelerations and no gravity;
-//! forward dynamics solves M qdd = tau - c - g by Cholesky. Every buffer is
-//! allocated when the chain is built: nothing is allocated per step.
+//! forward dynamics solves M qdd = tau - c - g by Cholesky. The segment
+//! directions (the only trigonometry) are computed once per evaluation and
+//! shared by all these passes. Every buffer is allocated when the chain is
+//! built: nothing is allocated per step.
 //!
 //! Against ODE: semi-implicit Euler at 1 ms follows ODE's `dWorldStep` on the
 //! paper's 60-s runs to about 1e-5 m of endpoint; RK4 differs from both by
@@ -31,7 +33,7 @@
 //! order in h and creeps over long runs (0.7 % at 10 s, 1.5 % at 20 s on a
 //! free triple-pendulum swing at 1 ms), where ODE's stayed within 0.3 %.
 
-use nalgebra::{Cholesky, DMatrix, DVector, Vector2};
+use nalgebra::{DMatrix, DVector, Vector2};
 use serde::{Deserialize, Serialize};
 
 use super::{Engine, EngineError};
@@ -80,8 +82,10 @@ impl MechanicalEnergy {
 /// Scratch of the recursive Newton-Euler algorithm, one entry per segment.
 #[derive(Debug, Clone)]
 struct RneaScratch {
-    /// Segment direction u_i.
+    /// Segment direction u_i of the current pose ([`pose`]).
     u: Vec<Vector2<f64>>,
+    /// Segment normal e_i = du_i/dphi_i of the current pose.
+    e: Vec<Vector2<f64>>,
     /// Absolute angular acceleration of segment i (rad/s^2).
     alpha: Vec<f64>,
     /// Linear acceleration of the centre of mass of segment i (m/s^2).
@@ -148,6 +152,7 @@ impl PlanarChain {
             gravity: Vector2::new(gravity[0], gravity[1]),
             scratch: RneaScratch {
                 u: vec![Vector2::zeros(); n],
+                e: vec![Vector2::zeros(); n],
                 alpha: vec![0.0; n],
                 acc_com: vec![Vector2::zeros(); n],
             },
@@ -174,14 +179,16 @@ impl PlanarChain {
     /// rates `qd` (rad/s), gravity included: tau = M qdd + c + g.
     pub fn inverse_dynamics(&mut self, q: &[f64], qd: &[f64], qdd: &[f64], tau: &mut [f64]) {
         let g = self.gravity;
-        rnea(&self.p, &mut self.scratch, q, qd, qdd, g, tau);
+        pose(&mut self.scratch, q, self.p.lengths.len());
+        rnea(&self.p, &mut self.scratch, qd, qdd, g, tau);
     }
 
     /// The gravity torques g(q) (N m): what holds the chain still at `q`.
     pub fn gravity_torque(&mut self, q: &[f64], tau: &mut [f64]) {
         let g = self.gravity;
         let z = self.zeros.as_slice();
-        rnea(&self.p, &mut self.scratch, q, z, z, g, tau);
+        pose(&mut self.scratch, q, self.p.lengths.len());
+        rnea(&self.p, &mut self.scratch, z, z, g, tau);
     }
 
     /// The bias torques c(q, qd) + g(q) (N m): inverse dynamics at zero
@@ -189,13 +196,20 @@ impl PlanarChain {
     pub fn bias(&mut self, q: &[f64], qd: &[f64], tau: &mut [f64]) {
         let g = self.gravity;
         let z = self.zeros.as_slice();
-        rnea(&self.p, &mut self.scratch, q, qd, z, g, tau);
+        pose(&mut self.scratch, q, self.p.lengths.len());
+        rnea(&self.p, &mut self.scratch, qd, z, g, tau);
     }
 
     /// Writes the mass matrix M(q) (kg m^2, symmetric positive definite) into
     /// `out` (n x n), column j being the torques of a unit acceleration of
     /// joint j at rest without gravity.
     pub fn mass_matrix(&mut self, q: &[f64], out: &mut DMatrix<f64>) {
+        pose(&mut self.scratch, q, self.p.lengths.len());
+        self.mass_matrix_at_pose(out);
+    }
+
+    /// [`PlanarChain::mass_matrix`] at the pose already in the scratch.
+    fn mass_matrix_at_pose(&mut self, out: &mut DMatrix<f64>) {
         let n = self.joints();
         assert_eq!(out.shape(), (n, n), "the mass matrix is n x n");
         for j in 0..n {
@@ -204,7 +218,6 @@ impl PlanarChain {
             rnea(
                 &self.p,
                 &mut self.scratch,
-                q,
                 self.zeros.as_slice(),
                 self.unit.as_slice(),
                 Vector2::zeros(),
@@ -227,11 +240,13 @@ impl PlanarChain {
     ) -> Result<(), EngineError> {
         let n = self.joints();
         let g = self.gravity;
+        // One pose (the only trigonometry) serves the bias and every column
+        // of the mass matrix.
+        pose(&mut self.scratch, q, n);
         let z = self.zeros.as_slice();
         rnea(
             &self.p,
             &mut self.scratch,
-            q,
             qd,
             z,
             g,
@@ -240,21 +255,14 @@ impl PlanarChain {
         for i in 0..n {
             self.rhs[i] = tau[i] - self.rhs[i];
         }
-        // The mass matrix is moved into the decomposition and back, so that
-        // its storage is reused and nothing is allocated.
         let mut m = std::mem::replace(&mut self.mass, DMatrix::zeros(0, 0));
-        self.mass_matrix(q, &mut m);
-        match Cholesky::new(m) {
-            Some(chol) => {
-                chol.solve_mut(&mut self.rhs);
-                self.mass = chol.unpack_dirty();
-            }
-            None => {
-                self.mass = DMatrix::zeros(n, n);
-                return Err(EngineError::Other(format!(
-                    "rigid engine: the mass matrix at q = {q:?} is not positive definite"
-                )));
-            }
+        self.mass_matrix_at_pose(&mut m);
+        let solved = cholesky_solve(&mut m, self.rhs.as_mut_slice());
+        self.mass = m;
+        if !solved {
+            return Err(EngineError::Other(format!(
+                "rigid engine: the mass matrix at q = {q:?} is not positive definite"
+            )));
         }
         qdd.copy_from_slice(self.rhs.as_slice());
         Ok(())
@@ -289,6 +297,62 @@ impl PlanarChain {
     }
 }
 
+/// Solves `m x = b` in place (`b` becomes x) for a symmetric positive definite
+/// `m` (n x n), by Cholesky factorisation m = L L^T written into m's lower
+/// triangle. Returns false, leaving `b` unspecified, if a pivot is not
+/// positive. Hand-written because it is the hot path: for n = 3 it is a few
+/// dozen operations, with no allocation and no moves of the matrix.
+fn cholesky_solve(m: &mut DMatrix<f64>, b: &mut [f64]) -> bool {
+    let n = b.len();
+    for j in 0..n {
+        let mut d = m[(j, j)];
+        for k in 0..j {
+            d -= m[(j, k)] * m[(j, k)];
+        }
+        if d.is_nan() || d <= 0.0 {
+            return false;
+        }
+        let l = d.sqrt();
+        m[(j, j)] = l;
+        for i in (j + 1)..n {
+            let mut s = m[(i, j)];
+            for k in 0..j {
+                s -= m[(i, k)] * m[(j, k)];
+            }
+            m[(i, j)] = s / l;
+        }
+    }
+    // L y = b, then L^T x = y.
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= m[(i, k)] * b[k];
+        }
+        b[i] = s / m[(i, i)];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in (i + 1)..n {
+            s -= m[(k, i)] * b[k];
+        }
+        b[i] = s / m[(i, i)];
+    }
+    true
+}
+
+/// The directions u_i = (sin phi_i, -cos phi_i) and normals
+/// e_i = (cos phi_i, sin phi_i) of the first `n` segments at angles `q`.
+fn pose(s: &mut RneaScratch, q: &[f64], n: usize) {
+    assert!(q.len() >= n);
+    let mut phi = 0.0;
+    for i in 0..n {
+        phi += q[i];
+        let (sn, cs) = f64::sin_cos(phi);
+        s.u[i] = Vector2::new(sn, -cs);
+        s.e[i] = Vector2::new(cs, sn);
+    }
+}
+
 /// 2-D cross product a x b (the z component).
 fn cross(a: &Vector2<f64>, b: &Vector2<f64>) -> f64 {
     a[0] * b[1] - a[1] * b[0]
@@ -302,30 +366,25 @@ fn cross(a: &Vector2<f64>, b: &Vector2<f64>) -> f64 {
 /// joint i,
 ///   f_i = m_i (a_ci - g) + f_{i+1},
 ///   n_i = I_i alpha_i + n_{i+1} + d_i u_i x f_i + (l_i - d_i) u_i x f_{i+1},
-/// and tau_i = n_i.
+/// and tau_i = n_i. The pose (u_i, e_i) must be in the scratch ([`pose`]).
 fn rnea(
     p: &Params,
     s: &mut RneaScratch,
-    q: &[f64],
     qd: &[f64],
     qdd: &[f64],
     gravity: Vector2<f64>,
     tau: &mut [f64],
 ) {
     let n = p.lengths.len();
-    assert!(q.len() >= n && qd.len() >= n && qdd.len() >= n && tau.len() >= n);
-    let (mut phi, mut w, mut alpha) = (0.0, 0.0, 0.0);
+    assert!(qd.len() >= n && qdd.len() >= n && tau.len() >= n);
+    let (mut w, mut alpha) = (0.0, 0.0);
     let mut acc_joint = Vector2::zeros();
     for i in 0..n {
-        phi += q[i];
         w += qd[i];
         alpha += qdd[i];
-        let (sn, cs) = f64::sin_cos(phi);
-        let u = Vector2::new(sn, -cs);
-        let e = Vector2::new(cs, sn);
+        let (u, e) = (s.u[i], s.e[i]);
         // d^2/dt^2 (r u) = r (alpha e - w^2 u) for a point at distance r.
         let rel = e * alpha - u * (w * w);
-        s.u[i] = u;
         s.alpha[i] = alpha;
         s.acc_com[i] = acc_joint + rel * p.com[i];
         acc_joint += rel * p.lengths[i];
