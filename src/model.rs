@@ -169,6 +169,44 @@ impl Arm {
                 false,
             )?;
         }
+        // The spread of the segments' mobilities, as the ODE wrapper checks it
+        // at every step (crate::ode::MAX_MOBILITY_RATIO; the engine gives every
+        // segment the inertia [I, I, I]): refused here as bad input rather
+        // than at the first step.
+        let mut t_max = 0.0_f64; // max 1/m + lever^2 / I over the segments
+        let (mut m_max, mut i_max, mut i_min) = (0.0_f64, 0.0_f64, f64::INFINITY);
+        for (i, s) in config.segments.iter().enumerate() {
+            let m = s.mass * config.mass_scale;
+            let inertia = s.inertia * config.inertia_scale;
+            let proximal = s.com_fraction * s.length;
+            let distal = if i + 1 < n {
+                (1.0 - s.com_fraction) * s.length
+            } else {
+                0.0
+            };
+            let lever = proximal.max(distal);
+            t_max = t_max.max(1.0 / m + lever * lever / inertia);
+            m_max = m_max.max(m);
+            i_max = i_max.max(inertia);
+            i_min = i_min.min(inertia);
+        }
+        let limit = crate::ode::MAX_MOBILITY_RATIO;
+        let spreads = [
+            ("max(1/mass + lever^2/inertia) * max(mass)", t_max * m_max),
+            ("3 max(inertia) / min(inertia)", 3.0 * i_max / i_min),
+        ];
+        for (what, spread) in spreads {
+            if spread.is_nan() || spread > limit {
+                return Err(ModelError::new(
+                    "arm.segments",
+                    format!("{what} = {spread:e} (masses and inertias scaled, lever = distance from a centre of mass to a joint)"),
+                    format!(
+                        "must be <= {limit:e}: ODE cannot solve the joints of segments so light, \
+                         so small in inertia for their length, or so unlike each other"
+                    ),
+                ));
+            }
+        }
         for (i, a) in config.initial_angles_deg.iter().enumerate() {
             check_range(
                 &format!("arm.initial_angles_deg[{i}]"),
@@ -320,5 +358,24 @@ mod tests {
         let mut c = ArmConfig::paper();
         c.segments[2].inertia = 0.0;
         assert_eq!(Arm::new(c).unwrap_err().field, "arm.segments[2].inertia");
+    }
+
+    /// Found by tests/no_abort.rs: each value in range, but ODE aborted the
+    /// process at the first step (mass * lever^2 / inertia = 2.5e18).
+    #[test]
+    fn rejects_a_segment_ode_cannot_solve() {
+        let mut c = ArmConfig::paper();
+        c.mass_scale = 1.0;
+        c.segments[0].mass = 1e6;
+        c.segments[0].inertia = 1e-9;
+        c.segments[0].length = 100.0;
+        let e = Arm::new(c).unwrap_err();
+        assert_eq!(e.field, "arm.segments");
+        assert!(e.allowed.contains("<= 1e9"), "{e}");
+        // Each segment fine on its own, but 1e-9 kg m^2 beside 1e3 kg m^2.
+        let mut c = ArmConfig::paper();
+        c.segments[0].inertia = 1e-9;
+        c.segments[1].inertia = 1e3;
+        assert_eq!(Arm::new(c).unwrap_err().field, "arm.segments");
     }
 }

@@ -96,8 +96,18 @@ impl<'w> Body<'w> {
                 what: "body quaternion",
             });
         }
-        // SAFETY: live body; q is finite and of non-zero length, so ODE's
-        // normalisation cannot assert.
+        // ODE normalises with 1/sqrt(|q|^2): if |q|^2 overflows to infinity it
+        // silently stores q = 0, and the next step aborts in dNormalize4
+        // (`set_quaternion([1e200, 0, 0, 0])`, found by tests/no_abort.rs).
+        if norm2 > 1e300 {
+            return Err(OdeError::OutOfRange {
+                what: "body quaternion |q|^2",
+                value: norm2,
+                allowed: "1e-12 < |q|^2 <= 1e300",
+            });
+        }
+        // SAFETY: live body; q is finite and 1e-12 < |q|^2 <= 1e300, so ODE's
+        // normalisation neither asserts nor underflows or overflows to q = 0.
         unsafe { ode_sys::dBodySetQuaternion(self.id, q.as_ptr()) };
         Ok(())
     }

@@ -22,6 +22,30 @@ pub enum OdeError {
     /// A joint was asked to attach a body to itself.
     #[error("a joint cannot attach a body to itself")]
     SelfAttachment,
+    /// A hinge would close a loop of joints: a second hinge between the same
+    /// two bodies (or a body and the environment), or a chain of hinges back to
+    /// a body or the environment that the child already reaches.
+    #[error(
+        "a hinge between these bodies would close a kinematic loop; \
+         the wrapper supports trees of hinges only"
+    )]
+    ClosedLoop,
+    /// The hinged bodies' mobilities spread too far for ODE's solver to
+    /// resolve their constraints in double precision (see
+    /// [`crate::ode::MAX_MOBILITY_RATIO`]).
+    #[error(
+        "the {what} mobilities of the hinged bodies spread over {value:e} (body {most} \
+         most mobile, body {least} least), more than {limit:e}: ODE cannot solve their \
+         constraints in double precision (a body too light or too small in inertia for \
+         its distance to a hinge anchor, or beside a far heavier one)"
+    )]
+    IllConditioned {
+        what: &'static str,
+        value: f64,
+        limit: f64,
+        most: usize,
+        least: usize,
+    },
     /// A handle from one world was used with another world.
     #[error("{what} belongs to a different world")]
     ForeignWorld { what: &'static str },

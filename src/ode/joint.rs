@@ -1,5 +1,6 @@
 use std::marker::PhantomData;
 
+use super::world::MAX_POSITION;
 use super::{check_finite, check_finite3, OdeError, Vec3, World};
 
 /// Largest torque (N m) one call may add to a hinge.
@@ -23,11 +24,25 @@ impl<'w> Hinge<'w> {
         }
     }
 
-    /// Sets the anchor point (m, world frame). The hinge angle is zero in the
-    /// configuration of the bodies when the anchor and axis are set.
+    /// Sets the anchor point (m, world frame, at most [`MAX_POSITION`] from the
+    /// origin, like a body). The hinge angle is zero in the configuration of
+    /// the bodies when the anchor and axis are set.
     pub fn set_anchor(&self, p: Vec3) -> Result<(), OdeError> {
         check_finite3("hinge anchor", p)?;
-        // SAFETY: live joint of a live world.
+        let norm = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+        // A far anchor makes the lever arms of the constraint rows huge: with
+        // an anchor at 1e300 m the step's constraint matrix overflows to NaN,
+        // the angular velocity with it, and ODE aborts in dNormalize4 (found by
+        // tests/no_abort.rs). Bounded like body positions, the lever arms stay
+        // below 2e9 m and the matrix entries far from overflow.
+        if norm > MAX_POSITION {
+            return Err(OdeError::OutOfRange {
+                what: "hinge anchor distance from the origin (m)",
+                value: norm,
+                allowed: "<= 1e9",
+            });
+        }
+        // SAFETY: live joint of a live world; the anchor is finite and bounded.
         unsafe { ode_sys::dJointSetHingeAnchor(self.id, p[0], p[1], p[2]) };
         Ok(())
     }
@@ -47,8 +62,19 @@ impl<'w> Hinge<'w> {
         if norm2 <= 1e-12 {
             return Err(OdeError::ZeroVector { what: "hinge axis" });
         }
-        // SAFETY: live joint; the axis is finite and of non-zero length, so
-        // ODE's normalisation cannot assert.
+        // ODE normalises with 1/sqrt(|a|^2): if |a|^2 overflows it stores a
+        // zero axis, the hinge's rotational rows vanish, the constraint matrix
+        // is singular, and the next step aborts in dNormalize4 (an axis of
+        // [0, 0.1, 1e200], found by tests/no_abort.rs).
+        if norm2 > 1e300 {
+            return Err(OdeError::OutOfRange {
+                what: "hinge axis |a|^2",
+                value: norm2,
+                allowed: "1e-12 < |a|^2 <= 1e300",
+            });
+        }
+        // SAFETY: live joint; the axis is finite and 1e-12 < |a|^2 <= 1e300,
+        // so ODE's normalisation neither asserts nor overflows to zero.
         unsafe { ode_sys::dJointSetHingeAxis(self.id, a[0], a[1], a[2]) };
         Ok(())
     }

@@ -32,9 +32,14 @@
 //!
 //! # Checked values
 //! ODE aborts the whole process on some invalid values (a bad mass, a zero
-//! step, a joint attached to one body twice). Every value is checked here in
-//! Rust first and rejected with an [`OdeError`] naming the quantity and its
-//! allowed range.
+//! step, a joint attached to one body twice), and on some valid-looking ones
+//! whose arithmetic overflows or divides by zero inside a step (a subnormal
+//! step, a quaternion or axis whose squared length overflows, a loop of
+//! hinges, bodies too unlike for double precision). Every value is checked
+//! here in Rust first and rejected with an [`OdeError`] naming the quantity
+//! and its allowed range; the hinges must form a tree, and a step is refused
+//! when the hinged bodies' mobilities spread beyond [`MAX_MOBILITY_RATIO`].
+//! `tests/no_abort.rs` drives all of it with arbitrary values.
 
 mod body;
 mod error;
@@ -48,8 +53,10 @@ pub use body::Body;
 pub use error::OdeError;
 pub use init::{configuration, has_configuration, init, set_random_seed};
 pub use joint::{Hinge, MAX_TORQUE};
-pub use mass::{Mass, INERTIA_RANGE, MASS_RANGE};
-pub use world::{World, MAX_POSITION, MAX_SPEED, MAX_STEP};
+pub use mass::{Mass, INERTIA_RANGE, MASS_RANGE, MAX_INERTIA_RATIO, SCALED_MINOR_MIN};
+pub use world::{
+    World, MAX_CFM, MAX_GRAVITY, MAX_MOBILITY_RATIO, MAX_POSITION, MAX_SPEED, MAX_STEP, MIN_STEP,
+};
 
 /// A 3-vector in world coordinates (m, m/s, rad/s or N m, as documented per method).
 pub type Vec3 = [f64; 3];

@@ -5,6 +5,41 @@ use super::{check_finite, check_finite3, init, Body, Hinge, OdeError, Vec3};
 
 /// Largest step size (s) the wrapper passes to ODE.
 pub const MAX_STEP: f64 = 10.0;
+/// Smallest step size (s) the wrapper passes to ODE. A step enters ODE's
+/// constraint right-hand side as 1/dt (ERP * error / dt, v / dt): for a
+/// subnormal dt, 1/dt is infinite, 0 * inf = NaN reaches the velocities, and
+/// ODE aborts in `dNormalize4` (seen with dt = 5e-324, found by
+/// `tests/no_abort.rs`). From 1e-9 s up, with the bounded state below, those
+/// terms stay below 1e19.
+pub const MIN_STEP: f64 = 1e-9;
+/// Largest spread of the mobilities of the bodies that hinges connect, over
+/// all of them: translational, `max(1/m + r^2/I_min) / min(1/m)`, and
+/// rotational, `max(1/I_min) / min(1/trace I)`, where `m` is a body's mass,
+/// `I_min` its smallest principal moment and `r` the distance from its centre
+/// of mass to the anchor of a hinge on it.
+///
+/// `dWorldStep` factorises the constraint matrix `J M^-1 J^T`; eliminating a
+/// row subtracts mobilities of one body from those of the rows it shares, to
+/// leave the mobility of the next. When one is below `epsilon = 2.2e-16` of
+/// the other the result rounds to zero, the factorisation divides by it, NaN
+/// reaches the velocities, and ODE aborts in `dNormalize4`. Found by
+/// `tests/no_abort.rs` and seen with ODE 0.16.2: one segment of 1e6 kg, 1e-9
+/// kg m^2 and 100 m on a hinge to the environment (`m r^2 / I_min` between
+/// 2.5e15, fine, and 7.5e15, abort); a body of 1e-12 kg m^2 hinged to one of
+/// 4e4 kg m^2 (rotational spread 4e16); a body of 1e-12 kg m^2 whose hinge to
+/// a 4 kg body is anchored 10 m away (translational spread 4e17). The limit
+/// keeps more than six orders of magnitude from there; the paper's arm spreads
+/// 7 (translational) and 42 (rotational).
+pub const MAX_MOBILITY_RATIO: f64 = 1e9;
+/// Largest global constraint force mixing. ODE adds CFM / dt to the diagonal
+/// of the constraint matrix: with CFM near `f64::MAX` that is infinite, the
+/// factorisation computes inf - inf, and a step aborted in `dNormalize4`
+/// (found by `tests/no_abort.rs`). With CFM <= 1e6 and dt >= [`MIN_STEP`] the
+/// term stays below 1e15.
+pub const MAX_CFM: f64 = 1e6;
+/// Largest magnitude of the gravity vector (m/s^2): with the largest mass,
+/// gravity's force stays below 1e15 N, far from overflow in ODE's arithmetic.
+pub const MAX_GRAVITY: f64 = 1e6;
 /// Largest body speed (m/s) and angular speed (rad/s) with which a world may
 /// be stepped, and largest distance of a body from the origin (m). Within these
 /// bounds, and with the bounded masses, torques and steps the wrapper accepts,
@@ -29,6 +64,12 @@ pub struct World {
     threading: ode_sys::dThreadingImplementationID,
     /// Every body of the world, for the state check before each step.
     bodies: RefCell<Vec<ode_sys::dBodyID>>,
+    /// Every hinge of the world, for the conditioning check before each step.
+    hinges: RefCell<Vec<ode_sys::dJointID>>,
+    /// Union-find forest over the environment (node 0) and the bodies (node
+    /// i + 1 for `bodies[i]`): two nodes share a root when hinges connect
+    /// them, so that a hinge that would close a loop is refused.
+    links: RefCell<Vec<usize>>,
     // Makes World !Sync (Cell is !Sync) without affecting Send.
     _not_sync: PhantomData<Cell<()>>,
 }
@@ -71,13 +112,24 @@ impl World {
             id,
             threading,
             bodies: RefCell::new(Vec::new()),
+            hinges: RefCell::new(Vec::new()),
+            links: RefCell::new(vec![0]),
             _not_sync: PhantomData,
         }
     }
 
-    /// Sets the gravity vector (m/s^2, world frame).
+    /// Sets the gravity vector (m/s^2, world frame, magnitude at most
+    /// [`MAX_GRAVITY`]).
     pub fn set_gravity(&self, g: Vec3) -> Result<(), OdeError> {
         check_finite3("gravity", g)?;
+        let norm = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
+        if norm > MAX_GRAVITY {
+            return Err(OdeError::OutOfRange {
+                what: "gravity magnitude (m/s^2)",
+                value: norm,
+                allowed: "<= 1e6",
+            });
+        }
         // SAFETY: `self.id` is a live world owned by self.
         unsafe { ode_sys::dWorldSetGravity(self.id, g[0], g[1], g[2]) };
         Ok(())
@@ -112,15 +164,15 @@ impl World {
         unsafe { ode_sys::dWorldGetERP(self.id) }
     }
 
-    /// Sets the global constraint force mixing, finite and >= 0 (0 makes the
-    /// constraints hard, as MatODE does).
+    /// Sets the global constraint force mixing, in 0 ..= [`MAX_CFM`] (0 makes
+    /// the constraints hard, as MatODE does).
     pub fn set_cfm(&self, cfm: f64) -> Result<(), OdeError> {
         check_finite("CFM", cfm)?;
-        if cfm < 0.0 {
+        if !(0.0..=MAX_CFM).contains(&cfm) {
             return Err(OdeError::OutOfRange {
                 what: "CFM",
                 value: cfm,
-                allowed: ">= 0",
+                allowed: "0 ..= 1e6",
             });
         }
         // SAFETY: live world.
@@ -155,6 +207,9 @@ impl World {
         let id = unsafe { ode_sys::dBodyCreate(self.id) };
         assert!(!id.is_null(), "dBodyCreate returned null");
         self.bodies.borrow_mut().push(id);
+        let mut links = self.links.borrow_mut();
+        let node = links.len();
+        links.push(node);
         Body::from_raw(id)
     }
 
@@ -163,6 +218,14 @@ impl World {
     /// `None`. The hinge angle is measured as child relative to parent about
     /// the axis, and zero in the configuration the bodies have when the anchor
     /// and axis are set.
+    ///
+    /// The hinges must form a tree (the environment counting as one node): a
+    /// hinge that would close a loop is refused with [`OdeError::ClosedLoop`].
+    /// A loop of hinges over-constrains the bodies in 3-D (two hinges on one
+    /// body, say, remove 10 degrees of freedom of 6); with CFM 0, the default
+    /// of MatODE and of this project, `dWorldStep`'s constraint matrix is then
+    /// singular, its factorisation divides by zero, and ODE aborts in
+    /// `dNormalize4` (found by `tests/no_abort.rs`).
     pub fn create_hinge<'w>(
         &'w self,
         child: Body<'w>,
@@ -181,6 +244,7 @@ impl World {
                 return Err(OdeError::SelfAttachment);
             }
         }
+        self.link(child, parent)?;
         // SAFETY: live world; a null group puts the joint in the world's list.
         let id = unsafe { ode_sys::dJointCreateHinge(self.id, std::ptr::null_mut()) };
         assert!(!id.is_null(), "dJointCreateHinge returned null");
@@ -188,17 +252,45 @@ impl World {
         // SAFETY: the joint and both bodies are live in this world (checked
         // above) and distinct, which is all dJointAttach asserts.
         unsafe { ode_sys::dJointAttach(id, child.id(), parent_id) };
+        self.hinges.borrow_mut().push(id);
         Ok(Hinge::from_raw(id))
+    }
+
+    /// Joins the union-find nodes of `child` and `parent` (the environment
+    /// when `None`), or fails if they are already connected.
+    fn link(&self, child: Body<'_>, parent: Option<Body<'_>>) -> Result<(), OdeError> {
+        let node = |b: Body<'_>| {
+            let bodies = self.bodies.borrow();
+            let i = bodies.iter().position(|&id| id == b.id());
+            // Every body of this world is in `bodies` (create_body is the only
+            // way to make one, and the world check above passed).
+            i.expect("a body of this world") + 1
+        };
+        let (a, b) = (node(child), parent.map_or(0, node));
+        let mut links = self.links.borrow_mut();
+        let root = |links: &mut Vec<usize>, mut x: usize| {
+            while links[x] != x {
+                links[x] = links[links[x]];
+                x = links[x];
+            }
+            x
+        };
+        let (ra, rb) = (root(&mut links, a), root(&mut links, b));
+        if ra == rb {
+            return Err(OdeError::ClosedLoop);
+        }
+        links[ra] = rb;
+        Ok(())
     }
 
     /// Checks the step size and the state of every body before a step.
     fn check_step(&self, dt: f64) -> Result<(), OdeError> {
         check_finite("step size", dt)?;
-        if dt <= 0.0 || dt > MAX_STEP {
+        if !(MIN_STEP..=MAX_STEP).contains(&dt) {
             return Err(OdeError::OutOfRange {
                 what: "step size (s)",
                 value: dt,
-                allowed: "0 < dt <= 10",
+                allowed: "1e-9 <= dt <= 10",
             });
         }
         for (i, body) in self.bodies.borrow().iter().enumerate() {
@@ -224,6 +316,68 @@ impl World {
                 }
             }
         }
+        self.check_conditioning()
+    }
+
+    /// Checks [`MAX_MOBILITY_RATIO`] over every body at every hinge. The
+    /// anchor is fixed in each body's frame, so the spread only changes with a
+    /// new mass, anchor or hinge; checking it here covers every order of the
+    /// setters.
+    fn check_conditioning(&self) -> Result<(), OdeError> {
+        let bodies = self.bodies.borrow();
+        let index = |id| bodies.iter().position(|&b| b == id).unwrap_or(usize::MAX);
+        // The extremes, each with the body that has it.
+        let mut t_max = (0.0_f64, 0); // max 1/m + r^2/I_min
+        let mut m_max = (0.0_f64, 0); // max m, i.e. 1 / min(1/m)
+        let mut w_max = (0.0_f64, 0); // max 1/I_min
+        let mut tr_max = (0.0_f64, 0); // max trace, i.e. 1 / min(1/trace)
+        let bump = |slot: &mut (f64, usize), value: f64, body: usize| {
+            if value.is_nan() || value > slot.0 {
+                *slot = (value, body);
+            }
+        };
+        for &joint in self.hinges.borrow().iter() {
+            let mut anchors = [[0.0; 4]; 2];
+            // SAFETY: live hinge of this world; each call writes a dVector3.
+            unsafe {
+                ode_sys::dJointGetHingeAnchor(joint, anchors[0].as_mut_ptr());
+                ode_sys::dJointGetHingeAnchor2(joint, anchors[1].as_mut_ptr());
+            }
+            for (side, anchor) in anchors.iter().enumerate() {
+                // SAFETY: live hinge; index 0 or 1; null for the environment.
+                let id = unsafe { ode_sys::dJointGetBody(joint, side as std::ffi::c_int) };
+                if id.is_null() {
+                    continue;
+                }
+                let body = Body::from_raw(id);
+                let p = body.position();
+                let r2 = (0..3).map(|k| (anchor[k] - p[k]).powi(2)).sum::<f64>();
+                let mass = body.mass();
+                let inertia = mass.inertia();
+                let i_min = super::mass::smallest_moment(inertia);
+                let trace = inertia[0][0] + inertia[1][1] + inertia[2][2];
+                let i = index(id);
+                bump(&mut t_max, 1.0 / mass.mass() + r2 / i_min, i);
+                bump(&mut m_max, mass.mass(), i);
+                bump(&mut w_max, 1.0 / i_min, i);
+                bump(&mut tr_max, trace, i);
+            }
+        }
+        let spreads = [
+            ("translational", t_max.0 * m_max.0, t_max.1, m_max.1),
+            ("rotational", w_max.0 * tr_max.0, w_max.1, tr_max.1),
+        ];
+        for (what, value, most, least) in spreads {
+            if value.is_nan() || value > MAX_MOBILITY_RATIO {
+                return Err(OdeError::IllConditioned {
+                    what,
+                    value,
+                    limit: MAX_MOBILITY_RATIO,
+                    most,
+                    least,
+                });
+            }
+        }
         Ok(())
     }
 
@@ -233,8 +387,13 @@ impl World {
     pub fn step(&self, dt: f64) -> Result<(), OdeError> {
         self.check_step(dt)?;
         init();
-        // SAFETY: live world, dt in range and every body's state bounded
-        // (checked), thread data allocated.
+        // SAFETY: live world; thread data allocated. ODE aborts the process
+        // when a step's arithmetic overflows into a NaN orientation, so every
+        // input of the step is bounded: dt in [MIN_STEP, MAX_STEP] and every
+        // body's position and velocities (checked here), masses, inertias,
+        // gravity, CFM, anchors, axes and torques (checked by their setters),
+        // the spread of the hinged bodies' mobilities (checked here), and the
+        // hinges form a tree, so that the constraint matrix is not singular.
         let ok = unsafe { ode_sys::dWorldStep(self.id, dt) };
         if ok == 0 {
             return Err(OdeError::Ode { call: "dWorldStep" });
