@@ -179,6 +179,24 @@ impl Config {
         Ok(config)
     }
 
+    /// Like [`Config::load`] with a file whose text is `text` (TOML): the
+    /// paper preset, then the keys `text` gives, then each `key=value`
+    /// override, validated. For the fuzz target and for tests that have the
+    /// configuration as a string.
+    pub fn from_toml_str(text: &str, overrides: &[String]) -> anyhow::Result<Config> {
+        let mut tree = toml::Value::try_from(Config::paper()).context("serialising the preset")?;
+        let user: toml::Value = toml::from_str(text).context("malformed TOML")?;
+        merge(&mut tree, user);
+        for o in overrides {
+            apply_override(&mut tree, o)?;
+        }
+        let config: Config = tree.try_into().map_err(|e: toml::de::Error| {
+            anyhow::anyhow!("invalid configuration: {}", e.message())
+        })?;
+        config.validate()?;
+        Ok(config)
+    }
+
     /// The configuration as TOML text.
     pub fn to_toml(&self) -> String {
         toml::to_string_pretty(self).expect("a Config always serialises")
@@ -466,6 +484,22 @@ mod tests {
 
         std::fs::write(&p, "[controller\nk = 80.0\n").unwrap();
         let e = Config::load(Some(&p), &[]).unwrap_err();
+        assert!(format!("{e:#}").contains("malformed TOML"), "{e:#}");
+    }
+
+    #[test]
+    fn from_toml_str_matches_load() {
+        let text = "[controller]\nk = 80.0\n";
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("c.toml");
+        std::fs::write(&p, text).unwrap();
+        let set = ["sim.duration=4".to_string()];
+        assert_eq!(
+            Config::from_toml_str(text, &set).unwrap(),
+            Config::load(Some(&p), &set).unwrap()
+        );
+        assert_eq!(Config::from_toml_str("", &[]).unwrap(), Config::paper());
+        let e = Config::from_toml_str("[controller\n", &[]).unwrap_err();
         assert!(format!("{e:#}").contains("malformed TOML"), "{e:#}");
     }
 
