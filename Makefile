@@ -10,7 +10,7 @@ DEB_PACKAGES := libode-dev libclang-dev pkg-config gcc
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all deps build release test replicate fmt clippy doc clean
+.PHONY: all deps build release test replicate fmt clippy doc clean valgrind fuzz
 
 all: build
 
@@ -44,6 +44,21 @@ replicate: release
 
 fmt:
 	$(CARGO) fmt --all
+
+# Memory safety: the ODE wrapper's tests and a short `reach run` under
+# valgrind memcheck; fails on any error or definite leak.
+valgrind: deps
+	@command -v valgrind >/dev/null || { $(SUDO) apt-get update -qq && \
+	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq --no-install-recommends valgrind; }
+	scripts/valgrind.sh
+
+# Coverage-guided fuzzing (cargo fuzz) of the configuration parser, the arm
+# builder and the ODE wrapper, FUZZ_SECONDS per target. libFuzzer needs g++.
+FUZZ_SECONDS ?= 60
+fuzz: deps
+	@command -v g++ >/dev/null || { $(SUDO) apt-get update -qq && \
+	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq --no-install-recommends g++; }
+	FUZZ_SECONDS=$(FUZZ_SECONDS) scripts/fuzz.sh
 
 clean:
 	$(CARGO) clean
