@@ -3,18 +3,21 @@ use std::marker::PhantomData;
 use super::world::{MAX_POSITION, MAX_SPEED};
 use super::{check_finite3, Mass, OdeError, Vec3, World};
 
-fn check_norm(what: &'static str, v: Vec3, limit: f64) -> Result<(), OdeError> {
+/// Checks that `v` is finite with magnitude <= `limit`, which `allowed`
+/// states for the error message.
+fn check_norm(
+    what: &'static str,
+    v: Vec3,
+    limit: f64,
+    allowed: &'static str,
+) -> Result<(), OdeError> {
     check_finite3(what, v)?;
     let norm = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
     if norm > limit {
         return Err(OdeError::OutOfRange {
             what,
             value: norm,
-            allowed: if limit == MAX_SPEED {
-                "magnitude <= 1e6"
-            } else {
-                "magnitude <= 1e9"
-            },
+            allowed,
         });
     }
     Ok(())
@@ -70,7 +73,7 @@ impl<'w> Body<'w> {
 
     /// Sets the position of the centre of mass (m, world frame).
     pub fn set_position(&self, p: Vec3) -> Result<(), OdeError> {
-        check_norm("body position (m)", p, MAX_POSITION)?;
+        check_norm("body position (m)", p, MAX_POSITION, "magnitude <= 1e9")?;
         // SAFETY: live body.
         unsafe { ode_sys::dBodySetPosition(self.id, p[0], p[1], p[2]) };
         Ok(())
@@ -171,7 +174,12 @@ impl<'w> Body<'w> {
 
     /// Sets the linear velocity of the centre of mass (m/s, world frame).
     pub fn set_linear_velocity(&self, v: Vec3) -> Result<(), OdeError> {
-        check_norm("body linear velocity (m/s)", v, MAX_SPEED)?;
+        check_norm(
+            "body linear velocity (m/s)",
+            v,
+            MAX_SPEED,
+            "magnitude <= 1e6",
+        )?;
         // SAFETY: live body.
         unsafe { ode_sys::dBodySetLinearVel(self.id, v[0], v[1], v[2]) };
         Ok(())
@@ -186,7 +194,12 @@ impl<'w> Body<'w> {
 
     /// Sets the angular velocity (rad/s, world frame).
     pub fn set_angular_velocity(&self, w: Vec3) -> Result<(), OdeError> {
-        check_norm("body angular velocity (rad/s)", w, MAX_SPEED)?;
+        check_norm(
+            "body angular velocity (rad/s)",
+            w,
+            MAX_SPEED,
+            "magnitude <= 1e6",
+        )?;
         // SAFETY: live body.
         unsafe { ode_sys::dBodySetAngularVel(self.id, w[0], w[1], w[2]) };
         Ok(())
