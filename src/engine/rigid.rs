@@ -18,9 +18,10 @@
 //! ODE hinge torque does.
 //!
 //! Inverse dynamics is the recursive Newton-Euler algorithm
-//! ([`PlanarChain::inverse_dynamics`]); the mass matrix is built column by
-//! column from it with zero rates and unit accelerations and no gravity;
-//! forward dynamics solves M qdd = tau - c - g by Cholesky. The segment
+//! ([`PlanarChain::inverse_dynamics`]); the mass matrix is computed in closed
+//! form from the segments' centres of mass (and checked against columns of
+//! the recursive Newton-Euler algorithm with unit accelerations); forward
+//! dynamics solves M qdd = tau - c - g by Cholesky. The segment
 //! directions (the only trigonometry) are computed once per evaluation and
 //! shared by all these passes. Every buffer is allocated when the chain is
 //! built: nothing is allocated per step.
@@ -86,6 +87,10 @@ struct RneaScratch {
     u: Vec<Vector2<f64>>,
     /// Segment normal e_i = du_i/dphi_i of the current pose.
     e: Vec<Vector2<f64>>,
+    /// Position of joint i (m) in the current pose.
+    joint: Vec<Vector2<f64>>,
+    /// Position of the centre of mass of segment i (m) in the current pose.
+    com: Vec<Vector2<f64>>,
     /// Absolute angular acceleration of segment i (rad/s^2).
     alpha: Vec<f64>,
     /// Linear acceleration of the centre of mass of segment i (m/s^2).
@@ -153,6 +158,8 @@ impl PlanarChain {
             scratch: RneaScratch {
                 u: vec![Vector2::zeros(); n],
                 e: vec![Vector2::zeros(); n],
+                joint: vec![Vector2::zeros(); n],
+                com: vec![Vector2::zeros(); n],
                 alpha: vec![0.0; n],
                 acc_com: vec![Vector2::zeros(); n],
             },
@@ -179,7 +186,7 @@ impl PlanarChain {
     /// rates `qd` (rad/s), gravity included: tau = M qdd + c + g.
     pub fn inverse_dynamics(&mut self, q: &[f64], qd: &[f64], qdd: &[f64], tau: &mut [f64]) {
         let g = self.gravity;
-        pose(&mut self.scratch, q, self.p.lengths.len());
+        pose(&self.p, &mut self.scratch, q);
         rnea(&self.p, &mut self.scratch, qd, qdd, g, tau);
     }
 
@@ -187,7 +194,7 @@ impl PlanarChain {
     pub fn gravity_torque(&mut self, q: &[f64], tau: &mut [f64]) {
         let g = self.gravity;
         let z = self.zeros.as_slice();
-        pose(&mut self.scratch, q, self.p.lengths.len());
+        pose(&self.p, &mut self.scratch, q);
         rnea(&self.p, &mut self.scratch, z, z, g, tau);
     }
 
@@ -196,7 +203,7 @@ impl PlanarChain {
     pub fn bias(&mut self, q: &[f64], qd: &[f64], tau: &mut [f64]) {
         let g = self.gravity;
         let z = self.zeros.as_slice();
-        pose(&mut self.scratch, q, self.p.lengths.len());
+        pose(&self.p, &mut self.scratch, q);
         rnea(&self.p, &mut self.scratch, qd, z, g, tau);
     }
 
@@ -204,12 +211,39 @@ impl PlanarChain {
     /// `out` (n x n), column j being the torques of a unit acceleration of
     /// joint j at rest without gravity.
     pub fn mass_matrix(&mut self, q: &[f64], out: &mut DMatrix<f64>) {
-        pose(&mut self.scratch, q, self.p.lengths.len());
+        pose(&self.p, &mut self.scratch, q);
         self.mass_matrix_at_pose(out);
     }
 
     /// [`PlanarChain::mass_matrix`] at the pose already in the scratch.
+    ///
+    /// In closed form: a unit rate of joint i moves the centre of mass of
+    /// every segment k >= i with velocity z x (c_k - p_i) and turns it at
+    /// 1 rad/s, so the kinetic energy gives
+    /// M_ij = sum over k >= max(i, j) of m_k (c_k - p_i) . (c_k - p_j) + I_k.
     fn mass_matrix_at_pose(&mut self, out: &mut DMatrix<f64>) {
+        let n = self.joints();
+        assert_eq!(out.shape(), (n, n), "the mass matrix is n x n");
+        let s = &self.scratch;
+        for i in 0..n {
+            for j in i..n {
+                let mut m = 0.0;
+                for k in j..n {
+                    let a = s.com[k] - s.joint[i];
+                    let b = s.com[k] - s.joint[j];
+                    m += self.p.masses[k] * a.dot(&b) + self.p.inertias[k];
+                }
+                out[(i, j)] = m;
+                out[(j, i)] = m;
+            }
+        }
+    }
+
+    /// The mass matrix at `q` built column by column from the recursive
+    /// Newton-Euler algorithm (zero rates, a unit acceleration, no gravity):
+    /// an independent derivation that the tests compare with the closed form.
+    pub fn mass_matrix_by_rnea(&mut self, q: &[f64], out: &mut DMatrix<f64>) {
+        pose(&self.p, &mut self.scratch, q);
         let n = self.joints();
         assert_eq!(out.shape(), (n, n), "the mass matrix is n x n");
         for j in 0..n {
@@ -242,7 +276,7 @@ impl PlanarChain {
         let g = self.gravity;
         // One pose (the only trigonometry) serves the bias and every column
         // of the mass matrix.
-        pose(&mut self.scratch, q, n);
+        pose(&self.p, &mut self.scratch, q);
         let z = self.zeros.as_slice();
         rnea(
             &self.p,
@@ -340,16 +374,23 @@ fn cholesky_solve(m: &mut DMatrix<f64>, b: &mut [f64]) -> bool {
     true
 }
 
-/// The directions u_i = (sin phi_i, -cos phi_i) and normals
-/// e_i = (cos phi_i, sin phi_i) of the first `n` segments at angles `q`.
-fn pose(s: &mut RneaScratch, q: &[f64], n: usize) {
+/// The directions u_i = (sin phi_i, -cos phi_i), normals
+/// e_i = (cos phi_i, sin phi_i), joint positions and centres of mass of the
+/// segments at angles `q`.
+fn pose(p: &Params, s: &mut RneaScratch, q: &[f64]) {
+    let n = p.lengths.len();
     assert!(q.len() >= n);
     let mut phi = 0.0;
+    let mut joint = Vector2::zeros();
     for i in 0..n {
         phi += q[i];
         let (sn, cs) = f64::sin_cos(phi);
-        s.u[i] = Vector2::new(sn, -cs);
+        let u = Vector2::new(sn, -cs);
+        s.u[i] = u;
         s.e[i] = Vector2::new(cs, sn);
+        s.joint[i] = joint;
+        s.com[i] = joint + u * p.com[i];
+        joint += u * p.lengths[i];
     }
 }
 
@@ -567,6 +608,19 @@ mod tests {
         ([0.3, 0.9, -0.4], [1.0, -2.0, 3.0]),
         ([-1.0, 2.0, 0.7], [-4.0, 0.5, 6.0]),
     ];
+
+    #[test]
+    fn closed_form_mass_matrix_equals_the_rnea_columns() {
+        let mut c = chain();
+        let (mut a, mut b) = (DMatrix::zeros(3, 3), DMatrix::zeros(3, 3));
+        for (q, _) in STATES {
+            c.mass_matrix(&q, &mut a);
+            c.mass_matrix_by_rnea(&q, &mut b);
+            for (x, y) in a.iter().zip(b.iter()) {
+                approx::assert_relative_eq!(x, y, max_relative = 1e-12);
+            }
+        }
+    }
 
     #[test]
     fn mass_matrix_is_symmetric_and_gives_the_kinetic_energy() {
