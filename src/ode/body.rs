@@ -1,5 +1,3 @@
-use std::marker::PhantomData;
-
 use super::world::{MAX_POSITION, MAX_SPEED};
 use super::{check_finite3, Mass, OdeError, Vec3, World};
 
@@ -30,7 +28,7 @@ fn check_norm(
 #[derive(Clone, Copy, Debug)]
 pub struct Body<'w> {
     id: ode_sys::dBodyID,
-    _world: PhantomData<&'w World>,
+    world: &'w World,
 }
 
 impl PartialEq for Body<'_> {
@@ -40,11 +38,8 @@ impl PartialEq for Body<'_> {
 }
 
 impl<'w> Body<'w> {
-    pub(crate) fn from_raw(id: ode_sys::dBodyID) -> Body<'w> {
-        Body {
-            id,
-            _world: PhantomData,
-        }
+    pub(crate) fn from_raw(id: ode_sys::dBodyID, world: &'w World) -> Body<'w> {
+        Body { id, world }
     }
 
     pub(crate) fn id(&self) -> ode_sys::dBodyID {
@@ -61,6 +56,7 @@ impl<'w> Body<'w> {
     pub fn set_mass(&self, mass: &Mass) {
         // SAFETY: live body; `mass` passed every check of dMassCheck.
         unsafe { ode_sys::dBodySetMass(self.id, mass.raw()) };
+        self.world.conditioning_changed();
     }
 
     /// The mass properties.

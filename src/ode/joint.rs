@@ -1,5 +1,3 @@
-use std::marker::PhantomData;
-
 use super::world::MAX_POSITION;
 use super::{check_finite, check_finite3, OdeError, Vec3, World};
 
@@ -13,15 +11,12 @@ pub const MAX_TORQUE: f64 = 1e9;
 #[derive(Clone, Copy, Debug)]
 pub struct Hinge<'w> {
     id: ode_sys::dJointID,
-    _world: PhantomData<&'w World>,
+    world: &'w World,
 }
 
 impl<'w> Hinge<'w> {
-    pub(crate) fn from_raw(id: ode_sys::dJointID) -> Hinge<'w> {
-        Hinge {
-            id,
-            _world: PhantomData,
-        }
+    pub(crate) fn from_raw(id: ode_sys::dJointID, world: &'w World) -> Hinge<'w> {
+        Hinge { id, world }
     }
 
     /// Sets the anchor point (m, world frame, at most [`MAX_POSITION`] from the
@@ -44,6 +39,7 @@ impl<'w> Hinge<'w> {
         }
         // SAFETY: live joint of a live world; the anchor is finite and bounded.
         unsafe { ode_sys::dJointSetHingeAnchor(self.id, p[0], p[1], p[2]) };
+        self.world.conditioning_changed();
         Ok(())
     }
 

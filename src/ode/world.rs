@@ -62,6 +62,8 @@ pub struct World {
     /// that is not thread-safe: two worlds stepped at once in two threads abort
     /// in `dxSelfWakeup::WaitWakeup` (seen with Debian's libode 0.16.2).
     threading: ode_sys::dThreadingImplementationID,
+    /// Whether the mobility spread must be checked before the next step.
+    conditioning_unchecked: Cell<bool>,
     /// Every body of the world, for the state check before each step.
     bodies: RefCell<Vec<ode_sys::dBodyID>>,
     /// Every hinge of the world, for the conditioning check before each step.
@@ -80,6 +82,15 @@ pub struct World {
 // handles borrowing it are !Send (they hold &World), so no two threads can
 // touch the same world at once.
 unsafe impl Send for World {}
+
+impl std::fmt::Debug for World {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("World")
+            .field("id", &self.id)
+            .field("bodies", &self.bodies.borrow().len())
+            .finish()
+    }
+}
 
 impl Default for World {
     fn default() -> Self {
@@ -111,6 +122,7 @@ impl World {
         World {
             id,
             threading,
+            conditioning_unchecked: Cell::new(true),
             bodies: RefCell::new(Vec::new()),
             hinges: RefCell::new(Vec::new()),
             links: RefCell::new(vec![0]),
@@ -210,7 +222,7 @@ impl World {
         let mut links = self.links.borrow_mut();
         let node = links.len();
         links.push(node);
-        Body::from_raw(id)
+        Body::from_raw(id, self)
     }
 
     /// Creates a hinge joint attached to `child` (ODE's body 1) and `parent`
@@ -253,7 +265,8 @@ impl World {
         // above) and distinct, which is all dJointAttach asserts.
         unsafe { ode_sys::dJointAttach(id, child.id(), parent_id) };
         self.hinges.borrow_mut().push(id);
-        Ok(Hinge::from_raw(id))
+        self.conditioning_changed();
+        Ok(Hinge::from_raw(id, self))
     }
 
     /// Joins the union-find nodes of `child` and `parent` (the environment
@@ -294,7 +307,7 @@ impl World {
             });
         }
         for (i, body) in self.bodies.borrow().iter().enumerate() {
-            let b = Body::from_raw(*body);
+            let b = Body::from_raw(*body, self);
             let checks = [
                 ("body position (m)", b.position(), MAX_POSITION),
                 ("body linear velocity (m/s)", b.linear_velocity(), MAX_SPEED),
@@ -316,13 +329,23 @@ impl World {
                 }
             }
         }
-        self.check_conditioning()
+        if self.conditioning_unchecked.get() {
+            self.check_conditioning()?;
+            self.conditioning_unchecked.set(false);
+        }
+        Ok(())
+    }
+
+    /// Records that a mass, an anchor or a hinge changed, so that the next
+    /// step checks the mobility spread again.
+    pub(crate) fn conditioning_changed(&self) {
+        self.conditioning_unchecked.set(true);
     }
 
     /// Checks [`MAX_MOBILITY_RATIO`] over every body at every hinge. The
     /// anchor is fixed in each body's frame, so the spread only changes with a
-    /// new mass, anchor or hinge; checking it here covers every order of the
-    /// setters.
+    /// new mass, anchor or hinge: those mark it unchecked, and the next step
+    /// checks it (which covers every order of the setters).
     fn check_conditioning(&self) -> Result<(), OdeError> {
         let bodies = self.bodies.borrow();
         let index = |id| bodies.iter().position(|&b| b == id).unwrap_or(usize::MAX);
@@ -349,7 +372,7 @@ impl World {
                 if id.is_null() {
                     continue;
                 }
-                let body = Body::from_raw(id);
+                let body = Body::from_raw(id, self);
                 let p = body.position();
                 let r2 = (0..3).map(|k| (anchor[k] - p[k]).powi(2)).sum::<f64>();
                 let mass = body.mass();
