@@ -146,19 +146,23 @@ mod tests {
         Kinematics::new(&[0.31, 0.27, 0.10])
     }
 
-    /// The pose of `theta`, leaked so that observations can borrow it.
-    fn pose_of(theta: &[f64]) -> &'static Pose {
+    fn pose_of(theta: &[f64]) -> Pose {
         let mut pose = kin().new_pose();
         kin().set_pose(theta, &mut pose);
-        Box::leak(Box::new(pose))
+        pose
     }
 
-    fn obs_at<'a>(theta: &'a [f64], omega: &'a [f64], target: [f64; 2]) -> Observation<'a> {
+    fn obs_at<'a>(
+        theta: &'a [f64],
+        omega: &'a [f64],
+        pose: &'a Pose,
+        target: [f64; 2],
+    ) -> Observation<'a> {
         Observation {
             t: 0.0,
             theta,
             omega,
-            pose: pose_of(theta),
+            pose,
             target,
         }
     }
@@ -167,8 +171,8 @@ mod tests {
     fn zero_error_and_rates_give_zero_torque() {
         let theta = [0.0, std::f64::consts::FRAC_PI_2, 0.0];
         let omega = [0.0; 3];
-        let tip = pose_of(&theta).fingertip();
-        let obs = obs_at(&theta, &omega, tip);
+        let pose = pose_of(&theta);
+        let obs = obs_at(&theta, &omega, &pose, pose.fingertip());
         for mut c in [
             TacitController::pd(gains()),
             TacitController::tacit(gains(), IntegralMode::Feedback),
@@ -187,7 +191,8 @@ mod tests {
     fn pd_has_no_integral() {
         let theta = [0.1, 1.2, 0.0];
         let omega = [0.0; 3];
-        let obs = obs_at(&theta, &omega, [0.3, -0.3]);
+        let pose = pose_of(&theta);
+        let obs = obs_at(&theta, &omega, &pose, [0.3, -0.3]);
         let mut c = TacitController::pd(gains());
         let mut first = [0.0; 3];
         c.torque(&obs, &kin(), 0.001, &mut first);
@@ -207,7 +212,8 @@ mod tests {
     fn feedback_mode_accumulates_u() {
         let theta = [0.1, 1.2, 0.0];
         let omega = [0.2, -0.1, 0.3];
-        let obs = obs_at(&theta, &omega, [0.3, -0.3]);
+        let pose = pose_of(&theta);
+        let obs = obs_at(&theta, &omega, &pose, [0.3, -0.3]);
         let mut pd = TacitController::pd(gains());
         let mut u = [0.0; 3];
         pd.torque(&obs, &kin(), 0.01, &mut u);
@@ -236,7 +242,8 @@ mod tests {
     fn output_mode_is_the_literal_recursion() {
         let theta = [0.1, 1.2, 0.0];
         let omega = [0.0; 3];
-        let obs = obs_at(&theta, &omega, [0.3, -0.3]);
+        let pose = pose_of(&theta);
+        let obs = obs_at(&theta, &omega, &pose, [0.3, -0.3]);
         let mut pd = TacitController::pd(gains());
         let mut u = [0.0; 3];
         pd.torque(&obs, &kin(), 0.01, &mut u);
