@@ -60,6 +60,7 @@ impl Kinematics {
 
     /// Sets `pose` to joint angles `theta` (rad), without allocating.
     pub fn set_pose(&self, theta: &[f64], pose: &mut Pose) {
+        debug_assert_eq!(pose.cos.len(), self.joints(), "a pose of another chain");
         let mut phi = 0.0;
         let mut tip = [0.0; 2];
         for i in 0..self.joints() {
@@ -77,6 +78,7 @@ impl Kinematics {
     /// `out = J^T f` at `pose`, as [`Kinematics::jacobian_transpose_times`]
     /// but with the posture's trigonometry already done.
     pub fn jacobian_transpose_at(&self, pose: &Pose, f: [f64; 2], out: &mut [f64]) {
+        debug_assert_eq!(pose.cos.len(), self.joints(), "a pose of another chain");
         let n = self.joints();
         for i in 0..n {
             out[i] = self.lengths[i] * (pose.cos[i] * f[0] + pose.sin[i] * f[1]);

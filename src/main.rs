@@ -328,14 +328,20 @@ fn engine_label(engine: EngineKind, config: &Config) -> String {
 /// Runs PD and tacit on `engine` and writes the time series, Table I and the
 /// summary into `out`, the file names ending in `suffix` ("" for ODE: pd.csv,
 /// tacit.csv, table1.csv, summary.json).
-fn replicate(
+/// Runs PD and tacit on `engine`, streaming each time series to a hidden
+/// pending name in `out` (recorded in `pending` with its final name, the file
+/// name ending in `suffix`: "" for ODE, "_rigid" for the rigid engine).
+/// Nothing is renamed into place here: the caller does that once every run
+/// of every engine has succeeded, so a failure never leaves new files beside
+/// old ones.
+fn simulate(
     config: &Config,
     engine: EngineKind,
     out: &Path,
     suffix: &str,
-) -> anyhow::Result<Vec<experiment::TableRow>> {
+    pending: &mut Vec<(PathBuf, PathBuf)>,
+) -> anyhow::Result<Vec<RunResult>> {
     let mut results = Vec::new();
-    let mut series = Vec::new();
     for kind in [ControllerKind::Pd, ControllerKind::Tacit] {
         eprintln!(
             "running {} on {} ({} s)...",
@@ -343,36 +349,34 @@ fn replicate(
             engine_label(engine, config),
             config.sim.duration
         );
-        // Each series goes to a hidden pending name first: the pair is renamed
-        // into place only once both runs have succeeded, so a failure never
-        // leaves a new pd.csv beside an old tacit.csv.
-        let pending = out.join(format!(
+        let tmp = out.join(format!(
             ".{}{suffix}.csv.pending-{}",
             kind.name(),
             std::process::id()
         ));
         let done = out.join(format!("{}{suffix}.csv", kind.name()));
-        match experiment::run(config, kind, engine, Some(&pending)) {
-            Ok(r) => {
-                results.push(r);
-                series.push((pending, done));
-            }
-            Err(e) => {
-                for (p, _) in &series {
-                    let _ = std::fs::remove_file(p);
-                }
-                return Err(e.context(format!(
-                    "the {} run on {}",
-                    kind.name(),
-                    engine_label(engine, config)
-                )));
-            }
-        }
+        let r = experiment::run(config, kind, engine, Some(&tmp)).map_err(|e| {
+            e.context(format!(
+                "the {} run on {}",
+                kind.name(),
+                engine_label(engine, config)
+            ))
+        })?;
+        results.push(r);
+        pending.push((tmp, done));
     }
-    for (pending, done) in &series {
-        std::fs::rename(pending, done)
-            .with_context(|| format!("cannot create {}", done.display()))?;
-    }
+    Ok(results)
+}
+
+/// Writes Table I and the summary of one engine's PD and tacit runs into
+/// `out` (names ending in `suffix`), and prints them.
+fn write_tables(
+    config: &Config,
+    engine: EngineKind,
+    out: &Path,
+    suffix: &str,
+    results: &[RunResult],
+) -> anyhow::Result<Vec<experiment::TableRow>> {
     let (pd, tacit) = (&results[0], &results[1]);
     let rows = experiment::table1(config, pd, tacit);
     experiment::write_table1(&out.join(format!("table1{suffix}.csv")), &rows)?;
@@ -572,13 +576,33 @@ fn main_inner(cli: Cli) -> anyhow::Result<()> {
                 Some(EngineChoice::Rigid) => &[EngineKind::Rigid],
                 Some(EngineChoice::Both) => &[EngineKind::Ode, EngineKind::Rigid],
             };
-            let mut tables = Vec::new();
+            let suffix = |e: EngineKind| match e {
+                EngineKind::Ode => "",
+                EngineKind::Rigid => "_rigid",
+            };
+            // Every simulation first, to pending names; then every series is
+            // renamed into place, then the tables, summaries and report.
+            let mut pending = Vec::new();
+            let mut runs = Vec::new();
             for &e in engines {
-                let suffix = match e {
-                    EngineKind::Ode => "",
-                    EngineKind::Rigid => "_rigid",
-                };
-                tables.push((suffix, replicate(&config, e, &out, suffix)?));
+                match simulate(&config, e, &out, suffix(e), &mut pending) {
+                    Ok(r) => runs.push((e, r)),
+                    Err(err) => {
+                        for (tmp, _) in &pending {
+                            let _ = std::fs::remove_file(tmp);
+                        }
+                        return Err(err);
+                    }
+                }
+            }
+            for (tmp, done) in &pending {
+                std::fs::rename(tmp, done)
+                    .with_context(|| format!("cannot create {}", done.display()))?;
+            }
+            let mut tables = Vec::new();
+            for (e, results) in &runs {
+                let rows = write_tables(&config, *e, &out, suffix(*e), results)?;
+                tables.push((suffix(*e), rows));
             }
             // The report is drawn from the first engine's runs (ODE when it ran).
             let (suffix, rows) = &tables[0];

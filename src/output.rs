@@ -56,8 +56,10 @@ impl AtomicFile {
         file.sync_all()
             .with_context(|| format!("cannot sync {}", self.final_path.display()))?;
         drop(file);
-        std::fs::rename(&self.temp_path, &self.final_path)
-            .with_context(|| format!("cannot create {}", self.final_path.display()))?;
+        if let Err(e) = std::fs::rename(&self.temp_path, &self.final_path) {
+            let _ = std::fs::remove_file(&self.temp_path);
+            return Err(e).with_context(|| format!("cannot create {}", self.final_path.display()));
+        }
         Ok(())
     }
 }

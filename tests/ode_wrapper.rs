@@ -266,7 +266,9 @@ fn compare_with_reference(stepper: Stepper, substeps: u32) {
     let steps = 5000;
     let tau = torque_sequence(n, steps, dt);
 
-    // The quick stepper reorders constraints from ODE's global generator.
+    // The quick stepper reorders constraints from ODE's global generator:
+    // both runs take it in turn with any other quick-step run, from seed 0.
+    let _turn = (stepper == Stepper::Quick).then(tacit_reach::ode::quick_step_run);
     set_random_seed(0);
     let reference = run_chain(&reference_params(&arm, &settings), dt, substeps, &tau).unwrap();
 
@@ -307,6 +309,26 @@ fn wrapper_matches_c_reference_bit_for_bit() {
 #[test]
 fn wrapper_matches_c_reference_with_quick_step_and_substeps() {
     compare_with_reference(Stepper::Quick, 3);
+}
+
+/// The C reference refuses a chain whose hinged bodies' mobilities spread
+/// beyond what ODE's double precision resolves, as the wrapper does: this
+/// segment (1e6 kg, 1e-9 kg m^2, 100 m) made ODE abort at the first step.
+#[test]
+fn the_c_reference_refuses_an_ill_conditioned_chain() {
+    let p = tacit_reach::ode::reference::ChainParams {
+        length: &[100.0],
+        mass: &[1e6],
+        inertia: &[1e-9],
+        com_fraction: &[0.5],
+        theta0: &[0.0],
+        gravity: [0.0, -9.81, 0.0],
+        erp: 0.2,
+        cfm: 0.0,
+        quick_step: false,
+    };
+    let r = run_chain(&p, 1e-3, 1, &[0.0; 10]);
+    assert!(matches!(r, Err(OdeError::IllConditioned { .. })), "{r:?}");
 }
 
 /// Pushing a body ever faster ends in an error before ODE's quaternion update

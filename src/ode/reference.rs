@@ -5,6 +5,7 @@
 
 use std::ffi::{c_double, c_int};
 
+use super::world::{check_mobility_spread, HingedSide};
 use super::{init, OdeError};
 
 /// Values recorded per joint and control period: raw hinge angle (rad), hinge
@@ -123,13 +124,32 @@ impl ChainParams<'_> {
                 });
             }
         }
-        // The reference builds with the same checked values the wrapper accepts.
+        // The reference builds with the same checked values the wrapper
+        // accepts, and the same limit on the hinged bodies' mobility spread
+        // (segment i hangs from joint i at d_i = f_i l_i from its centre of
+        // mass, and carries joint i + 1 at l_i - d_i).
+        let mut sides = Vec::with_capacity(2 * n);
         for i in 0..n {
-            super::Mass::diagonal(self.mass[i], [self.inertia[i]; 3])?;
+            let mass = super::Mass::diagonal(self.mass[i], [self.inertia[i]; 3])?;
             in_range("segment length (m)", self.length[i], 1e-6, 100.0)?;
             in_range("centre-of-mass fraction", self.com_fraction[i], 0.0, 1.0)?;
             in_range("initial angle (rad)", self.theta0[i], -10.0, 10.0)?;
+            let d = self.com_fraction[i] * self.length[i];
+            sides.push(HingedSide {
+                body: i,
+                mass,
+                lever_arm_squared: d * d,
+            });
+            if i + 1 < n {
+                let r = self.length[i] - d;
+                sides.push(HingedSide {
+                    body: i,
+                    mass,
+                    lever_arm_squared: r * r,
+                });
+            }
         }
+        check_mobility_spread(&sides)?;
         for g in self.gravity {
             in_range("gravity (m/s^2)", g, -1e3, 1e3)?;
         }
@@ -188,6 +208,13 @@ pub fn run_controlled(
     let raw = p.check()?;
     let n = p.length.len();
     check_dt(dt)?;
+    if p.quick_step {
+        return Err(OdeError::OutOfRange {
+            what: "quick_step in the C experiment loop",
+            value: 1.0,
+            allowed: "false: the loop always uses dWorldStep",
+        });
+    }
     for s in [ctl.a, ctl.b, ctl.c, ctl.neutral] {
         if s.len() != n {
             return Err(OdeError::OutOfRange {
@@ -244,7 +271,9 @@ pub fn run_controlled(
 /// steps of `dt` (s), torque row k held over period k. Returns the recorded
 /// state, [`VALUES_PER_JOINT`] values per joint per period. Every value is
 /// checked first; the loop stops with an error when a joint rate passes
-/// 1e4 rad/s, before ODE could abort.
+/// 1e4 rad/s, before ODE could abort. With the quick stepper the result
+/// depends on ODE's global random generator: seed it and hold
+/// [`crate::ode::quick_step_run`] around a run that must be reproducible.
 pub fn run_chain(
     p: &ChainParams<'_>,
     dt: f64,
@@ -277,6 +306,9 @@ pub fn run_chain(
     // SAFETY: ODE is initialised for this thread; every pointer is valid for n
     // (params) or steps * n (torques) or steps * n * 4 (out) doubles, and the
     // masses passed the same checks as the wrapper's.
+    // The quick stepper draws from ODE's global random generator (see
+    // `crate::ode::quick_step_run` for whole-run reproducibility).
+    let _random = p.quick_step.then(super::init::lock_random);
     let rc = unsafe {
         hc_run(
             &raw,

@@ -349,16 +349,7 @@ impl World {
     fn check_conditioning(&self) -> Result<(), OdeError> {
         let bodies = self.bodies.borrow();
         let index = |id| bodies.iter().position(|&b| b == id).unwrap_or(usize::MAX);
-        // The extremes, each with the body that has it.
-        let mut t_max = (0.0_f64, 0); // max 1/m + r^2/I_min
-        let mut m_max = (0.0_f64, 0); // max m, i.e. 1 / min(1/m)
-        let mut w_max = (0.0_f64, 0); // max 1/I_min
-        let mut tr_max = (0.0_f64, 0); // max trace, i.e. 1 / min(1/trace)
-        let bump = |slot: &mut (f64, usize), value: f64, body: usize| {
-            if value.is_nan() || value > slot.0 {
-                *slot = (value, body);
-            }
-        };
+        let mut sides = Vec::new();
         for &joint in self.hinges.borrow().iter() {
             let mut anchors = [[0.0; 4]; 2];
             // SAFETY: live hinge of this world; each call writes a dVector3.
@@ -375,38 +366,20 @@ impl World {
                 let body = Body::from_raw(id, self);
                 let p = body.position();
                 let r2 = (0..3).map(|k| (anchor[k] - p[k]).powi(2)).sum::<f64>();
-                let mass = body.mass();
-                let inertia = mass.inertia();
-                let i_min = super::mass::smallest_moment(inertia);
-                let trace = inertia[0][0] + inertia[1][1] + inertia[2][2];
-                let i = index(id);
-                bump(&mut t_max, 1.0 / mass.mass() + r2 / i_min, i);
-                bump(&mut m_max, mass.mass(), i);
-                bump(&mut w_max, 1.0 / i_min, i);
-                bump(&mut tr_max, trace, i);
-            }
-        }
-        let spreads = [
-            ("translational", t_max.0 * m_max.0, t_max.1, m_max.1),
-            ("rotational", w_max.0 * tr_max.0, w_max.1, tr_max.1),
-        ];
-        for (what, value, most, least) in spreads {
-            if value.is_nan() || value > MAX_MOBILITY_RATIO {
-                return Err(OdeError::IllConditioned {
-                    what,
-                    value,
-                    limit: MAX_MOBILITY_RATIO,
-                    most,
-                    least,
+                sides.push(HingedSide {
+                    body: index(id),
+                    mass: body.mass(),
+                    lever_arm_squared: r2,
                 });
             }
         }
-        Ok(())
+        check_mobility_spread(&sides)
     }
 
     /// Advances the world by `dt` seconds with the direct ("big matrix")
     /// solver, `dWorldStep`. Torques and forces added before the call are
-    /// applied and then cleared by ODE.
+    /// applied and then cleared by ODE. A refused step (an `Err`) leaves them
+    /// accumulated: a later successful step applies them too.
     pub fn step(&self, dt: f64) -> Result<(), OdeError> {
         self.check_step(dt)?;
         init();
@@ -440,6 +413,63 @@ impl World {
         }
         Ok(())
     }
+}
+
+/// One body at one hinge, for [`check_mobility_spread`].
+pub(crate) struct HingedSide {
+    /// The body's index in its world, for the error message.
+    pub body: usize,
+    /// Its mass properties.
+    pub mass: super::Mass,
+    /// Squared distance (m^2) from its centre of mass to the hinge's anchor.
+    pub lever_arm_squared: f64,
+}
+
+/// Checks [`MAX_MOBILITY_RATIO`] over every body at every hinge: the
+/// translational spread `max(1/m + r^2/I_min) / min(1/m)` and the rotational
+/// spread `max(1/I_min) / min(1/trace I)`. Shared by [`World`]'s step check
+/// and the C reference's (`crate::ode::reference`), so that the two agree.
+pub(crate) fn check_mobility_spread(sides: &[HingedSide]) -> Result<(), OdeError> {
+    // The extremes, each with the body that has it.
+    let mut t_max = (0.0_f64, 0); // max 1/m + r^2/I_min
+    let mut m_max = (0.0_f64, 0); // max m, i.e. 1 / min(1/m)
+    let mut w_max = (0.0_f64, 0); // max 1/I_min
+    let mut tr_max = (0.0_f64, 0); // max trace, i.e. 1 / min(1/trace)
+    let bump = |slot: &mut (f64, usize), value: f64, body: usize| {
+        if value.is_nan() || value > slot.0 {
+            *slot = (value, body);
+        }
+    };
+    for side in sides {
+        let inertia = side.mass.inertia();
+        let i_min = super::mass::smallest_moment(inertia);
+        let trace = inertia[0][0] + inertia[1][1] + inertia[2][2];
+        let m = side.mass.mass();
+        bump(
+            &mut t_max,
+            1.0 / m + side.lever_arm_squared / i_min,
+            side.body,
+        );
+        bump(&mut m_max, m, side.body);
+        bump(&mut w_max, 1.0 / i_min, side.body);
+        bump(&mut tr_max, trace, side.body);
+    }
+    let spreads = [
+        ("translational", t_max.0 * m_max.0, t_max.1, m_max.1),
+        ("rotational", w_max.0 * tr_max.0, w_max.1, tr_max.1),
+    ];
+    for (what, value, most, least) in spreads {
+        if value.is_nan() || value > MAX_MOBILITY_RATIO {
+            return Err(OdeError::IllConditioned {
+                what,
+                value,
+                limit: MAX_MOBILITY_RATIO,
+                most,
+                least,
+            });
+        }
+    }
+    Ok(())
 }
 
 impl Drop for World {
