@@ -120,6 +120,24 @@ pub struct PlotRun<'a> {
     pub cmap: Colormap,
 }
 
+impl<'a> PlotRun<'a> {
+    /// The paper's pair: PD in the cool map, tacit learning in jet.
+    pub fn pd_and_tacit(pd: &'a Series, tacit: &'a Series) -> [PlotRun<'a>; 2] {
+        [
+            PlotRun {
+                label: "PD",
+                series: pd,
+                cmap: Colormap::Cool,
+            },
+            PlotRun {
+                label: "tacit",
+                series: tacit,
+                cmap: Colormap::Jet,
+            },
+        ]
+    }
+}
+
 /// How finely curves are drawn: PNGs take many points cheaply, SVGs pay
 /// for each.
 #[derive(Debug, Clone, Copy)]
@@ -1023,18 +1041,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let pd = synthetic(6.0, 0.004, 0.3);
         let tacit = synthetic(6.0, 0.004, 0.0);
-        let runs = [
-            PlotRun {
-                label: "PD",
-                series: &pd,
-                cmap: Colormap::Cool,
-            },
-            PlotRun {
-                label: "tacit",
-                series: &tacit,
-                cmap: Colormap::Jet,
-            },
-        ];
+        let runs = PlotRun::pd_and_tacit(&pd, &tacit);
         let files = write_run_figures(&runs, 2.0, dir.path(), "").unwrap();
         let curves = [EnergyCurve {
             label: "PD",

@@ -71,18 +71,7 @@ pub fn write_replication(
     write_atomic(&p, claims::markdown(&claims).as_bytes())?;
     files.push(p);
 
-    let runs = [
-        PlotRun {
-            label: "PD",
-            series: &pd,
-            cmap: Colormap::Cool,
-        },
-        PlotRun {
-            label: "tacit",
-            series: &tacit,
-            cmap: Colormap::Jet,
-        },
-    ];
+    let runs = PlotRun::pd_and_tacit(&pd, &tacit);
     files.extend(figures::write_run_figures(&runs, period, dir, "")?);
     let energy = |m: &RunMeasures| m.cycles.iter().map(|c| (c.t_end, c.energy_j)).collect();
     let curves = [

@@ -115,15 +115,11 @@ impl ChainParams<'_> {
                 allowed: "1 ..= 16",
             });
         }
-        for s in [self.mass, self.inertia, self.com_fraction, self.theta0] {
-            if s.len() != n {
-                return Err(OdeError::OutOfRange {
-                    what: "per-segment slice length",
-                    value: s.len() as f64,
-                    allowed: "equal to the number of lengths",
-                });
-            }
-        }
+        check_lengths(
+            "per-segment slice length",
+            &[self.mass, self.inertia, self.com_fraction, self.theta0],
+            n,
+        )?;
         // The reference builds with the same checked values the wrapper
         // accepts, and the same limit on the hinged bodies' mobility spread
         // (segment i hangs from joint i at d_i = f_i l_i from its centre of
@@ -167,6 +163,18 @@ impl ChainParams<'_> {
             cfm: self.cfm,
             quick_step: c_int::from(self.quick_step),
         })
+    }
+}
+
+/// Checks that every slice has one value per segment (`n`).
+fn check_lengths(what: &'static str, slices: &[&[f64]], n: usize) -> Result<(), OdeError> {
+    match slices.iter().find(|s| s.len() != n) {
+        Some(s) => Err(OdeError::OutOfRange {
+            what,
+            value: s.len() as f64,
+            allowed: "one value per segment",
+        }),
+        None => Ok(()),
     }
 }
 
@@ -215,15 +223,11 @@ pub fn run_controlled(
             allowed: "false: the loop always uses dWorldStep",
         });
     }
-    for s in [ctl.a, ctl.b, ctl.c, ctl.neutral] {
-        if s.len() != n {
-            return Err(OdeError::OutOfRange {
-                what: "per-joint gain slice length",
-                value: s.len() as f64,
-                allowed: "equal to the number of segments",
-            });
-        }
-    }
+    check_lengths(
+        "per-joint gain slice length",
+        &[ctl.a, ctl.b, ctl.c, ctl.neutral],
+        n,
+    )?;
     in_range("k (N/m)", ctl.k, 0.0, 1e9)?;
     for i in 0..n {
         in_range("A (N m/rad)", ctl.a[i], 0.0, 1e9)?;
