@@ -1,20 +1,24 @@
 //! The 60-s paper run (tacit, 1 ms) through the safe wrapper and the Rust
 //! driver, against the same loop written in C over ODE's C API
-//! (`csrc/hinge_chain.c`, `hc_run_controlled`), which computes the same bits.
+//! (`ode/csrc/hinge_chain.c`, `hc_run_controlled`), which computes the same bits.
 //! The same run on the pure-Rust engine (semi-implicit Euler) shows the cost
 //! of dynamics plus controller per step. `make bench` prints the ratios from
 //! criterion's estimates.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 
-use tacit_reach::config::{Config, ControllerKind};
-use tacit_reach::control::IntegralMode;
-use tacit_reach::driver;
-use tacit_reach::engine::ode_arm::reference_params;
-use tacit_reach::engine::{Integrator, OdeArm, RigidArm};
-use tacit_reach::kinematics::Kinematics;
-use tacit_reach::ode::reference::{run_controlled, ControllerParams};
-use tacit_reach::ode::World;
+#[path = "../tests/common/mod.rs"]
+mod common;
+use common::reference_params;
+
+use ode::reference::{run_controlled, ControllerParams};
+use ode::World;
+use tacit_reach::config::Config;
+use tacit_reach::sim::control::ControllerKind;
+use tacit_reach::sim::control::IntegralMode;
+use tacit_reach::sim::driver;
+use tacit_reach::sim::engine::{Integrator, OdeArm, RigidArm};
+use tacit_reach::sim::kinematics::Kinematics;
 
 fn paper_run(c: &mut Criterion) {
     let config = Config::paper();
@@ -29,7 +33,7 @@ fn paper_run(c: &mut Criterion) {
 
     group.bench_function("ode_wrapper", |b| {
         b.iter(|| {
-            let world = World::new();
+            let world = World::new().unwrap();
             let mut ode = OdeArm::new(&world, &arm, &settings).unwrap();
             let mut ctrl = config.controller(ControllerKind::Tacit);
             driver::run(&mut ode, &mut ctrl, &config.target, &kin, &timing, &mut ()).unwrap();

@@ -3,7 +3,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 
-use tacit_reach::sweep::{self, Options, Plan, Progress, Shard};
+use tacit_reach::batch::sweep::{self, Options, Plan, Progress, Shard};
 
 const SPEC: &str = r#"
 description = "benchmark: 100 values of k x PD and tacit, 10 s each"

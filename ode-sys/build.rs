@@ -1,4 +1,13 @@
 //! Finds Debian's libode through pkg-config and generates the bindings with bindgen.
+//!
+//! This is the only build script of the workspace that probes pkg-config. What
+//! it found is published to the build scripts of the crates that depend on
+//! `ode-sys` directly, as `links = "ode"` metadata:
+//!
+//! - `DEP_ODE_INCLUDE`: libode's include folders, joined as a search path
+//!   (`std::env::split_paths` reads it), for crates that compile C against
+//!   ODE's headers;
+//! - `DEP_ODE_VERSION`: the version pkg-config reported (such as `0.16.2`).
 
 use std::env;
 use std::path::PathBuf;
@@ -37,6 +46,12 @@ fn main() {
         std::process::exit(1);
     }
     println!("cargo:rustc-cfg=ode_double_precision");
+    // Metadata for the dependents' build scripts (see the module docs).
+    let include = env::join_paths(&lib.include_paths)
+        .expect("pkg-config's include paths contain no path separator");
+    println!("cargo:include={}", include.to_string_lossy());
+    println!("cargo:version={}", lib.version);
+    println!("cargo:rustc-env=ODE_SYS_LIBODE_VERSION={}", lib.version);
     println!("cargo:rustc-check-cfg=cfg(ode_double_precision)");
 
     let mut builder = bindgen::Builder::default()

@@ -1,10 +1,12 @@
 //! `reach calibrate` in miniature: deterministic whatever the number of
 //! workers, and its configurations reproduce the fit they report.
 
-use tacit_reach::calibrate::{self, Measure, Options, Space};
-use tacit_reach::config::{Config, ControllerKind, PAPER_TABLE1};
-use tacit_reach::engine::EngineKind;
+use tacit_reach::batch::calibrate::{self, Measure, Options, Space};
+use tacit_reach::config::Config;
 use tacit_reach::experiment;
+use tacit_reach::paper::TABLE1 as PAPER_TABLE1;
+use tacit_reach::sim::control::ControllerKind;
+use tacit_reach::sim::engine::EngineKind;
 
 fn options(jobs: usize) -> Options {
     Options {
@@ -44,7 +46,7 @@ fn calibration_is_deterministic_and_its_configs_reproduce_the_fit() {
     assert_eq!(config, best.config);
     let pd = experiment::run(&config, ControllerKind::Pd, EngineKind::Ode, None).unwrap();
     let dt = config.sim.control_period;
-    let e2 = tacit_reach::metrics::window_ending_at(&pd.cycles, PAPER_TABLE1[0].0, dt)
+    let e2 = tacit_reach::sim::metrics::window_ending_at(&pd.cycles, PAPER_TABLE1[0].0, dt)
         .unwrap()
         .energy_j;
     assert_eq!(Some(e2), best.best.cells[0].model_j);

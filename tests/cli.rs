@@ -2,40 +2,12 @@
 //! exit status 2 and nothing written; good input gives the documented files,
 //! byte for byte the same on every run.
 
-use std::path::Path;
-use std::process::{Command, Output};
+mod common;
 
-fn reach(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_reach"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("the reach binary runs")
-}
+use common::{files_in, stderr};
 
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn files_in(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = walk(dir)
-        .into_iter()
-        .map(|p| p.strip_prefix(dir).unwrap().display().to_string())
-        .collect();
-    v.sort();
-    v
-}
-
-fn walk(dir: &Path) -> Vec<std::path::PathBuf> {
-    let mut out = Vec::new();
-    for e in std::fs::read_dir(dir).unwrap() {
-        let p = e.unwrap().path();
-        if p.is_dir() {
-            out.extend(walk(&p));
-        }
-        out.push(p);
-    }
-    out
+fn reach(args: &[&str], cwd: &std::path::Path) -> std::process::Output {
+    common::reach_in(args, cwd)
 }
 
 /// Runs `args` (with `--out` into the scratch folder for run and replicate)

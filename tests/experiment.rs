@@ -1,10 +1,11 @@
 //! The experiment end to end on ODE: the arm's masses, centres of mass and
 //! signs against a hand computation, and the paper run.
 
-use tacit_reach::config::{Config, ControllerKind};
-use tacit_reach::engine::{Engine, EngineKind, OdeArm};
+use ode::World;
+use tacit_reach::config::Config;
 use tacit_reach::experiment;
-use tacit_reach::ode::World;
+use tacit_reach::sim::control::ControllerKind;
+use tacit_reach::sim::engine::{Engine, EngineKind, OdeArm};
 
 /// Holding torques of the paper's arm in its initial posture (0, 90, 0) deg,
 /// computed by hand. Masses 0.3 x (1.93, 1.32, 0.35) = (0.579, 0.396, 0.105) kg;
@@ -23,7 +24,7 @@ fn hand_computed_holding_torque() -> [f64; 3] {
 fn max_angle_change(torque: [f64; 3], seconds: f64) -> f64 {
     let config = Config::paper();
     let arm = config.arm().unwrap();
-    let world = World::new();
+    let world = World::new().unwrap();
     let mut ode = OdeArm::new(&world, &arm, &config.ode_settings()).unwrap();
     let mut theta = [0.0; 3];
     let mut worst: f64 = 0.0;

@@ -17,11 +17,12 @@ use proptest::collection::vec;
 use proptest::prelude::*;
 use proptest::test_runner::FileFailurePersistence;
 
-use tacit_reach::config::{Config, ControllerKind};
-use tacit_reach::engine::ode_arm::{OdeSettings, Stepper};
-use tacit_reach::engine::{Engine, EngineKind, OdeArm};
-use tacit_reach::model::{Arm, ArmConfig, Segment};
-use tacit_reach::ode::{Body, Hinge, Mass, OdeError, World};
+use ode::{Body, Hinge, Mass, OdeError, World};
+use tacit_reach::config::Config;
+use tacit_reach::sim::control::ControllerKind;
+use tacit_reach::sim::engine::ode_arm::{OdeSettings, Stepper};
+use tacit_reach::sim::engine::{Engine, EngineKind, OdeArm};
+use tacit_reach::sim::model::{Arm, ArmConfig, Segment};
 
 /// Values at and around every boundary the checks draw, and the IEEE specials.
 const SPECIAL: &[f64] = &[
@@ -342,7 +343,7 @@ fn run_arm(config: ArmConfig, settings: OdeSettings, drive: &Drive) {
         Ok(arm) => arm,
         Err(e) => return trace(&format_args!("arm refused: {e}")),
     };
-    let world = World::new();
+    let world = World::new().unwrap();
     let mut ode = match OdeArm::new(&world, &arm, &settings) {
         Ok(ode) => ode,
         Err(e) => return trace(&format_args!("ODE arm refused: {e}")),
@@ -463,8 +464,8 @@ fn read_all(bodies: &[Body<'_>], hinges: &[Hinge<'_>]) {
 }
 
 fn run_program(ops: &[Op]) {
-    let world = World::new();
-    let other = World::new();
+    let world = World::new().unwrap();
+    let other = World::new().unwrap();
     let stranger = other.create_body();
     let mut bodies: Vec<Body<'_>> = Vec::new();
     let mut hinges: Vec<Hinge<'_>> = Vec::new();
@@ -654,7 +655,7 @@ proptest! {
         let Ok(mass) = Mass::new(m, d, o) else { return Ok(()); };
         let inertia = mass.inertia();
         prop_assert_eq!(inertia[0][1], inertia[1][0]);
-        let world = World::new();
+        let world = World::new().unwrap();
         world.set_gravity([0.0, -9.81, 0.0]).unwrap();
         let body = world.create_body();
         body.set_mass(&mass);
@@ -807,7 +808,7 @@ fn steps_fine(world: &World) {
 #[test]
 fn a_subnormal_step_is_refused() {
     // ODE's 1/dt was infinite: NaN velocities, abort in dNormalize4.
-    let world = World::new();
+    let world = World::new().unwrap();
     pendulum(&world);
     for dt in [5e-324, 1e-310, 1e-300, 1e-10] {
         assert!(matches!(world.step(dt), Err(OdeError::OutOfRange { .. })));
@@ -816,14 +817,14 @@ fn a_subnormal_step_is_refused() {
             Err(OdeError::OutOfRange { .. })
         ));
     }
-    world.step(tacit_reach::ode::MIN_STEP).unwrap();
+    world.step(ode::MIN_STEP).unwrap();
     steps_fine(&world);
 }
 
 #[test]
 fn an_overflowing_quaternion_is_refused() {
     // |q|^2 overflowed, ODE stored q = 0, and the next step aborted.
-    let world = World::new();
+    let world = World::new().unwrap();
     let (body, _) = pendulum(&world);
     let q = [1e200, 0.0, 0.0, 0.0];
     assert!(matches!(
@@ -838,7 +839,7 @@ fn an_overflowing_quaternion_is_refused() {
 #[test]
 fn an_overflowing_hinge_axis_is_refused() {
     // |a|^2 overflowed, ODE stored a zero axis, and a later step aborted.
-    let world = World::new();
+    let world = World::new().unwrap();
     let body = world.create_body();
     let hinge = world.create_hinge(body, None).unwrap();
     let axis = [0.0, 0.1087038224836992, 1e200];
@@ -857,7 +858,7 @@ fn an_overflowing_hinge_axis_is_refused() {
 #[test]
 fn a_far_anchor_is_refused() {
     // Lever arms of 1e300 m overflowed the constraint matrix to NaN.
-    let world = World::new();
+    let world = World::new().unwrap();
     let (_, hinge) = pendulum(&world);
     assert!(matches!(
         hinge.set_anchor([1e300, 0.0, 0.0]),
@@ -870,7 +871,7 @@ fn a_far_anchor_is_refused() {
 fn closed_loops_of_hinges_are_refused() {
     // Two hinges on one body (to the environment) made the constraint matrix
     // singular with CFM 0, and the step aborted.
-    let world = World::new();
+    let world = World::new().unwrap();
     world.set_cfm(0.0).unwrap();
     let (body, _) = pendulum(&world);
     assert_eq!(
@@ -903,12 +904,12 @@ fn closed_loops_of_hinges_are_refused() {
 #[test]
 fn huge_cfm_and_gravity_are_refused() {
     // CFM / dt was infinite; the factorisation computed inf - inf.
-    let world = World::new();
+    let world = World::new().unwrap();
     pendulum(&world);
     assert!(world.set_cfm(f64::MAX).is_err());
-    assert!(world.set_cfm(tacit_reach::ode::MAX_CFM * 2.0).is_err());
+    assert!(world.set_cfm(ode::MAX_CFM * 2.0).is_err());
     assert!(world.set_gravity([0.0, -1e308, 0.0]).is_err());
-    world.set_cfm(tacit_reach::ode::MAX_CFM).unwrap();
+    world.set_cfm(ode::MAX_CFM).unwrap();
     steps_fine(&world);
 }
 
@@ -953,7 +954,7 @@ fn hinged_bodies_ode_cannot_solve_are_refused() {
     let ill = |r: Result<(), OdeError>| matches!(r, Err(OdeError::IllConditioned { .. }));
     // One body of 1e6 kg and 1e-9 kg m^2 hinged 50 m from its centre of mass
     // (m r^2 / I = 2.5e18): the step aborted.
-    let world = World::new();
+    let world = World::new().unwrap();
     let body = world.create_body();
     body.set_mass(&Mass::diagonal(1e6, [1e-9; 3]).unwrap());
     body.set_position([0.0, -50.0, 0.0]).unwrap();
@@ -967,7 +968,7 @@ fn hinged_bodies_ode_cannot_solve_are_refused() {
     steps_fine(&world);
 
     // Rotational: 1e-12 kg m^2 hinged to 4e4 kg m^2, no lever arms at all.
-    let world = World::new();
+    let world = World::new().unwrap();
     let small = world.create_body();
     small.set_mass(&Mass::diagonal(1e-3, [1e-12; 3]).unwrap());
     let big = world.create_body();
@@ -979,7 +980,7 @@ fn hinged_bodies_ode_cannot_solve_are_refused() {
     // Found by the wrapper programs: a light body of 1e-12 kg m^2 hinged at
     // its centre of mass, moved 1000 m, then hinged (anchor at the origin, so
     // 1000 m from it) to a body of ODE's default mass.
-    let world = World::new();
+    let world = World::new().unwrap();
     let light = world.create_body();
     light.set_mass(&Mass::diagonal(1e-9, [7.5e-8, 1e-12, 2.8e-10]).unwrap());
     world.create_hinge(light, None).unwrap();
@@ -998,11 +999,14 @@ fn arms_ode_cannot_solve_are_refused_as_bad_input() {
     config.segments[0].mass = 1e6;
     config.segments[0].inertia = 1e-9;
     config.segments[0].length = 100.0;
-    let e = Arm::new(config).unwrap_err();
+    let arm = Arm::new(config).unwrap();
+    let e = tacit_reach::sim::engine::ode_arm::check_arm(&arm).unwrap_err();
     assert_eq!(e.field, "arm.segments");
+    let world = World::new().unwrap();
+    assert!(OdeArm::new(&world, &arm, &OdeSettings::default()).is_err());
     // The paper's arm is far inside the limits.
     let arm = Arm::new(ArmConfig::paper()).unwrap();
-    let world = World::new();
+    let world = World::new().unwrap();
     let mut ode = OdeArm::new(&world, &arm, &OdeSettings::default()).unwrap();
     for _ in 0..100 {
         ode.step(&[0.1, 0.1, 0.0], 1e-3).unwrap();

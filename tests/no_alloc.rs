@@ -6,16 +6,21 @@
 //! per step. (ODE's own memory, in C, is its step arena, allocated once per
 //! world and reused; the counter sees Rust's allocations.)
 
-use tacit_reach::config::{Config, ControllerKind};
-use tacit_reach::driver;
-use tacit_reach::engine::{Engine, Integrator, OdeArm, RigidArm};
-use tacit_reach::experiment::CsvSeries;
-use tacit_reach::kinematics::Kinematics;
-use tacit_reach::metrics::MetricsRecorder;
-use tacit_reach::ode::World;
+use ode::World;
+use tacit_reach::config::Config;
+use tacit_reach::io::SeriesWriter;
+use tacit_reach::sim::control::ControllerKind;
+use tacit_reach::sim::driver;
+use tacit_reach::sim::engine::{Engine, Integrator, OdeArm, RigidArm};
+use tacit_reach::sim::kinematics::Kinematics;
+use tacit_reach::sim::metrics::MetricsRecorder;
 
 /// Allocations made by the driver over `seconds` of the paper run on `engine`.
-fn allocations_of_run(engine: &mut dyn Engine, seconds: f64, csv: Option<&mut CsvSeries>) -> u64 {
+fn allocations_of_run(
+    engine: &mut dyn Engine,
+    seconds: f64,
+    csv: Option<&mut SeriesWriter>,
+) -> u64 {
     let config = Config::load(None, &[format!("sim.duration={seconds:?}")]).unwrap();
     let arm = config.arm().unwrap();
     let kin = Kinematics::new(arm.lengths());
@@ -53,9 +58,9 @@ fn the_ode_step_loop_does_not_allocate() {
     let dir = tempfile::tempdir().unwrap();
     let mut counts = Vec::new();
     for seconds in [2.0, 10.0] {
-        let world = World::new();
+        let world = World::new().unwrap();
         let mut ode = OdeArm::new(&world, &arm, &config.ode_settings()).unwrap();
-        let mut csv = CsvSeries::create(&dir.path().join("a.csv"), 3).unwrap();
+        let mut csv = SeriesWriter::create(&dir.path().join("a.csv"), 3).unwrap();
         counts.push(allocations_of_run(&mut ode, seconds, Some(&mut csv)));
         csv.finish().unwrap();
     }

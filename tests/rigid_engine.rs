@@ -5,11 +5,12 @@ use approx::assert_abs_diff_eq;
 use nalgebra::DMatrix;
 use proptest::prelude::*;
 
-use tacit_reach::config::{Config, ControllerKind};
-use tacit_reach::engine::{Engine, Integrator, OdeArm, PlanarChain, RigidArm};
-use tacit_reach::model::{Arm, ArmConfig, Segment};
-use tacit_reach::ode::World;
-use tacit_reach::xval::{self, Tolerances};
+use ode::World;
+use tacit_reach::analysis::xval::{self, Tolerances};
+use tacit_reach::config::Config;
+use tacit_reach::sim::control::ControllerKind;
+use tacit_reach::sim::engine::{Engine, Integrator, OdeArm, PlanarChain, RigidArm};
+use tacit_reach::sim::model::{Arm, ArmConfig, Segment};
 
 const G: f64 = 9.81;
 const GRAVITY: [f64; 2] = [0.0, -G];
@@ -178,7 +179,7 @@ fn holding_the_gravity_torque_keeps_the_arm_still() {
         }
     }
 
-    let world = World::new();
+    let world = World::new().unwrap();
     let settings = Config::paper().ode_settings();
     let mut ode = OdeArm::new(&world, &arm, &settings).unwrap();
     for _ in 0..1000 {
@@ -191,7 +192,7 @@ fn holding_the_gravity_torque_keeps_the_arm_still() {
         assert_abs_diff_eq!(w[i], 0.0, epsilon = 1e-9);
     }
     // Without it, the arm falls.
-    let world = World::new();
+    let world = World::new().unwrap();
     let mut ode = OdeArm::new(&world, &arm, &settings).unwrap();
     for _ in 0..100 {
         ode.step(&[0.0; 3], 1e-3).unwrap();

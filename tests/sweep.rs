@@ -2,10 +2,14 @@
 //! depend on the number of workers, on interruptions, or on sharding; failed
 //! runs are recorded and do not stop the sweep.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-use tacit_reach::sweep::{self, Plan, Progress, Shard};
+use std::path::{Path, PathBuf};
+use std::process::Output;
+
+use common::{ok, reach};
+
+use tacit_reach::batch::sweep::{self, Plan, Progress, Shard};
 
 /// 2 values of k x 2 of C x both controllers = 8 runs of 3 s.
 const SPEC: &str = r#"
@@ -21,23 +25,6 @@ start = 0.5
 stop = 1.5
 step = 1.0
 "#;
-
-fn reach(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_reach"))
-        .args(args)
-        .output()
-        .expect("run reach")
-}
-
-fn ok(out: &Output) {
-    assert!(
-        out.status.success(),
-        "status {:?}\nstdout:\n{}\nstderr:\n{}",
-        out.status,
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
 
 fn write_spec(dir: &Path, text: &str) -> PathBuf {
     let p = dir.join("spec.toml");

@@ -4,10 +4,10 @@
 
 use arbitrary::Arbitrary;
 use libfuzzer_sys::fuzz_target;
-use tacit_reach::engine::ode_arm::{OdeSettings, Stepper};
-use tacit_reach::engine::{Engine, OdeArm};
-use tacit_reach::model::{Arm, ArmConfig, Segment};
-use tacit_reach::ode::World;
+use tacit_reach::sim::engine::ode_arm::{OdeSettings, Stepper};
+use tacit_reach::sim::engine::{Engine, OdeArm};
+use tacit_reach::sim::model::{Arm, ArmConfig, Segment};
+use ode::World;
 
 /// A number: any double, or one spread over a field's allowed range (so that
 /// arms get past the checks and reach ODE, at every scale the checks allow).
@@ -82,7 +82,7 @@ fuzz_target!(|input: Input| {
         },
         quick_iterations: input.iterations,
     };
-    let world = World::new();
+    let world = World::new().unwrap();
     let Ok(mut ode) = OdeArm::new(&world, &arm, &settings) else {
         return;
     };

@@ -5,8 +5,9 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use tacit_reach::config::{Config, ControllerKind};
-use tacit_reach::engine::EngineKind;
+use tacit_reach::config::Config;
+use tacit_reach::sim::control::ControllerKind;
+use tacit_reach::sim::engine::EngineKind;
 
 /// At most this many physics steps per input, to keep the fuzzer fast.
 const MAX_STEPS: u32 = 200;

@@ -5,7 +5,7 @@
 
 use arbitrary::Arbitrary;
 use libfuzzer_sys::fuzz_target;
-use tacit_reach::ode::{Body, Hinge, Mass, World};
+use ode::{Body, Hinge, Mass, World};
 
 /// A number: any double, or one of modest size (`InRange(k)`: a sign and a
 /// magnitude 10^-4 ..= 10^4 from k), so that programs reach ODE.
@@ -57,7 +57,7 @@ enum Op {
 }
 
 fuzz_target!(|ops: Vec<Op>| {
-    let world = World::new();
+    let world = World::new().unwrap();
     let mut bodies: Vec<Body<'_>> = Vec::new();
     let mut hinges: Vec<Hinge<'_>> = Vec::new();
     for op in ops.iter().take(64) {

@@ -2,13 +2,29 @@
 //! `libode-dev` (0.16 or newer, double precision) found through pkg-config.
 //!
 //! Everything here is `unsafe` C API, exactly as ODE declares it; the safe
-//! wrapper lives in the `tacit_reach::ode` module of the root crate. Only the
-//! names beginning with `d` (ODE's own functions, types and constants) are bound.
+//! wrapper is the `ode` crate beside this one. Only the names beginning with
+//! `d` (ODE's own functions, types and constants) are bound.
 //!
-//! The build refuses a single-precision libode, so [`dReal`] is always `f64`.
+//! The build refuses a single-precision libode, so [`dReal`] is always `f64`
+//! for the library this was built against; the `ode` crate checks at run time
+//! that the library actually loaded is that build.
 
-#![allow(non_upper_case_globals, non_camel_case_types, non_snake_case)]
-#![allow(clippy::all)]
-#![allow(rustdoc::all)]
+/// The bindings as bindgen writes them. The lint allowances cover this module
+/// only: the rest of the crate is held to the usual lints.
+#[allow(
+    non_upper_case_globals,
+    non_camel_case_types,
+    non_snake_case,
+    dead_code,
+    clippy::all,
+    rustdoc::all
+)]
+mod bindings {
+    include!(concat!(env!("OUT_DIR"), "/bindings.rs"));
+}
 
-include!(concat!(env!("OUT_DIR"), "/bindings.rs"));
+pub use bindings::*;
+
+/// The version of libode that pkg-config reported when these bindings were
+/// generated (such as `"0.16.2"`).
+pub const LIBODE_VERSION: &str = env!("ODE_SYS_LIBODE_VERSION");

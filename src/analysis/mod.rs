@@ -1,0 +1,10 @@
+//! What the runs show: the claim measures of a recorded run ([`measures`]),
+//! the claims C1-C7 judged from them by written rules ([`claims`]), and the
+//! cross-validation of the rigid engine against ODE ([`xval`]).
+
+pub mod claims;
+pub mod measures;
+pub mod xval;
+
+pub use claims::{evaluate, Claim, Verdict};
+pub use measures::RunMeasures;

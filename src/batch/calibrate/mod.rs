@@ -1,0 +1,426 @@
+//! Calibration of the gains the paper leaves open: a search over k, A, B and C
+//! (and, as options, per-joint gains, the inertia scaling and the step size)
+//! for the configuration whose Table I best matches the paper's 14 cells and
+//! whose tacit/PD vertical displacement ratio is closest to the paper's 1.25
+//! (claim C7), under each reading of docs/model.md section 2:
+//!
+//! - the energy of a cell: E = 2 pi W_abs (`e`, our default) or W_abs
+//!   (`wabs`), where W_abs = sum_i integral |tau_i thetadot_i| dt over the cycle;
+//! - the integral term: `feedback` or `output` mode.
+//!
+//! The outputs are measured, never adjusted: only the gains are searched.
+//!
+//! # Objective
+//!
+//! For the 14 cells, the relative residual r = (model - paper) / paper; for
+//! the ratio, r = ratio / 1.25 - 1; the loss is the mean of the 15 squared
+//! residuals (its square root is the RMS relative error). A run that fails or
+//! lacks a cell scores infinity.
+//!
+//! # Search
+//!
+//! In the logarithms of the parameters, inside fixed bounds. First a random
+//! phase: the base configuration's own gains, then points drawn uniformly in
+//! the box by [`crate::batch::rng::SplitMix64`] from the seed; each point costs three runs (PD,
+//! tacit in feedback mode, tacit in output mode) and scores all four
+//! readings. Then, for each reading, a Nelder-Mead search from its best point,
+//! two runs (PD and tacit) per evaluation. Half the budget (in 60-s runs)
+//! goes to each phase. Runs go in parallel on a local rayon pool; the result
+//! depends only on the seed, the budget and the base configuration.
+
+pub mod objective;
+mod optimiser;
+pub mod space;
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::sync::Mutex;
+use std::time::Instant;
+
+use rayon::prelude::*;
+use serde::Serialize;
+use thiserror::Error;
+
+pub use objective::{fit, measure, Cell, Fit, Measure, ObjectiveInputs, Reading};
+pub use space::{Space, STEPS};
+
+use crate::batch::rng::{round_sig, SplitMix64};
+use crate::config::Config;
+use crate::io::{write_atomic, AtomicFile, OutputError};
+use crate::paper::{self, DISPLACEMENT_RATIO};
+use crate::sim::control::{ControllerKind, IntegralMode};
+use crate::sim::engine::EngineKind;
+use optimiser::nelder_mead;
+use space::{base_point, config_at, params};
+
+/// Why a calibration did not run.
+#[derive(Debug, Error)]
+pub enum CalibrateError {
+    /// What was asked for cannot be calibrated (nothing has run).
+    #[error("{0}")]
+    Invalid(String),
+    /// The worker threads could not start.
+    #[error("cannot start the worker threads: {0}")]
+    Pool(String),
+}
+
+/// How to calibrate.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// The configuration whose gains are searched (its duration must reach
+    /// Table I's last time, 60 s).
+    pub base: Config,
+    /// The engine of every run.
+    pub engine: EngineKind,
+    /// The number of simulated runs (each sim.duration long) to spend.
+    pub budget: usize,
+    /// The seed of the random phase.
+    pub seed: u64,
+    /// Worker threads.
+    pub jobs: usize,
+    /// What is searched.
+    pub space: Space,
+    /// Progress lines on stderr.
+    pub progress: bool,
+}
+
+/// The outcome for one reading.
+#[derive(Debug, Clone, Serialize)]
+pub struct ReadingResult {
+    /// The reading.
+    pub reading: Reading,
+    /// `e-feedback` etc.
+    pub name: String,
+    /// The base configuration's gains under this reading.
+    pub baseline: Fit,
+    /// The best configuration found.
+    pub best: Fit,
+    /// The searched values of the best configuration.
+    pub params: BTreeMap<String, f64>,
+    /// Objective evaluations in the local search.
+    pub local_evaluations: usize,
+    /// The best configuration, complete.
+    #[serde(skip)]
+    pub config: Config,
+}
+
+/// The outcome of a calibration.
+#[derive(Debug, Clone, Serialize)]
+pub struct Calibration {
+    /// The seed.
+    pub seed: u64,
+    /// The budget (runs).
+    pub budget: usize,
+    /// Runs spent.
+    pub runs: usize,
+    /// Points of the random phase.
+    pub random_points: usize,
+    /// The engine.
+    pub engine: EngineKind,
+    /// What was searched.
+    pub space: Space,
+    /// The names of the searched parameters.
+    pub parameters: Vec<String>,
+    /// One result per reading, in [`Reading::ALL`] order.
+    pub readings: Vec<ReadingResult>,
+}
+
+/// Counts the runs spent and prints progress.
+struct Counter {
+    runs: usize,
+    budget: usize,
+    start: Instant,
+    last: Instant,
+    show: bool,
+}
+
+impl Counter {
+    fn add(&mut self, n: usize) {
+        self.runs += n;
+        if self.show && (self.last.elapsed().as_secs_f64() >= 2.0 || self.runs >= self.budget) {
+            self.last = Instant::now();
+            let el = self.start.elapsed().as_secs_f64();
+            let left = el / self.runs as f64 * self.budget.saturating_sub(self.runs) as f64;
+            eprintln!(
+                "calibrate: {}/{} runs, {:.0} s elapsed, about {:.0} s left",
+                self.runs, self.budget, el, left
+            );
+        }
+    }
+}
+
+/// Runs the calibration.
+///
+/// # Errors
+///
+/// [`CalibrateError::Invalid`] for a base configuration too short for Table
+/// I or invalid, or a budget below 6 runs (nothing runs);
+/// [`CalibrateError::Pool`] when the workers cannot start. A run that fails
+/// scores infinity and is not an error.
+pub fn calibrate(opts: &Options) -> Result<Calibration, CalibrateError> {
+    let last = paper::TABLE1[paper::TABLE1.len() - 1].0;
+    if opts.base.sim.duration + 0.5 * opts.base.sim.control_period < last {
+        return Err(CalibrateError::Invalid(format!(
+            "sim.duration = {} s: calibration needs at least {last} s (Table I's last time)",
+            opts.base.sim.duration
+        )));
+    }
+    if opts.budget < 6 {
+        return Err(CalibrateError::Invalid(format!(
+            "--budget {}: at least 6 runs are needed",
+            opts.budget
+        )));
+    }
+    let mut base = opts.base.clone();
+    base.sim.engine = opts.engine;
+    base.validate()
+        .map_err(|e| CalibrateError::Invalid(format!("the base configuration: {e}")))?;
+    let ps = params(opts.space, base.arm.segments.len());
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.jobs.max(1))
+        .build()
+        .map_err(|e| CalibrateError::Pool(e.to_string()))?;
+    let counter = Mutex::new(Counter {
+        runs: 0,
+        budget: opts.budget,
+        start: Instant::now(),
+        last: Instant::now(),
+        show: opts.progress,
+    });
+    let count = |n: usize| counter.lock().unwrap_or_else(|e| e.into_inner()).add(n);
+
+    // Random phase.
+    let random_points = (opts.budget / 2 / 3).max(1);
+    let mut rng = SplitMix64::new(opts.seed);
+    let mut points = vec![base_point(&base, &ps)];
+    while points.len() < random_points {
+        points.push(
+            ps.iter()
+                .map(|p| p.lo + rng.next_f64() * (p.hi - p.lo))
+                .collect(),
+        );
+    }
+    let engine = opts.engine;
+    type Triple = (ObjectiveInputs, ObjectiveInputs, ObjectiveInputs);
+    let measured: Vec<Triple> = pool.install(|| {
+        points
+            .par_iter()
+            .with_max_len(1)
+            .map(|x| {
+                let fb = config_at(&base, &ps, x, IntegralMode::Feedback);
+                let out = config_at(&base, &ps, x, IntegralMode::Output);
+                let r = (
+                    measure(&fb, ControllerKind::Pd, engine),
+                    measure(&fb, ControllerKind::Tacit, engine),
+                    measure(&out, ControllerKind::Tacit, engine),
+                );
+                count(3);
+                r
+            })
+            .collect()
+    });
+    let score = |r: Reading, m: &Triple| -> Fit {
+        let tacit = match r.integral {
+            IntegralMode::Feedback => &m.1,
+            IntegralMode::Output => &m.2,
+        };
+        fit(r.measure, &m.0, tacit)
+    };
+
+    // Local phase, the readings in parallel.
+    let spent = 3 * points.len();
+    let local_evals = opts.budget.saturating_sub(spent) / Reading::ALL.len() / 2;
+    let results: Vec<ReadingResult> = pool.install(|| {
+        Reading::ALL
+            .par_iter()
+            .map(|&reading| {
+                let fits: Vec<Fit> = measured.iter().map(|m| score(reading, m)).collect();
+                let baseline = fits[0].clone();
+                let (i0, f0) = fits
+                    .iter()
+                    .enumerate()
+                    .min_by(|a, b| a.1.loss.total_cmp(&b.1.loss))
+                    .map(|(i, f)| (i, f.clone()))
+                    .expect("at least one point");
+                let mut best = (points[i0].clone(), f0.clone());
+                let mut objective = |x: &[f64]| -> f64 {
+                    let c = config_at(&base, &ps, x, reading.integral);
+                    let pd = measure(&c, ControllerKind::Pd, engine);
+                    let tacit = measure(&c, ControllerKind::Tacit, engine);
+                    count(2);
+                    let f = fit(reading.measure, &pd, &tacit);
+                    let loss = f.loss;
+                    if loss < best.1.loss {
+                        best = (x.to_vec(), f);
+                    }
+                    loss
+                };
+                let (_, _, used) =
+                    nelder_mead(&mut objective, &points[i0], f0.loss, 0.5, local_evals);
+                let (x, best_fit) = best;
+                let config = config_at(&base, &ps, &x, reading.integral);
+                let params = ps
+                    .iter()
+                    .map(|p| {
+                        let v = match p.name.as_str() {
+                            "sim.control_period" => config.sim.control_period,
+                            _ => round_sig(
+                                x[ps.iter().position(|q| q.name == p.name).unwrap()]
+                                    .clamp(p.lo, p.hi)
+                                    .exp(),
+                                6,
+                            ),
+                        };
+                        (p.name.clone(), v)
+                    })
+                    .collect();
+                ReadingResult {
+                    reading,
+                    name: reading.name(),
+                    baseline,
+                    best: best_fit,
+                    params,
+                    local_evaluations: used,
+                    config,
+                }
+            })
+            .collect()
+    });
+    let runs = counter.lock().unwrap_or_else(|e| e.into_inner()).runs;
+    Ok(Calibration {
+        seed: opts.seed,
+        budget: opts.budget,
+        runs,
+        random_points: points.len(),
+        engine,
+        space: opts.space,
+        parameters: ps.iter().map(|p| p.name.clone()).collect(),
+        readings: results,
+    })
+}
+
+/// Formats one reading's fit beside the paper's Table I.
+pub fn format_fit(r: &ReadingResult) -> String {
+    let f = &r.best;
+    let unit = match r.reading.measure {
+        Measure::E => "E = 2 pi W_abs",
+        Measure::Wabs => "W_abs",
+    };
+    let mut s = format!(
+        "{}: loss {:.5} (RMS relative residual {:.1} %), baseline loss {:.5}\n  {}\n",
+        r.name,
+        f.loss,
+        100.0 * f.rms(),
+        r.baseline.loss,
+        r.params
+            .iter()
+            .map(|(k, v)| format!("{k} = {v}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    s += &format!(
+        "  {:>6} {:>9} {:>9} {:>8} {:>9} {:>9} {:>8}   ({unit}, J)\n",
+        "t (s)", "PD", "paper", "resid", "tacit", "paper", "resid"
+    );
+    let n = paper::TABLE1.len();
+    let v = |x: Option<f64>, p: usize| x.map_or("-".to_string(), |x| format!("{x:.p$}"));
+    for i in 0..n {
+        let (pd, ta) = (&f.cells[i], &f.cells[n + i]);
+        s += &format!(
+            "  {:>6} {:>9} {:>9.1} {:>7}% {:>9} {:>9.1} {:>7}%\n",
+            pd.time_s,
+            v(pd.model_j, 2),
+            pd.paper_j,
+            v(pd.residual.map(|r| 100.0 * r), 1),
+            v(ta.model_j, 2),
+            ta.paper_j,
+            v(ta.residual.map(|r| 100.0 * r), 1),
+        );
+    }
+    s += &format!(
+        "  tacit/PD vertical displacement ratio {} (paper {DISPLACEMENT_RATIO}, residual {}%)\n",
+        v(f.ratio, 3),
+        v(f.ratio_residual.map(|r| 100.0 * r), 1)
+    );
+    s
+}
+
+/// Writes the calibration to `dir`: `<reading>.toml` (a complete
+/// configuration, loadable by `--config`, with the fit in its comments),
+/// `calibration.csv` (every cell's residual per reading), `calibration.json`
+/// and `calibration.txt` (the tables).
+///
+/// # Errors
+///
+/// An [`OutputError`] naming the file or folder that cannot be written.
+pub fn write(dir: &Path, cal: &Calibration) -> Result<(), OutputError> {
+    std::fs::create_dir_all(dir).map_err(|source| OutputError::CreateDir {
+        dir: dir.to_path_buf(),
+        source,
+    })?;
+    let mut text = String::new();
+    for r in &cal.readings {
+        let table = format_fit(r);
+        text += &table;
+        text.push('\n');
+        let mut toml = format!(
+            "# reach calibrate, reading {} (seed {}, budget {} runs, engine {}).\n\
+             # Searched: {}. Loss {:.6} (RMS relative residual {:.2} %).\n#\n",
+            r.name,
+            cal.seed,
+            cal.budget,
+            cal.engine,
+            cal.parameters.join(", "),
+            r.best.loss,
+            100.0 * r.best.rms()
+        );
+        for line in table.lines() {
+            toml += &format!("# {line}\n");
+        }
+        toml += "\n";
+        toml += &r.config.to_toml();
+        write_atomic(&dir.join(format!("{}.toml", r.name)), toml.as_bytes())?;
+    }
+    write_atomic(&dir.join("calibration.txt"), text.as_bytes())?;
+    let mut json = serde_json::to_vec_pretty(cal).expect("a calibration serialises");
+    json.push(b'\n');
+    write_atomic(&dir.join("calibration.json"), &json)?;
+    let path = dir.join("calibration.csv");
+    let mut f = AtomicFile::create(&path)?;
+    let written = (|| -> Result<(), csv::Error> {
+        let mut w = csv::Writer::from_writer(f.writer());
+        w.write_record([
+            "reading", "cell", "time_s", "model", "paper", "residual", "loss",
+        ])?;
+        let o = |x: Option<f64>| x.map(|x| format!("{x}")).unwrap_or_default();
+        for r in &cal.readings {
+            for c in &r.best.cells {
+                w.write_record([
+                    r.name.clone(),
+                    format!("{}_j", c.controller),
+                    format!("{}", c.time_s),
+                    o(c.model_j),
+                    format!("{}", c.paper_j),
+                    o(c.residual),
+                    format!("{}", r.best.loss),
+                ])?;
+            }
+            w.write_record([
+                r.name.clone(),
+                "vertical_displacement_ratio".into(),
+                String::new(),
+                o(r.best.ratio),
+                format!("{DISPLACEMENT_RATIO}"),
+                o(r.best.ratio_residual),
+                format!("{}", r.best.loss),
+            ])?;
+        }
+        w.flush()?;
+        Ok(())
+    })();
+    written.map_err(|e| OutputError::Write {
+        path,
+        source: std::io::Error::other(e),
+    })?;
+    f.commit()
+}

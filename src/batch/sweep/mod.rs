@@ -1,0 +1,258 @@
+//! Batch runs: a sweep specification (a base configuration and axes over any
+//! configuration keys) expands into a list of runs in a defined order; the
+//! runs go in parallel on a local pool of worker threads, each with its own
+//! physics world; every finished run leaves a record, written atomically, so
+//! that a killed sweep resumes where it stopped; a sweep may be split into
+//! shards run on different machines and merged afterwards. `summary.csv` is
+//! always assembled from the records in run order, so its bytes depend only on
+//! the specification, never on the number of workers, the shards or the
+//! interruptions.
+//!
+//! # Specification (TOML)
+//!
+//! ```toml
+//! description = "k against C"      # optional, free text
+//! controllers = "both"             # "pd", "tacit", "both" or a list; default "both"
+//!
+//! [base]                           # all optional
+//! preset = "paper"                 # a built-in preset (crate::config::PRESETS)
+//! file = "my-config.toml"          # a configuration file, relative to this file
+//! set = ["sim.duration=20"]        # `--set` overrides, applied last
+//! [base.config]                    # an inline configuration, merged after `file`
+//! sim = { control_period = 0.001 }
+//!
+//! [[axis]]                         # a list of values
+//! key = "controller.k"
+//! values = [50.0, 100.0, 200.0]
+//!
+//! [[axis]]                         # a range: start, stop (inclusive), step
+//! key = "controller.c"             # a number on a per-joint array sets every joint
+//! start = 0.5
+//! stop = 2.0
+//! step = 0.5                       # with log = true, step is a ratio
+//!
+//! [[axis]]                         # count values from start to stop (log: geometric)
+//! key = "controller.b"
+//! start = 0.1
+//! stop = 10.0
+//! count = 5
+//! log = true
+//! ```
+//!
+//! Without `[sample]`, the runs are the cartesian product of the axes: the
+//! first axis varies slowest, then the controllers (innermost, so the PD and
+//! tacit runs of one point are adjacent). With `[sample]` (`seed`, `count`),
+//! the runs are `count` points drawn with a SplitMix64 generator seeded by
+//! `seed` (the same on every platform), each point run with every controller:
+//! a list or range axis draws one of its values uniformly, and an axis given
+//! by `min` and `max` (only allowed here) draws uniformly in [min, max], or
+//! log-uniformly with `log = true`, rounded to 6 significant digits. Range
+//! values are rounded to 12 significant digits, so 0.1 steps print as 0.3,
+//! not 0.30000000000000004.
+//!
+//! A run's identity is [`run_id`]: the FNV-1a 64-bit hash of the canonical
+//! TOML text of its effective configuration (the controller and the engine
+//! included), as 16 hex digits.
+//!
+//! # Output folder
+//!
+//! - `sweep.json`: the plan (every run's index, id, controller, engine and
+//!   parameters) and the shard this folder ran.
+//! - `runs/<id>.json`: one [`RunRecord`] per completed run (ok or failed).
+//! - `summary.csv`: one row per run of this folder's shard, in run order.
+//! - `series/<id>.csv`: the time series, only with `series`.
+
+/// Returns [`SweepError::Spec`] with a formatted message (the submodules'
+/// `bail!`).
+macro_rules! spec_bail {
+    ($($arg:tt)*) => {
+        return Err($crate::batch::sweep::SweepError::Spec(format!($($arg)*)))
+    };
+}
+
+mod merge;
+mod plan;
+mod progress;
+mod record;
+mod shard;
+mod spec;
+mod summary;
+
+use std::collections::HashSet;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+use rayon::prelude::*;
+use thiserror::Error;
+
+pub use merge::{merge, MergeReport};
+pub use plan::{run_id, Plan, PlannedRun, MAX_RUNS};
+pub use progress::Progress;
+pub use record::{read_plan, read_record, PlanFile, RunRecord};
+pub use shard::{Shard, ShardError};
+pub use spec::{AxisSpec, BaseSpec, SampleSpec, SweepSpec};
+pub use summary::summary_header;
+
+use crate::config::Config;
+use crate::io::{write_atomic, OutputError};
+use progress::Reporter;
+use record::{record_path, run_one, write_plan};
+use summary::write_summary;
+
+/// Why a sweep or a merge did not complete.
+#[derive(Debug, Error)]
+pub enum SweepError {
+    /// The specification, or a configuration it makes, is not valid
+    /// (nothing has run).
+    #[error("{0}")]
+    Spec(String),
+    /// A folder's records or plan are missing, malformed or of another
+    /// sweep.
+    #[error("{0}")]
+    Records(String),
+    /// An output could not be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// The worker threads could not start.
+    #[error("cannot start the worker threads: {0}")]
+    Pool(String),
+}
+
+/// `error` as a specification error, after `context` (`"axis controller.k:
+/// ..."`).
+fn in_context(context: &str, error: impl std::fmt::Display) -> SweepError {
+    SweepError::Spec(format!("{context}: {error}"))
+}
+
+/// How to run a sweep.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// The output folder.
+    pub out: PathBuf,
+    /// Worker threads (at least 1).
+    pub jobs: usize,
+    /// The share of the runs to do.
+    pub shard: Shard,
+    /// Keep the completed runs found in `out` and do only the rest.
+    pub resume: bool,
+    /// Write each run's time series to `series/<id>.csv`.
+    pub series: bool,
+    /// Progress on stderr.
+    pub progress: Progress,
+    /// Stop after starting this many runs, without writing the summary (to
+    /// test resumption: it leaves the folder as a kill would).
+    pub stop_after: Option<usize>,
+}
+
+/// What a sweep did.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Report {
+    /// Runs in this shard (rows of the summary).
+    pub runs: usize,
+    /// Distinct configurations among them.
+    pub distinct: usize,
+    /// Completed runs found and kept (`resume`).
+    pub kept: usize,
+    /// Runs done now.
+    pub ran: usize,
+    /// Runs of the summary whose status is not ok.
+    pub failed: usize,
+    /// Whether `stop_after` stopped the sweep before the end (no summary).
+    pub stopped: bool,
+}
+
+/// Runs a sweep's share into `opts.out`, then writes `summary.csv`.
+///
+/// # Errors
+///
+/// [`SweepError::Output`] when a record, the plan or the summary cannot be
+/// written, [`SweepError::Pool`] when the workers cannot start. A run that
+/// fails is not an error: its record holds the failure.
+pub fn run(plan: &Plan, opts: &Options) -> Result<Report, SweepError> {
+    let out = &opts.out;
+    let mkdir = |dir: PathBuf| {
+        std::fs::create_dir_all(&dir).map_err(|source| OutputError::CreateDir { dir, source })
+    };
+    mkdir(out.join("runs"))?;
+    if opts.series {
+        mkdir(out.join("series"))?;
+    }
+    write_plan(out, plan, opts.shard)?;
+
+    let mine: Vec<&PlannedRun> = plan
+        .runs
+        .iter()
+        .filter(|r| opts.shard.owns(r.index))
+        .collect();
+    let mut seen = HashSet::new();
+    let distinct: Vec<&PlannedRun> = mine
+        .iter()
+        .copied()
+        .filter(|r| seen.insert(r.id.as_str()))
+        .collect();
+    let config_of = |r: &PlannedRun| -> Result<Config, SweepError> {
+        r.config.clone().ok_or_else(|| {
+            SweepError::Records(format!("run {} has no configuration in this plan", r.index))
+        })
+    };
+    let mut todo = Vec::new();
+    let mut kept = 0;
+    for r in &distinct {
+        let config = config_of(r)?;
+        let complete = opts.resume
+            && read_record(out, &r.id).is_some_and(|rec| rec.config == config.to_toml())
+            && (!opts.series || out.join("series").join(format!("{}.csv", r.id)).exists());
+        if complete {
+            kept += 1;
+        } else {
+            todo.push((*r, config));
+        }
+    }
+
+    let reporter = Mutex::new(Reporter::new(opts.progress, todo.len()));
+    let started = AtomicUsize::new(0);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.jobs.max(1))
+        .thread_name(|i| format!("sweep-worker-{i}"))
+        .build()
+        .map_err(|e| SweepError::Pool(e.to_string()))?;
+    let results: Vec<Result<bool, SweepError>> = pool.install(|| {
+        todo.par_iter()
+            .with_max_len(1)
+            .map(|(run, config)| {
+                let k = started.fetch_add(1, Ordering::SeqCst);
+                if opts.stop_after.is_some_and(|n| k >= n) {
+                    return Ok(false);
+                }
+                let record = run_one(run, config, out, opts.series);
+                let mut json = serde_json::to_vec_pretty(&record).expect("a record serialises");
+                json.push(b'\n');
+                write_atomic(&record_path(out, &run.id), &json)?;
+                reporter
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .finished(run, &record);
+                Ok(true)
+            })
+            .collect()
+    });
+    reporter.lock().unwrap_or_else(|e| e.into_inner()).finish();
+    let mut ran = 0;
+    for r in results {
+        ran += usize::from(r?);
+    }
+    let stopped = ran < todo.len();
+    let mut report = Report {
+        runs: mine.len(),
+        distinct: distinct.len(),
+        kept,
+        ran,
+        failed: 0,
+        stopped,
+    };
+    if !stopped {
+        report.failed = write_summary(out, plan, opts.shard, &[out.as_path()])?;
+    }
+    Ok(report)
+}

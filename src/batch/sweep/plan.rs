@@ -1,0 +1,357 @@
+//! A specification expanded into its runs, in a defined order, each with its
+//! configuration and its identity ([`run_id`]).
+
+use std::collections::{HashMap, HashSet};
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::spec::{adapt, axis_domain, parse_controllers, value_text, Domain, SweepSpec};
+use super::{in_context, SweepError};
+use crate::batch::rng::{fnv1a64, round_sig, SplitMix64};
+use crate::config::{self, Config};
+use crate::sim::control::ControllerKind;
+use crate::sim::engine::EngineKind;
+
+/// The most runs one sweep may expand to.
+pub const MAX_RUNS: usize = 10_000_000;
+
+/// A run's identity: [`fnv1a64`] of the configuration's canonical TOML text
+/// ([`Config::to_toml`]), as 16 lowercase hex digits.
+pub fn run_id(config: &Config) -> String {
+    format!("{:016x}", fnv1a64(config.to_toml().as_bytes()))
+}
+
+/// One run of a sweep.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlannedRun {
+    /// Position in run order, from 0.
+    pub index: usize,
+    /// [`run_id`] of the configuration.
+    pub id: String,
+    /// The controller (the configuration's controller.kind).
+    pub controller: ControllerKind,
+    /// The engine (the configuration's sim.engine).
+    pub engine: EngineKind,
+    /// The axis values, as text, in axis order.
+    pub params: Vec<String>,
+    /// The effective configuration.
+    #[serde(skip)]
+    pub config: Option<Config>,
+}
+
+/// The runs of a sweep, in run order.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Plan {
+    /// The axis keys (the parameter columns of the summary).
+    pub params: Vec<String>,
+    /// The times (s) of the Table I columns (the base configuration's).
+    pub table_times: Vec<f64>,
+    /// The runs.
+    pub runs: Vec<PlannedRun>,
+}
+
+impl Plan {
+    /// Reads and expands a specification file.
+    ///
+    /// # Errors
+    ///
+    /// [`SweepError::Spec`] naming the file and what is wrong in it.
+    pub fn from_file(path: &Path) -> Result<Plan, SweepError> {
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            SweepError::Spec(format!(
+                "cannot read sweep specification {}: {e}",
+                path.display()
+            ))
+        })?;
+        let spec: SweepSpec = toml::from_str(&text).map_err(|e| {
+            SweepError::Spec(format!(
+                "invalid sweep specification {}: {}",
+                path.display(),
+                e.message()
+            ))
+        })?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        Plan::from_spec(&spec, dir)
+            .map_err(|e| in_context(&format!("in sweep specification {}", path.display()), e))
+    }
+
+    /// Expands a specification; relative paths are taken from `dir`.
+    ///
+    /// # Errors
+    ///
+    /// [`SweepError::Spec`] naming the part of the specification that is
+    /// wrong: an unknown key, a value of the wrong type or out of range, an
+    /// empty or too large sweep.
+    pub fn from_spec(spec: &SweepSpec, dir: &Path) -> Result<Plan, SweepError> {
+        let b = &spec.base;
+        let mut tree = config::preset_tree(b.preset.as_deref().unwrap_or("paper"))
+            .map_err(|e| SweepError::Spec(e.to_string()))?;
+        if let Some(file) = &b.file {
+            let path = dir.join(file);
+            let text = std::fs::read_to_string(&path).map_err(|e| {
+                SweepError::Spec(format!(
+                    "base.file: cannot read configuration file {}: {e}",
+                    path.display()
+                ))
+            })?;
+            let user = config::overrides::parse_toml(&text, Some(&path))
+                .map_err(|e| in_context("base.file", e))?;
+            config::merge(&mut tree, user);
+        }
+        if let Some(inline) = &b.config {
+            config::merge(&mut tree, toml::Value::Table(inline.clone()));
+        }
+        for o in &b.set {
+            config::apply_override(&mut tree, o).map_err(|e| in_context("base.set", e))?;
+        }
+        let base =
+            Config::from_tree(tree.clone()).map_err(|e| in_context("the base configuration", e))?;
+
+        let mut domains = Vec::with_capacity(spec.axes.len());
+        let mut seen = HashSet::new();
+        for a in &spec.axes {
+            if !seen.insert(a.key.as_str()) {
+                spec_bail!("axis {}: the key appears twice", a.key);
+            }
+            // Check the key and the values' types now, with a clear message.
+            let domain = axis_domain(a)?;
+            let axis = format!("axis {}", a.key);
+            let slot = config::key_slot(&mut tree.clone(), &a.key)
+                .map(|s| s.clone())
+                .map_err(|e| in_context(&axis, e))?;
+            if let Domain::Discrete(values) = &domain {
+                for v in values {
+                    let mut t = tree.clone();
+                    config::set_key(&mut t, &a.key, adapt(v, &slot))
+                        .map_err(|e| in_context(&axis, e))?;
+                }
+            }
+            domains.push(domain);
+        }
+        let kind_axis = spec.axes.iter().any(|a| a.key == "controller.kind");
+        let controllers = if kind_axis {
+            if spec.controllers.is_some() {
+                spec_bail!("give either `controllers` or an axis over controller.kind, not both");
+            }
+            vec![None]
+        } else {
+            parse_controllers(spec.controllers.as_ref())?
+                .into_iter()
+                .map(Some)
+                .collect()
+        };
+
+        // The points: one value index (or sampled value) per axis.
+        let points: Vec<Vec<toml::Value>> = match &spec.sample {
+            None => {
+                for (a, d) in spec.axes.iter().zip(&domains) {
+                    if let Domain::Uniform { .. } = d {
+                        spec_bail!("axis {}: `min` and `max` need a [sample] section", a.key);
+                    }
+                }
+                let lists: Vec<&Vec<toml::Value>> = domains
+                    .iter()
+                    .map(|d| match d {
+                        Domain::Discrete(v) => v,
+                        Domain::Uniform { .. } => unreachable!("checked above"),
+                    })
+                    .collect();
+                let mut total: usize = 1;
+                for l in &lists {
+                    total = total
+                        .checked_mul(l.len())
+                        .filter(|&t| t.saturating_mul(controllers.len()) <= MAX_RUNS)
+                        .ok_or_else(|| {
+                            SweepError::Spec(format!("the sweep has more than {MAX_RUNS} runs"))
+                        })?;
+                }
+                (0..total)
+                    .map(|mut p| {
+                        let mut idx = vec![0; lists.len()];
+                        for (i, l) in lists.iter().enumerate().rev() {
+                            idx[i] = p % l.len();
+                            p /= l.len();
+                        }
+                        idx.iter().zip(&lists).map(|(&i, l)| l[i].clone()).collect()
+                    })
+                    .collect()
+            }
+            Some(s) => {
+                if s.count.saturating_mul(controllers.len()) > MAX_RUNS {
+                    spec_bail!("sample.count: the sweep has more than {MAX_RUNS} runs");
+                }
+                let mut rng = SplitMix64::new(s.seed);
+                (0..s.count)
+                    .map(|_| {
+                        domains
+                            .iter()
+                            .map(|d| match d {
+                                Domain::Discrete(v) if v.is_empty() => toml::Value::Float(f64::NAN),
+                                Domain::Discrete(v) => v[rng.below(v.len())].clone(),
+                                Domain::Uniform { min, max, log } => {
+                                    let u = rng.next_f64();
+                                    let x = if *log {
+                                        (min.ln() + u * (max.ln() - min.ln())).exp()
+                                    } else {
+                                        min + u * (max - min)
+                                    };
+                                    toml::Value::Float(round_sig(x, 6).clamp(*min, *max))
+                                }
+                            })
+                            .collect()
+                    })
+                    .collect()
+            }
+        };
+        if let Some(a) = spec
+            .axes
+            .iter()
+            .zip(&domains)
+            .find(|(_, d)| matches!(d, Domain::Discrete(v) if v.is_empty()))
+        {
+            spec_bail!("the sweep has no runs: axis {} has no values", a.0.key);
+        }
+
+        let mut runs = Vec::with_capacity(points.len() * controllers.len());
+        let mut ids: HashMap<String, String> = HashMap::new();
+        for point in &points {
+            for c in &controllers {
+                let index = runs.len();
+                let mut t = tree.clone();
+                let spec_err = |e: config::ConfigError| SweepError::Spec(e.to_string());
+                for (a, v) in spec.axes.iter().zip(point) {
+                    let slot = config::key_slot(&mut t, &a.key).map_err(spec_err)?.clone();
+                    config::set_key(&mut t, &a.key, adapt(v, &slot)).map_err(spec_err)?;
+                }
+                if let Some(c) = c {
+                    config::set_key(
+                        &mut t,
+                        "controller.kind",
+                        toml::Value::String(c.name().into()),
+                    )
+                    .map_err(spec_err)?;
+                }
+                let params: Vec<String> = point.iter().map(value_text).collect();
+                let describe = || {
+                    spec.axes
+                        .iter()
+                        .zip(&params)
+                        .map(|(a, v)| format!("{}={v}", a.key))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                };
+                let config = Config::from_tree(t)
+                    .map_err(|e| in_context(&format!("run {index} ({})", describe()), e))?;
+                let text = config.to_toml();
+                let id = format!("{:016x}", fnv1a64(text.as_bytes()));
+                if let Some(other) = ids.get(&id) {
+                    if *other != text {
+                        spec_bail!("run {index}: two different configurations hash to id {id}");
+                    }
+                } else {
+                    ids.insert(id.clone(), text);
+                }
+                runs.push(PlannedRun {
+                    index,
+                    id,
+                    controller: config.controller.kind,
+                    engine: config.sim.engine,
+                    params,
+                    config: Some(config),
+                });
+            }
+        }
+        if runs.is_empty() {
+            spec_bail!(
+                "the sweep has no runs{}",
+                if controllers.is_empty() {
+                    ": `controllers` is empty"
+                } else {
+                    ": sample.count is 0"
+                }
+            );
+        }
+        Ok(Plan {
+            params: spec.axes.iter().map(|a| a.key.clone()).collect(),
+            table_times: base.metrics.table_times.clone(),
+            runs,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plan(text: &str) -> Result<Plan, SweepError> {
+        let spec: SweepSpec = toml::from_str(text).map_err(|e| SweepError::Spec(e.to_string()))?;
+        Plan::from_spec(&spec, Path::new("."))
+    }
+
+    #[test]
+    fn product_order_and_ids() {
+        let p = plan(
+            "[base]\nset = [\"sim.duration=2\"]\n\
+             [[axis]]\nkey = \"controller.k\"\nvalues = [50, 100]\n\
+             [[axis]]\nkey = \"controller.c\"\nvalues = [0.5, 1.0, 2.0]\n",
+        )
+        .unwrap();
+        assert_eq!(p.runs.len(), 12);
+        let r = &p.runs[3];
+        assert_eq!(r.params, vec!["50", "1"]);
+        assert_eq!(r.controller, ControllerKind::Tacit);
+        let c = r.config.as_ref().unwrap();
+        assert_eq!(c.controller.c, vec![1.0; 3]);
+        assert_eq!(c.controller.k, 50.0);
+        assert_eq!(r.id, run_id(c));
+        let ids: HashSet<_> = p.runs.iter().map(|r| &r.id).collect();
+        assert_eq!(ids.len(), 12);
+        // Same spec, same plan.
+        assert_eq!(
+            p,
+            plan(
+                "[base]\nset = [\"sim.duration=2\"]\n\
+                 [[axis]]\nkey = \"controller.k\"\nvalues = [50, 100]\n\
+                 [[axis]]\nkey = \"controller.c\"\nvalues = [0.5, 1.0, 2.0]\n",
+            )
+            .unwrap()
+        );
+    }
+
+    #[test]
+    fn samples_are_seeded() {
+        let text = "controllers = \"tacit\"\n[sample]\nseed = 3\ncount = 5\n\
+                    [[axis]]\nkey = \"controller.k\"\nmin = 10\nmax = 1000\nlog = true\n\
+                    [[axis]]\nkey = \"sim.substeps\"\nvalues = [1, 2]\n";
+        let a = plan(text).unwrap();
+        assert_eq!(a.runs.len(), 5);
+        assert_eq!(a, plan(text).unwrap());
+        for r in &a.runs {
+            let k = r.config.as_ref().unwrap().controller.k;
+            assert!((10.0..=1000.0).contains(&k));
+        }
+        let b = plan(&text.replace("seed = 3", "seed = 4")).unwrap();
+        assert_ne!(a.runs[0].params, b.runs[0].params);
+    }
+
+    #[test]
+    fn bad_specs_name_the_problem() {
+        let e = plan("[[axis]]\nkey = \"controller.kk\"\nvalues = [1]\n").unwrap_err();
+        assert!(format!("{e:#}").contains("controller.kk"), "{e:#}");
+        let e = plan("[[axis]]\nkey = \"controller.k\"\nvalues = []\n").unwrap_err();
+        assert!(format!("{e:#}").contains("no runs"), "{e:#}");
+        let e = plan("controllers = []\n").unwrap_err();
+        assert!(format!("{e:#}").contains("no runs"), "{e:#}");
+        let e = plan("[[axis]]\nkey = \"controller.k\"\nvalues = [\"x\"]\n").unwrap_err();
+        assert!(format!("{e:#}").contains("takes a float"), "{e:#}");
+        let e = plan("[[axis]]\nkey = \"controller.k\"\nvalues = [-1.0]\n").unwrap_err();
+        assert!(format!("{e:#}").contains("run 0"), "{e:#}");
+        let e = plan("[[axis]]\nkey = \"controller.k\"\nmin = 1\nmax = 2\n").unwrap_err();
+        assert!(format!("{e:#}").contains("[sample]"), "{e:#}");
+        let e = plan("controllers = \"pid\"\n").unwrap_err();
+        assert!(format!("{e:#}").contains("pid"), "{e:#}");
+        let e = plan("axes = 1\n").unwrap_err();
+        assert!(format!("{e:#}").contains("axes"), "{e:#}");
+    }
+}

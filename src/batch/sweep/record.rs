@@ -1,0 +1,146 @@
+//! What a sweep folder holds besides its summary: one record per completed
+//! run (`runs/<id>.json`, written atomically, so that a killed sweep resumes
+//! where it stopped) and the plan (`sweep.json`).
+
+use std::panic::AssertUnwindSafe;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use super::plan::{Plan, PlannedRun};
+use super::shard::Shard;
+use super::SweepError;
+use crate::batch::rng::fnv1a64;
+use crate::config::Config;
+use crate::experiment;
+use crate::io::{write_atomic, OutputError};
+use crate::sim::control::ControllerKind;
+use crate::sim::engine::EngineKind;
+use crate::sim::metrics::CycleMetrics;
+
+/// What a completed run leaves in `runs/<id>.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    /// The run id ([`super::run_id`] of `config`).
+    pub id: String,
+    /// The crate version that ran it.
+    pub crate_version: String,
+    /// The controller.
+    pub controller: ControllerKind,
+    /// The engine.
+    pub engine: EngineKind,
+    /// `ok`, or the error that stopped the run.
+    pub status: String,
+    /// Wall-clock time of the run (s); not in the summary.
+    pub wall_s: f64,
+    /// Every complete cycle's metrics (none for a failed run).
+    pub cycles: Vec<CycleMetrics>,
+    /// The effective configuration, TOML (loadable by `--config`).
+    pub config: String,
+}
+
+impl RunRecord {
+    /// Whether the run finished without error.
+    pub fn ok(&self) -> bool {
+        self.status == "ok"
+    }
+}
+
+/// The contents of `sweep.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlanFile {
+    /// Format version of this file.
+    pub format: u32,
+    /// The shard this folder holds.
+    pub shard: Shard,
+    /// The whole plan.
+    pub plan: Plan,
+}
+
+pub(super) const PLAN_FORMAT: u32 = 1;
+
+pub(super) fn record_path(out: &Path, id: &str) -> PathBuf {
+    out.join("runs").join(format!("{id}.json"))
+}
+
+/// Reads a record; `None` when it is absent, unreadable, malformed, or not
+/// the record of `id` (a run cut off leaves no record: records are renamed
+/// into place only once complete).
+pub fn read_record(out: &Path, id: &str) -> Option<RunRecord> {
+    let bytes = std::fs::read(record_path(out, id)).ok()?;
+    let r: RunRecord = serde_json::from_slice(&bytes).ok()?;
+    (r.id == id && format!("{:016x}", fnv1a64(r.config.as_bytes())) == id).then_some(r)
+}
+
+pub(super) fn run_one(run: &PlannedRun, config: &Config, out: &Path, series: bool) -> RunRecord {
+    let start = Instant::now();
+    let csv = series.then(|| out.join("series").join(format!("{}.csv", run.id)));
+    let result = std::panic::catch_unwind(AssertUnwindSafe(|| {
+        experiment::run(config, run.controller, run.engine, csv.as_deref())
+    }));
+    let (status, cycles) = match result {
+        Ok(Ok(r)) => ("ok".to_string(), r.cycles),
+        Ok(Err(e)) => (e.to_string(), Vec::new()),
+        Err(panic) => {
+            let msg = panic
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown".into());
+            (format!("panicked: {msg}"), Vec::new())
+        }
+    };
+    RunRecord {
+        id: run.id.clone(),
+        crate_version: env!("CARGO_PKG_VERSION").into(),
+        controller: run.controller,
+        engine: run.engine,
+        status,
+        wall_s: start.elapsed().as_secs_f64(),
+        cycles,
+        config: config.to_toml(),
+    }
+}
+
+/// Writes a folder's `sweep.json`: the plan and the shard the folder holds.
+///
+/// # Errors
+///
+/// An [`OutputError`] naming the file.
+pub(super) fn write_plan(out: &Path, plan: &Plan, shard: Shard) -> Result<(), OutputError> {
+    let file = PlanFile {
+        format: PLAN_FORMAT,
+        shard,
+        plan: plan.clone(),
+    };
+    let mut json = serde_json::to_vec_pretty(&file).expect("a plan serialises");
+    json.push(b'\n');
+    write_atomic(&out.join("sweep.json"), &json)
+}
+
+/// Reads a folder's `sweep.json`.
+///
+/// # Errors
+///
+/// [`SweepError::Records`] for a folder without one, a malformed one, or
+/// one of another format.
+pub fn read_plan(dir: &Path) -> Result<PlanFile, SweepError> {
+    let path = dir.join("sweep.json");
+    let bytes = std::fs::read(&path).map_err(|e| {
+        SweepError::Records(format!(
+            "cannot read {} (is it a sweep folder?): {e}",
+            path.display()
+        ))
+    })?;
+    let file: PlanFile = serde_json::from_slice(&bytes)
+        .map_err(|e| SweepError::Records(format!("malformed {}: {e}", path.display())))?;
+    if file.format != PLAN_FORMAT {
+        return Err(SweepError::Records(format!(
+            "{}: format {} is not the supported {PLAN_FORMAT}",
+            path.display(),
+            file.format
+        )));
+    }
+    Ok(file)
+}

@@ -1,0 +1,274 @@
+//! The sweep specification file (TOML): a base configuration, axes over
+//! configuration keys (values, ranges, or bounds to sample), the
+//! controllers, and an optional random sample. See [`super`] for the format.
+
+use std::path::PathBuf;
+
+use serde::Deserialize;
+
+use super::plan::MAX_RUNS;
+use super::SweepError;
+use crate::batch::rng::round_sig;
+use crate::sim::control::ControllerKind;
+
+/// The base configuration of a sweep.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BaseSpec {
+    /// A built-in preset (default `paper`).
+    pub preset: Option<String>,
+    /// A configuration file, relative to the specification's folder.
+    pub file: Option<PathBuf>,
+    /// An inline configuration, merged after `file`.
+    pub config: Option<toml::Table>,
+    /// `key=value` overrides, applied last.
+    #[serde(default)]
+    pub set: Vec<String>,
+}
+
+/// One axis: a configuration key and its values.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AxisSpec {
+    /// A configuration key, as for `--set` (`controller.k`, `controller.c[2]`).
+    pub key: String,
+    /// Explicit values.
+    pub values: Option<Vec<toml::Value>>,
+    /// Range start.
+    pub start: Option<f64>,
+    /// Range stop (inclusive).
+    pub stop: Option<f64>,
+    /// Range step (a ratio with `log`).
+    pub step: Option<f64>,
+    /// Number of values from start to stop.
+    pub count: Option<usize>,
+    /// Geometric range, or log-uniform sampling.
+    #[serde(default)]
+    pub log: bool,
+    /// Lower bound of a sampled axis.
+    pub min: Option<f64>,
+    /// Upper bound of a sampled axis.
+    pub max: Option<f64>,
+}
+
+/// A seeded random sample instead of the cartesian product.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SampleSpec {
+    /// The generator's seed.
+    pub seed: u64,
+    /// Number of points (each run with every controller).
+    pub count: usize,
+}
+
+/// A sweep specification file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSpec {
+    /// Free text.
+    pub description: Option<String>,
+    /// `"pd"`, `"tacit"`, `"both"` or a list (default both).
+    pub controllers: Option<toml::Value>,
+    /// The base configuration.
+    #[serde(default)]
+    pub base: BaseSpec,
+    /// The axes, outermost first.
+    #[serde(default, rename = "axis")]
+    pub axes: Vec<AxisSpec>,
+    /// A random sample of the axes instead of their product.
+    pub sample: Option<SampleSpec>,
+}
+
+/// The values of an axis.
+#[derive(Debug, Clone)]
+pub(super) enum Domain {
+    Discrete(Vec<toml::Value>),
+    Uniform { min: f64, max: f64, log: bool },
+}
+
+pub(super) fn axis_domain(a: &AxisSpec) -> Result<Domain, SweepError> {
+    let k = &a.key;
+    let range = a.start.is_some() || a.stop.is_some() || a.step.is_some() || a.count.is_some();
+    let bounds = a.min.is_some() || a.max.is_some();
+    let forms = usize::from(a.values.is_some()) + usize::from(range) + usize::from(bounds);
+    if forms != 1 {
+        spec_bail!(
+            "axis {k}: give exactly one of `values`, a range (`start`, `stop` and `step` or \
+             `count`), or `min` and `max` (sampling only)"
+        );
+    }
+    if let Some(v) = &a.values {
+        if a.log {
+            spec_bail!("axis {k}: `log` applies to ranges and sampled axes, not to `values`");
+        }
+        return Ok(Domain::Discrete(v.clone()));
+    }
+    let finite = |name: &str, v: f64| -> Result<f64, SweepError> {
+        if !v.is_finite() || (a.log && v <= 0.0) {
+            spec_bail!(
+                "axis {k}: {name} = {v} must be finite{}",
+                if a.log { " and positive (log)" } else { "" }
+            );
+        }
+        Ok(v)
+    };
+    if bounds {
+        let (Some(min), Some(max)) = (a.min, a.max) else {
+            spec_bail!("axis {k}: a sampled axis needs both `min` and `max`");
+        };
+        let (min, max) = (finite("min", min)?, finite("max", max)?);
+        if min > max {
+            spec_bail!("axis {k}: min = {min} is above max = {max}");
+        }
+        return Ok(Domain::Uniform {
+            min,
+            max,
+            log: a.log,
+        });
+    }
+    let (Some(start), Some(stop)) = (a.start, a.stop) else {
+        spec_bail!("axis {k}: a range needs `start` and `stop`");
+    };
+    let (start, stop) = (finite("start", start)?, finite("stop", stop)?);
+    let values: Vec<f64> = match (a.step, a.count) {
+        (Some(_), Some(_)) | (None, None) => {
+            spec_bail!("axis {k}: a range needs exactly one of `step` and `count`")
+        }
+        (None, Some(n)) => (0..n)
+            .map(|i| {
+                let f = if n == 1 {
+                    0.0
+                } else {
+                    i as f64 / (n - 1) as f64
+                };
+                if a.log {
+                    (start.ln() + f * (stop.ln() - start.ln())).exp()
+                } else {
+                    start + f * (stop - start)
+                }
+            })
+            .collect(),
+        (Some(step), None) => {
+            let step = finite("step", step)?;
+            let (span, unit) = if a.log {
+                if step == 1.0 {
+                    spec_bail!("axis {k}: step (a ratio, with log) must not be 1");
+                }
+                (stop.ln() - start.ln(), step.ln())
+            } else {
+                if step == 0.0 {
+                    spec_bail!("axis {k}: step must not be 0");
+                }
+                (stop - start, step)
+            };
+            let steps = span / unit;
+            if steps < -1e-9 {
+                spec_bail!("axis {k}: stop = {stop} cannot be reached from start = {start} by step = {step}");
+            }
+            let n = (steps + 1e-9).floor() as usize + 1;
+            if n > MAX_RUNS {
+                spec_bail!("axis {k}: {n} values, more than {MAX_RUNS}");
+            }
+            (0..n)
+                .map(|i| {
+                    if a.log {
+                        start * step.powi(i as i32)
+                    } else {
+                        start + i as f64 * step
+                    }
+                })
+                .collect()
+        }
+    };
+    Ok(Domain::Discrete(
+        values
+            .into_iter()
+            .map(|v| toml::Value::Float(round_sig(v, 12)))
+            .collect(),
+    ))
+}
+
+/// The text of a parameter value in the summary: strings bare, other values
+/// as TOML.
+pub(super) fn value_text(v: &toml::Value) -> String {
+    match v {
+        toml::Value::String(s) => s.clone(),
+        toml::Value::Float(x) => format!("{x}"),
+        other => other.to_string(),
+    }
+}
+
+/// Adapts an axis value to the slot it replaces: a number on an array sets
+/// every element, an integral float on an integer becomes the integer.
+pub(super) fn adapt(value: &toml::Value, slot: &toml::Value) -> toml::Value {
+    let number = match value {
+        toml::Value::Float(x) => Some(*x),
+        toml::Value::Integer(i) => Some(*i as f64),
+        _ => None,
+    };
+    match (slot, number) {
+        (toml::Value::Array(arr), Some(_)) => {
+            toml::Value::Array(arr.iter().map(|e| adapt(value, e)).collect::<Vec<_>>())
+        }
+        (toml::Value::Integer(_), Some(x)) if x.fract() == 0.0 && x.abs() < 9e15 => {
+            toml::Value::Integer(x as i64)
+        }
+        _ => value.clone(),
+    }
+}
+
+pub(super) fn parse_controllers(
+    v: Option<&toml::Value>,
+) -> Result<Vec<ControllerKind>, SweepError> {
+    let word = |s: &str| -> Result<Vec<ControllerKind>, SweepError> {
+        Ok(match s {
+            "pd" => vec![ControllerKind::Pd],
+            "tacit" => vec![ControllerKind::Tacit],
+            "both" => vec![ControllerKind::Pd, ControllerKind::Tacit],
+            other => {
+                spec_bail!("controllers: unknown controller {other:?}: expected pd, tacit or both")
+            }
+        })
+    };
+    match v {
+        None => word("both"),
+        Some(toml::Value::String(s)) => word(s),
+        Some(toml::Value::Array(a)) => {
+            let mut out = Vec::new();
+            for e in a {
+                match e.as_str() {
+                    Some(s @ ("pd" | "tacit")) => out.extend(word(s)?),
+                    _ => spec_bail!("controllers: {e} is not \"pd\" or \"tacit\""),
+                }
+            }
+            Ok(out)
+        }
+        Some(other) => {
+            spec_bail!("controllers: {other} is not a controller name or a list of them")
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_expand_to_their_values() {
+        let axis = |s: &str| -> AxisSpec { toml::from_str(&format!("key = \"x\"\n{s}")).unwrap() };
+        let floats = |d: Domain| match d {
+            Domain::Discrete(v) => v.iter().map(|v| v.as_float().unwrap()).collect::<Vec<_>>(),
+            _ => panic!("discrete"),
+        };
+        let d = axis_domain(&axis("start = 0.1\nstop = 0.5\nstep = 0.1")).unwrap();
+        assert_eq!(floats(d), vec![0.1, 0.2, 0.3, 0.4, 0.5]);
+        let d = axis_domain(&axis("start = 1\nstop = 100\ncount = 3\nlog = true")).unwrap();
+        assert_eq!(floats(d), vec![1.0, 10.0, 100.0]);
+        let d = axis_domain(&axis("start = 1\nstop = 8\nstep = 2\nlog = true")).unwrap();
+        assert_eq!(floats(d), vec![1.0, 2.0, 4.0, 8.0]);
+        let e = axis_domain(&axis("start = 1\nstop = 0\nstep = 1")).unwrap_err();
+        assert!(e.to_string().contains("cannot be reached"), "{e}");
+        let e = axis_domain(&axis("values = [1]\nmin = 0")).unwrap_err();
+        assert!(e.to_string().contains("exactly one"), "{e}");
+    }
+}

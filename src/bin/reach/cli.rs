@@ -1,0 +1,352 @@
+//! The command line: every subcommand, its arguments and its help text. The
+//! values parsed here are typed; each subcommand's module (`crate::cmd`)
+//! applies them to the configuration as typed values.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+use tacit_reach::batch::sweep::Shard;
+use tacit_reach::report::figures::Colormap;
+use tacit_reach::sim::control::ControllerKind;
+use tacit_reach::sim::engine::{EngineKind, Integrator};
+
+#[derive(Parser)]
+#[command(
+    name = "reach",
+    version,
+    long_version = concat!(
+        env!("CARGO_PKG_VERSION"),
+        " (libode ",
+        env!("REACH_LIBODE_VERSION"),
+        ", ",
+        env!("REACH_BUILD_PROFILE"),
+        " build)"
+    ),
+    about = "Vertical reaching by tacit learning on ODE: a replication of Hayashibe & Shimoda",
+    long_about = "Simulates the paper's 3-joint arm in the Open Dynamics Engine under PD control \
+                  and tacit learning (eq. 1), and reproduces Table I. The built-in paper preset \
+                  is the default configuration; `reach config` prints it."
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Where a configuration comes from: a preset, a file over it, overrides.
+#[derive(Args, Clone)]
+pub struct ConfigArgs {
+    /// The built-in configuration to start from: `paper` (docs/model.md's
+    /// readings and preliminary gains) or `paper-calibrated` (the gains
+    /// `reach calibrate` found).
+    #[arg(long, value_name = "NAME", default_value = "paper",
+          value_parser = clap::builder::PossibleValuesParser::new(tacit_reach::config::PRESETS))]
+    pub preset: String,
+    /// A TOML configuration file; its keys replace the preset's.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// Override one key, such as `--set controller.k=150` or `--set controller.c=[1,1,1]`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
+#[derive(Subcommand)]
+pub enum Command {
+    /// Run one controller and print the per-cycle energy table and summary metrics.
+    Run(RunArgs),
+    /// Reproduce the paper: PD and tacit on the preset, Table I beside the paper's,
+    /// the claims C1-C7 judged, the figures and report.md.
+    Replicate(ReplicateArgs),
+    /// Cross-validate: run the same configuration on ODE and on the rigid
+    /// engine, print the differences, and exit with status 1 if any exceeds its
+    /// tolerance.
+    #[command(
+        long_about = "Runs the same configuration on ODE and on the rigid engine \
+                  (with sim.integrator, semi-implicit Euler by default) and prints the maximum \
+                  and RMS differences, per control step, of the endpoint (m), the joint angles \
+                  (rad) and the torques (N m), and per cycle of the energy (relative). \
+                  Tolerances: endpoint 1e-4 m, angles 1e-3 rad, torques 1e-2 N m, energy 0.1 %. \
+                  Exits with status 1 naming every difference over its tolerance."
+    )]
+    Xval(XvalArgs),
+    /// Draw figs. 3-6 (path, phase portraits, torque portraits, shoulder torque)
+    /// of one time series, as DIR/STEM_fig*.png and .svg.
+    Plot(PlotArgs),
+    /// Print the effective configuration as TOML.
+    Config {
+        #[command(flatten)]
+        cfg: ConfigArgs,
+    },
+    /// Run a sweep: every run of a specification (a base configuration and axes
+    /// over configuration keys), in parallel, into DIR/summary.csv (see docs/sweeps.md).
+    Sweep(SweepArgs),
+    /// Join the output folders of a sweep's shards into one, with the summary a
+    /// single-machine sweep would write.
+    Merge(MergeArgs),
+    /// Search k, A, B, C for the best match to the paper's Table I and its
+    /// tacit/PD vertical displacement ratio, under each reading of docs/model.md section 2.
+    Calibrate(CalibrateArgs),
+}
+
+#[derive(Args)]
+pub struct RunArgs {
+    #[command(flatten)]
+    pub cfg: ConfigArgs,
+    /// The controller (default: the configuration's controller.kind).
+    #[arg(long, value_enum)]
+    pub controller: Option<ControllerArg>,
+    /// The physics engine (default: the configuration's sim.engine).
+    #[arg(long, value_enum)]
+    pub engine: Option<EngineArg>,
+    /// The rigid engine's integrator, overriding sim.integrator.
+    #[arg(long, value_enum)]
+    pub integrator: Option<IntegratorArg>,
+    /// Simulated time (s), overriding sim.duration.
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub duration: Option<f64>,
+    /// Control period (s), overriding sim.control_period.
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub dt: Option<f64>,
+    /// Write the time series (one row per control step) to this CSV file.
+    #[arg(long, value_name = "FILE.csv")]
+    pub out: Option<PathBuf>,
+}
+
+#[derive(Args)]
+pub struct ReplicateArgs {
+    #[command(flatten)]
+    pub cfg: ConfigArgs,
+    /// Output folder for pd.csv, tacit.csv, table1.csv and summary.json (ODE),
+    /// pd_rigid.csv, tacit_rigid.csv, table1_rigid.csv and summary_rigid.json
+    /// (the rigid engine), and claims.json, claims.md, the figures (PNG and
+    /// SVG) and report.md (from the ODE runs when ODE ran).
+    #[arg(long, value_name = "DIR", default_value = "results")]
+    pub out: PathBuf,
+    /// The physics engine, or both (default: the configuration's sim.engine).
+    #[arg(long, value_enum)]
+    pub engine: Option<EngineChoice>,
+    /// The rigid engine's integrator, overriding sim.integrator.
+    #[arg(long, value_enum)]
+    pub integrator: Option<IntegratorArg>,
+}
+
+#[derive(Args)]
+pub struct XvalArgs {
+    #[command(flatten)]
+    pub cfg: ConfigArgs,
+    /// The controller(s) to compare.
+    #[arg(long, value_enum, default_value = "both")]
+    pub controller: ControllerChoice,
+    /// Simulated time (s), overriding sim.duration.
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub duration: Option<f64>,
+}
+
+#[derive(Args)]
+pub struct PlotArgs {
+    /// A time series written by `reach run --out` or `reach replicate`.
+    #[arg(value_name = "RUN.csv")]
+    pub csv: PathBuf,
+    /// Output folder (default: the CSV's folder).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// The task cycle (s): axes fit the data after the first cycle, and
+    /// the torque figure prints the last cycle's alignment ratio.
+    #[arg(long, value_name = "S", default_value_t = 2.0)]
+    pub period: f64,
+    /// The time colour map (the paper: cool for PD, jet for tacit).
+    #[arg(long, value_enum, default_value = "jet")]
+    pub colormap: ColormapArg,
+}
+
+#[derive(Args)]
+pub struct SweepArgs {
+    /// The sweep specification (TOML).
+    pub spec: PathBuf,
+    /// Output folder (default: results/sweeps/NAME, NAME the file name of SPEC without .toml).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Worker threads (default: the number of CPUs).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    pub jobs: Option<u16>,
+    /// Run only shard I of N (0-based: the runs whose index % N == I), such as
+    /// `--shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT`.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<Shard>,
+    /// Keep the completed runs already in DIR and do only the rest.
+    #[arg(long)]
+    pub resume: bool,
+    /// Also write each run's time series to DIR/series/ID.csv (ID the run id).
+    #[arg(long)]
+    pub series: bool,
+    /// No progress output.
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// Stop after starting N runs, leaving DIR as a kill would (for tests).
+    #[arg(long, value_name = "N", hide = true)]
+    pub stop_after: Option<usize>,
+}
+
+#[derive(Args)]
+pub struct MergeArgs {
+    /// The shards' output folders.
+    #[arg(required = true, value_name = "DIR")]
+    pub dirs: Vec<PathBuf>,
+    /// The merged output folder.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+#[derive(Args)]
+pub struct CalibrateArgs {
+    #[command(flatten)]
+    pub cfg: ConfigArgs,
+    /// The physics engine (default: the configuration's sim.engine).
+    #[arg(long, value_enum)]
+    pub engine: Option<EngineArg>,
+    /// Simulated runs to spend (each sim.duration long; half on a random
+    /// search, half on a Nelder-Mead search per reading).
+    #[arg(long, value_name = "N", default_value_t = 600)]
+    pub budget: usize,
+    /// Seed of the random search.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Worker threads (default: the number of CPUs).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    pub jobs: Option<u16>,
+    /// Search A, B and C per joint.
+    #[arg(long)]
+    pub per_joint: bool,
+    /// Also search the inertia scale factor (arm.inertia_scale).
+    #[arg(long)]
+    pub search_inertia: bool,
+    /// Also search the control period (sim.control_period).
+    #[arg(long)]
+    pub search_step: bool,
+    /// Output folder.
+    #[arg(long, value_name = "DIR", default_value = "results/calibrate")]
+    pub out: PathBuf,
+    /// No progress output.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// `--controller` of `reach run`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ControllerArg {
+    /// Eq. (1) without the integral term.
+    Pd,
+    /// Eq. (1) with the integral term (tacit learning).
+    Tacit,
+}
+
+impl From<ControllerArg> for ControllerKind {
+    fn from(c: ControllerArg) -> ControllerKind {
+        match c {
+            ControllerArg::Pd => ControllerKind::Pd,
+            ControllerArg::Tacit => ControllerKind::Tacit,
+        }
+    }
+}
+
+/// `--controller` of `reach xval`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ControllerChoice {
+    /// PD control.
+    Pd,
+    /// Tacit learning.
+    Tacit,
+    /// PD, then tacit learning.
+    Both,
+}
+
+impl ControllerChoice {
+    /// The controllers chosen, in order.
+    pub fn kinds(self) -> &'static [ControllerKind] {
+        match self {
+            ControllerChoice::Pd => &[ControllerKind::Pd],
+            ControllerChoice::Tacit => &[ControllerKind::Tacit],
+            ControllerChoice::Both => &ControllerKind::BOTH,
+        }
+    }
+}
+
+/// `--engine` of `reach run` and `reach calibrate`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum EngineArg {
+    /// The Open Dynamics Engine, as MatODE used it.
+    Ode,
+    /// The pure-Rust reduced-coordinate rigid-body engine, with the
+    /// integrator of `sim.integrator`.
+    Rigid,
+}
+
+impl From<EngineArg> for EngineKind {
+    fn from(e: EngineArg) -> EngineKind {
+        match e {
+            EngineArg::Ode => EngineKind::Ode,
+            EngineArg::Rigid => EngineKind::Rigid,
+        }
+    }
+}
+
+/// `--engine` of `reach replicate`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum EngineChoice {
+    /// ODE only.
+    Ode,
+    /// The rigid engine only.
+    Rigid,
+    /// ODE, then the rigid engine.
+    Both,
+}
+
+impl EngineChoice {
+    /// The engines chosen, in order.
+    pub fn kinds(self) -> &'static [EngineKind] {
+        match self {
+            EngineChoice::Ode => &[EngineKind::Ode],
+            EngineChoice::Rigid => &[EngineKind::Rigid],
+            EngineChoice::Both => &EngineKind::ALL,
+        }
+    }
+}
+
+/// `--integrator`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum IntegratorArg {
+    /// Semi-implicit (symplectic) Euler: qd += h qdd(q, qd), then q += h qd
+    /// with the new rate. First order; the integrator that matches ODE's
+    /// `dWorldStep`.
+    Sie,
+    /// Classic fourth-order Runge-Kutta on (q, qd), the torque held constant
+    /// over the step.
+    Rk4,
+}
+
+impl From<IntegratorArg> for Integrator {
+    fn from(i: IntegratorArg) -> Integrator {
+        match i {
+            IntegratorArg::Sie => Integrator::Sie,
+            IntegratorArg::Rk4 => Integrator::Rk4,
+        }
+    }
+}
+
+/// `--colormap`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ColormapArg {
+    /// Matlab's "cool": cyan to magenta (the paper's PD).
+    Cool,
+    /// Matlab's "jet": dark blue, cyan, yellow, red (the paper's tacit).
+    Jet,
+}
+
+impl From<ColormapArg> for Colormap {
+    fn from(c: ColormapArg) -> Colormap {
+        match c {
+            ColormapArg::Cool => Colormap::Cool,
+            ColormapArg::Jet => Colormap::Jet,
+        }
+    }
+}

@@ -1,0 +1,31 @@
+//! `reach plot`: figs. 3-6 of one time series.
+
+use std::path::PathBuf;
+
+use tacit_reach::io::Series;
+use tacit_reach::report;
+
+use super::Session;
+use crate::cli::PlotArgs;
+use crate::error::CliError;
+
+pub fn main(args: PlotArgs, session: &mut Session) -> Result<(), CliError> {
+    let period = args.period;
+    if !(period.is_finite() && period > 0.0) {
+        return Err(CliError::input(format!(
+            "--period must be > 0 s, got {period}"
+        )));
+    }
+    let dir = args.out.unwrap_or_else(|| match args.csv.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    });
+    let series = Series::read(&args.csv)?;
+    session.prepare_dir(&dir)?;
+    let stem = report::run_stem(&args.csv);
+    let files = report::plot_series(&series, &stem, &dir, period, args.colormap.into())?;
+    for f in files {
+        println!("wrote {}", f.display());
+    }
+    Ok(())
+}

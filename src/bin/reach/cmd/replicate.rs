@@ -1,0 +1,54 @@
+//! `reach replicate`: the paper end to end (see
+//! `tacit_reach::replication`), and what it prints.
+
+use tacit_reach::experiment::text;
+use tacit_reach::replication;
+use tacit_reach::sim::engine::EngineKind;
+
+use super::Session;
+use crate::cli::ReplicateArgs;
+use crate::error::CliError;
+
+pub fn main(args: ReplicateArgs, session: &mut Session) -> Result<(), CliError> {
+    let config = super::load(&args.cfg, |c| {
+        if let Some(i) = args.integrator {
+            c.sim.integrator = i.into();
+        }
+    })?;
+    session.prepare_dir(&args.out)?;
+    let engines = match args.engine {
+        None => vec![config.sim.engine],
+        Some(choice) => choice.kinds().to_vec(),
+    };
+    let rep = replication::replicate(&config, &engines, &args.out, &mut |kind, engine| {
+        eprintln!(
+            "running {} on {} ({} s)...",
+            kind.name(),
+            text::engine_label(engine, &config),
+            config.sim.duration
+        );
+    })?;
+    for e in &rep.engines {
+        match e.engine {
+            EngineKind::Ode => {
+                println!("Table I: energy per cycle (J), the 2-s window ending at each time")
+            }
+            EngineKind::Rigid => println!(
+                "Table I on {}: energy per cycle (J), the 2-s window ending at each time",
+                text::engine_label(e.engine, &config)
+            ),
+        }
+        print!("{}", text::format_table1(&e.table));
+        for r in &e.results {
+            print!("{}: ", r.controller.name());
+            if let Some(line) = text::last_cycle_line(r) {
+                println!("{line}");
+            }
+        }
+    }
+    for c in &rep.claims {
+        println!("{}: {} ({})", c.id, c.verdict, c.reason);
+    }
+    println!("wrote {}", args.out.display());
+    Ok(())
+}

@@ -1,0 +1,38 @@
+//! `reach xval`: ODE against the rigid engine, with tolerances.
+
+use tacit_reach::analysis::xval::{self, Tolerances};
+use tacit_reach::experiment::text;
+use tacit_reach::sim::engine::EngineKind;
+
+use crate::cli::XvalArgs;
+use crate::error::CliError;
+
+pub fn main(args: XvalArgs) -> Result<(), CliError> {
+    let config = super::load(&args.cfg, |c| {
+        if let Some(d) = args.duration {
+            c.sim.duration = d;
+        }
+    })?;
+    let tol = Tolerances::default();
+    let mut exceeded = Vec::new();
+    for &kind in args.controller.kinds() {
+        eprintln!(
+            "cross-validating {} on ode and {} ({} s)...",
+            kind.name(),
+            text::engine_label(EngineKind::Rigid, &config),
+            config.sim.duration
+        );
+        let c = xval::compare(&config, kind)?;
+        print!("{}", c.format(&tol));
+        exceeded.extend(c.exceeded(&tol));
+    }
+    if !exceeded.is_empty() {
+        let list: Vec<String> = exceeded.iter().map(|e| e.to_string()).collect();
+        return Err(CliError::failure(format!(
+            "cross-validation failed: {}",
+            list.join("; ")
+        )));
+    }
+    println!("cross-validation passed");
+    Ok(())
+}

@@ -1,0 +1,162 @@
+//! The exit status of every failure, decided by its type: what the user
+//! asked for is wrong (status 2: a bad file, key, value, specification or
+//! output folder, reported before anything runs), or a run failed (status 1:
+//! a simulation diverged, a write failed, a cross-validation exceeded its
+//! tolerance).
+
+use std::fmt;
+
+use tacit_reach::analysis::xval::XvalError;
+use tacit_reach::batch::calibrate::CalibrateError;
+use tacit_reach::batch::sweep::SweepError;
+use tacit_reach::config::ConfigError;
+use tacit_reach::experiment::RunError;
+use tacit_reach::io::{OutputError, SeriesError};
+use tacit_reach::replication::ReplicateError;
+use tacit_reach::report::figures::FigureError;
+use tacit_reach::report::ReportError;
+use tacit_reach::sim::ParameterError;
+
+/// A command's failure, with its class.
+pub enum CliError {
+    /// What the user asked for is wrong (exit status 2).
+    Input(Box<dyn std::error::Error>),
+    /// A run failed (exit status 1).
+    Failure(Box<dyn std::error::Error>),
+}
+
+impl CliError {
+    /// A bad-input error from a message.
+    pub fn input(message: String) -> CliError {
+        CliError::Input(message.into())
+    }
+
+    /// A failure from a message.
+    pub fn failure(message: String) -> CliError {
+        CliError::Failure(message.into())
+    }
+
+    /// The process's exit status.
+    pub fn exit_status(&self) -> u8 {
+        match self {
+            CliError::Input(_) => 2,
+            CliError::Failure(_) => 1,
+        }
+    }
+}
+
+impl fmt::Display for CliError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            CliError::Input(e) | CliError::Failure(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+impl From<ConfigError> for CliError {
+    fn from(e: ConfigError) -> CliError {
+        CliError::Input(e.into())
+    }
+}
+
+impl From<ParameterError> for CliError {
+    fn from(e: ParameterError) -> CliError {
+        CliError::Input(e.into())
+    }
+}
+
+impl From<SeriesError> for CliError {
+    /// A time series given as input that cannot be read.
+    fn from(e: SeriesError) -> CliError {
+        CliError::Input(e.into())
+    }
+}
+
+impl From<OutputError> for CliError {
+    /// An output folder that cannot be created or written in is bad input;
+    /// a write that fails after that is a failure.
+    fn from(e: OutputError) -> CliError {
+        match e {
+            OutputError::CreateDir { .. } | OutputError::NotWritable { .. } => {
+                CliError::Input(e.into())
+            }
+            _ => CliError::Failure(e.into()),
+        }
+    }
+}
+
+impl From<RunError> for CliError {
+    fn from(e: RunError) -> CliError {
+        match e {
+            RunError::Invalid(_) => CliError::Input(e.into()),
+            RunError::Engine(_) | RunError::Simulation(_) | RunError::Output(_) => {
+                CliError::Failure(e.into())
+            }
+        }
+    }
+}
+
+impl From<ReplicateError> for CliError {
+    fn from(e: ReplicateError) -> CliError {
+        match e {
+            ReplicateError::Run {
+                source: RunError::Invalid(_),
+                ..
+            } => CliError::Input(e.into()),
+            ReplicateError::Run { .. }
+            | ReplicateError::Ode(_)
+            | ReplicateError::Output(_)
+            | ReplicateError::Report(_) => CliError::Failure(e.into()),
+        }
+    }
+}
+
+impl From<ReportError> for CliError {
+    fn from(e: ReportError) -> CliError {
+        match e {
+            ReportError::Series(e) => e.into(),
+            ReportError::Figure(e) => e.into(),
+            ReportError::Output(e) => e.into(),
+        }
+    }
+}
+
+impl From<FigureError> for CliError {
+    fn from(e: FigureError) -> CliError {
+        match e {
+            FigureError::Output(e) => e.into(),
+            FigureError::Font(_)
+            | FigureError::Runs(_)
+            | FigureError::Draw { .. }
+            | FigureError::Encode(_) => CliError::Failure(e.into()),
+        }
+    }
+}
+
+impl From<XvalError> for CliError {
+    fn from(e: XvalError) -> CliError {
+        match e {
+            XvalError::Run(e) => e.into(),
+            XvalError::Mismatch(_) => CliError::Failure(e.into()),
+        }
+    }
+}
+
+impl From<SweepError> for CliError {
+    fn from(e: SweepError) -> CliError {
+        match e {
+            SweepError::Spec(_) | SweepError::Records(_) => CliError::Input(e.into()),
+            SweepError::Output(e) => e.into(),
+            SweepError::Pool(_) => CliError::Failure(e.into()),
+        }
+    }
+}
+
+impl From<CalibrateError> for CliError {
+    fn from(e: CalibrateError) -> CliError {
+        match e {
+            CalibrateError::Invalid(_) => CliError::Input(e.into()),
+            CalibrateError::Pool(_) => CliError::Failure(e.into()),
+        }
+    }
+}

@@ -1,0 +1,37 @@
+//! `reach`: the command-line tool of the replication. This file only
+//! dispatches: the arguments are defined in `cli`, each subcommand lives in
+//! its module of `cmd`, and `error` maps every failure to its exit status.
+
+mod cli;
+mod cmd;
+mod error;
+
+use std::process::ExitCode;
+
+use clap::Parser;
+
+use cli::{Cli, Command};
+use cmd::Session;
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let mut session = Session::default();
+    let result = match cli.command {
+        Command::Run(args) => cmd::run::main(args, &mut session),
+        Command::Replicate(args) => cmd::replicate::main(args, &mut session),
+        Command::Xval(args) => cmd::xval::main(args),
+        Command::Plot(args) => cmd::plot::main(args, &mut session),
+        Command::Config { cfg } => cmd::config::main(cfg),
+        Command::Sweep(args) => cmd::sweep::main(args, &mut session),
+        Command::Merge(args) => cmd::sweep::merge(args),
+        Command::Calibrate(args) => cmd::calibrate::main(args, &mut session),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            session.clean_up();
+            eprintln!("error: {e}");
+            ExitCode::from(e.exit_status())
+        }
+    }
+}

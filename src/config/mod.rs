@@ -1,0 +1,487 @@
+//! The experiment's configuration: every parameter, as TOML. The paper preset
+//! is the default; a file replaces any part of it, `--set key=value` overrides
+//! single keys ([`overrides`]), and unknown keys are rejected. Built-in
+//! starting points are the [`preset`]s. [`Config::validate`] checks every
+//! value before anything runs, naming the key and its allowed range.
+
+mod error;
+pub mod overrides;
+pub mod preset;
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+pub use error::ConfigError;
+pub use overrides::{apply_override, key_slot, merge, set_key};
+pub use preset::{preset_tree, PRESETS};
+
+use crate::paper;
+use crate::sim::control::{ControllerKind, Gains, IntegralMode, TacitController};
+use crate::sim::driver::Timing;
+use crate::sim::engine::ode_arm::{self, OdeSettings, Stepper};
+use crate::sim::engine::{EngineKind, Integrator};
+use crate::sim::model::{Arm, ArmConfig};
+use crate::sim::param::{check_range, ParameterError};
+use crate::sim::target::VerticalSine;
+
+/// The world the arm lives in.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WorldConfig {
+    /// Gravity in the sagittal x-y plane (m/s^2).
+    pub gravity: [f64; 2],
+    /// ODE's error reduction parameter (MatODE: 0.2).
+    pub erp: f64,
+    /// ODE's constraint force mixing (MatODE: 0).
+    pub cfm: f64,
+    /// ODE's step function: "step" (dWorldStep, MatODE's) or "quick".
+    pub stepper: Stepper,
+    /// Iterations of the quick stepper.
+    pub quick_iterations: u16,
+}
+
+/// Gains of eq. (1). The paper gives none; the paper preset has
+/// docs/model.md section 4's preliminary set.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerConfig {
+    /// The controller of `reach run`.
+    pub kind: ControllerKind,
+    /// Attractive-field stiffness k (N/m).
+    pub k: f64,
+    /// Per-joint stiffness toward the neutral posture (N m/rad).
+    pub a: Vec<f64>,
+    /// Per-joint damping (N m s/rad).
+    pub b: Vec<f64>,
+    /// Per-joint integral gains (1/s); unused by PD.
+    pub c: Vec<f64>,
+    /// Neutral posture for the A term (degrees); empty means the initial posture.
+    pub neutral_deg: Vec<f64>,
+    /// What the integral accumulates: "feedback" (default) or "output".
+    pub integral: IntegralMode,
+}
+
+/// The time grid and engine.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimConfig {
+    /// Simulated time (s).
+    pub duration: f64,
+    /// Control period (s).
+    pub control_period: f64,
+    /// Physics sub-steps per control period, torque held over them.
+    pub substeps: u32,
+    /// The engine: "ode" or "rigid".
+    pub engine: EngineKind,
+    /// The rigid engine's integrator: "sie" (semi-implicit Euler, the
+    /// default, which matches ODE's dWorldStep) or "rk4" (classic
+    /// Runge-Kutta). ODE ignores it.
+    #[serde(default)]
+    pub integrator: Integrator,
+}
+
+/// The measurement windows and Table I's times.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MetricsConfig {
+    /// Times (s) at which Table I reports the energy of the window ending there.
+    pub table_times: Vec<f64>,
+}
+
+/// Every parameter of an experiment.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    pub arm: ArmConfig,
+    pub world: WorldConfig,
+    pub target: VerticalSine,
+    pub controller: ControllerConfig,
+    pub sim: SimConfig,
+    pub metrics: MetricsConfig,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Config::paper()
+    }
+}
+
+impl Config {
+    /// The paper's experiment with our readings of what it leaves open
+    /// (docs/model.md sections 1, 2 and 4).
+    pub fn paper() -> Config {
+        Config {
+            arm: ArmConfig::paper(),
+            world: WorldConfig {
+                gravity: [0.0, -9.81],
+                erp: 0.2,
+                cfm: 0.0,
+                stepper: Stepper::Step,
+                quick_iterations: 20,
+            },
+            target: VerticalSine::paper(),
+            controller: ControllerConfig {
+                kind: ControllerKind::Tacit,
+                k: 100.0,
+                a: vec![0.5; 3],
+                b: vec![1.0; 3],
+                c: vec![1.0; 3],
+                neutral_deg: Vec::new(),
+                integral: IntegralMode::Feedback,
+            },
+            sim: SimConfig {
+                duration: 60.0,
+                control_period: 0.001,
+                substeps: 1,
+                engine: EngineKind::Ode,
+                integrator: Integrator::Sie,
+            },
+            metrics: MetricsConfig {
+                table_times: paper::table1_times(),
+            },
+        }
+    }
+
+    /// A built-in preset by name (one of [`PRESETS`]): `paper`, the readings
+    /// of docs/model.md with section 4's preliminary gains, or
+    /// `paper-calibrated`, the gains found by `reach calibrate`
+    /// (presets/paper-calibrated.toml).
+    ///
+    /// # Errors
+    ///
+    /// [`ConfigError::UnknownPreset`] for another name.
+    pub fn preset(name: &str) -> Result<Config, ConfigError> {
+        Config::from_tree(preset_tree(name)?)
+    }
+
+    /// Loads a configuration: the paper preset, then `file` (if any) replacing
+    /// the keys it gives, then each `key=value` override. Unknown keys and
+    /// values of the wrong type are errors; the result is validated.
+    ///
+    /// # Errors
+    ///
+    /// As [`Config::load_preset`].
+    pub fn load(file: Option<&Path>, overrides: &[String]) -> Result<Config, ConfigError> {
+        Config::load_preset("paper", file, overrides)
+    }
+
+    /// [`Config::load`] starting from the named preset instead of `paper`.
+    ///
+    /// # Errors
+    ///
+    /// A [`ConfigError`] for an unknown preset, an unreadable or malformed
+    /// file, an override that names no key or has a value of the wrong type,
+    /// and any value out of range.
+    pub fn load_preset(
+        preset: &str,
+        file: Option<&Path>,
+        overrides: &[String],
+    ) -> Result<Config, ConfigError> {
+        Config::load_adjusted(preset, file, overrides, |_| {})
+    }
+
+    /// [`Config::load_preset`], with `adjust` applied to the loaded values
+    /// before they are validated: how a command line's typed flags (such as
+    /// `--duration`) take effect as typed values, over the file and the
+    /// overrides, and are checked with everything else.
+    ///
+    /// # Errors
+    ///
+    /// As [`Config::load_preset`].
+    pub fn load_adjusted(
+        preset: &str,
+        file: Option<&Path>,
+        overrides: &[String],
+        adjust: impl FnOnce(&mut Config),
+    ) -> Result<Config, ConfigError> {
+        let mut tree = preset_tree(preset)?;
+        if let Some(path) = file {
+            let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+                path: path.to_path_buf(),
+                source,
+            })?;
+            merge(&mut tree, overrides::parse_toml(&text, Some(path))?);
+        }
+        for o in overrides {
+            apply_override(&mut tree, o)?;
+        }
+        let mut config = Config::from_tree_unvalidated(tree)?;
+        adjust(&mut config);
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// The configuration a complete TOML tree describes, not yet validated.
+    fn from_tree_unvalidated(tree: toml::Value) -> Result<Config, ConfigError> {
+        tree.try_into()
+            .map_err(|e: toml::de::Error| ConfigError::Schema(e.message().to_string()))
+    }
+
+    /// A configuration from a TOML tree holding every key (such as a preset's
+    /// tree after [`merge`] and [`set_key`]), validated.
+    ///
+    /// # Errors
+    ///
+    /// [`ConfigError::Schema`] for a key or a type the configuration does not
+    /// have, [`ConfigError::Invalid`] for a value out of range.
+    pub fn from_tree(tree: toml::Value) -> Result<Config, ConfigError> {
+        let config = Config::from_tree_unvalidated(tree)?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// Like [`Config::load`] with a file whose text is `text` (TOML): the
+    /// paper preset, then the keys `text` gives, then each `key=value`
+    /// override, validated. For the fuzz target and for tests that have the
+    /// configuration as a string.
+    ///
+    /// # Errors
+    ///
+    /// As [`Config::load_preset`].
+    pub fn from_toml_str(text: &str, overrides: &[String]) -> Result<Config, ConfigError> {
+        let mut tree = preset_tree("paper")?;
+        merge(&mut tree, overrides::parse_toml(text, None)?);
+        for o in overrides {
+            apply_override(&mut tree, o)?;
+        }
+        Config::from_tree(tree)
+    }
+
+    /// The configuration as TOML text.
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(self).expect("a Config always serialises")
+    }
+
+    /// Checks every value, naming the field and the allowed range. The arm
+    /// must also be one ODE can simulate ([`ode_arm::check_arm`]), whichever
+    /// engine is chosen, so that a configuration is valid or not on both.
+    ///
+    /// # Errors
+    ///
+    /// A [`ParameterError`] naming the first key out of range.
+    pub fn validate(&self) -> Result<(), ParameterError> {
+        let arm = Arm::new(self.arm.clone())?;
+        ode_arm::check_arm(&arm)?;
+        let n = arm.len();
+        for (i, g) in self.world.gravity.iter().enumerate() {
+            check_range(&format!("world.gravity[{i}]"), *g, -1e3, 1e3, false)?;
+        }
+        check_range("world.erp", self.world.erp, 0.0, 1.0, false)?;
+        check_range("world.cfm", self.world.cfm, 0.0, 1e6, false)?;
+        if self.world.quick_iterations == 0 {
+            return Err(ParameterError::new(
+                "world.quick_iterations",
+                0,
+                "must be in 1 ..= 65535",
+            ));
+        }
+        self.target.validate()?;
+        let c = &self.controller;
+        check_range("controller.k", c.k, 0.0, 1e9, false)?;
+        for (name, v) in [("a", &c.a), ("b", &c.b), ("c", &c.c)] {
+            if v.len() != n {
+                return Err(ParameterError::new(
+                    format!("controller.{name}"),
+                    format!("{} values", v.len()),
+                    format!("exactly one per joint ({n})"),
+                ));
+            }
+            for (i, x) in v.iter().enumerate() {
+                check_range(&format!("controller.{name}[{i}]"), *x, 0.0, 1e9, false)?;
+            }
+        }
+        if !c.neutral_deg.is_empty() && c.neutral_deg.len() != n {
+            return Err(ParameterError::new(
+                "controller.neutral_deg",
+                format!("{} values", c.neutral_deg.len()),
+                format!("empty (the initial posture) or exactly one per joint ({n})"),
+            ));
+        }
+        for (i, x) in c.neutral_deg.iter().enumerate() {
+            check_range(
+                &format!("controller.neutral_deg[{i}]"),
+                *x,
+                -360.0,
+                360.0,
+                false,
+            )?;
+        }
+        self.timing().validate()?;
+        let period = 1.0 / self.target.frequency;
+        let window_steps = period / self.sim.control_period;
+        // Written so that a NaN or infinite ratio fails too.
+        let whole = (window_steps - window_steps.round()).abs() <= 1e-6;
+        if !(whole && window_steps.round() >= 1.0 && window_steps <= 1e9) {
+            return Err(ParameterError::new(
+                "sim.control_period",
+                self.sim.control_period,
+                format!(
+                    "must divide the task period 1/target.frequency = {period} s into whole steps"
+                ),
+            ));
+        }
+        for (i, t) in self.metrics.table_times.iter().enumerate() {
+            check_range(&format!("metrics.table_times[{i}]"), *t, 0.0, 1e7, true)?;
+        }
+        Ok(())
+    }
+
+    /// The checked arm.
+    ///
+    /// # Errors
+    ///
+    /// As [`Arm::new`].
+    pub fn arm(&self) -> Result<Arm, ParameterError> {
+        Arm::new(self.arm.clone())
+    }
+
+    /// The time grid.
+    pub fn timing(&self) -> Timing {
+        Timing {
+            duration: self.sim.duration,
+            control_period: self.sim.control_period,
+            substeps: self.sim.substeps,
+        }
+    }
+
+    /// Control steps per task cycle (the metrics window).
+    pub fn window_steps(&self) -> usize {
+        (1.0 / self.target.frequency / self.sim.control_period).round() as usize
+    }
+
+    /// ODE world settings.
+    pub fn ode_settings(&self) -> OdeSettings {
+        OdeSettings {
+            gravity: self.world.gravity,
+            erp: self.world.erp,
+            cfm: self.world.cfm,
+            stepper: self.world.stepper,
+            quick_iterations: self.world.quick_iterations,
+        }
+    }
+
+    /// The gains with the neutral posture resolved (rad).
+    pub fn gains(&self) -> Gains {
+        let c = &self.controller;
+        let neutral = if c.neutral_deg.is_empty() {
+            self.arm
+                .initial_angles_deg
+                .iter()
+                .map(|d| d.to_radians())
+                .collect()
+        } else {
+            c.neutral_deg.iter().map(|d| d.to_radians()).collect()
+        };
+        Gains {
+            k: c.k,
+            a: c.a.clone(),
+            b: c.b.clone(),
+            c: c.c.clone(),
+            neutral,
+        }
+    }
+
+    /// A fresh controller of the given kind.
+    pub fn controller(&self, kind: ControllerKind) -> TacitController {
+        match kind {
+            ControllerKind::Pd => TacitController::pd(self.gains()),
+            ControllerKind::Tacit => TacitController::tacit(self.gains(), self.controller.integral),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_preset_is_valid_and_round_trips() {
+        let c = Config::paper();
+        c.validate().unwrap();
+        let back: Config = toml::from_str(&c.to_toml()).unwrap();
+        assert_eq!(back, c);
+        assert_eq!(c.window_steps(), 2000);
+        assert_eq!(c.timing().steps(), 60000);
+    }
+
+    #[test]
+    fn presets_load_and_differ() {
+        let paper = Config::preset("paper").unwrap();
+        assert_eq!(paper, Config::paper());
+        let cal = Config::preset("paper-calibrated").unwrap();
+        assert_ne!(cal.controller, paper.controller);
+        assert_eq!(cal.arm, paper.arm);
+        let c = Config::load_preset("paper-calibrated", None, &["sim.duration=4".into()]).unwrap();
+        assert_eq!(c.controller, cal.controller);
+        let e = Config::preset("nope").unwrap_err();
+        assert!(e.to_string().contains("paper-calibrated"), "{e}");
+    }
+
+    #[test]
+    fn overrides_apply_and_check_types() {
+        let c = Config::load(None, &["controller.k=150".into(), "sim.duration=4".into()]).unwrap();
+        assert_eq!(c.controller.k, 150.0);
+        assert_eq!(c.sim.duration, 4.0);
+        let c = Config::load(
+            None,
+            &["controller.a[1]=2.5".into(), "world.stepper=quick".into()],
+        )
+        .unwrap();
+        assert_eq!(c.controller.a, vec![0.5, 2.5, 0.5]);
+        assert_eq!(c.world.stepper, Stepper::Quick);
+
+        let e = Config::load(None, &["controller.kk=1".into()]).unwrap_err();
+        assert!(e.to_string().contains("unknown key"), "{e}");
+        let e = Config::load(None, &["controller.k".into()]).unwrap_err();
+        assert!(e.to_string().contains("KEY=VALUE"), "{e}");
+        let e = Config::load(None, &["controller.k=fast".into()]).unwrap_err();
+        assert!(e.to_string().contains("takes a float"), "{e}");
+        let e = Config::load(None, &["controller.k=-1".into()]).unwrap_err();
+        assert!(e.to_string().contains("controller.k"), "{e}");
+    }
+
+    #[test]
+    fn file_merges_and_rejects_unknown_keys() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("c.toml");
+        std::fs::write(&p, "[controller]\nk = 80.0\n").unwrap();
+        let c = Config::load(Some(&p), &[]).unwrap();
+        assert_eq!(c.controller.k, 80.0);
+        assert_eq!(c.controller.b, vec![1.0; 3]);
+
+        std::fs::write(&p, "[controller]\nkay = 80.0\n").unwrap();
+        let e = Config::load(Some(&p), &[]).unwrap_err();
+        assert!(e.to_string().contains("kay"), "{e}");
+
+        std::fs::write(&p, "[controller\nk = 80.0\n").unwrap();
+        let e = Config::load(Some(&p), &[]).unwrap_err();
+        assert!(format!("{e:#}").contains("malformed TOML"), "{e:#}");
+    }
+
+    #[test]
+    fn from_toml_str_matches_load() {
+        let text = "[controller]\nk = 80.0\n";
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("c.toml");
+        std::fs::write(&p, text).unwrap();
+        let set = ["sim.duration=4".to_string()];
+        assert_eq!(
+            Config::from_toml_str(text, &set).unwrap(),
+            Config::load(Some(&p), &set).unwrap()
+        );
+        assert_eq!(Config::from_toml_str("", &[]).unwrap(), Config::paper());
+        let e = Config::from_toml_str("[controller\n", &[]).unwrap_err();
+        assert!(format!("{e:#}").contains("malformed TOML"), "{e:#}");
+    }
+
+    #[test]
+    fn per_joint_lengths_are_checked() {
+        let e = Config::load(None, &["controller.b=[1.0, 1.0]".into()]).unwrap_err();
+        assert!(e.to_string().contains("controller.b"), "{e}");
+        let e = Config::load(None, &["sim.control_period=0".into()]).unwrap_err();
+        assert!(e.to_string().contains("sim.control_period"), "{e}");
+        let e = Config::load(None, &["sim.control_period=100".into()]).unwrap_err();
+        assert!(e.to_string().contains("sim.control_period"), "{e}");
+    }
+}

@@ -1,0 +1,169 @@
+//! Changing a configuration's TOML tree: a file merged over a preset, and
+//! `--set dotted.key=value` overrides of single keys (`controller.a[0]=0.2`).
+//! Keys must exist and values keep their type, so that a typo is an error
+//! naming the key rather than a silently ignored setting.
+
+use std::path::Path;
+
+use super::ConfigError;
+
+/// Parses configuration text (`origin` names its file in errors).
+///
+/// # Errors
+///
+/// [`ConfigError::Malformed`] with the parser's line and column.
+pub fn parse_toml(text: &str, origin: Option<&Path>) -> Result<toml::Value, ConfigError> {
+    toml::from_str(text).map_err(|e: toml::de::Error| ConfigError::Malformed {
+        origin: origin.map(Path::to_path_buf),
+        message: e.to_string(),
+    })
+}
+
+/// Replaces, key by key, the parts of `base` that `user` gives (tables merge,
+/// everything else, arrays included, is replaced whole).
+pub fn merge(base: &mut toml::Value, user: toml::Value) {
+    match (base, user) {
+        (toml::Value::Table(b), toml::Value::Table(u)) => {
+            for (k, v) in u {
+                match b.get_mut(&k) {
+                    Some(slot) => merge(slot, v),
+                    None => {
+                        b.insert(k, v);
+                    }
+                }
+            }
+        }
+        (slot, v) => *slot = v,
+    }
+}
+
+/// Applies one `dotted.key=value` override; the value is TOML (`0.5`,
+/// `[1, 2, 3]`, `"quick"`), or a bare word taken as a string.
+///
+/// # Errors
+///
+/// [`ConfigError::Override`] for text that is not `KEY=VALUE` with a value
+/// of the key's type, naming the key.
+pub fn apply_override(tree: &mut toml::Value, text: &str) -> Result<(), ConfigError> {
+    let bad = |m: String| ConfigError::Override(m);
+    let Some((key, value)) = text.split_once('=') else {
+        return Err(bad(format!(
+            "{text:?}: expected KEY=VALUE, such as controller.k=150"
+        )));
+    };
+    let key = key.trim();
+    if key.is_empty() {
+        return Err(bad(format!("{text:?}: the key is empty")));
+    }
+    let value = value.trim();
+    let parsed: toml::Value = match toml::from_str::<toml::Table>(&format!("v = {value}")) {
+        Ok(mut t) => t.remove("v").expect("the key v was just parsed"),
+        Err(_)
+            if value
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') =>
+        {
+            toml::Value::String(value.to_string())
+        }
+        Err(e) => {
+            return Err(bad(format!(
+                "{key}: cannot parse value {value:?}: {}",
+                e.message()
+            )))
+        }
+    };
+    set_key(tree, key, parsed).map_err(|e| bad(e.to_string()))
+}
+
+/// The slot of a `dotted.key` (with `name[i]` for array elements) in `tree`.
+///
+/// # Errors
+///
+/// [`ConfigError::Key`] naming the key and what is wrong with it: a
+/// malformed part, an unknown name, an index out of range.
+pub fn key_slot<'a>(
+    tree: &'a mut toml::Value,
+    key: &str,
+) -> Result<&'a mut toml::Value, ConfigError> {
+    let err = |problem: String| ConfigError::Key {
+        key: key.to_string(),
+        problem,
+    };
+    let mut slot = tree;
+    let parts: Vec<&str> = key.split('.').collect();
+    for (depth, part) in parts.iter().enumerate() {
+        let (name, index) =
+            split_index(part).ok_or_else(|| err(format!("malformed key part {part:?}")))?;
+        let table = slot
+            .as_table_mut()
+            .ok_or_else(|| err(format!("{} is not a table", parts[..depth].join("."))))?;
+        slot = table
+            .get_mut(name)
+            .ok_or_else(|| err(format!("unknown key {name:?}")))?;
+        if let Some(i) = index {
+            let arr = slot
+                .as_array_mut()
+                .ok_or_else(|| err(format!("{name} is not an array")))?;
+            let len = arr.len();
+            slot = arr
+                .get_mut(i)
+                .ok_or_else(|| err(format!("index {i} out of range (0 ..< {len})")))?;
+        }
+    }
+    Ok(slot)
+}
+
+/// Sets the existing `dotted.key` of `tree` to `value`, which must be of the
+/// same TOML type (an integer may stand for a float).
+///
+/// # Errors
+///
+/// As [`key_slot`], and [`ConfigError::Key`] for a value of another type.
+pub fn set_key(tree: &mut toml::Value, key: &str, value: toml::Value) -> Result<(), ConfigError> {
+    let slot = key_slot(tree, key)?;
+    if !same_kind(slot, &value) {
+        return Err(ConfigError::Key {
+            key: key.to_string(),
+            problem: format!(
+                "value {value} is a {}, but {key} takes a {}",
+                value.type_str(),
+                slot.type_str()
+            ),
+        });
+    }
+    *slot = coerce(slot, value);
+    Ok(())
+}
+
+/// `name` or `name[i]`.
+fn split_index(part: &str) -> Option<(&str, Option<usize>)> {
+    match part.split_once('[') {
+        None => Some((part, None)),
+        Some((name, rest)) => {
+            let i = rest.strip_suffix(']')?.parse().ok()?;
+            Some((name, Some(i)))
+        }
+    }
+}
+
+/// Whether an override's value may replace the existing one (integers may
+/// stand for floats).
+fn same_kind(old: &toml::Value, new: &toml::Value) -> bool {
+    use toml::Value::*;
+    matches!(
+        (old, new),
+        (Float(_), Float(_) | Integer(_))
+            | (Integer(_), Integer(_))
+            | (String(_), String(_))
+            | (Boolean(_), Boolean(_))
+            | (Array(_), Array(_))
+            | (Table(_), Table(_))
+    )
+}
+
+fn coerce(old: &toml::Value, new: toml::Value) -> toml::Value {
+    match (old, new) {
+        (toml::Value::Float(_), toml::Value::Integer(i)) => toml::Value::Float(i as f64),
+        (_, v) => v,
+    }
+}

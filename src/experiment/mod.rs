@@ -1,0 +1,142 @@
+//! One experiment run end to end: a configuration, a controller and an engine
+//! in, the per-cycle metrics (and optionally the time series) out
+//! ([`run`], [`run_observed`]); Table I from a PD run and a tacit run
+//! ([`table1()`]); and their text for the terminal ([`text`]).
+
+pub mod table1;
+pub mod text;
+
+use std::path::Path;
+
+use serde::Serialize;
+use thiserror::Error;
+
+pub use table1::{table1, write_table1, TableRow};
+
+use crate::config::Config;
+use crate::io::{OutputError, SeriesWriter};
+use crate::sim::control::ControllerKind;
+use crate::sim::driver::{self, DriverError, Observer};
+use crate::sim::engine::{Engine, EngineError, EngineKind, OdeArm, RigidArm, Stepper};
+use crate::sim::kinematics::Kinematics;
+use crate::sim::metrics::{CycleMetrics, MetricsRecorder};
+use crate::sim::ParameterError;
+
+/// Why a run did not complete.
+#[derive(Debug, Error)]
+pub enum RunError {
+    /// The configuration is not valid (checked before anything runs).
+    #[error(transparent)]
+    Invalid(#[from] ParameterError),
+    /// The engine could not be built.
+    #[error(transparent)]
+    Engine(#[from] EngineError),
+    /// The simulation stopped: it diverged, the engine refused a step, or
+    /// writing the series failed (naming the step and time).
+    #[error(transparent)]
+    Simulation(#[from] DriverError),
+    /// The time series could not be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+}
+
+/// The outcome of one run.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunResult {
+    /// Which controller ran.
+    pub controller: ControllerKind,
+    /// Which engine ran it.
+    pub engine: EngineKind,
+    /// Every complete cycle's metrics.
+    pub cycles: Vec<CycleMetrics>,
+}
+
+impl RunResult {
+    /// The last complete cycle.
+    pub fn last_cycle(&self) -> Option<&CycleMetrics> {
+        self.cycles.last()
+    }
+}
+
+/// Runs `config` with `controller` on `engine`, streaming the time series to
+/// `csv` when given. A divergence is an error naming the step and time.
+/// The rigid engine integrates with `config.sim.integrator`.
+///
+/// # Errors
+///
+/// A [`RunError`]: an invalid configuration, an engine that cannot be built,
+/// a simulation that stopped, or a series that could not be written (the
+/// file then does not appear).
+pub fn run(
+    config: &Config,
+    controller: ControllerKind,
+    engine: EngineKind,
+    csv: Option<&Path>,
+) -> Result<RunResult, RunError> {
+    config.validate()?;
+    let joints = config.arm.segments.len();
+    let mut series = csv.map(|p| SeriesWriter::create(p, joints)).transpose()?;
+    let result = match series.as_mut() {
+        Some(s) => run_observed(config, controller, engine, s)?,
+        None => run_observed(config, controller, engine, &mut ())?,
+    };
+    if let Some(s) = series {
+        s.finish()?;
+    }
+    Ok(result)
+}
+
+/// Runs `config` with `controller` on `engine`, handing every sample to
+/// `observer` as well as to the metrics. The rigid engine integrates with
+/// `config.sim.integrator`.
+///
+/// # Errors
+///
+/// As [`run`].
+pub fn run_observed<O: Observer + ?Sized>(
+    config: &Config,
+    controller: ControllerKind,
+    engine: EngineKind,
+    observer: &mut O,
+) -> Result<RunResult, RunError> {
+    config.validate()?;
+    let arm = config.arm()?;
+    let kin = Kinematics::new(arm.lengths());
+    let timing = config.timing();
+    let mut ctrl = config.controller(controller);
+    let mut metrics = MetricsRecorder::with_capacity(
+        config.window_steps(),
+        timing.control_period,
+        timing.steps() / config.window_steps() + 1,
+    );
+    let mut drive = |e: &mut dyn Engine| {
+        driver::run(
+            e,
+            &mut ctrl,
+            &config.target,
+            &kin,
+            &timing,
+            &mut (&mut metrics, &mut *observer),
+        )
+    };
+    // Quick-step runs take turns process-wide (they share ODE's random
+    // generator), so a sweep's results do not depend on its thread count.
+    let _quick = (engine == EngineKind::Ode && config.world.stepper == Stepper::Quick)
+        .then(ode::quick_step_run);
+    match engine {
+        EngineKind::Ode => {
+            let world = ode::World::new().map_err(EngineError::from)?;
+            let mut ode_arm = OdeArm::new(&world, &arm, &config.ode_settings())?;
+            drive(&mut ode_arm)?;
+        }
+        EngineKind::Rigid => {
+            let mut rigid = RigidArm::new(&arm, config.world.gravity, config.sim.integrator)?;
+            drive(&mut rigid)?;
+        }
+    }
+    Ok(RunResult {
+        controller,
+        engine,
+        cycles: metrics.into_cycles(),
+    })
+}

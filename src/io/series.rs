@@ -1,0 +1,478 @@
+//! A run's time series, one row per control step: the one time-series type
+//! of the project ([`Series`], by column), recorded in memory or streamed to
+//! a CSV file while a run goes (both are [`Observer`]s of the driver), and
+//! read back from that CSV. The header is [`CSV_HEADER`] for the paper's 3
+//! joints, [`csv_header`] for `n`; numbers are printed in the shortest form
+//! that reads back to the same double. Every malformed input is an error
+//! naming the line and column.
+//!
+//! ```
+//! use tacit_reach::io::series::{csv_header, Series};
+//!
+//! let text = format!("{}\n0,0.37,-0.31,0.3,-0.3,0,1.5708,0,0,0,0,0.1,0.2,0.3\n", csv_header(3));
+//! let s = Series::parse(text.as_bytes(), "run.csv")?;
+//! assert_eq!((s.len(), s.joints()), (1, 3));
+//! assert_eq!(s.tau[2], vec![0.3]);
+//! # Ok::<(), tacit_reach::io::series::SeriesError>(())
+//! ```
+
+use std::io::{BufRead, BufReader, Read, Write};
+use std::path::Path;
+
+use super::atomic::{AtomicFile, OutputError};
+use crate::sim::driver::{Observer, ObserverError, Sample};
+
+/// The time-series CSV header for the paper's 3 joints (a contract: see README).
+pub const CSV_HEADER: &str =
+    "t,x,y,target_x,target_y,theta1,theta2,theta3,omega1,omega2,omega3,tau1,tau2,tau3";
+
+/// The column names of the time series for an arm of `n` joints (for the
+/// paper's 3 joints this is exactly [`CSV_HEADER`]).
+pub fn csv_header(n: usize) -> String {
+    let mut cols = vec!["t", "x", "y", "target_x", "target_y"]
+        .into_iter()
+        .map(String::from)
+        .collect::<Vec<_>>();
+    for name in ["theta", "omega", "tau"] {
+        cols.extend((1..=n).map(|i| format!("{name}{i}")));
+    }
+    cols.join(",")
+}
+
+/// A problem with a time-series file.
+#[derive(Debug, thiserror::Error)]
+pub enum SeriesError {
+    /// The file could not be read.
+    #[error("cannot read {source_name}: {error}")]
+    Io {
+        /// The file (or stream) name.
+        source_name: String,
+        /// The underlying error.
+        error: std::io::Error,
+    },
+    /// No header line at all.
+    #[error("{source_name}: empty file, expected the header `{expected}`")]
+    Empty {
+        /// The file name.
+        source_name: String,
+        /// The header expected for the paper's arm.
+        expected: String,
+    },
+    /// The header is not one of the time-series headers.
+    #[error("{source_name}: line 1: bad header `{found}`, expected `{expected}`")]
+    BadHeader {
+        /// The file name.
+        source_name: String,
+        /// The header found.
+        found: String,
+        /// The closest valid header.
+        expected: String,
+    },
+    /// A row has the wrong number of fields.
+    #[error("{source_name}: line {line}: {found} fields, expected {expected}")]
+    FieldCount {
+        /// The file name.
+        source_name: String,
+        /// 1-based line number.
+        line: usize,
+        /// Fields found.
+        found: usize,
+        /// Fields expected (the header's).
+        expected: usize,
+    },
+    /// A field is not a finite number.
+    #[error(
+        "{source_name}: line {line}, column {column} (`{name}`): `{value}` is not a finite number"
+    )]
+    BadNumber {
+        /// The file name.
+        source_name: String,
+        /// 1-based line number.
+        line: usize,
+        /// 1-based column number.
+        column: usize,
+        /// The column's name.
+        name: String,
+        /// The text found.
+        value: String,
+    },
+    /// Time does not increase from one row to the next.
+    #[error("{source_name}: line {line}, column 1 (`t`): time {t} s does not increase (previous row {prev} s)")]
+    TimeNotIncreasing {
+        /// The file name.
+        source_name: String,
+        /// 1-based line number.
+        line: usize,
+        /// This row's time (s).
+        t: f64,
+        /// The previous row's time (s).
+        prev: f64,
+    },
+    /// A header but no data row.
+    #[error("{source_name}: no data rows after the header")]
+    NoRows {
+        /// The file name.
+        source_name: String,
+    },
+}
+
+/// A run's time series, by column. All vectors have [`Series::len`] entries;
+/// `theta[i]`, `omega[i]` and `tau[i]` are joint `i + 1` (shoulder, elbow,
+/// wrist for the paper's arm).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Series {
+    /// Time (s), strictly increasing.
+    pub t: Vec<f64>,
+    /// Fingertip x (m).
+    pub x: Vec<f64>,
+    /// Fingertip y (m).
+    pub y: Vec<f64>,
+    /// Target x (m).
+    pub target_x: Vec<f64>,
+    /// Target y (m).
+    pub target_y: Vec<f64>,
+    /// Joint angles (rad), per joint.
+    pub theta: Vec<Vec<f64>>,
+    /// Joint angular velocities (rad/s), per joint.
+    pub omega: Vec<Vec<f64>>,
+    /// Joint torques (N m), per joint.
+    pub tau: Vec<Vec<f64>>,
+}
+
+impl Series {
+    /// An empty series of `joints` joints with room for `steps` rows.
+    pub fn with_capacity(joints: usize, steps: usize) -> Series {
+        let col = || Vec::with_capacity(steps);
+        Series {
+            t: col(),
+            x: col(),
+            y: col(),
+            target_x: col(),
+            target_y: col(),
+            theta: (0..joints).map(|_| col()).collect(),
+            omega: (0..joints).map(|_| col()).collect(),
+            tau: (0..joints).map(|_| col()).collect(),
+        }
+    }
+
+    /// Appends one sample as a row.
+    ///
+    /// # Panics
+    ///
+    /// If the sample has another number of joints than the series.
+    pub fn push(&mut self, s: &Sample<'_>) {
+        assert_eq!(s.theta.len(), self.joints(), "a sample of another arm");
+        self.t.push(s.t);
+        self.x.push(s.fingertip[0]);
+        self.y.push(s.fingertip[1]);
+        self.target_x.push(s.target[0]);
+        self.target_y.push(s.target[1]);
+        for i in 0..self.joints() {
+            self.theta[i].push(s.theta[i]);
+            self.omega[i].push(s.omega[i]);
+            self.tau[i].push(s.tau[i]);
+        }
+    }
+
+    /// Hands rows `rows` to `observer` as the samples they were recorded
+    /// from, in order: how a recorded series is measured by the same code
+    /// that measures a running simulation.
+    ///
+    /// # Errors
+    ///
+    /// The observer's first error.
+    pub fn replay<O: Observer + ?Sized>(
+        &self,
+        rows: std::ops::Range<usize>,
+        observer: &mut O,
+    ) -> Result<(), ObserverError> {
+        let n = self.joints();
+        let (mut theta, mut omega, mut tau) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        for k in rows {
+            for i in 0..n {
+                theta[i] = self.theta[i][k];
+                omega[i] = self.omega[i][k];
+                tau[i] = self.tau[i][k];
+            }
+            observer.observe(&Sample {
+                step: k,
+                t: self.t[k],
+                fingertip: [self.x[k], self.y[k]],
+                target: [self.target_x[k], self.target_y[k]],
+                theta: &theta,
+                omega: &omega,
+                tau: &tau,
+            })?;
+        }
+        Ok(())
+    }
+
+    /// Number of rows (control steps).
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// Whether there are no rows.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    /// Number of joints.
+    pub fn joints(&self) -> usize {
+        self.theta.len()
+    }
+
+    /// The control period (s): the mean time step over the series (0 for a
+    /// single row).
+    pub fn dt(&self) -> f64 {
+        match (self.t.first(), self.t.last()) {
+            (Some(a), Some(b)) if self.len() > 1 => (b - a) / (self.len() - 1) as f64,
+            _ => 0.0,
+        }
+    }
+
+    /// Reads a time-series CSV file.
+    ///
+    /// # Errors
+    ///
+    /// A [`SeriesError`] naming the file, and the line and column of what
+    /// is malformed.
+    pub fn read(path: &Path) -> Result<Series, SeriesError> {
+        let name = path.display().to_string();
+        let file = std::fs::File::open(path).map_err(|error| SeriesError::Io {
+            source_name: name.clone(),
+            error,
+        })?;
+        Series::parse(file, &name)
+    }
+
+    /// Parses a time series from `reader`; `source_name` names it in errors.
+    ///
+    /// # Errors
+    ///
+    /// As [`Series::read`].
+    pub fn parse(reader: impl Read, source_name: &str) -> Result<Series, SeriesError> {
+        let src = || source_name.to_string();
+        let io = |error| SeriesError::Io {
+            source_name: src(),
+            error,
+        };
+        let mut lines = BufReader::with_capacity(1 << 16, reader).lines();
+        let header = match lines.next() {
+            None => {
+                return Err(SeriesError::Empty {
+                    source_name: src(),
+                    expected: csv_header(3),
+                })
+            }
+            Some(h) => h.map_err(io)?,
+        };
+        let header = header.trim_end_matches('\r');
+        let names: Vec<&str> = header.split(',').collect();
+        let n = names.len().saturating_sub(5) / 3;
+        // The paper's 3-joint header unless the column count fits another arm.
+        let expected = csv_header(if n == 0 { 3 } else { n });
+        if n == 0 || header != expected {
+            return Err(SeriesError::BadHeader {
+                source_name: src(),
+                found: header.to_string(),
+                expected,
+            });
+        }
+        let cols = names.len();
+        let mut data: Vec<Vec<f64>> = vec![Vec::new(); cols];
+        for (k, line) in lines.enumerate() {
+            let line_no = k + 2;
+            let line = line.map_err(io)?;
+            let line = line.trim_end_matches('\r');
+            if line.is_empty() {
+                continue;
+            }
+            let mut found = 0;
+            for (c, field) in line.split(',').enumerate() {
+                found += 1;
+                if c >= cols {
+                    continue;
+                }
+                let v = field
+                    .trim()
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|v| v.is_finite())
+                    .ok_or_else(|| SeriesError::BadNumber {
+                        source_name: src(),
+                        line: line_no,
+                        column: c + 1,
+                        name: names[c].to_string(),
+                        value: field.to_string(),
+                    })?;
+                data[c].push(v);
+            }
+            if found != cols {
+                return Err(SeriesError::FieldCount {
+                    source_name: src(),
+                    line: line_no,
+                    found,
+                    expected: cols,
+                });
+            }
+            let t = &data[0];
+            if t.len() >= 2 && t[t.len() - 1] <= t[t.len() - 2] {
+                return Err(SeriesError::TimeNotIncreasing {
+                    source_name: src(),
+                    line: line_no,
+                    t: t[t.len() - 1],
+                    prev: t[t.len() - 2],
+                });
+            }
+        }
+        if data[0].is_empty() {
+            return Err(SeriesError::NoRows { source_name: src() });
+        }
+        let mut it = data.into_iter();
+        let mut take = || it.next().expect("one vector per column");
+        let (t, x, y, target_x, target_y) = (take(), take(), take(), take(), take());
+        let theta = (0..n).map(|_| take()).collect();
+        let omega = (0..n).map(|_| take()).collect();
+        let tau = (0..n).map(|_| take()).collect();
+        Ok(Series {
+            t,
+            x,
+            y,
+            target_x,
+            target_y,
+            theta,
+            omega,
+            tau,
+        })
+    }
+}
+
+/// Records every sample in memory, one row each.
+impl Observer for Series {
+    fn observe(&mut self, s: &Sample<'_>) -> Result<(), ObserverError> {
+        self.push(s);
+        Ok(())
+    }
+}
+
+/// Streams samples to a CSV file, one row per control step; the file appears
+/// under its name only when [`SeriesWriter::finish`] completes it.
+pub struct SeriesWriter {
+    file: AtomicFile,
+    line: String,
+}
+
+impl SeriesWriter {
+    /// Starts a time series of `joints` joints at `path` (written atomically
+    /// on [`SeriesWriter::finish`]).
+    ///
+    /// # Errors
+    ///
+    /// As [`AtomicFile::create`], or writing the header.
+    pub fn create(path: &Path, joints: usize) -> Result<SeriesWriter, OutputError> {
+        let mut file = AtomicFile::create(path)?;
+        file.write_all(format!("{}\n", csv_header(joints)).as_bytes())?;
+        Ok(SeriesWriter {
+            file,
+            line: String::with_capacity(256),
+        })
+    }
+
+    /// Completes the file.
+    ///
+    /// # Errors
+    ///
+    /// As [`AtomicFile::commit`].
+    pub fn finish(self) -> Result<(), OutputError> {
+        self.file.commit()
+    }
+}
+
+impl Observer for SeriesWriter {
+    fn observe(&mut self, s: &Sample<'_>) -> Result<(), ObserverError> {
+        use std::fmt::Write as _;
+        self.line.clear();
+        // `{}` prints the shortest representation that round-trips exactly,
+        // so the CSV holds the simulated values bit for bit.
+        let _ = write!(
+            self.line,
+            "{},{},{},{},{}",
+            s.t, s.fingertip[0], s.fingertip[1], s.target[0], s.target[1]
+        );
+        for v in s.theta.iter().chain(s.omega).chain(s.tau) {
+            let _ = write!(self.line, ",{v}");
+        }
+        self.line.push('\n');
+        self.file.writer().write_all(self.line.as_bytes())?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(s: &str) -> Result<Series, SeriesError> {
+        Series::parse(s.as_bytes(), "test.csv")
+    }
+
+    #[test]
+    fn reads_columns() {
+        let text = format!(
+            "{CSV_HEADER}\n0,1,2,3,4,5,6,7,8,9,10,11,12,13\n0.001,1.5,2,3,4,5,6,7,8,9,10,11,12,-1e-3\n"
+        );
+        let s = parse(&text).unwrap();
+        assert_eq!(s.len(), 2);
+        assert_eq!(s.joints(), 3);
+        assert_eq!(s.x, vec![1.0, 1.5]);
+        assert_eq!(s.theta[2], vec![7.0, 7.0]);
+        assert_eq!(s.omega[0], vec![8.0, 8.0]);
+        assert_eq!(s.tau[2], vec![13.0, -0.001]);
+        approx::assert_abs_diff_eq!(s.dt(), 0.001, epsilon = 1e-15);
+    }
+
+    #[test]
+    fn other_joint_counts_and_crlf() {
+        let text = format!("{}\r\n0,1,2,3,4,5,6,7\r\n", csv_header(1));
+        let s = parse(&text).unwrap();
+        assert_eq!(s.joints(), 1);
+        assert_eq!(s.tau[0], vec![7.0]);
+    }
+
+    #[test]
+    fn errors_name_line_and_column() {
+        let e = parse("t,x\n").unwrap_err().to_string();
+        assert!(e.contains("line 1") && e.contains("bad header"), "{e}");
+        let e = parse("").unwrap_err().to_string();
+        assert!(e.contains("empty"), "{e}");
+        let e = parse(&format!("{CSV_HEADER}\n")).unwrap_err().to_string();
+        assert!(e.contains("no data rows"), "{e}");
+        let bad = format!(
+            "{CSV_HEADER}\n0,1,2,3,4,5,6,7,8,9,10,11,12,13\n1,1,2,3,4,5,x,7,8,9,10,11,12,13\n"
+        );
+        let e = parse(&bad).unwrap_err().to_string();
+        assert!(
+            e.contains("line 3") && e.contains("column 7") && e.contains("theta2"),
+            "{e}"
+        );
+        let nan = format!("{CSV_HEADER}\n0,NaN,2,3,4,5,6,7,8,9,10,11,12,13\n");
+        let e = parse(&nan).unwrap_err().to_string();
+        assert!(e.contains("line 2") && e.contains("column 2"), "{e}");
+        let short = format!("{CSV_HEADER}\n0,1,2\n");
+        let e = parse(&short).unwrap_err().to_string();
+        assert!(e.contains("line 2") && e.contains("3 fields"), "{e}");
+        let back = format!(
+            "{CSV_HEADER}\n1,1,2,3,4,5,6,7,8,9,10,11,12,13\n1,1,2,3,4,5,6,7,8,9,10,11,12,13\n"
+        );
+        let e = parse(&back).unwrap_err().to_string();
+        assert!(
+            e.contains("line 3") && e.contains("does not increase"),
+            "{e}"
+        );
+        let missing = Series::read(Path::new("/nonexistent/run.csv"))
+            .unwrap_err()
+            .to_string();
+        assert!(missing.contains("/nonexistent/run.csv"), "{missing}");
+    }
+}

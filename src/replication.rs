@@ -1,0 +1,215 @@
+//! The paper's replication end to end (`reach replicate`): PD and tacit
+//! learning on each engine asked for, their time series, Table I and
+//! summary, then the claims, the figures and report.md drawn from the first
+//! engine's series (ODE when it ran).
+//!
+//! Every simulation runs first, each streaming its series to a hidden
+//! pending name; only when all of them (both controllers, every engine) have
+//! succeeded are the series renamed into place and the tables, summaries
+//! and report written. A failed simulation leaves the folder as it was.
+
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+use thiserror::Error;
+
+use crate::analysis::claims::Claim;
+use crate::config::Config;
+use crate::experiment::text::engine_label;
+use crate::experiment::{self, RunError, RunResult, TableRow};
+use crate::io::{write_atomic, OutputError};
+use crate::report::{self, ReportError};
+use crate::sim::control::ControllerKind;
+use crate::sim::engine::EngineKind;
+
+/// Why a replication did not complete.
+#[derive(Debug, Error)]
+pub enum ReplicateError {
+    /// One of the simulations failed (nothing was renamed into place).
+    #[error("the {} run on {engine}: {source}", controller.name())]
+    Run {
+        /// The controller of the failed run.
+        controller: ControllerKind,
+        /// The engine, as printed ("ode", "rigid (sie)").
+        engine: String,
+        /// Why it failed.
+        source: RunError,
+    },
+    /// ODE's configuration string, recorded in the summary, is unavailable.
+    #[error(transparent)]
+    Ode(#[from] ode::OdeError),
+    /// A file could not be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// The claims, figures or report could not be made.
+    #[error(transparent)]
+    Report(#[from] ReportError),
+}
+
+/// The file-name suffix of an engine's outputs: "" for ODE (pd.csv), `_rigid`
+/// for the rigid engine (pd_rigid.csv).
+pub fn suffix(engine: EngineKind) -> &'static str {
+    match engine {
+        EngineKind::Ode => "",
+        EngineKind::Rigid => "_rigid",
+    }
+}
+
+/// One engine's share of a replication.
+#[derive(Debug, Clone)]
+pub struct EngineRuns {
+    /// The engine.
+    pub engine: EngineKind,
+    /// PD, then tacit learning.
+    pub results: [RunResult; 2],
+    /// Table I of the two runs.
+    pub table: Vec<TableRow>,
+}
+
+impl EngineRuns {
+    /// The PD run.
+    pub fn pd(&self) -> &RunResult {
+        &self.results[0]
+    }
+
+    /// The tacit-learning run.
+    pub fn tacit(&self) -> &RunResult {
+        &self.results[1]
+    }
+}
+
+/// What a replication made.
+#[derive(Debug, Clone)]
+pub struct Replication {
+    /// Each engine's runs, in the order asked for.
+    pub engines: Vec<EngineRuns>,
+    /// C1-C7 judged on the first engine's runs.
+    pub claims: Vec<Claim>,
+}
+
+/// The versions recorded in summary.json.
+#[derive(Serialize)]
+struct Versions {
+    crate_version: &'static str,
+    ode_configuration: String,
+}
+
+/// summary.json.
+#[derive(Serialize)]
+struct Summary<'a> {
+    versions: Versions,
+    config: &'a Config,
+    table1: &'a [TableRow],
+    pd: &'a RunResult,
+    tacit: &'a RunResult,
+}
+
+/// Runs the replication of `config` on `engines` into `out` (which must
+/// exist), calling `starting(controller, engine)` before each simulation.
+/// Writes `pd{suffix}.csv`, `tacit{suffix}.csv`, `table1{suffix}.csv` and
+/// `summary{suffix}.json` per engine ([`suffix`]), then claims.json,
+/// claims.md, the figures and report.md from the first engine's series.
+///
+/// # Errors
+///
+/// A [`ReplicateError`]; when a simulation fails, nothing in `out` has
+/// changed.
+///
+/// # Panics
+///
+/// If `engines` is empty.
+pub fn replicate(
+    config: &Config,
+    engines: &[EngineKind],
+    out: &Path,
+    starting: &mut dyn FnMut(ControllerKind, EngineKind),
+) -> Result<Replication, ReplicateError> {
+    assert!(!engines.is_empty(), "a replication needs an engine");
+    // Every simulation first, to pending names; then every series is
+    // renamed into place, then the tables, summaries and report.
+    let mut pending: Vec<(PathBuf, PathBuf)> = Vec::new();
+    let mut runs = Vec::new();
+    for &engine in engines {
+        match simulate(config, engine, out, &mut pending, starting) {
+            Ok(results) => runs.push((engine, results)),
+            Err(e) => {
+                for (tmp, _) in &pending {
+                    let _ = std::fs::remove_file(tmp);
+                }
+                return Err(e);
+            }
+        }
+    }
+    for (tmp, done) in &pending {
+        std::fs::rename(tmp, done).map_err(|source| OutputError::Rename {
+            path: done.clone(),
+            source,
+        })?;
+    }
+    let ode_configuration = ode::configuration()?;
+    let mut done = Vec::new();
+    for (engine, results) in runs {
+        let sfx = suffix(engine);
+        let [pd, tacit] = results;
+        let table = experiment::table1(config, &pd, &tacit);
+        experiment::write_table1(&out.join(format!("table1{sfx}.csv")), &table)?;
+        let summary = Summary {
+            versions: Versions {
+                crate_version: env!("CARGO_PKG_VERSION"),
+                ode_configuration: ode_configuration.clone(),
+            },
+            config,
+            table1: &table,
+            pd: &pd,
+            tacit: &tacit,
+        };
+        let mut json = serde_json::to_vec_pretty(&summary).expect("the summary serialises");
+        json.push(b'\n');
+        write_atomic(&out.join(format!("summary{sfx}.json")), &json)?;
+        done.push(EngineRuns {
+            engine,
+            results: [pd, tacit],
+            table,
+        });
+    }
+    // The report is drawn from the first engine's runs (ODE when it ran).
+    let first = &done[0];
+    let rep = report::write_replication(out, suffix(first.engine), config, &first.table)?;
+    Ok(Replication {
+        engines: done,
+        claims: rep.claims,
+    })
+}
+
+/// Runs PD and tacit on `engine`, streaming each time series to a hidden
+/// pending name in `out` (recorded in `pending` with its final name).
+fn simulate(
+    config: &Config,
+    engine: EngineKind,
+    out: &Path,
+    pending: &mut Vec<(PathBuf, PathBuf)>,
+    starting: &mut dyn FnMut(ControllerKind, EngineKind),
+) -> Result<[RunResult; 2], ReplicateError> {
+    let sfx = suffix(engine);
+    let mut run = |kind: ControllerKind| -> Result<RunResult, ReplicateError> {
+        starting(kind, engine);
+        let tmp = out.join(format!(
+            ".{}{sfx}.csv.pending-{}",
+            kind.name(),
+            std::process::id()
+        ));
+        let done = out.join(format!("{}{sfx}.csv", kind.name()));
+        let r = experiment::run(config, kind, engine, Some(&tmp)).map_err(|source| {
+            ReplicateError::Run {
+                controller: kind,
+                engine: engine_label(engine, config),
+                source,
+            }
+        })?;
+        pending.push((tmp, done));
+        Ok(r)
+    };
+    let pd = run(ControllerKind::Pd)?;
+    let tacit = run(ControllerKind::Tacit)?;
+    Ok([pd, tacit])
+}

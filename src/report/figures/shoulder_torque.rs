@@ -1,0 +1,91 @@
+//! Fig. 6: the shoulder torque over time, the whole run and the last cycles.
+
+use plotters::prelude::*;
+
+use super::panel::*;
+use super::{Detail, Figure, FigureError, PlotRun};
+use crate::analysis::measures::decimate;
+
+pub(super) struct ShoulderTorqueFigure<'a> {
+    pub(super) runs: &'a [PlotRun<'a>],
+    pub(super) range_from_s: f64,
+    /// Length of the zoomed last stretch (s).
+    pub(super) zoom_s: f64,
+}
+
+impl Figure for ShoulderTorqueFigure<'_> {
+    fn size(&self) -> (u32, u32) {
+        (1200, 820)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &Area<DB>, detail: Detail) -> Result<(), FigureError>
+    where
+        DB::ErrorType: 'static,
+    {
+        root.fill(&WHITE)?;
+        let root = root.titled(
+            &format!(
+                "Fig. 6: shoulder torque τ1 over time (axes fit t >= {} s)",
+                self.range_from_s
+            ),
+            font(TITLE_PX),
+        )?;
+        let span = time_span(self.runs);
+        let (y0, y1) = shared_range(self.runs, self.range_from_s, |s| &s.tau[0]);
+        let (top, bottom) = root.split_vertically(410);
+        let names: Vec<String> = self
+            .runs
+            .iter()
+            .map(|r| format!("{} ({})", r.label, r.cmap.name()))
+            .collect();
+        let mut chart = ChartBuilder::on(&top)
+            .caption(
+                format!("whole run, coloured by time: {}", names.join(", ")),
+                font(CAPTION_PX),
+            )
+            .margin(10)
+            .x_label_area_size(42)
+            .y_label_area_size(70)
+            .build_cartesian_2d(span.0..span.1, y0..y1)?;
+        axes(&mut chart, "t (s)", "τ1 (N m)")?;
+        for run in self.runs {
+            let s = run.series;
+            time_colored_curve(&mut chart, &s.t, &s.t, &s.tau[0], run.cmap, span, 1, detail)?;
+        }
+        let z0 = (span.1 - self.zoom_s).max(span.0);
+        let mut chart = ChartBuilder::on(&bottom)
+            .caption(format!("the last {} s", self.zoom_s), font(CAPTION_PX))
+            .margin(10)
+            .x_label_area_size(42)
+            .y_label_area_size(70)
+            .build_cartesian_2d(z0..span.1, y0..y1)?;
+        axes(&mut chart, "t (s)", "τ1 (N m)")?;
+        for run in self.runs {
+            let s = run.series;
+            let k = s.t.partition_point(|&t| t < z0);
+            let pts: Vec<(f64, f64)> = decimate(
+                &s.t[k..]
+                    .iter()
+                    .zip(&s.tau[0][k..])
+                    .map(|(t, v)| (*t, *v))
+                    .collect::<Vec<_>>(),
+                detail.max_points / 4,
+            );
+            let c = run.cmap.solid();
+            chart
+                .draw_series(LineSeries::new(pts, c.stroke_width(2)))?
+                .label(run.label.to_string())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3))
+                });
+        }
+        chart
+            .configure_series_labels()
+            .label_font(font(DESC_PX))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()?;
+        Ok(())
+    }
+}

@@ -1,0 +1,242 @@
+//! The replication's results beyond the raw runs: the claims (claims.json,
+//! [`claims_md`]), the [`figures`] and report.md ([`markdown`]), all made
+//! from the time series that `reach replicate` wrote, read back with
+//! [`crate::io::series`]; and `reach plot`'s single-run figures. Numbers are
+//! printed by [`mod@format`].
+
+pub mod claims_md;
+pub mod figures;
+pub mod format;
+pub mod markdown;
+
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+use thiserror::Error;
+
+use crate::analysis::claims::{self, Claim};
+use crate::analysis::measures::RunMeasures;
+use crate::config::Config;
+use crate::experiment::TableRow;
+use crate::io::{write_atomic, OutputError, Series, SeriesError};
+use crate::paper;
+use figures::{Colormap, EnergyCurve, FigureError, PlotRun};
+
+/// Why a report could not be made.
+#[derive(Debug, Error)]
+pub enum ReportError {
+    /// A time series could not be read back.
+    #[error(transparent)]
+    Series(#[from] SeriesError),
+    /// A figure could not be drawn.
+    #[error(transparent)]
+    Figure(#[from] FigureError),
+    /// A file could not be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+}
+
+/// The claims file's content.
+#[derive(Serialize)]
+struct ClaimsFile<'a> {
+    /// The task cycle the measures are cut into (s).
+    period_s: f64,
+    /// C1-C7.
+    claims: &'a [Claim],
+    /// The measures of the PD run.
+    pd: &'a RunMeasures,
+    /// The measures of the tacit run.
+    tacit: &'a RunMeasures,
+}
+
+/// What [`write_replication`] made.
+pub struct Replication {
+    /// C1-C7 with their verdicts.
+    pub claims: Vec<Claim>,
+    /// Every file written.
+    pub files: Vec<PathBuf>,
+}
+
+/// Writes claims.json, claims.md, the figures and report.md into `dir`,
+/// from `dir/pd{suffix}.csv` and `dir/tacit{suffix}.csv` (as `reach replicate`
+/// leaves them: `suffix` is "" for ODE, "_rigid" for the rigid engine)
+/// and Table I's `rows`.
+///
+/// # Errors
+///
+/// A [`ReportError`] when a series cannot be read back, a figure cannot be
+/// drawn or a file cannot be written.
+pub fn write_replication(
+    dir: &Path,
+    suffix: &str,
+    config: &Config,
+    rows: &[TableRow],
+) -> Result<Replication, ReportError> {
+    let pd = Series::read(&dir.join(format!("pd{suffix}.csv")))?;
+    let tacit = Series::read(&dir.join(format!("tacit{suffix}.csv")))?;
+    let period = 1.0 / config.target.frequency;
+    let steps = config.window_steps();
+    let dt = config.sim.control_period;
+    let pd_m = RunMeasures::new(&pd, steps, dt);
+    let tacit_m = RunMeasures::new(&tacit, steps, dt);
+    let claims = claims::evaluate(&pd_m, &tacit_m);
+    let mut files = Vec::new();
+
+    let mut json = serde_json::to_vec_pretty(&ClaimsFile {
+        period_s: period,
+        claims: &claims,
+        pd: &pd_m,
+        tacit: &tacit_m,
+    })
+    .expect("the claims serialise");
+    json.push(b'\n');
+    let p = dir.join("claims.json");
+    write_atomic(&p, &json)?;
+    files.push(p);
+    let p = dir.join("claims.md");
+    write_atomic(&p, claims_md::markdown(&claims).as_bytes())?;
+    files.push(p);
+
+    let runs = PlotRun::pd_and_tacit(&pd, &tacit);
+    files.extend(figures::write_run_figures(&runs, period, dir, "")?);
+    let energy = |m: &RunMeasures| m.cycles.iter().map(|c| (c.t_end, c.energy_j)).collect();
+    let curves = [
+        EnergyCurve {
+            label: "PD",
+            cmap: Colormap::Cool,
+            points: energy(&pd_m),
+            paper: paper::TABLE1.iter().map(|r| (r.0, r.1)).collect(),
+        },
+        EnergyCurve {
+            label: "tacit",
+            cmap: Colormap::Jet,
+            points: energy(&tacit_m),
+            paper: paper::TABLE1.iter().map(|r| (r.0, r.2)).collect(),
+        },
+    ];
+    files.extend(figures::write_energy_figure(&curves, dir)?);
+
+    let p = dir.join("report.md");
+    write_atomic(
+        &p,
+        markdown::report_markdown(config, rows, &claims).as_bytes(),
+    )?;
+    files.push(p);
+    Ok(Replication { claims, files })
+}
+
+/// `reach plot`: draws figs. 3-6 of one time series into `dir` as
+/// `{stem}_fig3_path.png` and so on, `stem` being the CSV's file stem.
+/// `period_s` is the task cycle (s). Returns the files written.
+///
+/// # Errors
+///
+/// As [`plot_series`], and a [`SeriesError`] for a CSV that cannot be read.
+pub fn plot_csv(
+    csv: &Path,
+    dir: &Path,
+    period_s: f64,
+    cmap: Colormap,
+) -> Result<Vec<PathBuf>, ReportError> {
+    let series = Series::read(csv)?;
+    Ok(plot_series(&series, &run_stem(csv), dir, period_s, cmap)?)
+}
+
+/// The name a run's figures take after its CSV: the file stem.
+pub fn run_stem(csv: &Path) -> String {
+    csv.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "run".to_string())
+}
+
+/// Draws figs. 3-6 of `series`, labelled `stem`, into `dir` as
+/// `{stem}_fig3_path.png` and so on. Returns the files written.
+///
+/// # Errors
+///
+/// A [`FigureError`] (see [`figures::write_run_figures`]).
+pub fn plot_series(
+    series: &Series,
+    stem: &str,
+    dir: &Path,
+    period_s: f64,
+    cmap: Colormap,
+) -> Result<Vec<PathBuf>, FigureError> {
+    let runs = [PlotRun {
+        label: stem,
+        series,
+        cmap,
+    }];
+    figures::write_run_figures(&runs, period_s, dir, &format!("{stem}_"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::Verdict;
+    use crate::experiment;
+    use crate::sim::control::ControllerKind;
+    use crate::sim::engine::EngineKind;
+
+    /// The whole replicate pipeline on a short run (8 s): the series are
+    /// read back, the claims' energies equal the running metrics', and
+    /// every output appears.
+    #[test]
+    fn replication_outputs_from_a_short_run() {
+        let dir = tempfile::tempdir().unwrap();
+        let config = Config::load(None, &["sim.duration=8.0".to_string()]).unwrap();
+        let mut results = Vec::new();
+        for kind in [ControllerKind::Pd, ControllerKind::Tacit] {
+            let csv = dir.path().join(format!("{}.csv", kind.name()));
+            results.push(experiment::run(&config, kind, EngineKind::Ode, Some(&csv)).unwrap());
+        }
+        let rows = experiment::table1(&config, &results[0], &results[1]);
+        let rep = write_replication(dir.path(), "", &config, &rows).unwrap();
+        assert_eq!(rep.claims.len(), 7);
+        // The window ending at 10 s is past the run: C6 is not measured.
+        assert_eq!(rep.claims[5].verdict, Verdict::NotMeasured);
+        for name in [
+            "claims.json",
+            "claims.md",
+            "report.md",
+            "fig3_path.png",
+            "fig4_phase.svg",
+            "fig5_torque_phase.png",
+            "fig6_shoulder_torque.svg",
+            "fig_energy.png",
+        ] {
+            assert!(dir.path().join(name).exists(), "{name}");
+        }
+        let text = std::fs::read_to_string(dir.path().join("claims.json")).unwrap();
+        let json: serde_json::Value = serde_json::from_str(&text).unwrap();
+        for (k, r) in [("pd", &results[0]), ("tacit", &results[1])] {
+            let cycles = json[k]["cycles"].as_array().unwrap();
+            assert_eq!(cycles.len(), r.cycles.len());
+            // The claim measures replay the series through the running
+            // metrics: the same bits, not merely close. (Compared as the
+            // printed shortest representation, which is unique to the bits.)
+            let printed = |name: &str, x: f64| format!("\"{name}\": {}", serde_json::json!(x));
+            for m in &r.cycles {
+                for (name, x) in [
+                    ("energy_j", m.energy_j),
+                    ("rms_error_m", m.rms_error_m),
+                    ("t_end", m.t_end),
+                ] {
+                    assert!(
+                        text.contains(&printed(name, x)),
+                        "{} not in claims.json",
+                        printed(name, x)
+                    );
+                }
+            }
+        }
+        let report = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
+        assert!(report.contains("](fig3_path.png)") && report.contains("| C7 |"));
+        // reach plot on one of the series.
+        let out = dir.path().join("plots");
+        std::fs::create_dir(&out).unwrap();
+        let files = plot_csv(&dir.path().join("tacit.csv"), &out, 2.0, Colormap::Jet).unwrap();
+        assert_eq!(files.len(), 8);
+        assert!(out.join("tacit_fig4_phase.png").exists());
+    }
+}

@@ -1,0 +1,291 @@
+//! Controllers: PD and tacit learning (the paper's eq. 1).
+//!
+//! tau = -J^T(theta) k dx - A (theta - theta_n) - B thetadot + C * integral,
+//! with dx = x - r (fingertip minus target, m). A controller sees only time,
+//! joint angles and rates, the target and the arm's kinematics; it never knows
+//! which engine runs the arm, and no dynamic parameter reaches it.
+
+use serde::{Deserialize, Serialize};
+
+use super::kinematics::{Kinematics, Pose};
+
+/// What a controller observes at one control step.
+#[derive(Debug, Clone, Copy)]
+pub struct Observation<'a> {
+    /// Time (s).
+    pub t: f64,
+    /// Joint angles (rad), docs/model.md section 2 convention.
+    pub theta: &'a [f64],
+    /// Joint rates (rad/s).
+    pub omega: &'a [f64],
+    /// The posture (segment directions and fingertip), from the kinematics.
+    pub pose: &'a Pose,
+    /// Target position (m).
+    pub target: [f64; 2],
+}
+
+/// A joint-torque controller run at a fixed control period.
+pub trait Controller {
+    /// Writes the joint torques (N m) to hold over the next control period of
+    /// `dt` seconds into `tau`, and advances any internal state by `dt`.
+    fn torque(&mut self, obs: &Observation<'_>, kin: &Kinematics, dt: f64, tau: &mut [f64]);
+}
+
+/// What the integral term of tacit learning accumulates (docs/model.md section 2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum IntegralMode {
+    /// tau = u + C * integral(u dt), u the feedback torque (our default reading).
+    Feedback,
+    /// tau = u + C * integral(tau dt), the literal recursion (positive feedback).
+    Output,
+}
+
+/// Which controller runs: the paper's two.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ControllerKind {
+    /// Eq. (1) without the integral term.
+    Pd,
+    /// Eq. (1) with the integral term (tacit learning).
+    Tacit,
+}
+
+impl ControllerKind {
+    /// Both controllers, PD first (the order of every comparison).
+    pub const BOTH: [ControllerKind; 2] = [ControllerKind::Pd, ControllerKind::Tacit];
+
+    /// The name used in file names and tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            ControllerKind::Pd => "pd",
+            ControllerKind::Tacit => "tacit",
+        }
+    }
+}
+
+/// Gains of eq. (1), per joint where the paper says so.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Gains {
+    /// Attractive-field stiffness k (N/m).
+    pub k: f64,
+    /// Joint stiffness A toward the neutral posture (N m/rad), per joint.
+    pub a: Vec<f64>,
+    /// Joint damping B (N m s/rad), per joint.
+    pub b: Vec<f64>,
+    /// Integral gains C (1/s), per joint.
+    pub c: Vec<f64>,
+    /// Neutral posture theta_n for the A term (rad), per joint.
+    pub neutral: Vec<f64>,
+}
+
+/// Tacit learning (eq. 1); with `integral: None` it is the paper's PD controller.
+#[derive(Debug, Clone)]
+pub struct TacitController {
+    gains: Gains,
+    integral: Option<IntegralMode>,
+    /// The integral of the accumulated signal over [0, t) (N m s), per joint.
+    accumulated: Vec<f64>,
+    feedback: Vec<f64>,
+}
+
+impl TacitController {
+    /// PD control: the feedback terms of eq. (1) without the integral.
+    pub fn pd(gains: Gains) -> TacitController {
+        Self::with_integral(gains, None)
+    }
+
+    /// Tacit learning with the given reading of the integral term.
+    pub fn tacit(gains: Gains, mode: IntegralMode) -> TacitController {
+        Self::with_integral(gains, Some(mode))
+    }
+
+    fn with_integral(gains: Gains, integral: Option<IntegralMode>) -> TacitController {
+        let n = gains.a.len();
+        TacitController {
+            gains,
+            integral,
+            accumulated: vec![0.0; n],
+            feedback: vec![0.0; n],
+        }
+    }
+
+    /// The accumulated integral (N m s) per joint; all zeros for PD.
+    pub fn accumulated(&self) -> &[f64] {
+        &self.accumulated
+    }
+
+    /// The feedback torque u = -J^T k dx - A (theta - theta_n) - B thetadot (N m).
+    fn feedback_torque(&mut self, obs: &Observation<'_>, kin: &Kinematics) {
+        let g = &self.gains;
+        let tip = obs.pose.fingertip();
+        let dx = [tip[0] - obs.target[0], tip[1] - obs.target[1]];
+        let force = [-g.k * dx[0], -g.k * dx[1]];
+        kin.jacobian_transpose_at(obs.pose, force, &mut self.feedback);
+        for i in 0..self.feedback.len() {
+            self.feedback[i] += -g.a[i] * (obs.theta[i] - g.neutral[i]) - g.b[i] * obs.omega[i];
+        }
+    }
+}
+
+impl Controller for TacitController {
+    fn torque(&mut self, obs: &Observation<'_>, kin: &Kinematics, dt: f64, tau: &mut [f64]) {
+        self.feedback_torque(obs, kin);
+        for i in 0..tau.len() {
+            let u = self.feedback[i];
+            tau[i] = match self.integral {
+                None => u,
+                Some(mode) => {
+                    // The integral is over [0, t): it holds what was
+                    // accumulated before this step, so this step's torque
+                    // depends on its own feedback only through u.
+                    let t = u + self.gains.c[i] * self.accumulated[i];
+                    self.accumulated[i] += match mode {
+                        IntegralMode::Feedback => u,
+                        IntegralMode::Output => t,
+                    } * dt;
+                    t
+                }
+            };
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn gains() -> Gains {
+        Gains {
+            k: 100.0,
+            a: vec![0.5; 3],
+            b: vec![1.0; 3],
+            c: vec![1.0; 3],
+            neutral: vec![0.0, std::f64::consts::FRAC_PI_2, 0.0],
+        }
+    }
+
+    fn kin() -> Kinematics {
+        Kinematics::new(&[0.31, 0.27, 0.10])
+    }
+
+    fn pose_of(theta: &[f64]) -> Pose {
+        let mut pose = kin().new_pose();
+        kin().set_pose(theta, &mut pose);
+        pose
+    }
+
+    fn obs_at<'a>(
+        theta: &'a [f64],
+        omega: &'a [f64],
+        pose: &'a Pose,
+        target: [f64; 2],
+    ) -> Observation<'a> {
+        Observation {
+            t: 0.0,
+            theta,
+            omega,
+            pose,
+            target,
+        }
+    }
+
+    #[test]
+    fn zero_error_and_rates_give_zero_torque() {
+        let theta = [0.0, std::f64::consts::FRAC_PI_2, 0.0];
+        let omega = [0.0; 3];
+        let pose = pose_of(&theta);
+        let obs = obs_at(&theta, &omega, &pose, pose.fingertip());
+        for mut c in [
+            TacitController::pd(gains()),
+            TacitController::tacit(gains(), IntegralMode::Feedback),
+            TacitController::tacit(gains(), IntegralMode::Output),
+        ] {
+            let mut tau = [1.0; 3];
+            for _ in 0..10 {
+                c.torque(&obs, &kin(), 0.001, &mut tau);
+                assert_eq!(tau, [0.0; 3]);
+            }
+            assert_eq!(c.accumulated(), &[0.0; 3]);
+        }
+    }
+
+    #[test]
+    fn pd_has_no_integral() {
+        let theta = [0.1, 1.2, 0.0];
+        let omega = [0.0; 3];
+        let pose = pose_of(&theta);
+        let obs = obs_at(&theta, &omega, &pose, [0.3, -0.3]);
+        let mut c = TacitController::pd(gains());
+        let mut first = [0.0; 3];
+        c.torque(&obs, &kin(), 0.001, &mut first);
+        let mut later = [0.0; 3];
+        for _ in 0..1000 {
+            c.torque(&obs, &kin(), 0.001, &mut later);
+        }
+        assert_eq!(
+            first, later,
+            "PD torque must not change for a constant state"
+        );
+        assert_eq!(c.accumulated(), &[0.0; 3]);
+        assert!(first.iter().any(|t| t.abs() > 1e-3));
+    }
+
+    #[test]
+    fn feedback_mode_accumulates_u() {
+        let theta = [0.1, 1.2, 0.0];
+        let omega = [0.2, -0.1, 0.3];
+        let pose = pose_of(&theta);
+        let obs = obs_at(&theta, &omega, &pose, [0.3, -0.3]);
+        let mut pd = TacitController::pd(gains());
+        let mut u = [0.0; 3];
+        pd.torque(&obs, &kin(), 0.01, &mut u);
+
+        let mut c = TacitController::tacit(gains(), IntegralMode::Feedback);
+        let mut tau = [0.0; 3];
+        let steps = 50;
+        for k in 0..steps {
+            c.torque(&obs, &kin(), 0.01, &mut tau);
+            for i in 0..3 {
+                // Before step k the integral holds k * u * dt.
+                let expect = u[i] + gains().c[i] * (k as f64) * u[i] * 0.01;
+                approx::assert_relative_eq!(tau[i], expect, max_relative = 1e-12);
+            }
+        }
+        for i in 0..3 {
+            approx::assert_relative_eq!(
+                c.accumulated()[i],
+                steps as f64 * u[i] * 0.01,
+                max_relative = 1e-12
+            );
+        }
+    }
+
+    #[test]
+    fn output_mode_is_the_literal_recursion() {
+        let theta = [0.1, 1.2, 0.0];
+        let omega = [0.0; 3];
+        let pose = pose_of(&theta);
+        let obs = obs_at(&theta, &omega, &pose, [0.3, -0.3]);
+        let mut pd = TacitController::pd(gains());
+        let mut u = [0.0; 3];
+        pd.torque(&obs, &kin(), 0.01, &mut u);
+
+        let mut c = TacitController::tacit(gains(), IntegralMode::Output);
+        let mut tau = [0.0; 3];
+        let dt = 0.01;
+        let mut s = [0.0; 3];
+        for _ in 0..100 {
+            c.torque(&obs, &kin(), dt, &mut tau);
+            for i in 0..3 {
+                let expect = u[i] + s[i];
+                approx::assert_relative_eq!(tau[i], expect, max_relative = 1e-12);
+                s[i] += expect * dt; // C = 1
+            }
+        }
+        // Positive feedback: the integral grows like (1 + C dt)^k, faster than linear.
+        for i in 0..3 {
+            assert!(c.accumulated()[i].abs() > 100.0 * u[i].abs() * dt * 1.5);
+        }
+    }
+}

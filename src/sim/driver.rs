@@ -1,0 +1,339 @@
+//! The fixed-step driver: at every control step it reads the joint state,
+//! asks the controller for torques, hands the sample to an observer, and holds
+//! the torques over the physics sub-steps of the control period (zero-order
+//! hold, as MatODE does). Generic over the engine, the controller and the task.
+
+use thiserror::Error;
+
+use super::control::{Controller, Observation};
+use super::engine::{Engine, EngineError};
+use super::kinematics::Kinematics;
+use super::param::{check_range, ParameterError};
+use super::target::Target;
+
+/// The time grid of a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Timing {
+    /// Simulated time (s).
+    pub duration: f64,
+    /// Control period (s): torques are recomputed once per period.
+    pub control_period: f64,
+    /// Physics steps per control period; the physics step is
+    /// `control_period / substeps`.
+    pub substeps: u32,
+}
+
+impl Timing {
+    /// Checks every value: duration > 0, 1e-6 s <= control period <= 1 s and
+    /// <= duration, the duration a whole number of control periods,
+    /// 1 <= substeps <= 10000 with a physics step of at least 1e-9 s, and at
+    /// most 1e9 control steps.
+    ///
+    /// # Errors
+    ///
+    /// A [`ParameterError`] naming the `sim.*` key out of range.
+    pub fn validate(&self) -> Result<(), ParameterError> {
+        check_range("sim.duration", self.duration, 0.0, 1e7, true)?;
+        check_range("sim.control_period", self.control_period, 1e-6, 1.0, false)?;
+        if self.control_period > self.duration {
+            return Err(ParameterError::new(
+                "sim.control_period",
+                self.control_period,
+                format!("must not exceed sim.duration ({} s)", self.duration),
+            ));
+        }
+        if !(1..=10_000).contains(&self.substeps) {
+            return Err(ParameterError::new(
+                "sim.substeps",
+                self.substeps,
+                "must be in 1 ..= 10000",
+            ));
+        }
+        let steps = self.duration / self.control_period;
+        // Written so that a NaN ratio fails too.
+        let whole = (steps - steps.round()).abs() <= 1e-6 * steps.max(1.0);
+        if !whole {
+            return Err(ParameterError::new(
+                "sim.duration",
+                self.duration,
+                format!(
+                    "must be a whole number of control periods (sim.control_period = {} s)",
+                    self.control_period
+                ),
+            ));
+        }
+        if self.physics_step() < 1e-9 {
+            return Err(ParameterError::new(
+                "sim.substeps",
+                self.substeps,
+                "the physics step sim.control_period / sim.substeps must be >= 1e-9 s",
+            ));
+        }
+        if steps > 1e9 {
+            return Err(ParameterError::new(
+                "sim.duration / sim.control_period",
+                steps,
+                "at most 1e9 control steps",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Number of control steps: duration / control period, rounded to the
+    /// nearest integer (so that 60 s at 1 ms is exactly 60000).
+    pub fn steps(&self) -> usize {
+        (self.duration / self.control_period).round() as usize
+    }
+
+    /// Time (s) of control step k, computed from k (no accumulated rounding).
+    pub fn time(&self, k: usize) -> f64 {
+        k as f64 * self.control_period
+    }
+
+    /// The physics step (s).
+    pub fn physics_step(&self) -> f64 {
+        self.control_period / f64::from(self.substeps)
+    }
+}
+
+/// One control step: the state at t_k and the torque applied over [t_k, t_k + dt).
+#[derive(Debug, Clone, Copy)]
+pub struct Sample<'a> {
+    /// Control step index k.
+    pub step: usize,
+    /// Time t_k (s).
+    pub t: f64,
+    /// Fingertip (m).
+    pub fingertip: [f64; 2],
+    /// Target (m).
+    pub target: [f64; 2],
+    /// Joint angles (rad).
+    pub theta: &'a [f64],
+    /// Joint rates (rad/s).
+    pub omega: &'a [f64],
+    /// Joint torques (N m) held over the coming control period.
+    pub tau: &'a [f64],
+}
+
+/// Why an observer could not take a sample: its own error (writing a file,
+/// for one), boxed, so that the driver needs to know nothing of it.
+#[derive(Debug, Error)]
+#[error(transparent)]
+pub struct ObserverError(Box<dyn std::error::Error + Send + Sync + 'static>);
+
+impl ObserverError {
+    /// Wraps an observer's own error.
+    pub fn new(e: impl std::error::Error + Send + Sync + 'static) -> ObserverError {
+        ObserverError(Box::new(e))
+    }
+
+    /// The observer's own error.
+    pub fn inner(&self) -> &(dyn std::error::Error + Send + Sync + 'static) {
+        &*self.0
+    }
+}
+
+impl From<std::io::Error> for ObserverError {
+    fn from(e: std::io::Error) -> ObserverError {
+        ObserverError::new(e)
+    }
+}
+
+/// Receives every sample of a run, in order.
+pub trait Observer {
+    /// Called once per control step.
+    ///
+    /// # Errors
+    ///
+    /// Whatever the observer cannot do with the sample; the run stops with
+    /// [`DriverError::Observer`].
+    fn observe(&mut self, sample: &Sample<'_>) -> Result<(), ObserverError>;
+}
+
+impl<A: Observer, B: Observer> Observer for (A, B) {
+    fn observe(&mut self, sample: &Sample<'_>) -> Result<(), ObserverError> {
+        self.0.observe(sample)?;
+        self.1.observe(sample)
+    }
+}
+
+impl<O: Observer + ?Sized> Observer for &mut O {
+    fn observe(&mut self, sample: &Sample<'_>) -> Result<(), ObserverError> {
+        (**self).observe(sample)
+    }
+}
+
+/// An observer that ignores everything.
+impl Observer for () {
+    fn observe(&mut self, _: &Sample<'_>) -> Result<(), ObserverError> {
+        Ok(())
+    }
+}
+
+/// Why a run stopped early.
+#[derive(Debug, Error)]
+pub enum DriverError {
+    /// The simulation diverged: a state or torque became NaN, infinite, or
+    /// larger than any arm can reach (see [`MAX_JOINT_RATE`], [`MAX_TORQUE`]).
+    #[error("simulation diverged at step {step} (t = {t:.6} s): {what}")]
+    Diverged { step: usize, t: f64, what: String },
+    /// The engine failed.
+    #[error("engine failed at step {step} (t = {t:.6} s): {source}")]
+    Engine {
+        step: usize,
+        t: f64,
+        source: EngineError,
+    },
+    /// The observer (output writing, metrics) failed.
+    #[error("at step {step} (t = {t:.6} s): {source}")]
+    Observer {
+        step: usize,
+        t: f64,
+        source: ObserverError,
+    },
+    /// The engine and the controller disagree on the number of joints.
+    #[error("the engine has {engine} joints but the kinematics has {kinematics}")]
+    JointCount { engine: usize, kinematics: usize },
+}
+
+/// Largest joint rate (rad/s) of a run that has not diverged: far beyond any
+/// arm, and well inside what ODE can step without overflow.
+pub const MAX_JOINT_RATE: f64 = 1e4;
+/// Largest joint torque (N m) of a run that has not diverged.
+pub const MAX_TORQUE: f64 = 1e8;
+
+/// The first value of `v` that is not finite or exceeds `limit` in magnitude.
+fn first_out_of_range(name: &str, v: &[f64], limit: f64) -> Option<String> {
+    v.iter()
+        .position(|x| x.is_nan() || x.abs() > limit)
+        .map(|i| {
+            format!(
+                "{name}{} = {:e} (allowed: finite, |{name}| <= {limit:e})",
+                i + 1,
+                v[i]
+            )
+        })
+}
+
+/// Runs `timing.steps()` control steps. The state is checked every step: the
+/// run stops with [`DriverError::Diverged`] naming the step, the time and the
+/// offending value, rather than producing rows of NaN.
+///
+/// A controller on an engine, with no configuration and no files:
+///
+/// ```
+/// use tacit_reach::sim::control::{Gains, TacitController};
+/// use tacit_reach::sim::driver::{self, Timing};
+/// use tacit_reach::sim::engine::{Engine, Integrator, RigidArm};
+/// use tacit_reach::sim::kinematics::Kinematics;
+/// use tacit_reach::sim::metrics::MetricsRecorder;
+/// use tacit_reach::sim::model::{Arm, ArmConfig};
+/// use tacit_reach::sim::target::VerticalSine;
+///
+/// let arm = Arm::new(ArmConfig::paper())?;
+/// let mut engine = RigidArm::new(&arm, [0.0, -9.81], Integrator::Sie)?;
+/// let gains = Gains {
+///     k: 100.0,
+///     a: vec![0.5; 3],
+///     b: vec![1.0; 3],
+///     c: vec![1.0; 3],
+///     neutral: arm.initial_angles().to_vec(),
+/// };
+/// let mut pd = TacitController::pd(gains);
+/// let timing = Timing { duration: 4.0, control_period: 0.001, substeps: 1 };
+/// timing.validate()?;
+/// // Per-cycle metrics over 2-s windows (2000 steps of 1 ms).
+/// let mut metrics = MetricsRecorder::new(2000, timing.control_period);
+/// driver::run(
+///     &mut engine,
+///     &mut pd,
+///     &VerticalSine::paper(),
+///     &Kinematics::new(arm.lengths()),
+///     &timing,
+///     &mut metrics,
+/// )?;
+/// let cycles = metrics.into_cycles();
+/// assert_eq!(cycles.len(), 2);
+/// // PD falls short of the target's 0.4 m excursion (claim C1).
+/// assert!(cycles[1].vertical_displacement_m < 0.4);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+///
+/// # Errors
+///
+/// [`DriverError::JointCount`] when the engine and the kinematics disagree;
+/// [`DriverError::Diverged`], [`DriverError::Engine`] or
+/// [`DriverError::Observer`] naming the step and time where the run stopped.
+pub fn run<E, C, T, O>(
+    engine: &mut E,
+    controller: &mut C,
+    target: &T,
+    kin: &Kinematics,
+    timing: &Timing,
+    observer: &mut O,
+) -> Result<(), DriverError>
+where
+    E: Engine + ?Sized,
+    C: Controller + ?Sized,
+    T: Target + ?Sized,
+    O: Observer + ?Sized,
+{
+    let n = engine.joints();
+    if n != kin.joints() {
+        return Err(DriverError::JointCount {
+            engine: n,
+            kinematics: kin.joints(),
+        });
+    }
+    let mut theta = vec![0.0; n];
+    let mut omega = vec![0.0; n];
+    let mut tau = vec![0.0; n];
+    let mut pose = kin.new_pose();
+    let dt = timing.control_period;
+    let h = timing.physics_step();
+    let steps = timing.steps();
+    for k in 0..=steps {
+        let t = timing.time(k);
+        engine.angles(&mut theta);
+        engine.rates(&mut omega);
+        if let Some(what) = first_out_of_range("theta", &theta, f64::MAX)
+            .or_else(|| first_out_of_range("omega", &omega, MAX_JOINT_RATE))
+        {
+            return Err(DriverError::Diverged { step: k, t, what });
+        }
+        if k == steps {
+            // The final state is checked, not controlled.
+            break;
+        }
+        kin.set_pose(&theta, &mut pose);
+        let obs = Observation {
+            t,
+            theta: &theta,
+            omega: &omega,
+            pose: &pose,
+            target: target.position(t),
+        };
+        controller.torque(&obs, kin, dt, &mut tau);
+        if let Some(what) = first_out_of_range("tau", &tau, MAX_TORQUE) {
+            return Err(DriverError::Diverged { step: k, t, what });
+        }
+        let sample = Sample {
+            step: k,
+            t,
+            fingertip: pose.fingertip(),
+            target: obs.target,
+            theta: &theta,
+            omega: &omega,
+            tau: &tau,
+        };
+        observer
+            .observe(&sample)
+            .map_err(|source| DriverError::Observer { step: k, t, source })?;
+        for _ in 0..timing.substeps {
+            engine
+                .step(&tau, h)
+                .map_err(|source| DriverError::Engine { step: k, t, source })?;
+        }
+    }
+    Ok(())
+}
