@@ -40,7 +40,7 @@ test: deps
 	$(CARGO) test --workspace
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --workspace --no-deps
 
-# The paper with the built-in paper preset (SPEC.md's readings and preliminary
+# The paper with the built-in paper preset (docs/model.md's readings and preliminary
 # gains) into $(OUT)/, then the same with the calibrated gains
 # (--preset paper-calibrated) into $(OUT)/calibrated/.
 replicate: release

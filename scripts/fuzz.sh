@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Coverage-guided fuzzing (issue 7, item 7) with cargo fuzz (libFuzzer, with
+# Coverage-guided fuzzing with cargo fuzz (libFuzzer, with
 # AddressSanitizer on the Rust code) of the configuration parser, the arm
 # builder and the safe ODE wrapper: each target runs FUZZ_SECONDS (default
 # 60) seconds. A crash (an ODE abort, a panic, a memory error) stops the run

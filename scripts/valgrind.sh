@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Memory safety check (issue 7, item 6): runs the safe ODE wrapper's tests
-# (the library's unit tests and tests/ode_wrapper.rs) and a short `reach run`
-# under valgrind memcheck, all debug builds. Fails on any memcheck error
+# Memory safety check: runs the safe ODE wrapper's tests (the `ode` crate's
+# unit and integration tests, and the root crate's tests/ode_arm.rs, which
+# checks the wrapper against the C reference) and a short `reach run` under
+# valgrind memcheck, all debug builds. Fails on any memcheck error
 # (invalid read or write, use of uninitialised memory, invalid free) and on
 # any definite leak. Usage: scripts/valgrind.sh   (or: make valgrind)
 set -euo pipefail
@@ -29,10 +30,11 @@ while IFS= read -r line; do
     printf '%s\n' "$line" | grep -q '"profile":{[^}]*"test":true' || continue
     exe=$(printf '%s\n' "$line" | sed 's/.*"executable":"\([^"]*\)".*/\1/')
     tests+=("$exe")
-done < <($CARGO test --no-run --lib --test ode_wrapper --message-format=json)
+done < <($CARGO test --no-run -p ode --lib --tests --message-format=json;
+         $CARGO test --no-run -p tacit-reach --test ode_arm --message-format=json)
 $CARGO build --bin reach
-if [ ${#tests[@]} -ne 2 ]; then
-    echo "expected 2 test executables (lib, ode_wrapper), found: ${tests[*]:-none}" >&2
+if [ ${#tests[@]} -ne 4 ]; then
+    echo "expected 4 test executables (ode lib, ode physics, ode handlers, ode_arm), found: ${tests[*]:-none}" >&2
     exit 2
 fi
 

@@ -4,10 +4,9 @@
 
 use arbitrary::Arbitrary;
 use libfuzzer_sys::fuzz_target;
-use tacit_reach::sim::engine::ode_arm::{OdeSettings, Stepper};
-use tacit_reach::sim::engine::{Engine, OdeArm};
-use tacit_reach::sim::model::{Arm, ArmConfig, Segment};
 use ode::World;
+use tacit_reach::sim::engine::{Engine, OdeArm, OdeSettings, Stepper};
+use tacit_reach::sim::model::{Arm, ArmConfig, Segment};
 
 /// A number: any double, or one spread over a field's allowed range (so that
 /// arms get past the checks and reach ODE, at every scale the checks allow).

@@ -1,6 +1,6 @@
 /* ODE reports errors through printf-style callbacks taking a va_list, which
  * Rust cannot format portably. These C trampolines format the message and
- * pass the finished string to Rust (reach_ode_log in src/ode/init.rs). */
+ * pass the finished string to Rust (reach_ode_log in src/init.rs). */
 #include <stdarg.h>
 #include <stdio.h>
 #include <ode/ode.h>

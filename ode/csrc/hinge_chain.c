@@ -1,5 +1,5 @@
 /* See hinge_chain.h. The call order in build_chain is the contract that the
- * Rust arm builder (src/engine/ode_arm.rs) follows, so that both produce the
+ * Rust arm builder (the root crate's src/sim/engine/ode_arm.rs) follows, so that both produce the
  * same bits. */
 #include "hinge_chain.h"
 
@@ -142,8 +142,8 @@ int hc_run_controlled(const hc_params *p, const hc_controller *ctl, double dt,
             omega[i] = dJointGetHingeAngleRate(c.joint[i]);
         }
         /* Fingertip, and each segment's J^T contribution, tip inwards: the
-         * same operations, in the same order, as src/kinematics.rs and
-         * src/control.rs. */
+         * same operations, in the same order, as src/sim/kinematics.rs and
+         * src/sim/control.rs of the root crate. */
         double tipx = 0.0, tipy = 0.0, ph = 0.0;
         for (int i = 0; i < n; i++) {
             ph += theta[i];

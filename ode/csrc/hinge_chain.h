@@ -52,8 +52,8 @@ typedef struct {
 } hc_controller;
 
 /* The whole experiment loop in C: the chain of hc_run driven by the controller
- * of src/control.rs at control period dt with one ODE step per period, for
- * `steps` periods. Writes the final joint angles (rad, SPEC convention) to
+ * of the root crate's src/sim/control.rs at control period dt with one ODE step per period, for
+ * `steps` periods. Writes the final joint angles (rad, the project's convention: docs/model.md) to
  * final_theta[n]. The benchmark baseline for the Rust driver over the wrapper.
  * Returns 0 on success, -1 on bad arguments, -2 when a joint rate exceeds
  * 1e4 rad/s (divergence; stopped before ODE could abort). */

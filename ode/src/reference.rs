@@ -307,12 +307,12 @@ pub fn run_chain(
     let steps = torques.len() / n;
     let mut out = vec![0.0; steps * n * VALUES_PER_JOINT];
     init()?;
-    // SAFETY: ODE is initialised for this thread; every pointer is valid for n
-    // (params) or steps * n (torques) or steps * n * 4 (out) doubles, and the
-    // masses passed the same checks as the wrapper's.
     // The quick stepper draws from ODE's global random generator (see
     // `crate::quick_step_run` for whole-run reproducibility).
     let _random = p.quick_step.then(super::init::lock_random);
+    // SAFETY: ODE is initialised for this thread; every pointer is valid for n
+    // (params) or steps * n (torques) or steps * n * 4 (out) doubles, and the
+    // masses passed the same checks as the wrapper's.
     let rc = unsafe {
         hc_run(
             &raw,

@@ -1,0 +1,101 @@
+//! Golden outputs: the bytes of the files `reach replicate` writes from its
+//! simulations (the time series and Table I, paper and calibrated presets,
+//! both engines), of a sweep's `summary.csv` and of `reach xval`'s tables are
+//! pinned by their FNV-1a hashes. The hashes were recorded from the code
+//! before the restructure into the pipeline layout, which changed none of
+//! them. A change to any of these outputs must be deliberate: update the
+//! hash here, in the same commit, saying why the bytes moved.
+
+use std::path::Path;
+
+use tacit_reach::analysis::xval::{self, Tolerances};
+use tacit_reach::batch::rng::fnv1a64;
+use tacit_reach::batch::sweep::{self, Options, Plan, Progress, Shard};
+use tacit_reach::config::Config;
+use tacit_reach::experiment;
+use tacit_reach::replication::suffix;
+use tacit_reach::sim::control::ControllerKind;
+use tacit_reach::sim::engine::EngineKind;
+
+fn hash_of(path: &Path) -> String {
+    format!("{:016x}", fnv1a64(&std::fs::read(path).unwrap()))
+}
+
+/// Runs `preset`'s PD and tacit on `engine` as `reach replicate` does and
+/// returns the hashes of pd, tacit and table1.
+fn replicate_hashes(preset: &str, engine: EngineKind) -> [String; 3] {
+    let dir = tempfile::tempdir().unwrap();
+    let config = Config::preset(preset).unwrap();
+    let sfx = suffix(engine);
+    let mut runs = Vec::new();
+    for kind in ControllerKind::BOTH {
+        let csv = dir.path().join(format!("{}{sfx}.csv", kind.name()));
+        runs.push(experiment::run(&config, kind, engine, Some(&csv)).unwrap());
+    }
+    let table = dir.path().join(format!("table1{sfx}.csv"));
+    experiment::write_table1(&table, &experiment::table1(&config, &runs[0], &runs[1])).unwrap();
+    [
+        hash_of(&dir.path().join(format!("pd{sfx}.csv"))),
+        hash_of(&dir.path().join(format!("tacit{sfx}.csv"))),
+        hash_of(&table),
+    ]
+}
+
+#[test]
+fn the_paper_preset_on_ode() {
+    assert_eq!(
+        replicate_hashes("paper", EngineKind::Ode),
+        ["0b211ba54b146a52", "f23c9f204af7ccea", "074d91f1810f0e2a"]
+    );
+}
+
+#[test]
+fn the_calibrated_preset_on_ode() {
+    assert_eq!(
+        replicate_hashes("paper-calibrated", EngineKind::Ode),
+        ["b10aabe287337c6f", "a9dea25956f54400", "f0c3c118dc448dc3"]
+    );
+}
+
+#[test]
+fn the_paper_preset_on_the_rigid_engine() {
+    assert_eq!(
+        replicate_hashes("paper", EngineKind::Rigid),
+        ["c85f52ce05952271", "5191fafb0d69347f", "b4cbac45637eafeb"]
+    );
+}
+
+#[test]
+fn the_example_sweep_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/example.toml");
+    let plan = Plan::from_file(&spec).unwrap();
+    let opts = Options {
+        out: dir.path().to_path_buf(),
+        jobs: 2,
+        shard: Shard::ALL,
+        resume: false,
+        series: false,
+        progress: Progress::Quiet,
+        stop_after: None,
+    };
+    sweep::run(&plan, &opts).unwrap();
+    assert_eq!(hash_of(&dir.path().join("summary.csv")), "ebb9c5fd60982528");
+}
+
+#[test]
+fn the_cross_validation_tables() {
+    let config = Config::paper();
+    let tol = Tolerances::default();
+    let mut text = String::new();
+    for kind in ControllerKind::BOTH {
+        let c = xval::compare(&config, kind).unwrap();
+        assert!(c.exceeded(&tol).is_empty(), "{}", c.format(&tol));
+        text += &c.format(&tol);
+    }
+    assert_eq!(
+        format!("{:016x}", fnv1a64(text.as_bytes())),
+        "b035824468b9e10f",
+        "{text}"
+    );
+}

@@ -1,0 +1,304 @@
+//! The architecture, checked: every dependency between the library's modules
+//! points down the pipeline that `src/lib.rs` lists; the simulation core
+//! imports no command line, plotting, file system or `anyhow`; `unsafe` code
+//! lives in the `ode` crate only, each block with its `// SAFETY:` reason;
+//! the binary's `main.rs` only dispatches; no file refers to a description
+//! outside the repository; and README's layout section names every module.
+
+use std::path::{Path, PathBuf};
+
+/// The library's top-level modules in pipeline order: each may use only
+/// those before it (and itself).
+const PIPELINE: [&str; 9] = [
+    "paper",
+    "sim",
+    "config",
+    "io",
+    "experiment",
+    "analysis",
+    "report",
+    "replication",
+    "batch",
+];
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Every `.rs` file under `dir`, recursively, sorted.
+fn rust_files(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "rs") {
+                out.push(p);
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// The lines of a Rust file that are code: comments (`//`, `///`, `//!`)
+/// removed, so that a doc link is not counted as a dependency.
+fn code_lines(path: &Path) -> Vec<(usize, String)> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .enumerate()
+        .filter_map(|(i, l)| {
+            let code = match l.find("//") {
+                Some(k) => &l[..k],
+                None => l,
+            };
+            (!code.trim().is_empty()).then(|| (i + 1, code.to_string()))
+        })
+        .collect()
+}
+
+/// The top-level module a library file belongs to (`src/sim/engine/rigid.rs`
+/// belongs to `sim`); `None` for `lib.rs` and the binary.
+fn module_of(path: &Path) -> Option<String> {
+    let rel = path.strip_prefix(root().join("src")).ok()?;
+    let first = rel.components().next()?.as_os_str().to_string_lossy();
+    let name = first.trim_end_matches(".rs").to_string();
+    (name != "lib" && name != "bin").then_some(name)
+}
+
+/// Every `crate::NAME` in `line`.
+fn crate_refs(line: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut rest = line;
+    while let Some(k) = rest.find("crate::") {
+        let after = &rest[k + "crate::".len()..];
+        let name: String = after
+            .chars()
+            .take_while(|c| c.is_alphanumeric() || *c == '_')
+            .collect();
+        // `$crate::` inside a macro is the crate itself, not a module path.
+        let preceded_by_dollar = k > 0 && rest.as_bytes()[k - 1] == b'$';
+        if !name.is_empty() && !preceded_by_dollar {
+            out.push(name);
+        }
+        rest = after;
+    }
+    out
+}
+
+#[test]
+fn every_dependency_points_down_the_pipeline() {
+    let mut violations = Vec::new();
+    for file in rust_files(&root().join("src")) {
+        let Some(module) = module_of(&file) else {
+            continue;
+        };
+        let Some(level) = PIPELINE.iter().position(|m| *m == module) else {
+            violations.push(format!(
+                "{}: module `{module}` is not in the pipeline of src/lib.rs",
+                file.display()
+            ));
+            continue;
+        };
+        for (n, line) in code_lines(&file) {
+            for used in crate_refs(&line) {
+                match PIPELINE.iter().position(|m| *m == used) {
+                    Some(l) if l <= level => {}
+                    Some(_) => violations.push(format!(
+                        "{}:{n}: `{module}` uses `crate::{used}`, which comes later in the pipeline",
+                        file.display()
+                    )),
+                    None => violations.push(format!(
+                        "{}:{n}: `crate::{used}` is not a module of the pipeline",
+                        file.display()
+                    )),
+                }
+            }
+        }
+    }
+    assert!(violations.is_empty(), "{}", violations.join("\n"));
+}
+
+#[test]
+fn the_simulation_core_imports_no_io_cli_plotting_or_anyhow() {
+    const FORBIDDEN: [&str; 10] = [
+        "anyhow",
+        "clap",
+        "plotters",
+        "std::fs",
+        "fs::",
+        "csv::",
+        "toml::",
+        "rayon",
+        "indicatif",
+        "serde_json",
+    ];
+    let mut found = Vec::new();
+    for file in rust_files(&root().join("src/sim")) {
+        for (n, line) in code_lines(&file) {
+            for f in FORBIDDEN {
+                if line.contains(f) {
+                    found.push(format!(
+                        "{}:{n}: `{f}` in `{}`",
+                        file.display(),
+                        line.trim()
+                    ));
+                }
+            }
+        }
+    }
+    assert!(found.is_empty(), "{}", found.join("\n"));
+}
+
+#[test]
+fn unsafe_code_lives_in_the_ode_crate_with_its_reasons() {
+    // No unsafe anywhere in the root crate: library, binary, tests, benches.
+    let this = root().join("tests/layout.rs");
+    let mut outside = Vec::new();
+    for dir in ["src", "tests", "benches", "examples"] {
+        for file in rust_files(&root().join(dir))
+            .into_iter()
+            .filter(|f| *f != this)
+        {
+            for (n, line) in code_lines(&file) {
+                if line.contains("unsafe ") || line.contains("unsafe{") {
+                    outside.push(format!("{}:{n}", file.display()));
+                }
+            }
+        }
+    }
+    assert!(
+        outside.is_empty(),
+        "unsafe outside the ode crate: {outside:?}"
+    );
+    // Every unsafe block or impl of the wrapper says why it holds.
+    let mut unjustified = Vec::new();
+    for file in rust_files(&root().join("ode/src")) {
+        let text = std::fs::read_to_string(&file).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        for (i, l) in lines.iter().enumerate() {
+            let code = l.split("//").next().unwrap_or("");
+            if !(code.contains("unsafe {") || code.contains("unsafe impl")) {
+                continue;
+            }
+            // The reason is the comment block just above (or on the line).
+            let above = lines[..i]
+                .iter()
+                .rev()
+                .take_while(|p| p.trim_start().starts_with("//"))
+                .any(|p| p.contains("SAFETY:"));
+            if !(above || l.contains("SAFETY:")) {
+                unjustified.push(format!("{}:{}", file.display(), i + 1));
+            }
+        }
+    }
+    assert!(
+        unjustified.is_empty(),
+        "unsafe without a `// SAFETY:` line: {unjustified:?}"
+    );
+}
+
+#[test]
+fn main_only_dispatches() {
+    let main = root().join("src/bin/reach/main.rs");
+    let code = code_lines(&main);
+    assert!(
+        code.len() <= 40,
+        "main.rs has {} lines of code: subcommands belong in src/bin/reach/cmd/",
+        code.len()
+    );
+    for (n, line) in &code {
+        assert!(
+            !line.contains("tacit_reach::"),
+            "main.rs:{n} uses the library directly: {line}"
+        );
+    }
+}
+
+#[test]
+fn no_source_file_is_oversized() {
+    let mut big = Vec::new();
+    for dir in ["src", "ode/src"] {
+        for file in rust_files(&root().join(dir)) {
+            let n = std::fs::read_to_string(&file).unwrap().lines().count();
+            if n > 600 {
+                big.push(format!("{} ({n} lines)", file.display()));
+            }
+        }
+    }
+    assert!(big.is_empty(), "split these by concern: {big:?}");
+}
+
+#[test]
+fn the_repository_describes_itself() {
+    // No pointer to a description outside the repository, in any text the
+    // repository carries.
+    let mut files = Vec::new();
+    let mut stack = vec![root()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            let name = p.file_name().unwrap().to_string_lossy().into_owned();
+            if p.is_dir() {
+                if !name.starts_with('.') && name != "target" && name != "corpus" {
+                    stack.push(p);
+                }
+            } else if [".rs", ".md", ".toml", ".sh", ".c", ".h", "Makefile"]
+                .iter()
+                .any(|x| name.ends_with(x))
+            {
+                files.push(p);
+            }
+        }
+    }
+    let this = root().join("tests/layout.rs");
+    let mut refs = Vec::new();
+    for f in files.iter().filter(|f| **f != this) {
+        let text = std::fs::read_to_string(f).unwrap_or_default();
+        for (i, line) in text.lines().enumerate() {
+            if line.contains("../shared") || line.contains("SPEC.md") {
+                refs.push(format!("{}:{}", f.display(), i + 1));
+            }
+        }
+    }
+    assert!(
+        refs.is_empty(),
+        "references outside the repository: {refs:?}"
+    );
+    assert!(root().join("docs/model.md").is_file());
+}
+
+#[test]
+fn readme_layout_names_every_module() {
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let layout = readme
+        .split("## Layout")
+        .nth(1)
+        .expect("README has a `## Layout` section");
+    let mut missing: Vec<String> = PIPELINE
+        .iter()
+        .map(|m| {
+            if root().join("src").join(m).is_dir() {
+                format!("src/{m}/")
+            } else {
+                format!("src/{m}.rs")
+            }
+        })
+        .filter(|p| !layout.contains(p.as_str()))
+        .collect();
+    for p in [
+        "ode-sys/",
+        "ode/",
+        "src/bin/reach/",
+        "tests/",
+        "docs/model.md",
+    ] {
+        if !layout.contains(p) {
+            missing.push(p.to_string());
+        }
+    }
+    assert!(missing.is_empty(), "README's layout misses {missing:?}");
+}
