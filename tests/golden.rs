@@ -3,8 +3,9 @@
 //! both engines), of a sweep's `summary.csv` and of `reach xval`'s tables are
 //! pinned by their FNV-1a hashes. The hashes were recorded from the code
 //! before the restructure into the pipeline layout, which changed none of
-//! them. A change to any of these outputs must be deliberate: update the
-//! hash here, in the same commit, saying why the bytes moved.
+//! them (one has moved since, for the reason given beside it). A change to
+//! any of these outputs must be deliberate: update the hash here, in the same
+//! commit, saying why the bytes moved.
 
 use std::path::Path;
 
@@ -80,7 +81,10 @@ fn the_example_sweep_summary() {
         stop_after: None,
     };
     sweep::run(&plan, &opts).unwrap();
-    assert_eq!(hash_of(&dir.path().join("summary.csv")), "ebb9c5fd60982528");
+    // Was ebb9c5fd60982528 until the records were read back with serde_json's
+    // float_roundtrip: 3 of the 36 last-cycle values and some Table I cells
+    // had been one ulp off the values the runs recorded.
+    assert_eq!(hash_of(&dir.path().join("summary.csv")), "7c01b2d45fc12e9f");
 }
 
 #[test]

@@ -247,4 +247,26 @@ fn library_sweep_with_series_and_sample() {
         let c: tacit_reach::config::Config = toml::from_str(&rec.config).unwrap();
         assert_eq!(sweep::run_id(&c), run.id);
     }
+    // The summary carries each record's last-cycle values bit for bit: the
+    // records are read back exactly (serde_json's float_roundtrip; the
+    // default parser can be one ulp off, as it was here before).
+    let mut rows = csv::Reader::from_path(opts.out.join("summary.csv")).unwrap();
+    let header = rows.headers().unwrap().clone();
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    for row in rows.records() {
+        let row = row.unwrap();
+        let rec = sweep::read_record(&opts.out, &row[col("id")]).unwrap();
+        let last = rec.cycles.last().unwrap();
+        for (name, value) in [
+            ("energy_j", last.energy_j),
+            ("work_abs_j", last.work_abs_j),
+            ("work_pos_j", last.work_pos_j),
+            ("rms_error_m", last.rms_error_m),
+            ("vertical_displacement_m", last.vertical_displacement_m),
+            ("shoulder_torque_p2p_nm", last.shoulder_torque_p2p_nm),
+        ] {
+            let printed: f64 = row[col(name)].parse().unwrap();
+            assert_eq!(printed.to_bits(), value.to_bits(), "{name}");
+        }
+    }
 }

@@ -41,6 +41,10 @@ impl std::fmt::Debug for Mass {
 impl Mass {
     /// Mass `mass` (kg) with a diagonal inertia tensor `[ixx, iyy, izz]` (kg m^2)
     /// about the centre of mass, in body coordinates.
+    ///
+    /// # Errors
+    ///
+    /// As [`Mass::new`].
     pub fn diagonal(mass: f64, diagonal: [f64; 3]) -> Result<Mass, OdeError> {
         Mass::new(mass, diagonal, [0.0; 3])
     }
@@ -48,6 +52,14 @@ impl Mass {
     /// Mass `mass` (kg) with the symmetric inertia tensor given by its diagonal
     /// `[ixx, iyy, izz]` and off-diagonal `[ixy, ixz, iyz]` elements (kg m^2), about
     /// the centre of mass, in body coordinates.
+    ///
+    /// # Errors
+    ///
+    /// [`OdeError::NotFinite`] or [`OdeError::OutOfRange`] for a mass outside
+    /// [`MASS_RANGE`] or a non-finite element, and
+    /// [`OdeError::InertiaNotPositiveDefinite`] for a tensor that is not
+    /// positive definite with margin, whose principal moments leave
+    /// [`INERTIA_RANGE`], or whose condition exceeds [`MAX_INERTIA_RATIO`].
     pub fn new(mass: f64, diagonal: [f64; 3], off_diagonal: [f64; 3]) -> Result<Mass, OdeError> {
         if !mass.is_finite() {
             return Err(OdeError::NotFinite { what: "mass" });

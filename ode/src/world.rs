@@ -242,6 +242,16 @@ impl World {
     /// of MatODE and of this project, `dWorldStep`'s constraint matrix is then
     /// singular, its factorisation divides by zero, and ODE aborts in
     /// `dNormalize4` (found by `tests/no_abort.rs`).
+    ///
+    /// # Errors
+    ///
+    /// [`OdeError::ForeignWorld`] for a body of another world,
+    /// [`OdeError::SelfAttachment`] for a child that is its own parent, and
+    /// [`OdeError::ClosedLoop`].
+    ///
+    /// # Panics
+    ///
+    /// If ODE returns a null joint (only when out of memory).
     pub fn create_hinge<'w>(
         &'w self,
         child: Body<'w>,

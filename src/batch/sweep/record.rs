@@ -144,3 +144,54 @@ pub fn read_plan(dir: &Path) -> Result<PlanFile, SweepError> {
     }
     Ok(file)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A record read back holds the very doubles that were written. (These
+    /// values came back one ulp off with serde_json's default float parser,
+    /// which made a sweep's summary differ from its runs.)
+    #[test]
+    fn records_read_back_bit_for_bit() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::create_dir(dir.path().join("runs")).unwrap();
+        let config = Config::paper().to_toml();
+        let id = format!("{:016x}", fnv1a64(config.as_bytes()));
+        let values = [11.884880214562147, 1.8915374342026314, 1.8828918129452235];
+        let cycle = |v: f64| CycleMetrics {
+            index: 0,
+            t_start: 0.0,
+            t_end: 2.0,
+            energy_j: v,
+            work_abs_j: v,
+            work_pos_j: v,
+            rms_error_m: v,
+            vertical_displacement_m: v,
+            shoulder_torque_p2p_nm: v,
+        };
+        let record = RunRecord {
+            id: id.clone(),
+            crate_version: "test".into(),
+            controller: ControllerKind::Tacit,
+            engine: EngineKind::Ode,
+            status: "ok".into(),
+            wall_s: 0.0,
+            cycles: values.iter().map(|&v| cycle(v)).collect(),
+            config,
+        };
+        let json = serde_json::to_vec_pretty(&record).unwrap();
+        write_atomic(&record_path(dir.path(), &id), &json).unwrap();
+        let back = read_record(dir.path(), &id).unwrap();
+        for (c, v) in back.cycles.iter().zip(values) {
+            assert_eq!(
+                c.energy_j.to_bits(),
+                v.to_bits(),
+                "{} read back as {}",
+                v,
+                c.energy_j
+            );
+        }
+        assert_eq!(back, record);
+    }
+}
