@@ -55,7 +55,7 @@ xval: release
 # Every sweeps/*.toml into $(OUT)/sweeps/<name>; SWEEP_FLAGS="--resume" keeps completed runs.
 SWEEPS := $(wildcard sweeps/*.toml)
 SWEEP_FLAGS ?=
-CALIBRATE_FLAGS ?= --budget 1500 --seed 1
+CALIBRATE_FLAGS ?= --budget 1500 --seed 1 --engine rigid --confirm ode
 
 sweep: release
 	@set -e; for spec in $(SWEEPS); do \
@@ -64,7 +64,10 @@ sweep: release
 	  ./target/release/reach sweep $$spec --out $(OUT)/sweeps/$$name $(SWEEP_FLAGS); \
 	done
 
-# Reproduces presets/paper-calibrated.toml (about 5 minutes on 2 cores).
+# The calibration: the search on the rigid engine, every reported point
+# confirmed on ODE (a few seconds on 2 cores). presets/paper-calibrated.toml
+# was found by the same search on ODE (about 80 s):
+#   make calibrate CALIBRATE_FLAGS="--budget 1500 --seed 1 --engine ode"
 calibrate: release
 	./target/release/reach calibrate $(CALIBRATE_FLAGS) --out $(OUT)/calibrate
 
@@ -79,6 +82,9 @@ bench: release
 	@echo "reach replicate as a whole process (both controllers, figures included):"
 	@/usr/bin/time -f "  %e s wall, %M KB peak resident" \
 	  ./target/release/reach replicate --out $(OUT)/bench/replicate > /dev/null
+	@echo "make calibrate's search (budget 1500, seed 1, rigid engine, confirmed on ODE; target < 60 s):"
+	@/usr/bin/time -f "  %e s wall, %M KB peak resident" \
+	  ./target/release/reach calibrate $(CALIBRATE_FLAGS) --quiet --out $(OUT)/bench/calibrate > /dev/null
 	@echo "a 1-hour simulated run writing its CSV (target: peak resident < 50 MB):"
 	@/usr/bin/time -f "  %e s wall, %M KB peak resident" \
 	  ./target/release/reach run --duration 3600 --out $(OUT)/bench/hour.csv > /dev/null

@@ -57,15 +57,15 @@ fn main() -> anyhow::Result<()> {
         verdict(r <= 1.05)
     );
     println!(
-        "  rigid engine (SIE)             {:>9.2} ms  ({:.1} ns/step; target <= 100 ns: {})",
+        "  rigid engine (SIE)             {:>9.2} ms  ({:.1} ns/step; target <= 80 ns: {})",
         rigid / 1e6,
         rigid / steps,
-        verdict(rigid / steps <= 100.0)
+        verdict(rigid / steps <= 80.0)
     );
     let s = ode / rigid;
     println!(
-        "  ODE / rigid                    {s:>9.1}x    target >= 15: {}",
-        verdict(s >= 15.0)
+        "  ODE / rigid                    {s:>9.1}x    target >= 20: {}",
+        verdict(s >= 20.0)
     );
     println!("sweep of 200 runs (10 s each, ODE):");
     println!("  --jobs 1                       {:>9.2} s", jobs1 / 1e9);

@@ -33,8 +33,8 @@ while IFS= read -r line; do
 done < <($CARGO test --no-run -p ode --lib --tests --message-format=json;
          $CARGO test --no-run -p tacit-reach --test ode_arm --message-format=json)
 $CARGO build --bin reach
-if [ ${#tests[@]} -ne 4 ]; then
-    echo "expected 4 test executables (ode lib, ode physics, ode handlers, ode_arm), found: ${tests[*]:-none}" >&2
+if [ ${#tests[@]} -lt 4 ]; then
+    echo "expected at least 4 test executables (ode lib, ode physics, ode handlers, ode_arm), found: ${tests[*]:-none}" >&2
     exit 2
 fi
 

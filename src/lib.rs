@@ -42,6 +42,7 @@
 
 // Numeric code indexes parallel per-joint arrays; index loops say so plainly.
 #![allow(clippy::needless_range_loop)]
+#![warn(missing_docs)]
 
 pub mod paper;
 pub mod sim;

@@ -1,7 +1,12 @@
 //! `reach calibrate` in miniature: deterministic whatever the number of
-//! workers, and its configurations reproduce the fit they report.
+//! workers, its configurations reproduce the fit they report, a search on
+//! the rigid engine is confirmed on ODE point by point, and candidates past
+//! the limits are abandoned.
 
-use tacit_reach::batch::calibrate::{self, Measure, Options, Space};
+mod common;
+
+use common::reach;
+use tacit_reach::batch::calibrate::{self, Measure, Options, Space, SEARCH_LIMITS};
 use tacit_reach::config::Config;
 use tacit_reach::experiment;
 use tacit_reach::paper::TABLE1 as PAPER_TABLE1;
@@ -17,6 +22,8 @@ fn options(jobs: usize) -> Options {
         jobs,
         space: Space::default(),
         progress: false,
+        limits: Some(SEARCH_LIMITS),
+        confirm: None,
     }
 }
 
@@ -55,13 +62,85 @@ fn calibration_is_deterministic_and_its_configs_reproduce_the_fit() {
 }
 
 #[test]
-fn the_calibrated_preset_is_selectable() {
-    let reach = |args: &[&str]| {
-        std::process::Command::new(env!("CARGO_BIN_EXE_reach"))
-            .args(args)
-            .output()
-            .unwrap()
+fn a_search_on_the_rigid_engine_is_confirmed_on_ode() {
+    let opts = Options {
+        engine: EngineKind::Rigid,
+        confirm: Some(EngineKind::Ode),
+        ..options(2)
     };
+    let cal = calibrate::calibrate(&opts).unwrap();
+    assert_eq!(cal.engine, EngineKind::Rigid);
+    for r in &cal.readings {
+        let confirmed = r
+            .confirmed
+            .as_ref()
+            .expect("every reported point is confirmed");
+        // The reported configuration is the confirmed one, on ODE, and its
+        // ODE runs give the confirmed cells.
+        assert_eq!(r.config.sim.engine, EngineKind::Ode);
+        if r.reading.measure == Measure::E {
+            let kind = ControllerKind::Pd;
+            let run = experiment::run(&r.config, kind, EngineKind::Ode, None).unwrap();
+            let dt = r.config.sim.control_period;
+            let e60 = tacit_reach::sim::metrics::window_ending_at(&run.cycles, 60.0, dt)
+                .map(|c| c.energy_j);
+            assert_eq!(e60, confirmed.cells[6].model_j, "{}", r.name);
+        }
+        // Both engines score the same point alike (the search and the
+        // confirmation differ by the engines' round-off, not by a regime).
+        if r.best.loss.is_finite() && r.best.loss < 1.0 {
+            assert!(
+                (confirmed.loss - r.best.loss).abs() <= 0.05 * r.best.loss + 1e-9,
+                "{}: rigid {} against ODE {}",
+                r.name,
+                r.best.loss,
+                confirmed.loss
+            );
+        }
+    }
+    let dir = tempfile::tempdir().unwrap();
+    calibrate::write(dir.path(), &cal).unwrap();
+    let csv = std::fs::read_to_string(dir.path().join("calibration.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 2 * 4 * 15, "both engines' fits");
+    let text = calibrate::format_fit(&cal.readings[0], &cal);
+    assert!(text.contains("confirmed on ode"), "{text}");
+}
+
+#[test]
+fn candidates_past_the_limits_are_abandoned() {
+    // Limits so tight that the first cycle of every run crosses them.
+    let tight = tacit_reach::sim::metrics::CycleLimits {
+        max_energy_j: 1.0,
+        max_angle_rad: 10.0,
+    };
+    let cal = calibrate::calibrate(&Options {
+        engine: EngineKind::Rigid,
+        limits: Some(tight),
+        ..options(2)
+    })
+    .unwrap();
+    // Every run that completed a cycle was abandoned there (the others
+    // diverged within their first cycle), and nothing scores.
+    assert!(
+        cal.abandoned > cal.runs / 2,
+        "{} of {}",
+        cal.abandoned,
+        cal.runs
+    );
+    assert!(cal.readings.iter().all(|r| r.best.loss.is_infinite()));
+    // Without limits the same search scores finite losses.
+    let open = calibrate::calibrate(&Options {
+        engine: EngineKind::Rigid,
+        limits: None,
+        ..options(2)
+    })
+    .unwrap();
+    assert_eq!(open.abandoned, 0);
+    assert!(open.readings.iter().any(|r| r.best.loss.is_finite()));
+}
+
+#[test]
+fn the_calibrated_preset_is_selectable() {
     let out = reach(&["config", "--preset", "paper-calibrated"]);
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();

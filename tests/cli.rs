@@ -4,11 +4,7 @@
 
 mod common;
 
-use common::{files_in, stderr};
-
-fn reach(args: &[&str], cwd: &std::path::Path) -> std::process::Output {
-    common::reach_in(args, cwd)
-}
+use common::{files_in, reach_in, stderr};
 
 /// Runs `args` (with `--out` into the scratch folder for run and replicate)
 /// and checks exit status 2, a message containing every `needle`, and that the
@@ -26,7 +22,7 @@ fn refused(cmd: &str, extra: &[&str], needles: &[&str]) {
         "replicate" if !extra.contains(&"--out") => args.extend(["--out", "out"]),
         _ => {}
     }
-    let o = reach(&args, dir.path());
+    let o = reach_in(&args, dir.path());
     let msg = stderr(&o);
     assert_eq!(
         o.status.code(),
@@ -161,7 +157,7 @@ fn clap_usage_errors_exit_2() {
 #[test]
 fn config_prints_the_effective_configuration() {
     let dir = tempfile::tempdir().unwrap();
-    let o = reach(&["config", "--set", "controller.k=150"], dir.path());
+    let o = reach_in(&["config", "--set", "controller.k=150"], dir.path());
     assert!(o.status.success(), "{}", stderr(&o));
     let text = String::from_utf8(o.stdout).unwrap();
     let parsed: toml::Table = toml::from_str(&text).unwrap();
@@ -169,7 +165,7 @@ fn config_prints_the_effective_configuration() {
     assert_eq!(parsed["arm"]["mass_scale"].as_float(), Some(0.3));
     // The printed configuration loads back as a file.
     std::fs::write(dir.path().join("c.toml"), &text).unwrap();
-    let o = reach(&["config", "--config", "c.toml"], dir.path());
+    let o = reach_in(&["config", "--config", "c.toml"], dir.path());
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(String::from_utf8(o.stdout).unwrap(), text);
 }
@@ -186,7 +182,7 @@ fn run_writes_the_schema_and_is_deterministic() {
         "--out",
         "a.csv",
     ];
-    let o = reach(&args, dir.path());
+    let o = reach_in(&args, dir.path());
     assert!(o.status.success(), "{}", stderr(&o));
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(stdout.contains("E (J)"), "{stdout}");
@@ -198,7 +194,7 @@ fn run_writes_the_schema_and_is_deterministic() {
         "t,x,y,target_x,target_y,theta1,theta2,theta3,omega1,omega2,omega3,tau1,tau2,tau3"
     );
     assert_eq!(lines.count(), 4000, "4 s at 1 ms is 4000 rows");
-    let o = reach(
+    let o = reach_in(
         &[
             "run",
             "--controller",
@@ -214,7 +210,7 @@ fn run_writes_the_schema_and_is_deterministic() {
     assert_eq!(a, std::fs::read(dir.path().join("b.csv")).unwrap());
     // Without --out, no time series is written.
     let before = files_in(dir.path());
-    let o = reach(&["run", "--duration", "2"], dir.path());
+    let o = reach_in(&["run", "--duration", "2"], dir.path());
     assert!(o.status.success());
     assert_eq!(files_in(dir.path()), before);
 }
@@ -222,11 +218,11 @@ fn run_writes_the_schema_and_is_deterministic() {
 #[test]
 fn replicate_writes_four_files_deterministically() {
     let dir = tempfile::tempdir().unwrap();
-    let o = reach(&["replicate", "--out", "r1"], dir.path());
+    let o = reach_in(&["replicate", "--out", "r1"], dir.path());
     assert!(o.status.success(), "{}", stderr(&o));
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(stdout.contains("paper PD"), "{stdout}");
-    let o = reach(&["replicate", "--out", "r2"], dir.path());
+    let o = reach_in(&["replicate", "--out", "r2"], dir.path());
     assert!(o.status.success(), "{}", stderr(&o));
     for f in ["pd.csv", "tacit.csv", "table1.csv", "summary.json"] {
         let a = std::fs::read(dir.path().join("r1").join(f)).unwrap();
@@ -265,7 +261,7 @@ fn a_failed_replication_leaves_nothing_behind() {
     let dir = tempfile::tempdir().unwrap();
     // The literal "output" integral with a high gain grows without bound: the
     // tacit run diverges after PD has completed.
-    let o = reach(
+    let o = reach_in(
         &[
             "replicate",
             "--set",
@@ -297,7 +293,7 @@ fn a_failed_replication_leaves_nothing_behind() {
 #[test]
 fn divergence_exits_1_and_leaves_no_time_series() {
     let dir = tempfile::tempdir().unwrap();
-    let o = reach(
+    let o = reach_in(
         &[
             "run",
             "--set",

@@ -14,7 +14,7 @@ use tacit_reach::batch::rng::fnv1a64;
 use tacit_reach::batch::sweep::{self, Options, Plan, Progress, Shard};
 use tacit_reach::config::Config;
 use tacit_reach::experiment;
-use tacit_reach::replication::suffix;
+use tacit_reach::replication::{self, suffix};
 use tacit_reach::sim::control::ControllerKind;
 use tacit_reach::sim::engine::EngineKind;
 
@@ -42,12 +42,56 @@ fn replicate_hashes(preset: &str, engine: EngineKind) -> [String; 3] {
     ]
 }
 
+/// `reach replicate`'s own path (`replication::replicate`, figures and
+/// report included) on the paper preset: the series and Table I bytes, the
+/// claims' verdicts and the summary's key numbers.
 #[test]
-fn the_paper_preset_on_ode() {
+fn reach_replicate_on_the_paper_preset() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = Config::paper();
+    let rep =
+        replication::replicate(&config, &[EngineKind::Ode], dir.path(), &mut |_, _| {}).unwrap();
+    let hashes = ["pd.csv", "tacit.csv", "table1.csv"].map(|f| hash_of(&dir.path().join(f)));
     assert_eq!(
-        replicate_hashes("paper", EngineKind::Ode),
+        hashes,
         ["0b211ba54b146a52", "f23c9f204af7ccea", "074d91f1810f0e2a"]
     );
+    let verdicts: Vec<String> = rep
+        .claims
+        .iter()
+        .map(|c| format!("{} {}", c.id, c.verdict))
+        .collect();
+    assert_eq!(
+        verdicts,
+        [
+            "C1 replicated",
+            "C2 partly",
+            "C3 partly",
+            "C4 replicated",
+            "C5 partly",
+            "C6 partly",
+            "C7 partly"
+        ]
+    );
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("summary.json")).unwrap()).unwrap();
+    let last = &summary["table1"][6];
+    assert_eq!(last["time_s"], 60.0);
+    assert_eq!(format!("{:.4}", last["pd_j"].as_f64().unwrap()), "10.9684");
+    assert_eq!(
+        format!("{:.4}", last["tacit_j"].as_f64().unwrap()),
+        "10.7953"
+    );
+    assert_eq!(summary["pd"]["cycles"].as_array().unwrap().len(), 30);
+    for f in [
+        "claims.json",
+        "claims.md",
+        "report.md",
+        "fig3_path.png",
+        "fig_energy.svg",
+    ] {
+        assert!(dir.path().join(f).is_file(), "{f}");
+    }
 }
 
 #[test]
@@ -58,11 +102,15 @@ fn the_calibrated_preset_on_ode() {
     );
 }
 
+/// The series moved when the rigid engine moved to the closed-form 3-link
+/// dynamics (from c85f52ce05952271 and 5191fafb0d69347f): by at most
+/// 3e-16 m in the endpoint, 5e-16 rad in the angles and 1.5e-14 N m in the
+/// torques, round-off of the new arithmetic; Table I is the same bytes.
 #[test]
 fn the_paper_preset_on_the_rigid_engine() {
     assert_eq!(
         replicate_hashes("paper", EngineKind::Rigid),
-        ["c85f52ce05952271", "5191fafb0d69347f", "b4cbac45637eafeb"]
+        ["83090057751d035b", "e6c3ef4be24e73c4", "b4cbac45637eafeb"]
     );
 }
 

@@ -1,4 +1,4 @@
-//! ODE never aborts the process (issue 7, item 2).
+//! ODE never aborts the process.
 //!
 //! The arm builder, the ODE arm, the configuration loader and the safe ODE
 //! wrapper are driven with arbitrary values, valid and invalid (NaN, infinities,

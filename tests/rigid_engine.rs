@@ -1,4 +1,4 @@
-//! The pure-Rust rigid engine (issue 4): analytic checks, energy behaviour of
+//! The pure-Rust rigid engine: analytic checks, energy behaviour of
 //! its integrators, and cross-validation against ODE on the paper's run.
 
 use approx::assert_abs_diff_eq;

@@ -270,3 +270,65 @@ fn library_sweep_with_series_and_sample() {
         }
     }
 }
+
+#[test]
+fn a_search_on_the_rigid_engine_is_confirmed_on_ode_run_by_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = write_spec(tmp.path(), SPEC);
+    let out = tmp.path().join("out");
+    ok(&sweep_cli(
+        &spec,
+        &out,
+        &["--quiet", "--engine", "rigid", "--confirm", "ode"],
+    ));
+    let mut rows = csv::Reader::from_path(out.join("summary.csv")).unwrap();
+    let header = rows.headers().unwrap().clone();
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let rows: Vec<csv::StringRecord> = rows.records().map(|r| r.unwrap()).collect();
+    assert_eq!(rows.len(), 16, "8 runs, each on both engines");
+    for pair in rows.chunks(2) {
+        let (rigid, ode) = (&pair[0], &pair[1]);
+        assert_eq!(
+            (&rigid[col("engine")], &ode[col("engine")]),
+            ("rigid", "ode")
+        );
+        for c in ["controller.k", "controller.c", "controller"] {
+            assert_eq!(rigid[col(c)], ode[col(c)], "{c}");
+        }
+        // The engines agree on every run to far better than a claim turns on.
+        let e = |r: &csv::StringRecord| r[col("energy_j")].parse::<f64>().unwrap();
+        assert!(
+            (e(rigid) - e(ode)).abs() <= 1e-3 * e(ode),
+            "{} against {}",
+            e(rigid),
+            e(ode)
+        );
+    }
+}
+
+#[test]
+fn runs_past_the_limits_are_abandoned_and_recorded() {
+    let tmp = tempfile::tempdir().unwrap();
+    // 10 J a cycle: the paper preset's runs (about 11 J) cross it at once.
+    let spec = write_spec(
+        tmp.path(),
+        &format!("{SPEC}\n[limits]\nmax_energy_j = 10.0\nmax_angle_rad = 6.3\n"),
+    );
+    let out = tmp.path().join("out");
+    ok(&sweep_cli(&spec, &out, &["--quiet"]));
+    let text = summary(&out);
+    let abandoned = text
+        .lines()
+        .skip(1)
+        .filter(|l| l.contains("abandoned after cycle 0 (ending at 2 s): energy"))
+        .count();
+    assert!(abandoned >= 6, "{text}");
+    // A limit that is not positive is refused before anything runs.
+    let bad = write_spec(
+        tmp.path(),
+        &format!("{SPEC}\n[limits]\nmax_energy_j = 0.0\nmax_angle_rad = 6.3\n"),
+    );
+    let o = sweep_cli(&bad, &tmp.path().join("bad"), &["--quiet"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("limits"));
+}

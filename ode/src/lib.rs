@@ -89,6 +89,7 @@
 // Numeric code indexes parallel arrays (matrix rows, joints); index loops
 // say so plainly.
 #![allow(clippy::needless_range_loop)]
+#![warn(missing_docs)]
 
 mod body;
 mod error;

@@ -72,14 +72,23 @@ const C_LOOP_DIVERGED: OdeError = OdeError::StateOutOfRange {
 /// scaled: the values that reach ODE.
 #[derive(Debug, Clone)]
 pub struct ChainParams<'a> {
+    /// Segment lengths (m).
     pub length: &'a [f64],
+    /// Masses (kg).
     pub mass: &'a [f64],
+    /// Moments of inertia about the centre of mass (kg m^2), on every axis.
     pub inertia: &'a [f64],
+    /// Centre of mass as a fraction of the length from the proximal joint.
     pub com_fraction: &'a [f64],
+    /// Initial joint angles (rad).
     pub theta0: &'a [f64],
+    /// Gravity (m/s^2).
     pub gravity: [f64; 3],
+    /// ERP.
     pub erp: f64,
+    /// CFM.
     pub cfm: f64,
+    /// `dWorldQuickStep` instead of `dWorldStep`.
     pub quick_step: bool,
 }
 
@@ -99,9 +108,11 @@ pub struct ControllerParams<'a> {
     pub neutral: &'a [f64],
     /// `None` for PD; `Some(false)` for the "feedback" integral, `Some(true)` for "output".
     pub integral_output: Option<bool>,
-    /// Target centre (m), amplitude (m) and frequency (Hz).
+    /// Target centre (m).
     pub target_center: [f64; 2],
+    /// Target amplitude (m).
     pub target_amplitude: f64,
+    /// Target frequency (Hz).
     pub target_frequency: f64,
 }
 

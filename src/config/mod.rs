@@ -93,11 +93,17 @@ pub struct MetricsConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Config {
+    /// The arm (`[arm]`, `[[arm.segments]]`).
     pub arm: ArmConfig,
+    /// Gravity and ODE's solver settings (`[world]`).
     pub world: WorldConfig,
+    /// The task (`[target]`).
     pub target: VerticalSine,
+    /// The controller and its gains (`[controller]`).
     pub controller: ControllerConfig,
+    /// The time grid and the engine (`[sim]`).
     pub sim: SimConfig,
+    /// The measurement windows and Table I's times (`[metrics]`).
     pub metrics: MetricsConfig,
 }
 

@@ -19,7 +19,7 @@ use crate::sim::control::ControllerKind;
 use crate::sim::driver::{self, DriverError, Observer};
 use crate::sim::engine::{Engine, EngineError, EngineKind, OdeArm, RigidArm, Stepper};
 use crate::sim::kinematics::Kinematics;
-use crate::sim::metrics::{CycleMetrics, MetricsRecorder};
+use crate::sim::metrics::{Abandoned, CycleLimits, CycleMetrics, MetricsRecorder};
 use crate::sim::ParameterError;
 
 /// Why a run did not complete.
@@ -49,6 +49,10 @@ pub struct RunResult {
     pub engine: EngineKind,
     /// Every complete cycle's metrics.
     pub cycles: Vec<CycleMetrics>,
+    /// Set when the run stopped early at a cycle that crossed its limits
+    /// ([`run_limited`]); its cycles end with that one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub abandoned: Option<Abandoned>,
 }
 
 impl RunResult {
@@ -73,14 +77,31 @@ pub fn run(
     engine: EngineKind,
     csv: Option<&Path>,
 ) -> Result<RunResult, RunError> {
+    run_limited(config, controller, engine, csv, None)
+}
+
+/// [`run`], abandoned at the end of the first cycle that crosses `limits`
+/// (a search's candidate that is not worth finishing): the result then has
+/// `abandoned` set and the cycles up to that one, and no series is written.
+///
+/// # Errors
+///
+/// As [`run`]; an abandoned run is not an error.
+pub fn run_limited(
+    config: &Config,
+    controller: ControllerKind,
+    engine: EngineKind,
+    csv: Option<&Path>,
+    limits: Option<CycleLimits>,
+) -> Result<RunResult, RunError> {
     config.validate()?;
     let joints = config.arm.segments.len();
     let mut series = csv.map(|p| SeriesWriter::create(p, joints)).transpose()?;
     let result = match series.as_mut() {
-        Some(s) => run_observed(config, controller, engine, s)?,
-        None => run_observed(config, controller, engine, &mut ())?,
+        Some(s) => observed(config, controller, engine, s, limits)?,
+        None => observed(config, controller, engine, &mut (), limits)?,
     };
-    if let Some(s) = series {
+    if let (Some(s), None) = (series, &result.abandoned) {
         s.finish()?;
     }
     Ok(result)
@@ -100,6 +121,17 @@ pub fn run_observed<O: Observer + ?Sized>(
     observer: &mut O,
 ) -> Result<RunResult, RunError> {
     config.validate()?;
+    observed(config, controller, engine, observer, None)
+}
+
+/// [`run_observed`] on a validated configuration, with optional limits.
+fn observed<O: Observer + ?Sized>(
+    config: &Config,
+    controller: ControllerKind,
+    engine: EngineKind,
+    observer: &mut O,
+    limits: Option<CycleLimits>,
+) -> Result<RunResult, RunError> {
     let arm = config.arm()?;
     let kin = Kinematics::new(arm.lengths());
     let timing = config.timing();
@@ -109,6 +141,9 @@ pub fn run_observed<O: Observer + ?Sized>(
         timing.control_period,
         timing.steps() / config.window_steps() + 1,
     );
+    if let Some(l) = limits {
+        metrics = metrics.with_limits(l);
+    }
     let mut drive = |e: &mut dyn Engine| {
         driver::run(
             e,
@@ -123,20 +158,27 @@ pub fn run_observed<O: Observer + ?Sized>(
     // generator), so a sweep's results do not depend on its thread count.
     let _quick = (engine == EngineKind::Ode && config.world.stepper == Stepper::Quick)
         .then(ode::quick_step_run);
-    match engine {
+    let outcome = match engine {
         EngineKind::Ode => {
             let world = ode::World::new().map_err(EngineError::from)?;
             let mut ode_arm = OdeArm::new(&world, &arm, &config.ode_settings())?;
-            drive(&mut ode_arm)?;
+            drive(&mut ode_arm)
         }
         EngineKind::Rigid => {
             let mut rigid = RigidArm::new(&arm, config.world.gravity, config.sim.integrator)?;
-            drive(&mut rigid)?;
+            drive(&mut rigid)
         }
+    };
+    match outcome {
+        Ok(()) => {}
+        // The metrics stopped the run at their limits: a result, not an error.
+        Err(DriverError::Observer { .. }) if metrics.abandoned().is_some() => {}
+        Err(e) => return Err(e.into()),
     }
     Ok(RunResult {
         controller,
         engine,
+        abandoned: metrics.abandoned().cloned(),
         cycles: metrics.into_cycles(),
     })
 }

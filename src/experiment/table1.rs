@@ -7,17 +7,22 @@ use serde::Serialize;
 
 use super::RunResult;
 use crate::config::Config;
-use crate::io::{AtomicFile, OutputError};
+use crate::io::{write_csv, OutputError};
 use crate::paper;
 use crate::sim::metrics::window_ending_at;
 
 /// One row of Table I: the energy of the window ending at `time_s`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TableRow {
+    /// The end of the window (s).
     pub time_s: f64,
+    /// PD's energy E of the window (J), if the run reached it.
     pub pd_j: Option<f64>,
+    /// Tacit learning's energy E of the window (J), if the run reached it.
     pub tacit_j: Option<f64>,
+    /// The paper's PD value (J), where Table I has the time.
     pub paper_pd_j: Option<f64>,
+    /// The paper's tacit value (J), where Table I has the time.
     pub paper_tacit_j: Option<f64>,
 }
 
@@ -49,9 +54,7 @@ pub fn table1(config: &Config, pd: &RunResult, tacit: &RunResult) -> Vec<TableRo
 ///
 /// An [`OutputError`] naming the file (which then does not appear).
 pub fn write_table1(path: &Path, rows: &[TableRow]) -> Result<(), OutputError> {
-    let mut f = AtomicFile::create(path)?;
-    let written = (|| -> Result<(), csv::Error> {
-        let mut w = csv::Writer::from_writer(f.writer());
+    write_csv(path, |w| {
         w.write_record(["time_s", "pd_j", "tacit_j", "paper_pd_j", "paper_tacit_j"])?;
         let cell = |v: Option<f64>| v.map(|x| format!("{x:.4}")).unwrap_or_default();
         for r in rows {
@@ -63,12 +66,6 @@ pub fn write_table1(path: &Path, rows: &[TableRow]) -> Result<(), OutputError> {
                 cell(r.paper_tacit_j),
             ])?;
         }
-        w.flush()?;
         Ok(())
-    })();
-    written.map_err(|e| OutputError::Write {
-        path: path.to_path_buf(),
-        source: std::io::Error::other(e),
-    })?;
-    f.commit()
+    })
 }

@@ -177,6 +177,28 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     f.commit()
 }
 
+/// Writes the CSV file `path` atomically: `records` writes the header and
+/// the rows through a `csv::Writer`.
+///
+/// # Errors
+///
+/// An [`OutputError`] naming the file (which then does not appear).
+pub fn write_csv(
+    path: &Path,
+    records: impl FnOnce(&mut csv::Writer<&mut BufWriter<File>>) -> Result<(), csv::Error>,
+) -> Result<(), OutputError> {
+    let mut f = AtomicFile::create(path)?;
+    let written = {
+        let mut w = csv::Writer::from_writer(f.writer());
+        records(&mut w).and_then(|()| w.flush().map_err(csv::Error::from))
+    };
+    written.map_err(|e| OutputError::Write {
+        path: path.to_path_buf(),
+        source: std::io::Error::other(e),
+    })?;
+    f.commit()
+}
+
 /// Makes sure `dir` exists (creating it and its missing parents) and can be
 /// written in, before anything runs. Returns the folders it created,
 /// innermost first, so that a command that fails can remove them again

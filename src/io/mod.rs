@@ -4,5 +4,7 @@
 pub mod atomic;
 pub mod series;
 
-pub use atomic::{prepare_dir, remove_created_dirs, write_atomic, AtomicFile, OutputError};
+pub use atomic::{
+    prepare_dir, remove_created_dirs, write_atomic, write_csv, AtomicFile, OutputError,
+};
 pub use series::{Series, SeriesError, SeriesWriter};

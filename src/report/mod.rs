@@ -50,7 +50,7 @@ struct ClaimsFile<'a> {
 }
 
 /// What [`write_replication`] made.
-pub struct Replication {
+pub struct ReportFiles {
     /// C1-C7 with their verdicts.
     pub claims: Vec<Claim>,
     /// Every file written.
@@ -71,7 +71,7 @@ pub fn write_replication(
     suffix: &str,
     config: &Config,
     rows: &[TableRow],
-) -> Result<Replication, ReportError> {
+) -> Result<ReportFiles, ReportError> {
     let pd = Series::read(&dir.join(format!("pd{suffix}.csv")))?;
     let tacit = Series::read(&dir.join(format!("tacit{suffix}.csv")))?;
     let period = 1.0 / config.target.frequency;
@@ -122,24 +122,7 @@ pub fn write_replication(
         markdown::report_markdown(config, rows, &claims).as_bytes(),
     )?;
     files.push(p);
-    Ok(Replication { claims, files })
-}
-
-/// `reach plot`: draws figs. 3-6 of one time series into `dir` as
-/// `{stem}_fig3_path.png` and so on, `stem` being the CSV's file stem.
-/// `period_s` is the task cycle (s). Returns the files written.
-///
-/// # Errors
-///
-/// As [`plot_series`], and a [`SeriesError`] for a CSV that cannot be read.
-pub fn plot_csv(
-    csv: &Path,
-    dir: &Path,
-    period_s: f64,
-    cmap: Colormap,
-) -> Result<Vec<PathBuf>, ReportError> {
-    let series = Series::read(csv)?;
-    Ok(plot_series(&series, &run_stem(csv), dir, period_s, cmap)?)
+    Ok(ReportFiles { claims, files })
 }
 
 /// The name a run's figures take after its CSV: the file stem.
@@ -167,7 +150,12 @@ pub fn plot_series(
         series,
         cmap,
     }];
-    figures::write_run_figures(&runs, period_s, dir, &format!("{stem}_"))
+    figures::write_run_figures(&runs, period_s, dir, &format!("{stem}_")).map_err(|e| {
+        FigureError::Of {
+            stem: stem.to_string(),
+            source: Box::new(e),
+        }
+    })
 }
 
 #[cfg(test)]
@@ -235,7 +223,9 @@ mod tests {
         // reach plot on one of the series.
         let out = dir.path().join("plots");
         std::fs::create_dir(&out).unwrap();
-        let files = plot_csv(&dir.path().join("tacit.csv"), &out, 2.0, Colormap::Jet).unwrap();
+        let csv = dir.path().join("tacit.csv");
+        let series = Series::read(&csv).unwrap();
+        let files = plot_series(&series, &run_stem(&csv), &out, 2.0, Colormap::Jet).unwrap();
         assert_eq!(files.len(), 8);
         assert!(out.join("tacit_fig4_phase.png").exists());
     }

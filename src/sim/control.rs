@@ -116,37 +116,41 @@ impl TacitController {
     }
 
     /// The feedback torque u = -J^T k dx - A (theta - theta_n) - B thetadot (N m).
+    #[inline]
     fn feedback_torque(&mut self, obs: &Observation<'_>, kin: &Kinematics) {
         let g = &self.gains;
         let tip = obs.pose.fingertip();
         let dx = [tip[0] - obs.target[0], tip[1] - obs.target[1]];
         let force = [-g.k * dx[0], -g.k * dx[1]];
         kin.jacobian_transpose_at(obs.pose, force, &mut self.feedback);
-        for i in 0..self.feedback.len() {
-            self.feedback[i] += -g.a[i] * (obs.theta[i] - g.neutral[i]) - g.b[i] * obs.omega[i];
+        // Zipped rather than indexed: one pass with no bounds checks (this
+        // runs every control step).
+        let joints = g.a.iter().zip(&g.b).zip(&g.neutral);
+        let state = obs.theta.iter().zip(obs.omega);
+        for (u, (((a, b), n), (theta, omega))) in self.feedback.iter_mut().zip(joints.zip(state)) {
+            *u += -a * (theta - n) - b * omega;
         }
     }
 }
 
 impl Controller for TacitController {
+    #[inline]
     fn torque(&mut self, obs: &Observation<'_>, kin: &Kinematics, dt: f64, tau: &mut [f64]) {
         self.feedback_torque(obs, kin);
-        for i in 0..tau.len() {
-            let u = self.feedback[i];
-            tau[i] = match self.integral {
-                None => u,
-                Some(mode) => {
-                    // The integral is over [0, t): it holds what was
-                    // accumulated before this step, so this step's torque
-                    // depends on its own feedback only through u.
-                    let t = u + self.gains.c[i] * self.accumulated[i];
-                    self.accumulated[i] += match mode {
-                        IntegralMode::Feedback => u,
-                        IntegralMode::Output => t,
-                    } * dt;
-                    t
-                }
-            };
+        let Some(mode) = self.integral else {
+            tau.copy_from_slice(&self.feedback);
+            return;
+        };
+        let integral = self.gains.c.iter().zip(self.accumulated.iter_mut());
+        for ((t, &u), (c, acc)) in tau.iter_mut().zip(&self.feedback).zip(integral) {
+            // The integral is over [0, t): it holds what was accumulated
+            // before this step, so this step's torque depends on its own
+            // feedback only through u.
+            *t = u + c * *acc;
+            *acc += match mode {
+                IntegralMode::Feedback => u,
+                IntegralMode::Output => *t,
+            } * dt;
         }
     }
 }

@@ -176,24 +176,42 @@ pub enum DriverError {
     /// The simulation diverged: a state or torque became NaN, infinite, or
     /// larger than any arm can reach (see [`MAX_JOINT_RATE`], [`MAX_TORQUE`]).
     #[error("simulation diverged at step {step} (t = {t:.6} s): {what}")]
-    Diverged { step: usize, t: f64, what: String },
+    Diverged {
+        /// The control step.
+        step: usize,
+        /// Its time (s).
+        t: f64,
+        /// The offending value and its bound.
+        what: String,
+    },
     /// The engine failed.
     #[error("engine failed at step {step} (t = {t:.6} s): {source}")]
     Engine {
+        /// The control step.
         step: usize,
+        /// Its time (s).
         t: f64,
+        /// The engine's error.
         source: EngineError,
     },
     /// The observer (output writing, metrics) failed.
     #[error("at step {step} (t = {t:.6} s): {source}")]
     Observer {
+        /// The control step.
         step: usize,
+        /// Its time (s).
         t: f64,
+        /// The observer's error.
         source: ObserverError,
     },
     /// The engine and the controller disagree on the number of joints.
     #[error("the engine has {engine} joints but the kinematics has {kinematics}")]
-    JointCount { engine: usize, kinematics: usize },
+    JointCount {
+        /// The engine's joints.
+        engine: usize,
+        /// The kinematics' joints.
+        kinematics: usize,
+    },
 }
 
 /// Largest joint rate (rad/s) of a run that has not diverged: far beyond any
@@ -203,7 +221,22 @@ pub const MAX_JOINT_RATE: f64 = 1e4;
 pub const MAX_TORQUE: f64 = 1e8;
 
 /// The first value of `v` that is not finite or exceeds `limit` in magnitude.
+/// Checked every control step, so the common case (everything in range) is
+/// one branch-free pass, and the message is built out of line.
+#[inline]
 fn first_out_of_range(name: &str, v: &[f64], limit: f64) -> Option<String> {
+    // `<=` is false for NaN, so NaN fails as out of range.
+    let in_range = v.iter().fold(true, |ok, x| ok & (x.abs() <= limit));
+    if in_range {
+        None
+    } else {
+        describe_out_of_range(name, v, limit)
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn describe_out_of_range(name: &str, v: &[f64], limit: f64) -> Option<String> {
     v.iter()
         .position(|x| x.is_nan() || x.abs() > limit)
         .map(|i| {
@@ -305,7 +338,7 @@ where
             // The final state is checked, not controlled.
             break;
         }
-        kin.set_pose(&theta, &mut pose);
+        engine.pose(kin, &theta, &mut pose);
         let obs = Observation {
             t,
             theta: &theta,

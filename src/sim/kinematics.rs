@@ -75,16 +75,40 @@ impl Kinematics {
         pose.tip = tip;
     }
 
+    /// Sets `pose` from the segments' directions: `cos[i]` and `sin[i]` of
+    /// each segment's absolute angle phi_i (as an engine that computed them
+    /// holds them), without allocating.
+    #[inline]
+    pub fn set_pose_from_directions(&self, cos: &[f64], sin: &[f64], pose: &mut Pose) {
+        debug_assert_eq!(pose.cos.len(), self.joints(), "a pose of another chain");
+        let mut tip = [0.0; 2];
+        let given = self.lengths.iter().zip(cos.iter().zip(sin));
+        for ((pc, ps), (l, (c, s))) in pose.cos.iter_mut().zip(pose.sin.iter_mut()).zip(given) {
+            *pc = *c;
+            *ps = *s;
+            tip[0] += l * s;
+            tip[1] += -l * c;
+        }
+        pose.tip = tip;
+    }
+
     /// `out = J^T f` at `pose`, as [`Kinematics::jacobian_transpose_times`]
     /// but with the posture's trigonometry already done.
+    #[inline]
     pub fn jacobian_transpose_at(&self, pose: &Pose, f: [f64; 2], out: &mut [f64]) {
         debug_assert_eq!(pose.cos.len(), self.joints(), "a pose of another chain");
-        let n = self.joints();
-        for i in 0..n {
-            out[i] = self.lengths[i] * (pose.cos[i] * f[0] + pose.sin[i] * f[1]);
+        let segments = self.lengths.iter().zip(&pose.cos).zip(&pose.sin);
+        for (o, ((l, c), s)) in out.iter_mut().zip(segments) {
+            *o = l * (c * f[0] + s * f[1]);
         }
-        for i in (0..n.saturating_sub(1)).rev() {
-            out[i] += out[i + 1];
+        // Suffix sums, from the tip inwards (the last term as it is).
+        let mut inwards = out.iter_mut().rev();
+        if let Some(last) = inwards.next() {
+            let mut beyond = *last;
+            for o in inwards {
+                *o += beyond;
+                beyond = *o;
+            }
         }
     }
 

@@ -88,6 +88,30 @@ pub fn peak_to_peak(v: &[f64]) -> f64 {
     Extent::of(v).span()
 }
 
+/// Bounds beyond which a run is not worth finishing: a search's candidate
+/// that crosses one is abandoned at the end of the first cycle that shows it
+/// ([`Abandoned`]), instead of running on to the end.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CycleLimits {
+    /// Largest energy E of a cycle (J).
+    pub max_energy_j: f64,
+    /// Largest magnitude of any joint angle (rad) within a cycle.
+    pub max_angle_rad: f64,
+}
+
+/// Why a run was abandoned: the cycle that crossed a [`CycleLimits`] bound.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, thiserror::Error)]
+#[error("abandoned after cycle {index} (ending at {t_end} s): {what}")]
+pub struct Abandoned {
+    /// The cycle, from 0.
+    pub index: usize,
+    /// Its end (s).
+    pub t_end: f64,
+    /// The bound crossed, with the value.
+    pub what: String,
+}
+
 /// The sums of one window while it is open.
 #[derive(Debug, Clone, Default)]
 struct Window {
@@ -97,6 +121,8 @@ struct Window {
     err2: f64,
     y: Extent,
     tau1: Extent,
+    /// Largest |theta_i| (rad), kept only under limits.
+    angle: f64,
 }
 
 /// Accumulates [`CycleMetrics`] over windows of a fixed number of control
@@ -111,6 +137,9 @@ pub struct MetricsRecorder {
     /// The first control step of the open window.
     start_step: usize,
     open: Window,
+    limits: Option<CycleLimits>,
+    /// Set when a cycle crossed `limits`.
+    abandoned: Option<Abandoned>,
 }
 
 impl MetricsRecorder {
@@ -140,6 +169,18 @@ impl MetricsRecorder {
             done: Vec::new(),
             start_step: 0,
             open: Window::default(),
+            limits: None,
+            abandoned: None,
+        }
+    }
+
+    /// The same recorder, stopping the run at the end of the first cycle
+    /// that crosses a bound of `limits`: its observation fails with
+    /// [`Abandoned`] (the cycle itself is kept).
+    pub fn with_limits(self, limits: CycleLimits) -> MetricsRecorder {
+        MetricsRecorder {
+            limits: Some(limits),
+            ..self
         }
     }
 
@@ -153,7 +194,12 @@ impl MetricsRecorder {
         self.done
     }
 
-    fn close_window(&mut self) {
+    /// The cycle that crossed the limits, if one did.
+    pub fn abandoned(&self) -> Option<&Abandoned> {
+        self.abandoned.as_ref()
+    }
+
+    fn close_window(&mut self) -> Result<(), ObserverError> {
         let w = std::mem::take(&mut self.open);
         let index = self.done.len();
         let t_start = self.start_step as f64 * self.dt;
@@ -170,6 +216,25 @@ impl MetricsRecorder {
             shoulder_torque_p2p_nm: w.tau1.span(),
         });
         self.start_step += w.count;
+        let Some(limits) = self.limits else {
+            return Ok(());
+        };
+        let c = &self.done[index];
+        // A NaN crosses every bound.
+        let beyond = |x: f64, bound: f64| x.is_nan() || x > bound;
+        let what = if beyond(c.energy_j, limits.max_energy_j) {
+            format!("energy {} J > {} J", c.energy_j, limits.max_energy_j)
+        } else if beyond(w.angle, limits.max_angle_rad) {
+            format!(
+                "a joint angle reached {} rad > {} rad",
+                w.angle, limits.max_angle_rad
+            )
+        } else {
+            return Ok(());
+        };
+        let a = Abandoned { index, t_end, what };
+        self.abandoned = Some(a.clone());
+        Err(ObserverError::new(a))
     }
 }
 
@@ -188,9 +253,17 @@ impl Observer for MetricsRecorder {
         w.err2 += ex * ex + ey * ey;
         w.y.push(s.fingertip[1]);
         w.tau1.push(s.tau[0]);
+        if self.limits.is_some() {
+            for a in s.theta {
+                // A NaN is kept (f64::max would drop it).
+                if a.is_nan() || a.abs() > w.angle {
+                    w.angle = a.abs();
+                }
+            }
+        }
         w.count += 1;
         if w.count == self.window_steps {
-            self.close_window();
+            self.close_window()?;
         }
         Ok(())
     }
@@ -278,5 +351,56 @@ mod tests {
         assert_eq!(Extent::of(&[2.0, -1.0, 0.5]), Extent { lo: -1.0, hi: 2.0 });
         assert_eq!(windows(4500, 2000), vec![0..2000, 2000..4000]);
         assert!(windows(10, 0).is_empty());
+    }
+
+    #[test]
+    fn limits_abandon_at_the_first_cycle_that_crosses_them() {
+        let dt = 0.001;
+        let limits = CycleLimits {
+            max_energy_j: 30.0,
+            max_angle_rad: 10.0,
+        };
+        // |tau omega| = 2 W: E = 2 pi * 4 J = 25.1 J per 2-s cycle, within.
+        let mut rec = MetricsRecorder::new(2000, dt).with_limits(limits);
+        feed(&mut rec, 6000, dt, |_| (-0.3, 1.0, -2.0));
+        assert_eq!(rec.cycles().len(), 3);
+        // The power grows after 3 s: the second cycle crosses 30 J.
+        let mut rec = MetricsRecorder::new(2000, dt).with_limits(limits);
+        let mut failed = None;
+        for k in 0..6000 {
+            let t = k as f64 * dt;
+            let s = Sample {
+                step: k,
+                t,
+                fingertip: [0.3, -0.3],
+                target: [0.3, -0.3],
+                theta: &[0.0],
+                omega: &[if t < 3.0 { 2.0 } else { 4.0 }],
+                tau: &[1.0],
+            };
+            if let Err(e) = rec.observe(&s) {
+                failed = Some((k, e.to_string()));
+                break;
+            }
+        }
+        let (k, text) = failed.expect("abandoned");
+        assert_eq!(k, 3999, "at the end of the second cycle");
+        assert!(
+            text.contains("abandoned after cycle 1") && text.contains("> 30 J"),
+            "{text}"
+        );
+        // An angle beyond the bound, or a NaN, crosses too.
+        let mut rec = MetricsRecorder::new(10, dt).with_limits(limits);
+        let s = Sample {
+            step: 0,
+            t: 0.0,
+            fingertip: [0.0, 0.0],
+            target: [0.0, 0.0],
+            theta: &[f64::NAN],
+            omega: &[0.0],
+            tau: &[0.0],
+        };
+        let errs = (0..10).filter(|_| rec.observe(&s).is_err()).count();
+        assert_eq!(errs, 1);
     }
 }

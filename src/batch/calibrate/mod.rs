@@ -34,6 +34,7 @@ pub mod space;
 
 use std::collections::BTreeMap;
 use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;
 
@@ -46,10 +47,11 @@ pub use space::{Space, STEPS};
 
 use crate::batch::rng::{round_sig, SplitMix64};
 use crate::config::Config;
-use crate::io::{write_atomic, AtomicFile, OutputError};
+use crate::io::{write_atomic, write_csv, OutputError};
 use crate::paper::{self, DISPLACEMENT_RATIO};
 use crate::sim::control::{ControllerKind, IntegralMode};
 use crate::sim::engine::EngineKind;
+use crate::sim::metrics::CycleLimits;
 use optimiser::nelder_mead;
 use space::{base_point, config_at, params};
 
@@ -82,7 +84,23 @@ pub struct Options {
     pub space: Space,
     /// Progress lines on stderr.
     pub progress: bool,
+    /// The bounds at which a candidate's run is abandoned (`None`: every
+    /// run goes to the end).
+    pub limits: Option<CycleLimits>,
+    /// Another engine on which every reported point is run again, and its
+    /// fit reported beside the search's (typically ODE after a search on
+    /// the rigid engine).
+    pub confirm: Option<EngineKind>,
 }
+
+/// The limits of a search's candidates unless told otherwise: a cycle of
+/// more than 1000 J (50 times the paper's cells; a candidate there cannot
+/// fit Table I), or a joint beyond a full turn from the hanging posture (an
+/// arm that spins): neither can be a reported point.
+pub const SEARCH_LIMITS: CycleLimits = CycleLimits {
+    max_energy_j: 1000.0,
+    max_angle_rad: std::f64::consts::TAU,
+};
 
 /// The outcome for one reading.
 #[derive(Debug, Clone, Serialize)]
@@ -95,6 +113,8 @@ pub struct ReadingResult {
     pub baseline: Fit,
     /// The best configuration found.
     pub best: Fit,
+    /// The best configuration run again on the confirmation engine, if any.
+    pub confirmed: Option<Fit>,
     /// The searched values of the best configuration.
     pub params: BTreeMap<String, f64>,
     /// Objective evaluations in the local search.
@@ -117,6 +137,12 @@ pub struct Calibration {
     pub random_points: usize,
     /// The engine.
     pub engine: EngineKind,
+    /// The engine the reported points were confirmed on, if any.
+    pub confirm: Option<EngineKind>,
+    /// The candidates' limits, if any.
+    pub limits: Option<CycleLimits>,
+    /// Search runs abandoned at the limits.
+    pub abandoned: usize,
     /// What was searched.
     pub space: Space,
     /// The names of the searched parameters.
@@ -188,6 +214,12 @@ pub fn calibrate(opts: &Options) -> Result<Calibration, CalibrateError> {
         show: opts.progress,
     });
     let count = |n: usize| counter.lock().unwrap_or_else(|e| e.into_inner()).add(n);
+    let limits = opts.limits;
+    let abandoned = AtomicUsize::new(0);
+    let abandon = |runs: &[&ObjectiveInputs]| {
+        let n = runs.iter().filter(|r| r.abandoned).count();
+        abandoned.fetch_add(n, Ordering::Relaxed);
+    };
 
     // Random phase.
     let random_points = (opts.budget / 2 / 3).max(1);
@@ -210,10 +242,11 @@ pub fn calibrate(opts: &Options) -> Result<Calibration, CalibrateError> {
                 let fb = config_at(&base, &ps, x, IntegralMode::Feedback);
                 let out = config_at(&base, &ps, x, IntegralMode::Output);
                 let r = (
-                    measure(&fb, ControllerKind::Pd, engine),
-                    measure(&fb, ControllerKind::Tacit, engine),
-                    measure(&out, ControllerKind::Tacit, engine),
+                    measure(&fb, ControllerKind::Pd, engine, limits),
+                    measure(&fb, ControllerKind::Tacit, engine, limits),
+                    measure(&out, ControllerKind::Tacit, engine, limits),
                 );
+                abandon(&[&r.0, &r.1, &r.2]);
                 count(3);
                 r
             })
@@ -245,8 +278,9 @@ pub fn calibrate(opts: &Options) -> Result<Calibration, CalibrateError> {
                 let mut best = (points[i0].clone(), f0.clone());
                 let mut objective = |x: &[f64]| -> f64 {
                     let c = config_at(&base, &ps, x, reading.integral);
-                    let pd = measure(&c, ControllerKind::Pd, engine);
-                    let tacit = measure(&c, ControllerKind::Tacit, engine);
+                    let pd = measure(&c, ControllerKind::Pd, engine, limits);
+                    let tacit = measure(&c, ControllerKind::Tacit, engine, limits);
+                    abandon(&[&pd, &tacit]);
                     count(2);
                     let f = fit(reading.measure, &pd, &tacit);
                     let loss = f.loss;
@@ -274,11 +308,25 @@ pub fn calibrate(opts: &Options) -> Result<Calibration, CalibrateError> {
                         (p.name.clone(), v)
                     })
                     .collect();
+                // The reported point, run again to the end on the
+                // confirmation engine.
+                let (config, confirmed) = match opts.confirm {
+                    None => (config, None),
+                    Some(other) => {
+                        let mut c = config;
+                        c.sim.engine = other;
+                        let pd = measure(&c, ControllerKind::Pd, other, None);
+                        let tacit = measure(&c, ControllerKind::Tacit, other, None);
+                        let f = fit(reading.measure, &pd, &tacit);
+                        (c, Some(f))
+                    }
+                };
                 ReadingResult {
                     reading,
                     name: reading.name(),
                     baseline,
                     best: best_fit,
+                    confirmed,
                     params,
                     local_evaluations: used,
                     config,
@@ -293,24 +341,24 @@ pub fn calibrate(opts: &Options) -> Result<Calibration, CalibrateError> {
         runs,
         random_points: points.len(),
         engine,
+        confirm: opts.confirm,
+        limits,
+        abandoned: abandoned.into_inner(),
         space: opts.space,
         parameters: ps.iter().map(|p| p.name.clone()).collect(),
         readings: results,
     })
 }
 
-/// Formats one reading's fit beside the paper's Table I.
-pub fn format_fit(r: &ReadingResult) -> String {
-    let f = &r.best;
-    let unit = match r.reading.measure {
-        Measure::E => "E = 2 pi W_abs",
-        Measure::Wabs => "W_abs",
-    };
+/// Formats one reading's fit beside the paper's Table I: the search's, then
+/// the confirmation's when there is one.
+pub fn format_fit(r: &ReadingResult, cal: &Calibration) -> String {
     let mut s = format!(
-        "{}: loss {:.5} (RMS relative residual {:.1} %), baseline loss {:.5}\n  {}\n",
+        "{}: loss {:.5} (RMS relative residual {:.1} %) on {}, baseline loss {:.5}\n  {}\n",
         r.name,
-        f.loss,
-        100.0 * f.rms(),
+        r.best.loss,
+        100.0 * r.best.rms(),
+        cal.engine,
         r.baseline.loss,
         r.params
             .iter()
@@ -318,8 +366,26 @@ pub fn format_fit(r: &ReadingResult) -> String {
             .collect::<Vec<_>>()
             .join(", ")
     );
-    s += &format!(
-        "  {:>6} {:>9} {:>9} {:>8} {:>9} {:>9} {:>8}   ({unit}, J)\n",
+    s += &format_table(r.reading, &r.best, cal.engine);
+    if let (Some(f), Some(other)) = (&r.confirmed, cal.confirm) {
+        s += &format!(
+            "  confirmed on {other}: loss {:.5} (RMS relative residual {:.1} %)\n",
+            f.loss,
+            100.0 * f.rms()
+        );
+        s += &format_table(r.reading, f, other);
+    }
+    s
+}
+
+/// One fit's table of Table I's cells and the displacement ratio.
+fn format_table(reading: Reading, f: &Fit, engine: EngineKind) -> String {
+    let unit = match reading.measure {
+        Measure::E => "E = 2 pi W_abs",
+        Measure::Wabs => "W_abs",
+    };
+    let mut s = format!(
+        "  {:>6} {:>9} {:>9} {:>8} {:>9} {:>9} {:>8}   ({unit}, J, {engine})\n",
         "t (s)", "PD", "paper", "resid", "tacit", "paper", "resid"
     );
     let n = paper::TABLE1.len();
@@ -360,16 +426,18 @@ pub fn write(dir: &Path, cal: &Calibration) -> Result<(), OutputError> {
     })?;
     let mut text = String::new();
     for r in &cal.readings {
-        let table = format_fit(r);
+        let table = format_fit(r, cal);
         text += &table;
         text.push('\n');
         let mut toml = format!(
-            "# reach calibrate, reading {} (seed {}, budget {} runs, engine {}).\n\
+            "# reach calibrate, reading {} (seed {}, budget {} runs, searched on {}{}).\n\
              # Searched: {}. Loss {:.6} (RMS relative residual {:.2} %).\n#\n",
             r.name,
             cal.seed,
             cal.budget,
             cal.engine,
+            cal.confirm
+                .map_or(String::new(), |e| format!(", confirmed on {e}")),
             cal.parameters.join(", "),
             r.best.loss,
             100.0 * r.best.rms()
@@ -385,42 +453,39 @@ pub fn write(dir: &Path, cal: &Calibration) -> Result<(), OutputError> {
     let mut json = serde_json::to_vec_pretty(cal).expect("a calibration serialises");
     json.push(b'\n');
     write_atomic(&dir.join("calibration.json"), &json)?;
-    let path = dir.join("calibration.csv");
-    let mut f = AtomicFile::create(&path)?;
-    let written = (|| -> Result<(), csv::Error> {
-        let mut w = csv::Writer::from_writer(f.writer());
+    write_csv(&dir.join("calibration.csv"), |w| {
         w.write_record([
-            "reading", "cell", "time_s", "model", "paper", "residual", "loss",
+            "reading", "engine", "cell", "time_s", "model", "paper", "residual", "loss",
         ])?;
         let o = |x: Option<f64>| x.map(|x| format!("{x}")).unwrap_or_default();
         for r in &cal.readings {
-            for c in &r.best.cells {
+            let fits =
+                std::iter::once((cal.engine, &r.best)).chain(cal.confirm.zip(r.confirmed.as_ref()));
+            for (engine, f) in fits {
+                for c in &f.cells {
+                    w.write_record([
+                        r.name.clone(),
+                        engine.to_string(),
+                        format!("{}_j", c.controller),
+                        format!("{}", c.time_s),
+                        o(c.model_j),
+                        format!("{}", c.paper_j),
+                        o(c.residual),
+                        format!("{}", f.loss),
+                    ])?;
+                }
                 w.write_record([
                     r.name.clone(),
-                    format!("{}_j", c.controller),
-                    format!("{}", c.time_s),
-                    o(c.model_j),
-                    format!("{}", c.paper_j),
-                    o(c.residual),
-                    format!("{}", r.best.loss),
+                    engine.to_string(),
+                    "vertical_displacement_ratio".into(),
+                    String::new(),
+                    o(f.ratio),
+                    format!("{DISPLACEMENT_RATIO}"),
+                    o(f.ratio_residual),
+                    format!("{}", f.loss),
                 ])?;
             }
-            w.write_record([
-                r.name.clone(),
-                "vertical_displacement_ratio".into(),
-                String::new(),
-                o(r.best.ratio),
-                format!("{DISPLACEMENT_RATIO}"),
-                o(r.best.ratio_residual),
-                format!("{}", r.best.loss),
-            ])?;
         }
-        w.flush()?;
         Ok(())
-    })();
-    written.map_err(|e| OutputError::Write {
-        path,
-        source: std::io::Error::other(e),
-    })?;
-    f.commit()
+    })
 }

@@ -9,7 +9,7 @@ use crate::experiment;
 use crate::paper::{self, DISPLACEMENT_RATIO};
 use crate::sim::control::{ControllerKind, IntegralMode};
 use crate::sim::engine::EngineKind;
-use crate::sim::metrics::window_ending_at;
+use crate::sim::metrics::{window_ending_at, CycleLimits};
 
 /// What a Table I cell measures.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -76,15 +76,33 @@ pub struct ObjectiveInputs {
     pub wabs: Vec<Option<f64>>,
     /// Last-cycle vertical displacement (m).
     pub vertical_displacement_m: Option<f64>,
-    /// `ok` or the error.
+    /// `ok`, the error, or why the run was abandoned.
     pub status: String,
+    /// Whether the run was abandoned at its limits.
+    pub abandoned: bool,
 }
 
 /// Runs `config` with `kind` on `engine` and takes what the objective needs;
-/// a failed run keeps its error in `status` and scores infinity.
-pub fn measure(config: &Config, kind: ControllerKind, engine: EngineKind) -> ObjectiveInputs {
-    match experiment::run(config, kind, engine, None) {
+/// a failed run keeps its error in `status`, and a run abandoned at `limits`
+/// (crossed by a cycle, [`CycleLimits`]) the reason: both score infinity.
+pub fn measure(
+    config: &Config,
+    kind: ControllerKind,
+    engine: EngineKind,
+    limits: Option<CycleLimits>,
+) -> ObjectiveInputs {
+    let failed = |status: String, abandoned: bool| ObjectiveInputs {
+        e: vec![None; paper::TABLE1.len()],
+        wabs: vec![None; paper::TABLE1.len()],
+        vertical_displacement_m: None,
+        status,
+        abandoned,
+    };
+    match experiment::run_limited(config, kind, engine, None, limits) {
         Ok(r) => {
+            if let Some(a) = &r.abandoned {
+                return failed(a.to_string(), true);
+            }
             let dt = config.sim.control_period;
             let cell = |t: f64| window_ending_at(&r.cycles, t, dt);
             ObjectiveInputs {
@@ -98,14 +116,10 @@ pub fn measure(config: &Config, kind: ControllerKind, engine: EngineKind) -> Obj
                     .collect(),
                 vertical_displacement_m: r.last_cycle().map(|c| c.vertical_displacement_m),
                 status: "ok".into(),
+                abandoned: false,
             }
         }
-        Err(e) => ObjectiveInputs {
-            e: vec![None; paper::TABLE1.len()],
-            wabs: vec![None; paper::TABLE1.len()],
-            vertical_displacement_m: None,
-            status: e.to_string(),
-        },
+        Err(e) => failed(e.to_string(), false),
     }
 }
 
@@ -200,6 +214,7 @@ mod tests {
             wabs: vec![None; 7],
             vertical_displacement_m: Some(dy),
             status: "ok".into(),
+            abandoned: false,
         };
         let f = fit(Measure::E, &run(1, 0.4), &run(2, 0.5));
         assert!(f.loss.abs() < 1e-20, "{}", f.loss);

@@ -87,7 +87,7 @@ use rayon::prelude::*;
 use thiserror::Error;
 
 pub use merge::{merge, MergeReport};
-pub use plan::{run_id, Plan, PlannedRun, MAX_RUNS};
+pub use plan::{id_of, run_id, Plan, PlannedRun, MAX_RUNS};
 pub use progress::Progress;
 pub use record::{read_plan, read_record, PlanFile, RunRecord};
 pub use shard::{Shard, ShardError};
@@ -225,7 +225,7 @@ pub fn run(plan: &Plan, opts: &Options) -> Result<Report, SweepError> {
                 if opts.stop_after.is_some_and(|n| k >= n) {
                     return Ok(false);
                 }
-                let record = run_one(run, config, out, opts.series);
+                let record = run_one(run, config, out, opts.series, plan.limits);
                 let mut json = serde_json::to_vec_pretty(&record).expect("a record serialises");
                 json.push(b'\n');
                 write_atomic(&record_path(out, &run.id), &json)?;

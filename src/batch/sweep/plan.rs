@@ -12,6 +12,7 @@ use crate::batch::rng::{fnv1a64, round_sig, SplitMix64};
 use crate::config::{self, Config};
 use crate::sim::control::ControllerKind;
 use crate::sim::engine::EngineKind;
+use crate::sim::metrics::CycleLimits;
 
 /// The most runs one sweep may expand to.
 pub const MAX_RUNS: usize = 10_000_000;
@@ -19,7 +20,12 @@ pub const MAX_RUNS: usize = 10_000_000;
 /// A run's identity: [`fnv1a64`] of the configuration's canonical TOML text
 /// ([`Config::to_toml`]), as 16 lowercase hex digits.
 pub fn run_id(config: &Config) -> String {
-    format!("{:016x}", fnv1a64(config.to_toml().as_bytes()))
+    id_of(&config.to_toml())
+}
+
+/// The run id of a configuration's canonical TOML text.
+pub fn id_of(toml: &str) -> String {
+    format!("{:016x}", fnv1a64(toml.as_bytes()))
 }
 
 /// One run of a sweep.
@@ -49,6 +55,9 @@ pub struct Plan {
     pub table_times: Vec<f64>,
     /// The runs.
     pub runs: Vec<PlannedRun>,
+    /// The bounds at which a run is abandoned, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub limits: Option<CycleLimits>,
 }
 
 impl Plan {
@@ -244,7 +253,7 @@ impl Plan {
                 let config = Config::from_tree(t)
                     .map_err(|e| in_context(&format!("run {index} ({})", describe()), e))?;
                 let text = config.to_toml();
-                let id = format!("{:016x}", fnv1a64(text.as_bytes()));
+                let id = id_of(&text);
                 if let Some(other) = ids.get(&id) {
                     if *other != text {
                         spec_bail!("run {index}: two different configurations hash to id {id}");
@@ -272,11 +281,62 @@ impl Plan {
                 }
             );
         }
+        if let Some(l) = &spec.limits {
+            if !(l.max_energy_j > 0.0 && l.max_angle_rad > 0.0) {
+                spec_bail!(
+                    "limits: max_energy_j = {} and max_angle_rad = {} must both be > 0",
+                    l.max_energy_j,
+                    l.max_angle_rad
+                );
+            }
+        }
         Ok(Plan {
             params: spec.axes.iter().map(|a| a.key.clone()).collect(),
             table_times: base.metrics.table_times.clone(),
             runs,
+            limits: spec.limits,
         })
+    }
+
+    /// The plan with every run on `engine` (if given) and, when `confirm`
+    /// names another engine, each run followed by its twin on that engine:
+    /// a search on the fast engine, confirmed point by point. Indices and
+    /// ids are recomputed (the engine is part of a run's configuration).
+    ///
+    /// # Errors
+    ///
+    /// [`SweepError::Spec`] for a run of this plan without its configuration
+    /// (a plan read back from a folder).
+    pub fn on_engines(
+        self,
+        engine: Option<EngineKind>,
+        confirm: Option<EngineKind>,
+    ) -> Result<Plan, SweepError> {
+        let mut runs = Vec::with_capacity(self.runs.len() * 2);
+        for r in self.runs {
+            let mut config = r.config.ok_or_else(|| {
+                SweepError::Spec(format!("run {} has no configuration in this plan", r.index))
+            })?;
+            if let Some(e) = engine {
+                config.sim.engine = e;
+            }
+            let twin = confirm.filter(|&c| c != config.sim.engine).map(|c| {
+                let mut t = config.clone();
+                t.sim.engine = c;
+                t
+            });
+            for c in std::iter::once(config).chain(twin) {
+                runs.push(PlannedRun {
+                    index: runs.len(),
+                    id: run_id(&c),
+                    controller: r.controller,
+                    engine: c.sim.engine,
+                    params: r.params.clone(),
+                    config: Some(c),
+                });
+            }
+        }
+        Ok(Plan { runs, ..self })
     }
 }
 

@@ -8,16 +8,15 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use super::plan::{Plan, PlannedRun};
+use super::plan::{id_of, Plan, PlannedRun};
 use super::shard::Shard;
 use super::SweepError;
-use crate::batch::rng::fnv1a64;
 use crate::config::Config;
 use crate::experiment;
 use crate::io::{write_atomic, OutputError};
 use crate::sim::control::ControllerKind;
 use crate::sim::engine::EngineKind;
-use crate::sim::metrics::CycleMetrics;
+use crate::sim::metrics::{CycleLimits, CycleMetrics};
 
 /// What a completed run leaves in `runs/<id>.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -70,17 +69,26 @@ pub(super) fn record_path(out: &Path, id: &str) -> PathBuf {
 pub fn read_record(out: &Path, id: &str) -> Option<RunRecord> {
     let bytes = std::fs::read(record_path(out, id)).ok()?;
     let r: RunRecord = serde_json::from_slice(&bytes).ok()?;
-    (r.id == id && format!("{:016x}", fnv1a64(r.config.as_bytes())) == id).then_some(r)
+    (r.id == id && id_of(&r.config) == id).then_some(r)
 }
 
-pub(super) fn run_one(run: &PlannedRun, config: &Config, out: &Path, series: bool) -> RunRecord {
+pub(super) fn run_one(
+    run: &PlannedRun,
+    config: &Config,
+    out: &Path,
+    series: bool,
+    limits: Option<CycleLimits>,
+) -> RunRecord {
     let start = Instant::now();
     let csv = series.then(|| out.join("series").join(format!("{}.csv", run.id)));
     let result = std::panic::catch_unwind(AssertUnwindSafe(|| {
-        experiment::run(config, run.controller, run.engine, csv.as_deref())
+        experiment::run_limited(config, run.controller, run.engine, csv.as_deref(), limits)
     }));
     let (status, cycles) = match result {
-        Ok(Ok(r)) => ("ok".to_string(), r.cycles),
+        Ok(Ok(r)) => match &r.abandoned {
+            None => ("ok".to_string(), r.cycles),
+            Some(a) => (a.to_string(), r.cycles),
+        },
         Ok(Err(e)) => (e.to_string(), Vec::new()),
         Err(panic) => {
             let msg = panic
@@ -157,7 +165,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         std::fs::create_dir(dir.path().join("runs")).unwrap();
         let config = Config::paper().to_toml();
-        let id = format!("{:016x}", fnv1a64(config.as_bytes()));
+        let id = id_of(&config);
         let values = [11.884880214562147, 1.8915374342026314, 1.8828918129452235];
         let cycle = |v: f64| CycleMetrics {
             index: 0,

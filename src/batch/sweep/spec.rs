@@ -10,6 +10,7 @@ use super::plan::MAX_RUNS;
 use super::SweepError;
 use crate::batch::rng::round_sig;
 use crate::sim::control::ControllerKind;
+use crate::sim::metrics::CycleLimits;
 
 /// The base configuration of a sweep.
 #[derive(Debug, Clone, Default, Deserialize)]
@@ -77,6 +78,9 @@ pub struct SweepSpec {
     pub axes: Vec<AxisSpec>,
     /// A random sample of the axes instead of their product.
     pub sample: Option<SampleSpec>,
+    /// Bounds at which a run is abandoned at the end of the first cycle
+    /// that crosses them (`max_energy_j`, `max_angle_rad`); none by default.
+    pub limits: Option<CycleLimits>,
 }
 
 /// The values of an axis.

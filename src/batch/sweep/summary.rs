@@ -11,7 +11,7 @@ use super::record::{read_record, RunRecord};
 use super::shard::Shard;
 use super::SweepError;
 use crate::config::Config;
-use crate::io::{AtomicFile, OutputError};
+use crate::io::write_csv;
 use crate::sim::metrics::{window_ending_at, CycleMetrics};
 
 /// The summary's header for a plan.
@@ -136,21 +136,12 @@ pub(super) fn write_summary(
             rows.push(row);
         }
     }
-    let path = out.join("summary.csv");
-    let mut f = AtomicFile::create(&path)?;
-    let written = (|| -> Result<(), csv::Error> {
-        let mut w = csv::Writer::from_writer(f.writer());
+    write_csv(&out.join("summary.csv"), |w| {
         w.write_record(summary_header(plan))?;
         for row in &rows {
             w.write_record(row)?;
         }
-        w.flush()?;
         Ok(())
-    })();
-    written.map_err(|e| OutputError::Write {
-        path,
-        source: std::io::Error::other(e),
     })?;
-    f.commit()?;
     Ok(failed)
 }

@@ -173,6 +173,15 @@ pub struct SweepArgs {
     /// `--shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT`.
     #[arg(long, value_name = "I/N")]
     pub shard: Option<Shard>,
+    /// Run every run on this engine (overriding the specification's
+    /// sim.engine), such as the fast rigid engine for a search.
+    #[arg(long, value_enum)]
+    pub engine: Option<EngineArg>,
+    /// Follow every run with its twin on this engine (both in the summary,
+    /// the engine column telling them apart), such as `--engine rigid
+    /// --confirm ode`.
+    #[arg(long, value_enum, value_name = "ENGINE")]
+    pub confirm: Option<EngineArg>,
     /// Keep the completed runs already in DIR and do only the rest.
     #[arg(long)]
     pub resume: bool,
@@ -223,6 +232,14 @@ pub struct CalibrateArgs {
     /// Also search the control period (sim.control_period).
     #[arg(long)]
     pub search_step: bool,
+    /// Run every reported point again on this engine and report both fits,
+    /// such as `--engine rigid --confirm ode`.
+    #[arg(long, value_enum, value_name = "ENGINE")]
+    pub confirm: Option<EngineArg>,
+    /// Run every candidate to the end, instead of abandoning it at the end
+    /// of the first cycle above 1000 J or with a joint past a full turn.
+    #[arg(long)]
+    pub no_abandon: bool,
     /// Output folder.
     #[arg(long, value_name = "DIR", default_value = "results/calibrate")]
     pub out: PathBuf,

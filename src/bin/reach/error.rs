@@ -1,8 +1,8 @@
 //! The exit status of every failure, decided by its type: what the user
-//! asked for is wrong (status 2: a bad file, key, value, specification or
-//! output folder, reported before anything runs), or a run failed (status 1:
-//! a simulation diverged, a write failed, a cross-validation exceeded its
-//! tolerance).
+//! asked for is wrong (status 2: a bad file, key, value, specification,
+//! shard folder or output folder, most reported before anything runs), or a
+//! run failed (status 1: a simulation diverged, a write failed, a
+//! cross-validation exceeded its tolerance).
 
 use std::fmt;
 
@@ -14,7 +14,6 @@ use tacit_reach::experiment::RunError;
 use tacit_reach::io::{OutputError, SeriesError};
 use tacit_reach::replication::ReplicateError;
 use tacit_reach::report::figures::FigureError;
-use tacit_reach::report::ReportError;
 use tacit_reach::sim::ParameterError;
 
 /// A command's failure, with its class.
@@ -111,16 +110,6 @@ impl From<ReplicateError> for CliError {
     }
 }
 
-impl From<ReportError> for CliError {
-    fn from(e: ReportError) -> CliError {
-        match e {
-            ReportError::Series(e) => e.into(),
-            ReportError::Figure(e) => e.into(),
-            ReportError::Output(e) => e.into(),
-        }
-    }
-}
-
 impl From<FigureError> for CliError {
     fn from(e: FigureError) -> CliError {
         match e {
@@ -128,7 +117,8 @@ impl From<FigureError> for CliError {
             FigureError::Font(_)
             | FigureError::Runs(_)
             | FigureError::Draw { .. }
-            | FigureError::Encode(_) => CliError::Failure(e.into()),
+            | FigureError::Encode(_)
+            | FigureError::Of { .. } => CliError::Failure(e.into()),
         }
     }
 }

@@ -23,7 +23,7 @@ fn main() -> ExitCode {
         Command::Plot(args) => cmd::plot::main(args, &mut session),
         Command::Config { cfg } => cmd::config::main(cfg),
         Command::Sweep(args) => cmd::sweep::main(args, &mut session),
-        Command::Merge(args) => cmd::sweep::merge(args),
+        Command::Merge(args) => cmd::merge::main(args),
         Command::Calibrate(args) => cmd::calibrate::main(args, &mut session),
     };
     match result {

@@ -58,6 +58,14 @@ pub enum FigureError {
     /// A file could not be written.
     #[error(transparent)]
     Output(#[from] OutputError),
+    /// One of the above, while drawing the figures of a named run.
+    #[error("drawing the figures of {stem}: {source}")]
+    Of {
+        /// The run (its CSV's file stem).
+        stem: String,
+        /// What went wrong.
+        source: Box<FigureError>,
+    },
 }
 
 impl FigureError {

@@ -6,6 +6,7 @@
 
 pub mod dynamics;
 pub mod ode_arm;
+pub mod planar3;
 pub mod rigid;
 
 use serde::{Deserialize, Serialize};
@@ -15,6 +16,7 @@ pub use dynamics::{MechanicalEnergy, PlanarChain};
 pub use ode_arm::{OdeArm, OdeSettings, Stepper};
 pub use rigid::{Integrator, RigidArm};
 
+use super::kinematics::{Kinematics, Pose};
 use super::param::ParameterError;
 
 /// An engine failed to build or to step.
@@ -91,6 +93,14 @@ pub trait Engine {
     fn angles(&self, out: &mut [f64]);
     /// Joint rates (rad/s).
     fn rates(&self, out: &mut [f64]);
+    /// Sets `pose` to the posture at the current angles `theta` (as
+    /// [`Engine::angles`] gave them), for the controller. The default asks
+    /// the kinematics; an engine that already holds the posture's
+    /// trigonometry (the rigid engine) hands over its own, so that it is
+    /// computed once per step.
+    fn pose(&self, kin: &Kinematics, theta: &[f64], pose: &mut Pose) {
+        kin.set_pose(theta, pose);
+    }
     /// Advances by one physics step of `dt` (s) with joint torques `tau` (N m)
     /// applied over the step: +tau_i on segment i, -tau_i on its parent.
     fn step(&mut self, tau: &[f64], dt: f64) -> Result<(), EngineError>;

@@ -1,6 +1,8 @@
 //! `reach calibrate`: the search for the gains the paper leaves open.
 
-use tacit_reach::batch::calibrate::{self, Options, Space};
+use std::time::Instant;
+
+use tacit_reach::batch::calibrate::{self, Options, Space, SEARCH_LIMITS};
 
 use super::Session;
 use crate::cli::CalibrateArgs;
@@ -21,12 +23,25 @@ pub fn main(args: CalibrateArgs, session: &mut Session) -> Result<(), CliError> 
             step: args.search_step,
         },
         progress: !args.quiet,
+        limits: (!args.no_abandon).then_some(SEARCH_LIMITS),
+        confirm: args.confirm.map(Into::into),
     };
+    let start = Instant::now();
     let cal = calibrate::calibrate(&opts)?;
+    let wall = start.elapsed().as_secs_f64();
     calibrate::write(&args.out, &cal)?;
     for r in &cal.readings {
-        println!("{}", calibrate::format_fit(r));
+        println!("{}", calibrate::format_fit(r, &cal));
     }
-    println!("{} runs; wrote {}", cal.runs, args.out.display());
+    println!(
+        "{} runs on {} ({} abandoned at the limits){} in {wall:.1} s; wrote {}",
+        cal.runs,
+        cal.engine,
+        cal.abandoned,
+        cal.confirm.map_or(String::new(), |e| format!(
+            ", reported points confirmed on {e}"
+        )),
+        args.out.display()
+    );
     Ok(())
 }

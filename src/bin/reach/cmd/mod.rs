@@ -3,6 +3,7 @@
 
 pub mod calibrate;
 pub mod config;
+pub mod merge;
 pub mod plot;
 pub mod replicate;
 pub mod run;

@@ -1,16 +1,19 @@
-//! `reach sweep` and `reach merge`: batch runs over a specification, and the
-//! merge of a sweep's shards.
+//! `reach sweep`: batch runs over a specification, on one machine or as one
+//! shard of many.
 
 use std::path::Path;
 
 use tacit_reach::batch::sweep::{self, Plan, Progress, Shard};
 
 use super::Session;
-use crate::cli::{MergeArgs, SweepArgs};
+use crate::cli::SweepArgs;
 use crate::error::CliError;
 
 pub fn main(args: SweepArgs, session: &mut Session) -> Result<(), CliError> {
-    let plan = Plan::from_file(&args.spec)?;
+    let mut plan = Plan::from_file(&args.spec)?;
+    if args.engine.is_some() || args.confirm.is_some() {
+        plan = plan.on_engines(args.engine.map(Into::into), args.confirm.map(Into::into))?;
+    }
     let out = args.out.unwrap_or_else(|| {
         let name = args.spec.file_stem().unwrap_or_default();
         Path::new("results").join("sweeps").join(name)
@@ -44,17 +47,6 @@ pub fn main(args: SweepArgs, session: &mut Session) -> Result<(), CliError> {
         r.ran,
         r.failed,
         out.join("summary.csv").display()
-    );
-    Ok(())
-}
-
-pub fn merge(args: MergeArgs) -> Result<(), CliError> {
-    let r = sweep::merge(&args.dirs, &args.out)?;
-    println!(
-        "{} runs, {} failed: {}",
-        r.runs,
-        r.failed,
-        args.out.join("summary.csv").display()
     );
     Ok(())
 }
