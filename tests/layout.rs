@@ -254,12 +254,13 @@ fn the_repository_describes_itself() {
             }
         }
     }
-    let this = root().join("tests/layout.rs");
+    // Spelled in pieces, so that this file does not match itself.
+    let outside = [concat!("..", "/shared"), concat!("SPEC", ".md")];
     let mut refs = Vec::new();
-    for f in files.iter().filter(|f| **f != this) {
+    for f in &files {
         let text = std::fs::read_to_string(f).unwrap_or_default();
         for (i, line) in text.lines().enumerate() {
-            if line.contains("../shared") || line.contains("SPEC.md") {
+            if outside.iter().any(|o| line.contains(o)) {
                 refs.push(format!("{}:{}", f.display(), i + 1));
             }
         }

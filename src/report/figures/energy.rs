@@ -105,10 +105,9 @@ impl Figure for EnergyFigure<'_> {
     where
         DB::ErrorType: 'static,
     {
-        root.fill(&WHITE)?;
-        let root = root.titled(
+        let root = page(
+            root,
             "Energy per 2-s cycle, E = 2π Σ ∫ |τ dθ/dt| dt (Table I)",
-            font(TITLE_PX),
         )?;
         let (left, right) = root.split_horizontally(700);
         self.panel(&left, "ours beside the paper's Table I", true)?;

@@ -17,6 +17,18 @@ pub(super) type Area<DB> = DrawingArea<DB, Shift>;
 /// A chart with f64 axes.
 pub(super) type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
+/// A white page under `title`: where every figure starts.
+pub(super) fn page<DB: DrawingBackend>(
+    root: &Area<DB>,
+    title: &str,
+) -> Result<Area<DB>, FigureError>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    Ok(root.titled(title, font(TITLE_PX))?)
+}
+
 pub(super) fn font(size: f64) -> FontDesc<'static> {
     (FONT, size).into_font()
 }

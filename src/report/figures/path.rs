@@ -22,10 +22,9 @@ impl Figure for PathFigure<'_> {
     where
         DB::ErrorType: 'static,
     {
-        root.fill(&WHITE)?;
-        let root = root.titled(
+        let root = page(
+            root,
             "Fig. 3: endpoint path (x, y), coloured by time; black: the target's path",
-            font(TITLE_PX),
         )?;
         let span = time_span(self.runs);
         let (mut x0, mut x1) = padded_range(

@@ -22,13 +22,12 @@ impl Figure for PhaseFigure<'_> {
     where
         DB::ErrorType: 'static,
     {
-        root.fill(&WHITE)?;
-        let root = root.titled(
+        let root = page(
+            root,
             &format!(
                 "Fig. 4: joint phase portraits, coloured by time (axes fit t >= {} s)",
                 self.range_from_s
             ),
-            font(TITLE_PX),
         )?;
         let span = time_span(self.runs);
         let cols = columns(&root, self.runs.len());

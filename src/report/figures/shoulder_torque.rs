@@ -22,13 +22,12 @@ impl Figure for ShoulderTorqueFigure<'_> {
     where
         DB::ErrorType: 'static,
     {
-        root.fill(&WHITE)?;
-        let root = root.titled(
+        let root = page(
+            root,
             &format!(
                 "Fig. 6: shoulder torque τ1 over time (axes fit t >= {} s)",
                 self.range_from_s
             ),
-            font(TITLE_PX),
         )?;
         let span = time_span(self.runs);
         let (y0, y1) = shared_range(self.runs, self.range_from_s, |s| &s.tau[0]);

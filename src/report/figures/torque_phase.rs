@@ -26,13 +26,12 @@ impl Figure for TorquePhaseFigure<'_> {
     where
         DB::ErrorType: 'static,
     {
-        root.fill(&WHITE)?;
-        let root = root.titled(
+        let root = page(
+            root,
             &format!(
                 "Fig. 5: torque phase portraits, coloured by time (axes fit t >= {} s)",
                 self.range_from_s
             ),
-            font(TITLE_PX),
         )?;
         let span = time_span(self.runs);
         let cols = columns(&root, self.runs.len());
