@@ -11,7 +11,7 @@ DEB_PACKAGES := libode-dev libclang-dev pkg-config gcc fonts-dejavu-core
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all deps build release test replicate xval sweep calibrate bench valgrind fuzz fmt clippy doc clean
+.PHONY: all deps build release test replicate assess fidelity xval sweep calibrate bench valgrind fuzz fmt clippy doc clean
 
 all: build
 
@@ -41,11 +41,28 @@ test: deps
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --workspace --no-deps
 
 # The paper with the built-in paper preset (docs/model.md's readings and preliminary
-# gains) into $(OUT)/, then the same with the calibrated gains
-# (--preset paper-calibrated) into $(OUT)/calibrated/.
+# gains) into $(OUT)/, then the same with the fidelity study's chosen point
+# (--preset paper-calibrated) into $(OUT)/calibrated/; each with its
+# assessment (report.md, assessment.md).
 replicate: release
 	./target/release/reach replicate --out $(OUT)
 	./target/release/reach replicate --preset paper-calibrated --out $(OUT)/calibrated
+
+# The assessment of a preset (ASSESS_PRESET, default paper-calibrated):
+# range of motion, tracking, feedback share, convergence, engine agreement,
+# robustness (docs/fidelity.md), into $(OUT)/assess/.
+ASSESS_PRESET ?= paper-calibrated
+assess: release
+	./target/release/reach assess --preset $(ASSESS_PRESET) --out $(OUT)/assess
+
+# The fidelity study (docs/fidelity.md): gains, control periods and readings
+# searched with every claim in view on the rigid engine, the shortlist
+# assessed on ODE, out-of-sample fits and the compatibility map, into
+# $(OUT)/fidelity/ (about 4 minutes on 2 cores). Its chosen point is
+# presets/paper-calibrated.toml.
+FIDELITY_FLAGS ?= --seed 1
+fidelity: release
+	./target/release/reach fidelity $(FIDELITY_FLAGS) --out $(OUT)/fidelity
 
 # Cross-validation: ODE against the pure-Rust engine (semi-implicit Euler) on
 # the paper preset, PD and tacit; fails when a difference exceeds its tolerance.

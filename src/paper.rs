@@ -31,6 +31,15 @@ pub fn table1_at(t: f64) -> Option<(f64, f64, f64)> {
 /// vertical displacement is longer with 25 percent in tacit learning").
 pub const DISPLACEMENT_RATIO: f64 = 1.25;
 
+/// The feedback share (the fraction of the torque the feedback terms still
+/// supply once learning has settled, docs/fidelity.md) that the authors'
+/// journal follow-up of the paper reports with no load at the hand. Nothing
+/// is fitted to it: it is compared against, out of sample.
+pub const JOURNAL_FEEDBACK_SHARE: f64 = 0.12;
+
+/// The same with a 0.5 kg load at the hand.
+pub const JOURNAL_FEEDBACK_SHARE_LOADED: f64 = 0.16;
+
 /// The thresholds of the verdict rules for claims C1-C7. These are ours, not
 /// the paper's: the paper states each claim in words ("falls short", "much
 /// smaller", "more aligned"), and a rule needs a number. Each is printed with

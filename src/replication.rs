@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::analysis::claims::Claim;
+use crate::analysis::{self, assess::Assessment, claims::Claim};
 use crate::config::Config;
 use crate::experiment::text::engine_label;
 use crate::experiment::{self, RunError, RunResult, TableRow};
@@ -85,6 +85,9 @@ pub struct Replication {
     pub engines: Vec<EngineRuns>,
     /// C1-C7 judged on the first engine's runs.
     pub claims: Vec<Claim>,
+    /// The assessment of the configuration on the first engine, when asked
+    /// for.
+    pub assessment: Option<Assessment>,
 }
 
 /// The versions recorded in summary.json.
@@ -102,6 +105,8 @@ struct Summary<'a> {
     table1: &'a [TableRow],
     pd: &'a RunResult,
     tacit: &'a RunResult,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    assessment: Option<&'a Assessment>,
 }
 
 /// Runs the replication of `config` on `engines` into `out` (which must
@@ -109,6 +114,9 @@ struct Summary<'a> {
 /// Writes `pd{suffix}.csv`, `tacit{suffix}.csv`, `table1{suffix}.csv` and
 /// `summary{suffix}.json` per engine ([`suffix`]), then claims.json,
 /// claims.md, the figures and report.md from the first engine's series.
+/// With `assess`, the configuration is also assessed on the first engine
+/// ([`crate::analysis::assess`]) into its summary, assessment.md,
+/// assessment.json and report.md.
 ///
 /// # Errors
 ///
@@ -122,6 +130,7 @@ pub fn replicate(
     config: &Config,
     engines: &[EngineKind],
     out: &Path,
+    assess: bool,
     starting: &mut dyn FnMut(ControllerKind, EngineKind),
 ) -> Result<Replication, ReplicateError> {
     assert!(!engines.is_empty(), "a replication needs an engine");
@@ -146,9 +155,23 @@ pub fn replicate(
             source,
         })?;
     }
+    let assessment = if assess {
+        let engine = engines[0];
+        Some(
+            analysis::assess::assess(config, engine, config.metrics.energy).map_err(|source| {
+                ReplicateError::Run {
+                    controller: ControllerKind::Tacit,
+                    engine: format!("{} (the assessment)", engine_label(engine, config)),
+                    source,
+                }
+            })?,
+        )
+    } else {
+        None
+    };
     let ode_configuration = ode::configuration()?;
     let mut done = Vec::new();
-    for (engine, results) in runs {
+    for (i, (engine, results)) in runs.into_iter().enumerate() {
         let sfx = suffix(engine);
         let [pd, tacit] = results;
         let table = experiment::table1(config, &pd, &tacit);
@@ -162,6 +185,7 @@ pub fn replicate(
             table1: &table,
             pd: &pd,
             tacit: &tacit,
+            assessment: if i == 0 { assessment.as_ref() } else { None },
         };
         let mut json = serde_json::to_vec_pretty(&summary).expect("the summary serialises");
         json.push(b'\n');
@@ -174,10 +198,17 @@ pub fn replicate(
     }
     // The report is drawn from the first engine's runs (ODE when it ran).
     let first = &done[0];
-    let rep = report::write_replication(out, suffix(first.engine), config, &first.table)?;
+    let rep = report::write_replication(
+        out,
+        suffix(first.engine),
+        config,
+        &first.table,
+        assessment.as_ref(),
+    )?;
     Ok(Replication {
         engines: done,
         claims: rep.claims,
+        assessment,
     })
 }
 

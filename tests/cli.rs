@@ -222,9 +222,12 @@ fn replicate_writes_four_files_deterministically() {
     assert!(o.status.success(), "{}", stderr(&o));
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(stdout.contains("paper PD"), "{stdout}");
-    let o = reach_in(&["replicate", "--out", "r2"], dir.path());
+    assert!(stdout.contains("assessment on ode: plausible"), "{stdout}");
+    let o = reach_in(&["replicate", "--no-assess", "--out", "r2"], dir.path());
     assert!(o.status.success(), "{}", stderr(&o));
-    for f in ["pd.csv", "tacit.csv", "table1.csv", "summary.json"] {
+    assert!(dir.path().join("r1/assessment.md").exists());
+    assert!(!dir.path().join("r2/assessment.md").exists());
+    for f in ["pd.csv", "tacit.csv", "table1.csv"] {
         let a = std::fs::read(dir.path().join("r1").join(f)).unwrap();
         let b = std::fs::read(dir.path().join("r2").join(f)).unwrap();
         assert!(a == b, "{f} differs between two identical runs");
@@ -248,6 +251,16 @@ fn replicate_writes_four_files_deterministically() {
         .contains("ODE_double_precision"));
     assert_eq!(summary["config"]["controller"]["k"].as_f64(), Some(100.0));
     assert_eq!(summary["tacit"]["cycles"].as_array().unwrap().len(), 30);
+    // The assessment is in the summary and the report.
+    assert_eq!(
+        summary["assessment"]["robustness"]
+            .as_array()
+            .unwrap()
+            .len(),
+        8
+    );
+    let report = std::fs::read_to_string(dir.path().join("r1/report.md")).unwrap();
+    assert!(report.contains("## Assessment") && report.contains("### Robustness"));
     // No temporary file is left behind.
     let leftovers: Vec<String> = files_in(&dir.path().join("r1"))
         .into_iter()

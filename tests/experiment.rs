@@ -97,3 +97,59 @@ fn divergence_stops_with_step_and_time() {
     assert!(msg.contains("diverged at step"), "{msg}");
     assert!(msg.contains("t = "), "{msg}");
 }
+
+/// Sampling every physics step changes what is measured, never the motion:
+/// the control-step rows of a physics-sampled series are the control-sampled
+/// series, the rows between hold the period's torque, and with one sub-step
+/// the two samplings are the same run.
+#[test]
+fn sampling_every_physics_step_measures_the_same_motion_finer() {
+    use tacit_reach::io::Series;
+    use tacit_reach::sim::driver::Sampling;
+    // The calibrated preset's gains: stable at a 20-ms control period.
+    let record = |sampling: Sampling, period: f64, substeps: u32| {
+        let mut c = Config::preset("paper-calibrated").unwrap();
+        c.sim.duration = 4.0;
+        c.sim.control_period = period;
+        c.sim.substeps = substeps;
+        c.sim.sampling = sampling;
+        let mut s = Series::with_capacity(3, c.timing().samples());
+        let r =
+            experiment::run_observed(&c, ControllerKind::Tacit, EngineKind::Rigid, &mut s).unwrap();
+        (s, r)
+    };
+    let (coarse, rc) = record(Sampling::Control, 0.02, 20);
+    let (fine, rf) = record(Sampling::Physics, 0.02, 20);
+    assert_eq!(coarse.len(), 200);
+    assert_eq!(fine.len(), 4000);
+    for k in 0..coarse.len() {
+        let i = 20 * k;
+        assert_eq!(fine.theta[1][i], coarse.theta[1][k], "row {k}");
+        assert_eq!(fine.tau[0][i], coarse.tau[0][k]);
+        assert!((fine.t[i] - coarse.t[k]).abs() < 1e-12);
+        for j in 1..20 {
+            assert_eq!(
+                fine.tau[0][i + j],
+                coarse.tau[0][k],
+                "torque held at {}",
+                i + j
+            );
+        }
+    }
+    assert!((fine.t[1] - 0.001).abs() < 1e-15);
+    // Two cycles each; the energies differ (the rectangle rule on the 20-ms
+    // grid against the 1-ms one), the paths do not.
+    assert_eq!((rc.cycles.len(), rf.cycles.len()), (2, 2));
+    assert_ne!(rc.cycles[1].energy_j, rf.cycles[1].energy_j);
+    assert!(
+        (rc.cycles[1].vertical_displacement_m - rf.cycles[1].vertical_displacement_m).abs() < 0.01
+    );
+    // One sub-step: the same run, bit for bit.
+    let (a, ra) = record(Sampling::Control, 0.001, 1);
+    let (b, rb) = record(Sampling::Physics, 0.001, 1);
+    assert_eq!(a, b);
+    assert_eq!(
+        serde_json::to_string(&ra.cycles).unwrap(),
+        serde_json::to_string(&rb.cycles).unwrap()
+    );
+}

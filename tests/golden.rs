@@ -49,8 +49,14 @@ fn replicate_hashes(preset: &str, engine: EngineKind) -> [String; 3] {
 fn reach_replicate_on_the_paper_preset() {
     let dir = tempfile::tempdir().unwrap();
     let config = Config::paper();
-    let rep =
-        replication::replicate(&config, &[EngineKind::Ode], dir.path(), &mut |_, _| {}).unwrap();
+    let rep = replication::replicate(
+        &config,
+        &[EngineKind::Ode],
+        dir.path(),
+        false,
+        &mut |_, _| {},
+    )
+    .unwrap();
     let hashes = ["pd.csv", "tacit.csv", "table1.csv"].map(|f| hash_of(&dir.path().join(f)));
     assert_eq!(
         hashes,
@@ -94,10 +100,17 @@ fn reach_replicate_on_the_paper_preset() {
     }
 }
 
+/// The calibrated preset became the fidelity study's chosen point (the
+/// paper preset's readings with other shared gains); the former calibrated
+/// preset, now `table1-fit`, keeps its pins.
 #[test]
 fn the_calibrated_preset_on_ode() {
     assert_eq!(
         replicate_hashes("paper-calibrated", EngineKind::Ode),
+        ["fc78a16f1d7eb43b", "c59b413c376bda93", "3f493e7ac653e23b"]
+    );
+    assert_eq!(
+        replicate_hashes("table1-fit", EngineKind::Ode),
         ["b10aabe287337c6f", "a9dea25956f54400", "f0c3c118dc448dc3"]
     );
 }

@@ -2,8 +2,12 @@
 //! the claims C1-C7 judged from them by written rules ([`claims`]), and the
 //! cross-validation of the rigid engine against ODE ([`xval`]).
 
+pub mod assess;
 pub mod claims;
+pub mod evaluation;
+pub mod margins;
 pub mod measures;
+pub mod motion;
 pub mod xval;
 
 pub use claims::{evaluate, Claim, Verdict};

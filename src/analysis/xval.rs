@@ -290,7 +290,7 @@ pub fn compare_energy(a: &RunResult, b: &RunResult) -> Result<DiffStat, XvalErro
 pub fn compare(config: &Config, controller: ControllerKind) -> Result<Comparison, XvalError> {
     config.validate().map_err(RunError::from)?;
     let joints = config.arm.segments.len();
-    let steps = config.timing().steps();
+    let steps = config.timing().samples();
     let mut ta = Series::with_capacity(joints, steps);
     let mut tb = Series::with_capacity(joints, steps);
     let ode = run_observed(config, controller, EngineKind::Ode, &mut ta)?;

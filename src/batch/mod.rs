@@ -3,5 +3,6 @@
 //! from the one deterministic generator of [`rng`].
 
 pub mod calibrate;
+pub mod fidelity;
 pub mod rng;
 pub mod sweep;

@@ -6,6 +6,7 @@
 
 mod error;
 pub mod overrides;
+pub mod plausibility;
 pub mod preset;
 
 use std::path::Path;
@@ -14,13 +15,15 @@ use serde::{Deserialize, Serialize};
 
 pub use error::ConfigError;
 pub use overrides::{apply_override, key_slot, merge, set_key};
+pub use plausibility::PlausibilityConfig;
 pub use preset::{preset_tree, PRESETS};
 
 use crate::paper;
 use crate::sim::control::{ControllerKind, Gains, IntegralMode, TacitController};
-use crate::sim::driver::Timing;
+use crate::sim::driver::{Sampling, Timing};
 use crate::sim::engine::ode_arm::{self, OdeSettings, Stepper};
 use crate::sim::engine::{EngineKind, Integrator};
+use crate::sim::metrics::EnergyReading;
 use crate::sim::model::{Arm, ArmConfig};
 use crate::sim::param::{check_range, ParameterError};
 use crate::sim::target::VerticalSine;
@@ -79,6 +82,11 @@ pub struct SimConfig {
     /// Runge-Kutta). ODE ignores it.
     #[serde(default)]
     pub integrator: Integrator,
+    /// Where the metrics and the time series sample the run: "control"
+    /// (once per control period, the default) or "physics" (after every
+    /// sub-step; the energy integral is then as fine as the physics).
+    #[serde(default, skip_serializing_if = "Sampling::is_default")]
+    pub sampling: Sampling,
 }
 
 /// The measurement windows and Table I's times.
@@ -87,6 +95,12 @@ pub struct SimConfig {
 pub struct MetricsConfig {
     /// Times (s) at which Table I reports the energy of the window ending there.
     pub table_times: Vec<f64>,
+    /// How Table I reads a window's energy: "2pi-integral" (E = 2 pi
+    /// integral, the default) or "2pi-mean-power" (pi integral). Only Table
+    /// I (table1.csv, report.md) follows it; per-cycle records and sweep
+    /// summaries always hold E = 2 pi integral.
+    #[serde(default, skip_serializing_if = "EnergyReading::is_default")]
+    pub energy: EnergyReading,
 }
 
 /// Every parameter of an experiment.
@@ -105,6 +119,9 @@ pub struct Config {
     pub sim: SimConfig,
     /// The measurement windows and Table I's times (`[metrics]`).
     pub metrics: MetricsConfig,
+    /// What `reach assess` accepts as plausible (`[plausibility]`, optional).
+    #[serde(default, skip_serializing_if = "PlausibilityConfig::is_default")]
+    pub plausibility: PlausibilityConfig,
 }
 
 impl Default for Config {
@@ -142,17 +159,22 @@ impl Config {
                 substeps: 1,
                 engine: EngineKind::Ode,
                 integrator: Integrator::Sie,
+                sampling: Sampling::Control,
             },
             metrics: MetricsConfig {
                 table_times: paper::table1_times(),
+                energy: EnergyReading::TwoPiIntegral,
             },
+            plausibility: PlausibilityConfig::default(),
         }
     }
 
     /// A built-in preset by name (one of [`PRESETS`]): `paper`, the readings
-    /// of docs/model.md with section 4's preliminary gains, or
-    /// `paper-calibrated`, the gains found by `reach calibrate`
-    /// (presets/paper-calibrated.toml).
+    /// of docs/model.md with section 4's preliminary gains;
+    /// `paper-calibrated`, the fidelity study's chosen point
+    /// (presets/paper-calibrated.toml, docs/fidelity.md); or `table1-fit`,
+    /// the gains `reach calibrate` fitted to Table I alone
+    /// (presets/table1-fit.toml).
     ///
     /// # Errors
     ///
@@ -330,7 +352,7 @@ impl Config {
         for (i, t) in self.metrics.table_times.iter().enumerate() {
             check_range(&format!("metrics.table_times[{i}]"), *t, 0.0, 1e7, true)?;
         }
-        Ok(())
+        self.plausibility.validate(n)
     }
 
     /// The checked arm.
@@ -348,12 +370,19 @@ impl Config {
             duration: self.sim.duration,
             control_period: self.sim.control_period,
             substeps: self.sim.substeps,
+            sampling: self.sim.sampling,
         }
     }
 
-    /// Control steps per task cycle (the metrics window).
+    /// Samples per task cycle (the metrics window): control steps, or
+    /// physics steps with `sim.sampling = "physics"`.
     pub fn window_steps(&self) -> usize {
-        (1.0 / self.target.frequency / self.sim.control_period).round() as usize
+        (1.0 / self.target.frequency / self.sample_period()).round() as usize
+    }
+
+    /// The time between two samples of the metrics and the series (s).
+    pub fn sample_period(&self) -> f64 {
+        self.timing().sample_period()
     }
 
     /// ODE world settings.
@@ -420,6 +449,25 @@ mod tests {
         assert_eq!(cal.arm, paper.arm);
         let c = Config::load_preset("paper-calibrated", None, &["sim.duration=4".into()]).unwrap();
         assert_eq!(c.controller, cal.controller);
+        // The chosen point's regime is the paper preset's: only gains differ.
+        assert_eq!(cal.sim, paper.sim);
+        let fit = Config::preset("table1-fit").unwrap();
+        assert_ne!(fit.controller, cal.controller);
+        assert_eq!(fit.sim, paper.sim);
+        // Every preset can be overridden by its default-hidden keys too.
+        for name in PRESETS {
+            let c = Config::load_preset(
+                name,
+                None,
+                &[
+                    "metrics.energy=\"2pi-mean-power\"".into(),
+                    "plausibility.max_rms_error_fraction=0.5".into(),
+                ],
+            )
+            .unwrap();
+            assert_eq!(c.plausibility.max_rms_error_fraction, 0.5);
+            assert!(c.to_toml().contains("2pi-mean-power"), "{name}");
+        }
         let e = Config::preset("nope").unwrap_err();
         assert!(e.to_string().contains("paper-calibrated"), "{e}");
     }

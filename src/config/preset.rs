@@ -1,16 +1,22 @@
 //! The built-in configurations a run starts from: `paper` (the readings of
-//! docs/model.md with section 4's preliminary gains, [`super::Config::paper`])
-//! and `paper-calibrated` (the same with the gains `reach calibrate` found,
-//! `presets/paper-calibrated.toml`).
+//! docs/model.md with section 4's preliminary gains, [`super::Config::paper`]),
+//! `paper-calibrated` (the point the fidelity study chose: plausible,
+//! converged, agreeing between the engines and robust,
+//! `presets/paper-calibrated.toml`, docs/fidelity.md) and `table1-fit` (the
+//! gains `reach calibrate` fitted to Table I alone, an implausible arm kept
+//! for comparison, `presets/table1-fit.toml`).
 
 use super::overrides::merge;
 use super::{Config, ConfigError};
 
 /// The names of the built-in presets, for `--preset`.
-pub const PRESETS: [&str; 2] = ["paper", "paper-calibrated"];
+pub const PRESETS: [&str; 3] = ["paper", "paper-calibrated", "table1-fit"];
 
 /// The calibrated preset's keys, merged over the paper preset.
 const PAPER_CALIBRATED_TOML: &str = include_str!("../../presets/paper-calibrated.toml");
+
+/// The Table I fit's keys, merged over the paper preset.
+const TABLE1_FIT_TOML: &str = include_str!("../../presets/table1-fit.toml");
 
 /// A preset as a TOML tree holding every key.
 ///
@@ -23,18 +29,28 @@ const PAPER_CALIBRATED_TOML: &str = include_str!("../../presets/paper-calibrated
 /// If a built-in preset is not valid TOML (a test checks that none is).
 pub fn preset_tree(name: &str) -> Result<toml::Value, ConfigError> {
     let mut tree = toml::Value::try_from(Config::paper()).expect("a Config always serialises");
-    match name {
-        "paper" => {}
-        "paper-calibrated" => {
-            let user: toml::Value = toml::from_str(PAPER_CALIBRATED_TOML)
-                .expect("the built-in preset presets/paper-calibrated.toml is valid TOML");
-            merge(&mut tree, user);
-        }
+    // The keys a printed configuration leaves out while they hold their
+    // defaults must still be in the tree, for `--set` and files to name them.
+    let defaults: toml::Value = toml::from_str(&format!(
+        "[sim]\nsampling = \"control\"\n[metrics]\nenergy = \"{}\"\n[plausibility]\n{}",
+        crate::sim::metrics::EnergyReading::default().name(),
+        toml::to_string(&super::PlausibilityConfig::default())
+            .expect("the plausibility defaults serialise")
+    ))
+    .expect("the defaults are valid TOML");
+    merge(&mut tree, defaults);
+    let text = match name {
+        "paper" => return Ok(tree),
+        "paper-calibrated" => PAPER_CALIBRATED_TOML,
+        "table1-fit" => TABLE1_FIT_TOML,
         other => {
             return Err(ConfigError::UnknownPreset {
                 name: other.to_string(),
             })
         }
-    }
+    };
+    let user: toml::Value = toml::from_str(text)
+        .unwrap_or_else(|e| panic!("the built-in preset {name} is not valid TOML: {e}"));
+    merge(&mut tree, user);
     Ok(tree)
 }

@@ -124,6 +124,23 @@ pub fn run_observed<O: Observer + ?Sized>(
     observed(config, controller, engine, observer, None)
 }
 
+/// [`run_observed`], abandoned at the end of the first cycle that crosses
+/// `limits` (as [`run_limited`]).
+///
+/// # Errors
+///
+/// As [`run`]; an abandoned run is not an error.
+pub fn run_observed_limited<O: Observer + ?Sized>(
+    config: &Config,
+    controller: ControllerKind,
+    engine: EngineKind,
+    observer: &mut O,
+    limits: Option<CycleLimits>,
+) -> Result<RunResult, RunError> {
+    config.validate()?;
+    observed(config, controller, engine, observer, limits)
+}
+
 /// [`run_observed`] on a validated configuration, with optional limits.
 fn observed<O: Observer + ?Sized>(
     config: &Config,
@@ -138,8 +155,8 @@ fn observed<O: Observer + ?Sized>(
     let mut ctrl = config.controller(controller);
     let mut metrics = MetricsRecorder::with_capacity(
         config.window_steps(),
-        timing.control_period,
-        timing.steps() / config.window_steps() + 1,
+        timing.sample_period(),
+        timing.samples() / config.window_steps() + 1,
     );
     if let Some(l) = limits {
         metrics = metrics.with_limits(l);

@@ -27,9 +27,11 @@ pub struct TableRow {
 }
 
 /// Table I from a PD run and a tacit run, at the configured times, beside the
-/// paper's values where the paper has the time.
+/// paper's values where the paper has the time, in the configuration's
+/// reading of the energy (`metrics.energy`).
 pub fn table1(config: &Config, pd: &RunResult, tacit: &RunResult) -> Vec<TableRow> {
-    let dt = config.sim.control_period;
+    let dt = config.sample_period();
+    let scale = config.metrics.energy.scale(1.0 / config.target.frequency);
     config
         .metrics
         .table_times
@@ -38,8 +40,8 @@ pub fn table1(config: &Config, pd: &RunResult, tacit: &RunResult) -> Vec<TableRo
             let paper = paper::table1_at(t);
             TableRow {
                 time_s: t,
-                pd_j: window_ending_at(&pd.cycles, t, dt).map(|c| c.energy_j),
-                tacit_j: window_ending_at(&tacit.cycles, t, dt).map(|c| c.energy_j),
+                pd_j: window_ending_at(&pd.cycles, t, dt).map(|c| scale * c.energy_j),
+                tacit_j: window_ending_at(&tacit.cycles, t, dt).map(|c| scale * c.energy_j),
                 paper_pd_j: paper.map(|r| r.1),
                 paper_tacit_j: paper.map(|r| r.2),
             }

@@ -35,6 +35,21 @@ pub fn format_ratio(v: Option<f64>) -> String {
     })
 }
 
+/// A relative change as printed: `+1.5 %`, `-` when missing or not finite.
+pub fn format_change(v: Option<f64>) -> String {
+    v.filter(|x| x.is_finite())
+        .map_or("-".to_string(), |x| format!("{:+.1} %", 100.0 * x))
+}
+
+/// A fraction as a percentage: `23.6 %`, `-` when not finite.
+pub fn format_percent(x: f64) -> String {
+    if x.is_finite() {
+        format!("{:.1} %", 100.0 * x)
+    } else {
+        "-".to_string()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -49,5 +64,9 @@ mod tests {
         assert_eq!(format_value(None, "m"), "-");
         assert_eq!(format_ratio(Some(1.0094)), "1.009");
         assert_eq!(format_ratio(Some(2e-4)), "2.00e-4");
+        assert_eq!(format_change(Some(0.015)), "+1.5 %");
+        assert_eq!(format_change(Some(f64::INFINITY)), "-");
+        assert_eq!(format_percent(0.236), "23.6 %");
+        assert_eq!(format_percent(f64::NAN), "-");
     }
 }

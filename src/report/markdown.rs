@@ -3,7 +3,9 @@
 
 use std::fmt::Write as _;
 
+use super::assessment_md::assessment_markdown;
 use super::claims_md;
+use crate::analysis::assess::Assessment;
 use crate::analysis::claims::{Claim, Verdict};
 use crate::config::Config;
 use crate::experiment::TableRow;
@@ -21,7 +23,12 @@ fn list(v: &[f64]) -> String {
 
 /// report.md: the setup, Table I beside the paper's, the claims and the
 /// figures (relative links to the PNGs beside it).
-pub fn report_markdown(config: &Config, rows: &[TableRow], claims: &[Claim]) -> String {
+pub fn report_markdown(
+    config: &Config,
+    rows: &[TableRow],
+    claims: &[Claim],
+    assessment: Option<&Assessment>,
+) -> String {
     let c = &config.controller;
     let mut s = String::new();
     s += "# Replication report: vertical reaching by tacit learning\n\n";
@@ -96,6 +103,12 @@ pub fn report_markdown(config: &Config, rows: &[TableRow], claims: &[Claim]) -> 
     s += "\n";
     for c in claims {
         let _ = writeln!(s, "- **{} ({})**: {}.", c.id, c.verdict, c.reason);
+    }
+
+    if let Some(a) = assessment {
+        s += "\n";
+        s += &assessment_markdown(a, 2);
+        s += "\nThe same as [assessment.md](assessment.md) and [assessment.json](assessment.json).\n";
     }
 
     s += "\n## Figures\n\n";

@@ -4,6 +4,7 @@
 //! [`crate::io::series`]; and `reach plot`'s single-run figures. Numbers are
 //! printed by [`mod@format`].
 
+pub mod assessment_md;
 pub mod claims_md;
 pub mod figures;
 pub mod format;
@@ -14,6 +15,7 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 use thiserror::Error;
 
+use crate::analysis::assess::Assessment;
 use crate::analysis::claims::{self, Claim};
 use crate::analysis::measures::RunMeasures;
 use crate::config::Config;
@@ -60,7 +62,8 @@ pub struct ReportFiles {
 /// Writes claims.json, claims.md, the figures and report.md into `dir`,
 /// from `dir/pd{suffix}.csv` and `dir/tacit{suffix}.csv` (as `reach replicate`
 /// leaves them: `suffix` is "" for ODE, "_rigid" for the rigid engine)
-/// and Table I's `rows`.
+/// and Table I's `rows`; with an `assessment`, also assessment.md and
+/// assessment.json, and its section in report.md.
 ///
 /// # Errors
 ///
@@ -71,12 +74,13 @@ pub fn write_replication(
     suffix: &str,
     config: &Config,
     rows: &[TableRow],
+    assessment: Option<&Assessment>,
 ) -> Result<ReportFiles, ReportError> {
     let pd = Series::read(&dir.join(format!("pd{suffix}.csv")))?;
     let tacit = Series::read(&dir.join(format!("tacit{suffix}.csv")))?;
     let period = 1.0 / config.target.frequency;
     let steps = config.window_steps();
-    let dt = config.sim.control_period;
+    let dt = config.sample_period();
     let pd_m = RunMeasures::new(&pd, steps, dt);
     let tacit_m = RunMeasures::new(&tacit, steps, dt);
     let claims = claims::evaluate(&pd_m, &tacit_m);
@@ -116,10 +120,20 @@ pub fn write_replication(
     ];
     files.extend(figures::write_energy_figure(&curves, dir)?);
 
+    if let Some(a) = assessment {
+        let mut json = serde_json::to_vec_pretty(a).expect("the assessment serialises");
+        json.push(b'\n');
+        let p = dir.join("assessment.json");
+        write_atomic(&p, &json)?;
+        files.push(p);
+        let p = dir.join("assessment.md");
+        write_atomic(&p, assessment_md::assessment_markdown(a, 1).as_bytes())?;
+        files.push(p);
+    }
     let p = dir.join("report.md");
     write_atomic(
         &p,
-        markdown::report_markdown(config, rows, &claims).as_bytes(),
+        markdown::report_markdown(config, rows, &claims, assessment).as_bytes(),
     )?;
     files.push(p);
     Ok(ReportFiles { claims, files })
@@ -179,7 +193,7 @@ mod tests {
             results.push(experiment::run(&config, kind, EngineKind::Ode, Some(&csv)).unwrap());
         }
         let rows = experiment::table1(&config, &results[0], &results[1]);
-        let rep = write_replication(dir.path(), "", &config, &rows).unwrap();
+        let rep = write_replication(dir.path(), "", &config, &rows, None).unwrap();
         assert_eq!(rep.claims.len(), 7);
         // The window ending at 10 s is past the run: C6 is not measured.
         assert_eq!(rep.claims[5].verdict, Verdict::NotMeasured);

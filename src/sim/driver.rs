@@ -1,8 +1,11 @@
 //! The fixed-step driver: at every control step it reads the joint state,
 //! asks the controller for torques, hands the sample to an observer, and holds
 //! the torques over the physics sub-steps of the control period (zero-order
-//! hold, as MatODE does). Generic over the engine, the controller and the task.
+//! hold, as MatODE does). With [`Sampling::Physics`] the observer also sees
+//! the state after every sub-step, with the torque held. Generic over the
+//! engine, the controller and the task.
 
+use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use super::control::{Controller, Observation};
@@ -10,6 +13,27 @@ use super::engine::{Engine, EngineError};
 use super::kinematics::Kinematics;
 use super::param::{check_range, ParameterError};
 use super::target::Target;
+
+/// Where the observer (the metrics, the time series) samples the run.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Sampling {
+    /// Once per control period (the state the controller sees), as MatODE
+    /// logs; the energy integral is then a rectangle rule on the control
+    /// grid.
+    #[default]
+    Control,
+    /// After every physics step, with the torque held: the energy integral
+    /// is as fine as the physics. The same as `Control` with one sub-step.
+    Physics,
+}
+
+impl Sampling {
+    /// Whether this is the default (then it is not printed).
+    pub fn is_default(&self) -> bool {
+        *self == Sampling::default()
+    }
+}
 
 /// The time grid of a run.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -21,6 +45,8 @@ pub struct Timing {
     /// Physics steps per control period; the physics step is
     /// `control_period / substeps`.
     pub substeps: u32,
+    /// Where the observer samples.
+    pub sampling: Sampling,
 }
 
 impl Timing {
@@ -94,9 +120,32 @@ impl Timing {
     pub fn physics_step(&self) -> f64 {
         self.control_period / f64::from(self.substeps)
     }
+
+    /// Samples the observer sees per control period.
+    pub fn samples_per_period(&self) -> usize {
+        match self.sampling {
+            Sampling::Control => 1,
+            Sampling::Physics => self.substeps as usize,
+        }
+    }
+
+    /// The time between two samples (s).
+    pub fn sample_period(&self) -> f64 {
+        match self.sampling {
+            Sampling::Control => self.control_period,
+            Sampling::Physics => self.physics_step(),
+        }
+    }
+
+    /// Number of samples the observer sees.
+    pub fn samples(&self) -> usize {
+        self.steps() * self.samples_per_period()
+    }
 }
 
-/// One control step: the state at t_k and the torque applied over [t_k, t_k + dt).
+/// One sample: the state at t_k and the torque applied over [t_k, t_k + dt)
+/// (with [`Sampling::Physics`], k counts physics steps and the torque is the
+/// one held since the period began).
 #[derive(Debug, Clone, Copy)]
 pub struct Sample<'a> {
     /// Control step index k.
@@ -273,7 +322,12 @@ fn describe_out_of_range(name: &str, v: &[f64], limit: f64) -> Option<String> {
 ///     neutral: arm.initial_angles().to_vec(),
 /// };
 /// let mut pd = TacitController::pd(gains);
-/// let timing = Timing { duration: 4.0, control_period: 0.001, substeps: 1 };
+/// let timing = Timing {
+///     duration: 4.0,
+///     control_period: 0.001,
+///     substeps: 1,
+///     sampling: Default::default(),
+/// };
 /// timing.validate()?;
 /// // Per-cycle metrics over 2-s windows (2000 steps of 1 ms).
 /// let mut metrics = MetricsRecorder::new(2000, timing.control_period);
@@ -351,7 +405,7 @@ where
             return Err(DriverError::Diverged { step: k, t, what });
         }
         let sample = Sample {
-            step: k,
+            step: k * timing.samples_per_period(),
             t,
             fingertip: pose.fingertip(),
             target: obs.target,
@@ -362,7 +416,41 @@ where
         observer
             .observe(&sample)
             .map_err(|source| DriverError::Observer { step: k, t, source })?;
-        for _ in 0..timing.substeps {
+        for j in 0..timing.substeps {
+            if j > 0 && timing.sampling == Sampling::Physics {
+                // The state inside the period, under the held torque.
+                let per = timing.substeps as usize;
+                let i = k * per + j as usize;
+                let ts = i as f64 * h;
+                engine.angles(&mut theta);
+                engine.rates(&mut omega);
+                if let Some(what) = first_out_of_range("theta", &theta, f64::MAX)
+                    .or_else(|| first_out_of_range("omega", &omega, MAX_JOINT_RATE))
+                {
+                    return Err(DriverError::Diverged {
+                        step: k,
+                        t: ts,
+                        what,
+                    });
+                }
+                engine.pose(kin, &theta, &mut pose);
+                let sample = Sample {
+                    step: i,
+                    t: ts,
+                    fingertip: pose.fingertip(),
+                    target: target.position(ts),
+                    theta: &theta,
+                    omega: &omega,
+                    tau: &tau,
+                };
+                observer
+                    .observe(&sample)
+                    .map_err(|source| DriverError::Observer {
+                        step: k,
+                        t: ts,
+                        source,
+                    })?;
+            }
             engine
                 .step(&tau, h)
                 .map_err(|source| DriverError::Engine { step: k, t, source })?;

@@ -5,15 +5,60 @@
 //! series (`crate::analysis`) replay it through the same [`MetricsRecorder`],
 //! so that a cycle's numbers are the same bits wherever they are reported.
 //!
-//! Everything is sampled on the control grid: the power of a control period is
-//! the held torque times the joint rate at its start (a rectangle rule). With
-//! one physics step per control period (the paper's 1 ms) that is the step's
-//! own rate; with several sub-steps the rate inside the period is not seen, so
-//! the energy integral is only as fine as the control period.
+//! Everything is sampled where the driver samples (`sim.sampling`): by
+//! default on the control grid, where the power of a control period is the
+//! held torque times the joint rate at its start (a rectangle rule). With one
+//! physics step per control period (the paper's 1 ms) that is the step's own
+//! rate; with several sub-steps the rate inside the period is not seen, so
+//! the energy integral is only as fine as the control period, unless the
+//! run samples every physics step (`sampling = "physics"`).
 
 use serde::{Deserialize, Serialize};
 
 use super::driver::{Observer, ObserverError, Sample};
+
+/// How a Table I cell's energy is read from a 2-s window (docs/fidelity.md): the
+/// key `metrics.energy`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum EnergyReading {
+    /// E = 2 pi sum_i integral |tau_i thetadot_i| dt over the window (our
+    /// default reading of the paper's "2 pi tau thetadot").
+    #[default]
+    #[serde(rename = "2pi-integral")]
+    TwoPiIntegral,
+    /// 2 pi times the mean power over the window: pi times the integral.
+    #[serde(rename = "2pi-mean-power")]
+    TwoPiMeanPower,
+}
+
+impl EnergyReading {
+    /// Both readings, the default first.
+    pub const ALL: [EnergyReading; 2] =
+        [EnergyReading::TwoPiIntegral, EnergyReading::TwoPiMeanPower];
+
+    /// The factor on the default E (2 pi integral) for a window of
+    /// `window_s` seconds (the mean power is the integral over the window's
+    /// length: 0.5 for the paper's 2-s cycle).
+    pub fn scale(self, window_s: f64) -> f64 {
+        match self {
+            EnergyReading::TwoPiIntegral => 1.0,
+            EnergyReading::TwoPiMeanPower => 1.0 / window_s,
+        }
+    }
+
+    /// Whether this is the default reading (then it is not printed).
+    pub fn is_default(&self) -> bool {
+        *self == EnergyReading::default()
+    }
+
+    /// The reading's short name.
+    pub fn name(self) -> &'static str {
+        match self {
+            EnergyReading::TwoPiIntegral => "2pi-integral",
+            EnergyReading::TwoPiMeanPower => "2pi-mean-power",
+        }
+    }
+}
 
 /// The measures of one window [t_start, t_end).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -29,7 +29,7 @@
 //! depends only on the seed, the budget and the base configuration.
 
 pub mod objective;
-mod optimiser;
+pub(crate) mod optimiser;
 pub mod space;
 
 use std::collections::BTreeMap;

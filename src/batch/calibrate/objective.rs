@@ -103,7 +103,7 @@ pub fn measure(
             if let Some(a) = &r.abandoned {
                 return failed(a.to_string(), true);
             }
-            let dt = config.sim.control_period;
+            let dt = config.sample_period();
             let cell = |t: f64| window_ending_at(&r.cycles, t, dt);
             ObjectiveInputs {
                 e: paper::TABLE1

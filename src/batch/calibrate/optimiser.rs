@@ -3,7 +3,7 @@
 
 /// Nelder-Mead minimisation of `f` from `x0` with initial steps `step`, for
 /// at most `evals` evaluations of `f`. Returns the best point and value.
-pub(super) fn nelder_mead(
+pub(crate) fn nelder_mead(
     f: &mut dyn FnMut(&[f64]) -> f64,
     x0: &[f64],
     f0: f64,

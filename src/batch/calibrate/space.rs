@@ -25,13 +25,13 @@ pub const STEPS: [f64; 5] = [0.00025, 0.0005, 0.001, 0.002, 0.004];
 
 /// One searched parameter, bounded in its logarithm.
 #[derive(Debug, Clone)]
-pub(super) struct Param {
-    pub(super) name: String,
-    pub(super) lo: f64,
-    pub(super) hi: f64,
+pub(crate) struct Param {
+    pub(crate) name: String,
+    pub(crate) lo: f64,
+    pub(crate) hi: f64,
 }
 
-pub(super) fn params(space: Space, joints: usize) -> Vec<Param> {
+pub(crate) fn params(space: Space, joints: usize) -> Vec<Param> {
     let p = |name: String, lo: f64, hi: f64| Param {
         name,
         lo: lo.ln(),
@@ -60,7 +60,7 @@ pub(super) fn params(space: Space, joints: usize) -> Vec<Param> {
 }
 
 /// The base configuration's own point (clamped to the bounds).
-pub(super) fn base_point(base: &Config, ps: &[Param]) -> Vec<f64> {
+pub(crate) fn base_point(base: &Config, ps: &[Param]) -> Vec<f64> {
     ps.iter()
         .map(|p| {
             let c = &base.controller;
@@ -86,7 +86,7 @@ pub(super) fn base_point(base: &Config, ps: &[Param]) -> Vec<f64> {
 
 /// The configuration at point `x` (logarithms): values rounded to 6
 /// significant digits, the control period snapped to [`STEPS`].
-pub(super) fn config_at(base: &Config, ps: &[Param], x: &[f64], integral: IntegralMode) -> Config {
+pub(crate) fn config_at(base: &Config, ps: &[Param], x: &[f64], integral: IntegralMode) -> Config {
     let mut c = base.clone();
     c.controller.integral = integral;
     for (p, &xi) in ps.iter().zip(x) {

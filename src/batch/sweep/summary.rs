@@ -91,7 +91,7 @@ pub(super) fn write_summary(
                 failed += 1;
             }
             let dt = toml::from_str::<Config>(&rec.config)
-                .map(|c| c.sim.control_period)
+                .map(|c| c.sample_period())
                 .map_err(|e| {
                     SweepError::Records(format!("record {}: malformed configuration: {e}", r.id))
                 })?;

@@ -37,8 +37,9 @@ pub struct Cli {
 #[derive(Args, Clone)]
 pub struct ConfigArgs {
     /// The built-in configuration to start from: `paper` (docs/model.md's
-    /// readings and preliminary gains) or `paper-calibrated` (the gains
-    /// `reach calibrate` found).
+    /// readings and preliminary gains), `paper-calibrated` (the fidelity
+    /// study's chosen point) or `table1-fit` (the Table I fit of `reach
+    /// calibrate`, an implausible arm kept for comparison).
     #[arg(long, value_name = "NAME", default_value = "paper",
           value_parser = clap::builder::PossibleValuesParser::new(tacit_reach::config::PRESETS))]
     pub preset: String,
@@ -86,6 +87,110 @@ pub enum Command {
     /// Search k, A, B, C for the best match to the paper's Table I and its
     /// tacit/PD vertical displacement ratio, under each reading of docs/model.md section 2.
     Calibrate(CalibrateArgs),
+    /// Assess a configuration: range of motion and tracking, the feedback
+    /// share per cycle, Table I and the claims with the step halved and
+    /// doubled, on the other engine, and with every gain moved +-10 %.
+    #[command(
+        long_about = "Runs PD and tacit learning of the configuration and judges whether its \
+                  result can be trusted (docs/fidelity.md): range of motion against the human \
+                  ranges of [plausibility], each controller's RMS tracking error per cycle, \
+                  tacit learning's feedback share per cycle, Table I and the claims with the \
+                  physics step halved and the time grid halved and doubled (convergence), on \
+                  the other engine and under `reach xval` (agreement), and with each gain moved \
+                  by -10 % and +10 % one at a time (robustness). Prints the assessment as \
+                  markdown; --out writes assessment.md and assessment.json."
+    )]
+    Assess(AssessArgs),
+    /// The fidelity study: search gains, control periods and readings with
+    /// every claim in view, confirm on ODE, test out of sample, and map which
+    /// claims hold together (docs/fidelity.md).
+    Fidelity(FidelityArgs),
+}
+
+#[derive(Args)]
+pub struct FidelityArgs {
+    #[command(flatten)]
+    pub cfg: ConfigArgs,
+    /// Output folder.
+    #[arg(long, value_name = "DIR", default_value = "results/fidelity")]
+    pub out: PathBuf,
+    /// The engine of the search.
+    #[arg(long, value_enum, default_value = "rigid")]
+    pub engine: EngineArg,
+    /// The engine every reported point is confirmed on.
+    #[arg(long, value_enum, default_value = "ode")]
+    pub confirm: EngineArg,
+    /// Random points per regime (10 regimes; each point costs 3 runs).
+    #[arg(long, value_name = "N", default_value_t = 300,
+          value_parser = clap::value_parser!(u32).range(0..=100_000))]
+    pub points: u32,
+    /// Nelder-Mead evaluations per regime and reading, shared gains (2 runs each).
+    #[arg(long, value_name = "N", default_value_t = 80,
+          value_parser = clap::value_parser!(u32).range(0..=100_000))]
+    pub local_evals: u32,
+    /// Nelder-Mead evaluations per regime and reading, per-joint gains.
+    #[arg(long, value_name = "N", default_value_t = 160,
+          value_parser = clap::value_parser!(u32).range(0..=100_000))]
+    pub local_evals_per_joint: u32,
+    /// Nelder-Mead evaluations per out-of-sample fit (16 fits).
+    #[arg(long, value_name = "N", default_value_t = 60,
+          value_parser = clap::value_parser!(u32).range(0..=100_000))]
+    pub fold_evals: u32,
+    /// Points assessed in full on the confirmation engine.
+    #[arg(long, value_name = "N", default_value_t = 16,
+          value_parser = clap::value_parser!(u32).range(1..=40))]
+    pub shortlist: u32,
+    /// Seed of the random phase.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Worker threads (default: the number of CPUs).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    pub jobs: Option<u16>,
+    /// No progress output.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+#[derive(Args)]
+pub struct AssessArgs {
+    #[command(flatten)]
+    pub cfg: ConfigArgs,
+    /// The engine of the base runs (default: the configuration's sim.engine);
+    /// the agreement check runs the other.
+    #[arg(long, value_enum)]
+    pub engine: Option<EngineArg>,
+    /// How Table I's cells read the energy.
+    #[arg(long, value_enum, default_value = "2pi-integral")]
+    pub reading: ReadingArg,
+    /// Simulated time (s), overriding sim.duration.
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub duration: Option<f64>,
+    /// Worker threads (default: the number of CPUs).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    pub jobs: Option<u16>,
+    /// Also write DIR/assessment.md and DIR/assessment.json.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}
+
+/// `--reading` of `reach assess`.
+#[derive(Clone, Copy, ValueEnum)]
+pub enum ReadingArg {
+    /// E = 2 pi times the integral of |tau thetadot| over the window.
+    #[value(name = "2pi-integral")]
+    TwoPiIntegral,
+    /// 2 pi times the mean power over the window (pi times the integral).
+    #[value(name = "2pi-mean-power")]
+    TwoPiMeanPower,
+}
+
+impl From<ReadingArg> for tacit_reach::analysis::evaluation::EnergyReading {
+    fn from(r: ReadingArg) -> Self {
+        match r {
+            ReadingArg::TwoPiIntegral => Self::TwoPiIntegral,
+            ReadingArg::TwoPiMeanPower => Self::TwoPiMeanPower,
+        }
+    }
 }
 
 #[derive(Args)]
@@ -119,7 +224,8 @@ pub struct ReplicateArgs {
     /// Output folder for pd.csv, tacit.csv, table1.csv and summary.json (ODE),
     /// pd_rigid.csv, tacit_rigid.csv, table1_rigid.csv and summary_rigid.json
     /// (the rigid engine), and claims.json, claims.md, the figures (PNG and
-    /// SVG) and report.md (from the ODE runs when ODE ran).
+    /// SVG), report.md, assessment.md and assessment.json (from the ODE runs
+    /// when ODE ran).
     #[arg(long, value_name = "DIR", default_value = "results")]
     pub out: PathBuf,
     /// The physics engine, or both (default: the configuration's sim.engine).
@@ -128,6 +234,11 @@ pub struct ReplicateArgs {
     /// The rigid engine's integrator, overriding sim.integrator.
     #[arg(long, value_enum)]
     pub integrator: Option<IntegratorArg>,
+    /// Skip the assessment (`reach assess`: range of motion, convergence,
+    /// engine agreement, robustness, feedback share), which otherwise
+    /// follows the simulations into report.md and summary.json.
+    #[arg(long)]
+    pub no_assess: bool,
 }
 
 #[derive(Args)]

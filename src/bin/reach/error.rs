@@ -8,6 +8,7 @@ use std::fmt;
 
 use tacit_reach::analysis::xval::XvalError;
 use tacit_reach::batch::calibrate::CalibrateError;
+use tacit_reach::batch::fidelity::{FidelityError, WriteError};
 use tacit_reach::batch::sweep::SweepError;
 use tacit_reach::config::ConfigError;
 use tacit_reach::experiment::RunError;
@@ -147,6 +148,24 @@ impl From<CalibrateError> for CliError {
         match e {
             CalibrateError::Invalid(_) => CliError::Input(e.into()),
             CalibrateError::Pool(_) => CliError::Failure(e.into()),
+        }
+    }
+}
+
+impl From<FidelityError> for CliError {
+    fn from(e: FidelityError) -> CliError {
+        match e {
+            FidelityError::Invalid(_) => CliError::Input(e.into()),
+            FidelityError::Pool(_) => CliError::Failure(e.into()),
+        }
+    }
+}
+
+impl From<WriteError> for CliError {
+    fn from(e: WriteError) -> CliError {
+        match e {
+            WriteError::Output(e) => e.into(),
+            WriteError::Figure(e) => e.into(),
         }
     }
 }

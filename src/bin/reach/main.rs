@@ -25,6 +25,8 @@ fn main() -> ExitCode {
         Command::Sweep(args) => cmd::sweep::main(args, &mut session),
         Command::Merge(args) => cmd::merge::main(args),
         Command::Calibrate(args) => cmd::calibrate::main(args, &mut session),
+        Command::Assess(args) => cmd::assess::main(args, &mut session),
+        Command::Fidelity(args) => cmd::fidelity::main(args, &mut session),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -10,6 +10,7 @@
 //! file is written atomically ([`crate::io::write_atomic`]).
 
 pub mod colormap;
+mod compatibility;
 mod energy;
 pub mod font;
 mod panel;
@@ -24,10 +25,12 @@ use plotters::prelude::*;
 use thiserror::Error;
 
 pub use colormap::Colormap;
+pub use compatibility::CompatibilityPoint;
 pub use energy::EnergyCurve;
 pub use font::{init_font, FONT_PATHS};
 
 use crate::io::{write_atomic, OutputError, Series};
+use compatibility::CompatibilityFigure;
 use energy::EnergyFigure;
 use panel::{check_runs, Area};
 use path::PathFigure;
@@ -257,6 +260,20 @@ pub fn write_energy_figure(
     dir: &Path,
 ) -> Result<Vec<PathBuf>, FigureError> {
     save(&EnergyFigure { curves }, &dir.join(ENERGY_FIGURE))
+}
+
+/// Draws the fidelity study's compatibility figure as `base.png` and
+/// `base.svg`. Returns the files written.
+///
+/// # Errors
+///
+/// No font, or a file that cannot be written.
+pub fn write_compatibility_figure(
+    points: &[CompatibilityPoint],
+    chosen: Option<CompatibilityPoint>,
+    base: &Path,
+) -> Result<Vec<PathBuf>, FigureError> {
+    save(&CompatibilityFigure { points, chosen }, base)
 }
 
 #[cfg(test)]

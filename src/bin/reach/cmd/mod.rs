@@ -1,8 +1,10 @@
 //! One module per subcommand, and what they share: loading the
 //! configuration, preparing output folders, the worker count.
 
+pub mod assess;
 pub mod calibrate;
 pub mod config;
+pub mod fidelity;
 pub mod merge;
 pub mod plot;
 pub mod replicate;

@@ -20,14 +20,23 @@ pub fn main(args: ReplicateArgs, session: &mut Session) -> Result<(), CliError> 
         None => vec![config.sim.engine],
         Some(choice) => choice.kinds().to_vec(),
     };
-    let rep = replication::replicate(&config, &engines, &args.out, &mut |kind, engine| {
-        eprintln!(
-            "running {} on {} ({} s)...",
-            kind.name(),
-            text::engine_label(engine, &config),
-            config.sim.duration
-        );
-    })?;
+    if !args.no_assess {
+        eprintln!("the assessment runs after the simulations (--no-assess skips it)");
+    }
+    let rep = replication::replicate(
+        &config,
+        &engines,
+        &args.out,
+        !args.no_assess,
+        &mut |kind, engine| {
+            eprintln!(
+                "running {} on {} ({} s)...",
+                kind.name(),
+                text::engine_label(engine, &config),
+                config.sim.duration
+            );
+        },
+    )?;
     for e in &rep.engines {
         match e.engine {
             EngineKind::Ode => {
@@ -48,6 +57,22 @@ pub fn main(args: ReplicateArgs, session: &mut Session) -> Result<(), CliError> 
     }
     for c in &rep.claims {
         println!("{}: {} ({})", c.id, c.verdict, c.reason);
+    }
+    if let Some(a) = &rep.assessment {
+        let yes = |b: bool| if b { "yes" } else { "no" };
+        println!(
+            "assessment on {}: plausible {}, converged {}, engines agree {}, robust {}; \
+             Table I RMS residual {:.1} %; tacit feedback share in the last cycle {}",
+            a.engine,
+            yes(a.plausible),
+            yes(a.converged),
+            yes(a.agrees),
+            yes(a.robust),
+            100.0 * a.table_rms,
+            a.base
+                .settled_share()
+                .map_or("-".into(), |s| format!("{:.1} %", 100.0 * s))
+        );
     }
     println!("wrote {}", args.out.display());
     Ok(())

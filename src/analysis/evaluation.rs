@@ -1,0 +1,371 @@
+//! One configuration evaluated as the fidelity study sees it: a PD run and a
+//! tacit run recorded, measured and judged together ([`evaluate`]), giving
+//! Table I, the claims' verdicts and margins, C5's three readings, the range
+//! of motion and tracking against [`crate::config::PlausibilityConfig`],
+//! and tacit learning's feedback share per cycle. [`record`] and [`judge`]
+//! are the two halves, so that one PD run serves several tacit runs.
+
+use serde::Serialize;
+
+use super::claims::{evaluate as evaluate_claims, Verdict};
+use super::margins::{margins, Margins};
+use super::measures::RunMeasures;
+use super::motion::{feedback_share, joint_ranges, shoulder_torque, JointRange, ShoulderTorque};
+use crate::config::Config;
+use crate::experiment::{self, run_observed_limited, RunError, RunResult, TableRow};
+use crate::io::Series;
+use crate::paper;
+use crate::sim::control::ControllerKind;
+use crate::sim::engine::EngineKind;
+use crate::sim::metrics::CycleLimits;
+pub use crate::sim::metrics::EnergyReading;
+
+/// One run, recorded and measured (the series itself is not kept).
+#[derive(Debug, Clone, Serialize)]
+pub struct RunRecord {
+    /// The run's per-cycle metrics.
+    pub result: RunResult,
+    /// Its claim measures.
+    pub measures: RunMeasures,
+    /// Each joint's range over the run.
+    pub ranges: Vec<JointRange>,
+    /// The last cycle's shoulder torque readings.
+    pub shoulder: Option<ShoulderTorque>,
+    /// The feedback share per cycle (1 for PD).
+    pub feedback_share: Vec<f64>,
+}
+
+/// Runs `config` with `kind` on `engine` and measures it; with `limits`, a
+/// run that crosses them is abandoned (its record then has
+/// `result.abandoned` set and the cycles up to there).
+///
+/// # Errors
+///
+/// As [`experiment::run`].
+pub fn record(
+    config: &Config,
+    kind: ControllerKind,
+    engine: EngineKind,
+    limits: Option<CycleLimits>,
+) -> Result<RunRecord, RunError> {
+    let joints = config.arm.segments.len();
+    let mut s = Series::with_capacity(joints, config.timing().samples());
+    let result = run_observed_limited(config, kind, engine, &mut s, limits)?;
+    let steps = config.window_steps();
+    Ok(RunRecord {
+        measures: RunMeasures::new(&s, steps, config.sample_period()),
+        ranges: joint_ranges(&s),
+        shoulder: shoulder_torque(&s, steps),
+        feedback_share: feedback_share(&s, config, steps),
+        result,
+    })
+}
+
+/// One joint's range of motion against its allowed range.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct JointCheck {
+    /// shoulder, elbow, wrist (or joint N).
+    pub joint: String,
+    /// The allowed range (deg), when the configuration has one for this arm.
+    pub allowed_deg: Option<[f64; 2]>,
+    /// PD's range over the run.
+    pub pd: JointRange,
+    /// Tacit learning's range over the run.
+    pub tacit: JointRange,
+    /// How far (deg) either run goes beyond the allowed range (0 within).
+    pub excess_deg: f64,
+}
+
+/// Range of motion and tracking against the configuration's
+/// `[plausibility]`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Plausibility {
+    /// Each joint.
+    pub joints: Vec<JointCheck>,
+    /// PD's last-cycle RMS tracking error (m).
+    pub pd_last_rms_m: Option<f64>,
+    /// Tacit's last-cycle RMS tracking error (m).
+    pub tacit_last_rms_m: Option<f64>,
+    /// The target's peak-to-peak vertical excursion (m).
+    pub excursion_m: f64,
+    /// The largest RMS error allowed (m).
+    pub max_rms_m: f64,
+    /// Whether every joint stays within its range.
+    pub within_range: bool,
+    /// Whether both last-cycle errors are within `max_rms_m`.
+    pub tracks: bool,
+    /// Both.
+    pub plausible: bool,
+    /// The smallest distance (deg) of any joint of either run from the end
+    /// of its allowed range (negative when beyond it; infinite when no
+    /// range is judged).
+    pub range_margin_deg: f64,
+    /// A continuous measure of the violation (0 when plausible): the range
+    /// excess in units of 90 deg plus the tracking excess in units of the
+    /// allowed error; what a search is steered back with.
+    pub violation: f64,
+}
+
+/// C5's torque amplitude as tacit / PD in each reading.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ShoulderRatios {
+    /// Peak-to-peak (the verdict's reading).
+    pub p2p: Option<f64>,
+    /// RMS.
+    pub rms: Option<f64>,
+    /// Peak |tau1|.
+    pub peak_abs: Option<f64>,
+}
+
+/// A PD run and a tacit run of one configuration, judged together.
+#[derive(Debug, Clone, Serialize)]
+pub struct Evaluation {
+    /// Table I at the configured times, in the configuration's reading.
+    pub table: Vec<TableRow>,
+    /// The configuration's reading of the energy (that of `table`).
+    pub energy: EnergyReading,
+    /// The length of a Table I window, the task period (s).
+    pub window_s: f64,
+    /// C1-C7's verdicts.
+    pub verdicts: Vec<Verdict>,
+    /// C1-C7's margins.
+    pub margins: Margins,
+    /// C5 in its three readings.
+    pub shoulder: ShoulderRatios,
+    /// Tacit over PD last-cycle vertical displacement (C7).
+    pub displacement_ratio: Option<f64>,
+    /// Range of motion and tracking.
+    pub plausibility: Plausibility,
+    /// Tacit learning's feedback share per cycle.
+    pub feedback_share: Vec<f64>,
+    /// The end (s) of each of tacit learning's complete cycles.
+    pub cycle_end_s: Vec<f64>,
+    /// PD's RMS tracking error per cycle (m).
+    pub pd_rms_m: Vec<f64>,
+    /// Tacit's RMS tracking error per cycle (m).
+    pub tacit_rms_m: Vec<f64>,
+    /// Whether either run was abandoned at its limits.
+    pub abandoned: bool,
+}
+
+impl Evaluation {
+    /// The relative residuals (model - paper) / paper of Table I's 14 cells
+    /// (PD's column, then tacit's) under `reading`; `None` for a cell the
+    /// runs did not reach.
+    pub fn residuals(&self, reading: EnergyReading) -> Vec<Option<f64>> {
+        let value = |t: f64, pd: bool| {
+            self.table
+                .iter()
+                .find(|r| (r.time_s - t).abs() < 1e-9)
+                .and_then(|r| if pd { r.pd_j } else { r.tacit_j })
+        };
+        [true, false]
+            .iter()
+            .flat_map(|&pd| {
+                paper::TABLE1.iter().map(move |row| {
+                    let p = if pd { row.1 } else { row.2 };
+                    let w = self.window_s;
+                    let v = value(row.0, pd).map(|v| v / self.energy.scale(w) * reading.scale(w));
+                    v.map(|v| (v - p) / p)
+                })
+            })
+            .collect()
+    }
+
+    /// The RMS of Table I's residuals (infinite when a cell is missing).
+    pub fn table_rms(&self, reading: EnergyReading) -> f64 {
+        rms(&self.residuals(reading))
+    }
+
+    /// The feedback share of tacit learning's last complete cycle.
+    pub fn settled_share(&self) -> Option<f64> {
+        self.feedback_share.last().copied()
+    }
+}
+
+/// The RMS of `r` (infinite when one is missing or not finite).
+pub fn rms(r: &[Option<f64>]) -> f64 {
+    if r.is_empty() || !r.iter().all(|x| x.is_some_and(f64::is_finite)) {
+        return f64::INFINITY;
+    }
+    (r.iter().map(|x| x.unwrap().powi(2)).sum::<f64>() / r.len() as f64).sqrt()
+}
+
+fn ratio(a: Option<f64>, b: Option<f64>) -> Option<f64> {
+    match (a, b) {
+        (Some(a), Some(b)) if b != 0.0 => Some(a / b),
+        _ => None,
+    }
+}
+
+/// Judges a PD record and a tacit record of `config` together.
+pub fn judge(config: &Config, pd: &RunRecord, tacit: &RunRecord) -> Evaluation {
+    const NAMES: [&str; 3] = ["shoulder", "elbow", "wrist"];
+    let p = &config.plausibility;
+    let n = config.arm.segments.len();
+    let allowed = p.ranges_for(n);
+    let joints: Vec<JointCheck> = (0..n)
+        .map(|i| {
+            let (pr, tr) = (pd.ranges.get(i), tacit.ranges.get(i));
+            let nan = JointRange {
+                lo_deg: f64::NAN,
+                hi_deg: f64::NAN,
+            };
+            let (pr, tr) = (pr.copied().unwrap_or(nan), tr.copied().unwrap_or(nan));
+            let a = allowed.map(|r| r[i]);
+            let excess = a.map_or(0.0, |[lo, hi]| {
+                [pr, tr]
+                    .iter()
+                    .map(|r| (lo - r.lo_deg).max(r.hi_deg - hi).max(0.0))
+                    .fold(0.0, f64::max)
+            });
+            JointCheck {
+                joint: NAMES
+                    .get(i)
+                    .map_or(format!("joint {}", i + 1), |s| s.to_string()),
+                allowed_deg: a,
+                pd: pr,
+                tacit: tr,
+                excess_deg: excess,
+            }
+        })
+        .collect();
+    let last_rms = |r: &RunRecord| r.measures.last_cycle().map(|c| c.rms_error_m);
+    let (pd_rms, tacit_rms) = (last_rms(pd), last_rms(tacit));
+    let excursion = 2.0 * config.target.amplitude;
+    let max_rms = p.max_rms_error_fraction * excursion;
+    let abandoned = pd.result.abandoned.is_some() || tacit.result.abandoned.is_some();
+    let excess: f64 = joints.iter().map(|j| j.excess_deg).sum();
+    let range_margin_deg = joints
+        .iter()
+        .filter_map(|j| {
+            let [lo, hi] = j.allowed_deg?;
+            Some(
+                [j.pd, j.tacit]
+                    .iter()
+                    .map(|r| (r.lo_deg - lo).min(hi - r.hi_deg))
+                    .fold(f64::INFINITY, f64::min),
+            )
+        })
+        .fold(f64::INFINITY, f64::min);
+    let within_range =
+        !abandoned && excess == 0.0 && joints.iter().all(|j| j.pd.lo_deg.is_finite());
+    let track_excess = [pd_rms, tacit_rms]
+        .iter()
+        .map(|e| e.map_or(1.0, |e| ((e - max_rms) / max_rms).max(0.0)))
+        .sum::<f64>();
+    let tracks = !abandoned && track_excess == 0.0;
+    let violation = if within_range && tracks {
+        0.0
+    } else {
+        (excess / 90.0 + track_excess).max(f64::MIN_POSITIVE)
+    };
+    let claims = evaluate_claims(&pd.measures, &tacit.measures);
+    let sh = |f: fn(&ShoulderTorque) -> f64| {
+        ratio(tacit.shoulder.as_ref().map(f), pd.shoulder.as_ref().map(f))
+    };
+    Evaluation {
+        table: experiment::table1(config, &pd.result, &tacit.result),
+        energy: config.metrics.energy,
+        window_s: 1.0 / config.target.frequency,
+        verdicts: claims.iter().map(|c| c.verdict).collect(),
+        margins: margins(&pd.measures, &tacit.measures),
+        shoulder: ShoulderRatios {
+            p2p: sh(|s| s.p2p_nm),
+            rms: sh(|s| s.rms_nm),
+            peak_abs: sh(|s| s.peak_abs_nm),
+        },
+        displacement_ratio: ratio(
+            tacit
+                .measures
+                .last_cycle()
+                .map(|c| c.vertical_displacement_m),
+            pd.measures.last_cycle().map(|c| c.vertical_displacement_m),
+        ),
+        plausibility: Plausibility {
+            joints,
+            pd_last_rms_m: pd_rms,
+            tacit_last_rms_m: tacit_rms,
+            excursion_m: excursion,
+            max_rms_m: max_rms,
+            within_range,
+            range_margin_deg,
+            tracks,
+            plausible: within_range && tracks,
+            violation,
+        },
+        feedback_share: tacit.feedback_share.clone(),
+        cycle_end_s: tacit.measures.cycles.iter().map(|c| c.t_end).collect(),
+        pd_rms_m: pd.measures.cycles.iter().map(|c| c.rms_error_m).collect(),
+        tacit_rms_m: tacit
+            .measures
+            .cycles
+            .iter()
+            .map(|c| c.rms_error_m)
+            .collect(),
+        abandoned,
+    }
+}
+
+/// Runs PD and tacit learning of `config` on `engine` and judges them.
+///
+/// # Errors
+///
+/// As [`experiment::run`].
+pub fn evaluate(config: &Config, engine: EngineKind) -> Result<Evaluation, RunError> {
+    let pd = record(config, ControllerKind::Pd, engine, None)?;
+    let tacit = record(config, ControllerKind::Tacit, engine, None)?;
+    Ok(judge(config, &pd, &tacit))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_paper_preset_evaluated() {
+        let mut config = Config::paper();
+        config.sim.duration = 12.0;
+        let e = evaluate(&config, EngineKind::Rigid).unwrap();
+        assert_eq!(e.verdicts.len(), 7);
+        assert_eq!(e.pd_rms_m.len(), 6);
+        assert_eq!(e.feedback_share.len(), 6);
+        // 12 s reach Table I's 2 and 10 s only: the rest are missing.
+        let r = e.residuals(EnergyReading::TwoPiIntegral);
+        assert_eq!(r.len(), 14);
+        assert!(r[0].is_some() && r[1].is_some() && r[2].is_none());
+        assert!(e.table_rms(EnergyReading::TwoPiIntegral).is_infinite());
+        // The mean-power reading halves every cell.
+        let half = e.residuals(EnergyReading::TwoPiMeanPower);
+        let e2 = e.table[0].pd_j.unwrap();
+        assert!((half[0].unwrap() - (0.5 * e2 / 30.1 - 1.0)).abs() < 1e-12);
+        assert!((r[0].unwrap() - (e2 / 30.1 - 1.0)).abs() < 1e-12);
+        let p = &e.plausibility;
+        assert_eq!(p.joints.len(), 3);
+        assert_eq!(p.joints[1].allowed_deg, Some([0.0, 150.0]));
+        assert!((p.excursion_m - 0.4).abs() < 1e-12);
+        assert_eq!(p.plausible, p.violation == 0.0);
+    }
+
+    #[test]
+    fn a_narrow_range_is_a_violation() {
+        let mut config = Config::paper();
+        config.sim.duration = 4.0;
+        config.plausibility.range_of_motion_deg = vec![[-1.0, 1.0], [0.0, 150.0], [-80.0, 80.0]];
+        let e = evaluate(&config, EngineKind::Rigid).unwrap();
+        let p = &e.plausibility;
+        assert!(!p.within_range && !p.plausible);
+        assert!(p.joints[0].excess_deg > 1.0 && p.violation > 0.0);
+        // A tight tracking bound fails tracking too.
+        config.plausibility.max_rms_error_fraction = 1e-6;
+        let e = evaluate(&config, EngineKind::Rigid).unwrap();
+        assert!(!e.plausibility.tracks);
+    }
+
+    #[test]
+    fn rms_of_residuals() {
+        assert_eq!(rms(&[Some(3.0), Some(-4.0)]), (12.5f64).sqrt());
+        assert!(rms(&[Some(1.0), None]).is_infinite());
+        assert!(rms(&[]).is_infinite());
+    }
+}

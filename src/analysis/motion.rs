@@ -1,0 +1,183 @@
+//! How the arm moved, as a physiologist would check it: each joint's range
+//! of motion over the run, the shoulder torque of the last cycle in each of
+//! the readings of "torque amplitude" (claim C5), and the feedback share of
+//! tacit learning per cycle (docs/fidelity.md). Pure functions of a recorded
+//! series and the configuration that made it.
+
+use serde::Serialize;
+
+use crate::config::Config;
+use crate::io::Series;
+use crate::sim::kinematics::Kinematics;
+use crate::sim::metrics::{windows, Extent};
+
+/// One joint's smallest and largest angle over a run (degrees).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct JointRange {
+    /// The smallest angle (deg).
+    pub lo_deg: f64,
+    /// The largest angle (deg).
+    pub hi_deg: f64,
+}
+
+/// Each joint's range over every row of `s` (degrees).
+pub fn joint_ranges(s: &Series) -> Vec<JointRange> {
+    s.theta
+        .iter()
+        .map(|col| {
+            let e = Extent::of(col);
+            JointRange {
+                lo_deg: e.lo.to_degrees(),
+                hi_deg: e.hi.to_degrees(),
+            }
+        })
+        .collect()
+}
+
+/// The shoulder torque tau1 over the last complete cycle, in the three fair
+/// readings of C5's "torque amplitude", all declared before any search and
+/// all reported.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ShoulderTorque {
+    /// Peak-to-peak (N m): the reading C5's verdict uses.
+    pub p2p_nm: f64,
+    /// Root mean square (N m).
+    pub rms_nm: f64,
+    /// Peak |tau1| (N m).
+    pub peak_abs_nm: f64,
+}
+
+/// [`ShoulderTorque`] over the last complete cycle of `window_steps` rows;
+/// `None` without a complete cycle or a joint.
+pub fn shoulder_torque(s: &Series, window_steps: usize) -> Option<ShoulderTorque> {
+    let r = windows(s.len(), window_steps).pop()?;
+    let tau = &s.tau.first()?[r];
+    let e = Extent::of(tau);
+    let rms = (tau.iter().map(|t| t * t).sum::<f64>() / tau.len() as f64).sqrt();
+    Some(ShoulderTorque {
+        p2p_nm: e.span(),
+        rms_nm: rms,
+        peak_abs_nm: e.hi.abs().max(e.lo.abs()),
+    })
+}
+
+/// The feedback share of each complete cycle of `s` (a run of `config`):
+///
+/// share = sum_i integral |u_i| dt / sum_i (integral |u_i| dt + integral |tau_i - u_i| dt),
+///
+/// where u = -J^T k (x - r) - A (theta - theta_n) - B thetadot is eq. (1)'s
+/// feedback torque, rebuilt from the recorded state with the configuration's
+/// gains, and tau - u is what the integral term (the learned part) adds. It
+/// is 1 for PD by construction; for tacit learning it falls as the learned
+/// torque takes over. Rebuilt rather than recorded, so any series of a run of
+/// `config` can be measured; the rebuilt u matches the controller's to
+/// round-off (tested).
+pub fn feedback_share(s: &Series, config: &Config, window_steps: usize) -> Vec<f64> {
+    let n = s.joints();
+    let lengths: Vec<f64> = config.arm.segments.iter().map(|g| g.length).collect();
+    if lengths.len() != n {
+        return Vec::new();
+    }
+    let kin = Kinematics::new(&lengths);
+    let g = config.gains();
+    let mut pose = kin.new_pose();
+    let (mut theta, mut u) = (vec![0.0; n], vec![0.0; n]);
+    windows(s.len(), window_steps)
+        .into_iter()
+        .map(|rows| {
+            let (mut fb, mut learned) = (0.0, 0.0);
+            for k in rows {
+                for i in 0..n {
+                    theta[i] = s.theta[i][k];
+                }
+                kin.set_pose(&theta, &mut pose);
+                let force = [
+                    -g.k * (s.x[k] - s.target_x[k]),
+                    -g.k * (s.y[k] - s.target_y[k]),
+                ];
+                kin.jacobian_transpose_at(&pose, force, &mut u);
+                for i in 0..n {
+                    let ui = u[i] - g.a[i] * (theta[i] - g.neutral[i]) - g.b[i] * s.omega[i][k];
+                    fb += ui.abs();
+                    learned += (s.tau[i][k] - ui).abs();
+                }
+            }
+            // The common factor dt cancels.
+            if fb + learned > 0.0 {
+                fb / (fb + learned)
+            } else {
+                1.0
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::experiment::run_observed;
+    use crate::sim::control::ControllerKind;
+    use crate::sim::engine::EngineKind;
+
+    fn recorded(kind: ControllerKind, config: &Config) -> Series {
+        let mut s = Series::with_capacity(3, config.timing().steps());
+        run_observed(config, kind, EngineKind::Rigid, &mut s).unwrap();
+        s
+    }
+
+    #[test]
+    fn pd_is_all_feedback_and_tacit_learns_a_share() {
+        let mut config = Config::paper();
+        config.sim.duration = 8.0;
+        let steps = config.window_steps();
+        let pd = feedback_share(&recorded(ControllerKind::Pd, &config), &config, steps);
+        assert_eq!(pd.len(), 4);
+        // The rebuilt u is PD's torque to round-off: a share of 1.
+        for s in &pd {
+            assert!((s - 1.0).abs() < 1e-9, "{pd:?}");
+        }
+        let tacit = feedback_share(&recorded(ControllerKind::Tacit, &config), &config, steps);
+        assert_eq!(tacit.len(), 4);
+        assert!(tacit.iter().all(|s| *s > 0.0 && *s < 1.0), "{tacit:?}");
+        // The learned part grows: the share falls from the first cycle.
+        assert!(tacit[3] < tacit[0], "{tacit:?}");
+    }
+
+    #[test]
+    fn the_learned_part_is_the_integral_term() {
+        // With C = 0 tacit learning is PD: the share is 1 again.
+        let mut config = Config::paper();
+        config.sim.duration = 4.0;
+        config.controller.c = vec![0.0; 3];
+        let steps = config.window_steps();
+        let s = feedback_share(&recorded(ControllerKind::Tacit, &config), &config, steps);
+        assert!(s.iter().all(|v| (v - 1.0).abs() < 1e-9), "{s:?}");
+    }
+
+    #[test]
+    fn ranges_and_shoulder_readings() {
+        let mut s = Series::with_capacity(1, 4);
+        for (k, (th, tau)) in [(0.0, 1.0), (1.0, -3.0), (-0.5, 2.0), (0.2, 0.0)]
+            .into_iter()
+            .enumerate()
+        {
+            s.push(&crate::sim::driver::Sample {
+                step: k,
+                t: k as f64,
+                fingertip: [0.0, 0.0],
+                target: [0.0, 0.0],
+                theta: &[th],
+                omega: &[0.0],
+                tau: &[tau],
+            });
+        }
+        let r = joint_ranges(&s);
+        assert_eq!(r[0].lo_deg, (-0.5f64).to_degrees());
+        assert_eq!(r[0].hi_deg, 1f64.to_degrees());
+        let t = shoulder_torque(&s, 4).unwrap();
+        assert_eq!(t.p2p_nm, 5.0);
+        assert_eq!(t.peak_abs_nm, 3.0);
+        assert!((t.rms_nm - (14.0f64 / 4.0).sqrt()).abs() < 1e-15);
+        assert!(shoulder_torque(&s, 5).is_none());
+    }
+}

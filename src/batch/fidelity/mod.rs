@@ -1,0 +1,335 @@
+//! The fidelity study (`reach fidelity`, docs/fidelity.md): a search for a
+//! credible regime of the paper's experiment with every claim in view,
+//! confirmed on ODE, tested out of sample, and mapped.
+//!
+//! 1. **Regimes**: each control period of [`CONTROL_PERIODS`] (the physics
+//!    step kept at [`PHYSICS_STEP`] by sub-steps, as MatODE's XML sets a
+//!    control period and ODE steps per period), with k, A, B, C shared by
+//!    the joints or A, B, C per joint.
+//! 2. **Random phase**: in each regime, the base configuration's own gains
+//!    and `points` draws uniform in the logarithms of the bounds; each point
+//!    runs PD, tacit in feedback mode and tacit in output mode, and is scored
+//!    under all four [`Reading`]s by the [`objective`].
+//! 3. **Local phase**: for each regime and reading, Nelder-Mead from its
+//!    best random point.
+//! 4. **Shortlist and confirmation**: the best plausible point of each
+//!    regime and reading, the `shortlist` best of them assessed in full
+//!    ([`crate::analysis::assess`]) on the confirmation engine. The chosen
+//!    point is the best confirmed one that is plausible, converged, agrees
+//!    between the engines and is robust; there may be none.
+//! 5. **Out of sample**, in the chosen (or else the best shortlisted)
+//!    regime and reading: a fit to PD's column and the ratio predicts
+//!    tacit's column, and 15 leave-one-out fits each predict the residual
+//!    they left out; each fit's point confirmed on the confirmation engine.
+//! 6. **The compatibility map** ([`map`]): which of {Table I within 5 % per
+//!    cell, C1, ..., C7, plausible} the evaluated points satisfy together.
+//!
+//! Everything depends only on the options (the seed among them), never on
+//! the thread count.
+
+pub mod map;
+pub mod objective;
+mod search;
+mod write;
+
+use serde::Serialize;
+use thiserror::Error;
+
+pub use objective::{Objective, Reading, Scored};
+pub use write::{chosen_assessment, write, WriteError};
+
+use super::calibrate::space::{config_at, params, Space};
+use crate::analysis::assess::Assessment;
+use crate::config::Config;
+use crate::paper;
+use crate::sim::engine::EngineKind;
+
+/// The control periods (s) the study searches; MatODE's examples use 10-50
+/// ms, the paper's reading 1 ms.
+pub const CONTROL_PERIODS: [f64; 5] = [0.001, 0.002, 0.005, 0.010, 0.020];
+
+/// The physics step (s) of every regime: a control period of p runs p /
+/// PHYSICS_STEP sub-steps.
+pub const PHYSICS_STEP: f64 = 0.001;
+
+/// How far (deg) inside every joint's range a point must stay to be
+/// shortlisted as an interior point (a search heuristic, not a rule: the
+/// rules are those of the assessment).
+pub const INTERIOR_MARGIN_DEG: f64 = 10.0;
+
+/// Why the study did not run.
+#[derive(Debug, Error)]
+pub enum FidelityError {
+    /// The options cannot be studied (nothing has run).
+    #[error("{0}")]
+    Invalid(String),
+    /// The worker threads could not start.
+    #[error("cannot start the worker threads: {0}")]
+    Pool(String),
+}
+
+/// How to run the study.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// The configuration whose gains and readings are searched (60 s or
+    /// more).
+    pub base: Config,
+    /// The regimes searched ([`Regime::all`] for the study).
+    pub regimes: Vec<Regime>,
+    /// The engine of the search.
+    pub engine: EngineKind,
+    /// The engine every reported point is confirmed on.
+    pub confirm: EngineKind,
+    /// Configurations whose gains (clamped to the search's bounds) are
+    /// evaluated in every regime beside the base's own, with a name for the
+    /// reports: the standard study seeds the Table I fit (`table1-fit`), so
+    /// that the map shows where it stands. A seed whose gains are for
+    /// another number of joints than the base's arm is refused.
+    pub seeds: Vec<(String, Config)>,
+    /// Random points per regime (besides the base's own and the seeds).
+    pub points: usize,
+    /// Nelder-Mead evaluations per regime and reading, shared gains.
+    pub local_evals: usize,
+    /// The same, per-joint gains.
+    pub local_evals_per_joint: usize,
+    /// Nelder-Mead evaluations per out-of-sample fit.
+    pub fold_evals: usize,
+    /// Points assessed in full on the confirmation engine.
+    pub shortlist: usize,
+    /// The seed of the random phase.
+    pub seed: u64,
+    /// Worker threads.
+    pub jobs: usize,
+    /// Progress lines on stderr.
+    pub progress: bool,
+}
+
+impl Options {
+    /// The study `make fidelity` runs.
+    ///
+    /// # Panics
+    ///
+    /// If the built-in `table1-fit` preset does not load (a test checks it).
+    pub fn standard(base: Config) -> Options {
+        Options {
+            base,
+            regimes: Regime::all(),
+            seeds: vec![(
+                "table1-fit".into(),
+                Config::preset("table1-fit").expect("the built-in table1-fit preset loads"),
+            )],
+            engine: EngineKind::Rigid,
+            confirm: EngineKind::Ode,
+            points: 300,
+            local_evals: 80,
+            local_evals_per_joint: 160,
+            fold_evals: 60,
+            shortlist: 20,
+            seed: 1,
+            jobs: 1,
+            progress: false,
+        }
+    }
+}
+
+/// A regime: a control period and the shape of the gains.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Regime {
+    /// The control period (s).
+    pub control_period_s: f64,
+    /// A, B, C per joint (else shared).
+    pub per_joint: bool,
+}
+
+impl Regime {
+    /// Every control period of [`CONTROL_PERIODS`], shared gains, then per
+    /// joint.
+    pub fn all() -> Vec<Regime> {
+        [false, true]
+            .iter()
+            .flat_map(|&per_joint| {
+                CONTROL_PERIODS.iter().map(move |&p| Regime {
+                    control_period_s: p,
+                    per_joint,
+                })
+            })
+            .collect()
+    }
+
+    /// `5 ms, per joint` and so on.
+    pub fn name(&self) -> String {
+        format!(
+            "{} ms, {}",
+            self.control_period_s * 1e3,
+            if self.per_joint {
+                "per joint"
+            } else {
+                "shared"
+            }
+        )
+    }
+}
+
+/// Which phase evaluated a point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Phase {
+    /// The random phase.
+    Random,
+    /// A seed configuration's gains.
+    Seed,
+    /// The local search on the full objective.
+    Local,
+    /// The local search on Table I alone ([`Objective::table_only`]).
+    TableFit,
+    /// An out-of-sample fit.
+    Fold,
+}
+
+/// One evaluated point.
+#[derive(Debug, Clone, Serialize)]
+pub struct Point {
+    /// Index into [`Study::regimes`].
+    pub regime: usize,
+    /// Index into [`Reading::ALL`].
+    pub reading: usize,
+    /// Which phase evaluated it.
+    pub phase: Phase,
+    /// The searched parameters' logarithms.
+    pub x: Vec<f64>,
+    /// Its scores.
+    pub scored: Scored,
+    /// The full objective.
+    pub value: f64,
+}
+
+/// A shortlisted point, assessed on the confirmation engine.
+#[derive(Debug, Clone, Serialize)]
+pub struct Candidate {
+    /// Index into [`Study::points`].
+    pub point: usize,
+    /// The configuration, complete.
+    #[serde(skip)]
+    pub config: Config,
+    /// The full assessment on the confirmation engine, or why it failed.
+    pub assessment: Result<Assessment, String>,
+    /// Its scores there.
+    pub confirmed: Scored,
+    /// The full objective there.
+    pub value: f64,
+    /// Plausible, converged, agrees and robust, all on the confirmation
+    /// engine.
+    pub credible: bool,
+}
+
+/// An out-of-sample fit.
+#[derive(Debug, Clone, Serialize)]
+pub struct Fold {
+    /// What was fitted.
+    pub objective: Objective,
+    /// The residuals it predicts (those the objective leaves out).
+    pub held_out: Vec<usize>,
+    /// Its best point's scores on the search engine.
+    pub search: Scored,
+    /// The same point on the confirmation engine.
+    pub confirmed: Scored,
+    /// The point's configuration.
+    #[serde(skip)]
+    pub config: Config,
+}
+
+/// The study's outcome.
+#[derive(Debug, Clone, Serialize)]
+pub struct Study {
+    /// The seed.
+    pub seed: u64,
+    /// The search engine.
+    pub engine: EngineKind,
+    /// The confirmation engine.
+    pub confirm: EngineKind,
+    /// The regimes searched.
+    pub regimes: Vec<Regime>,
+    /// The searched parameters' names per regime.
+    pub parameters: Vec<Vec<String>>,
+    /// Every evaluated point.
+    pub points: Vec<Point>,
+    /// The shortlist, best confirmed objective first.
+    pub candidates: Vec<Candidate>,
+    /// The index in `candidates` of the chosen point, if any is credible.
+    pub chosen: Option<usize>,
+    /// The out-of-sample fits, in the regime and reading of the chosen (or
+    /// the best shortlisted) point.
+    pub folds: Vec<Fold>,
+    /// Runs spent (search engine and confirmation engine).
+    pub runs: usize,
+}
+
+/// The base configuration of a regime.
+///
+/// Every regime samples the metrics at every physics step
+/// (`sim.sampling = "physics"`): with a control period of several steps the
+/// energy integral is then as fine as the physics, not a rectangle rule on
+/// the control grid (which moves the first cycle's energy by a third at
+/// 20 ms).
+pub fn regime_config(base: &Config, r: &Regime) -> Config {
+    let mut c = base.clone();
+    c.sim.control_period = r.control_period_s;
+    c.sim.substeps = (r.control_period_s / PHYSICS_STEP).round().max(1.0) as u32;
+    c.sim.sampling = crate::sim::driver::Sampling::Physics;
+    c
+}
+
+/// The configuration of a point, its reading applied.
+pub fn point_config(base: &Config, study: &Study, p: &Point) -> Config {
+    let regime = &study.regimes[p.regime];
+    let rc = regime_config(base, regime);
+    let ps = params(
+        Space {
+            per_joint: regime.per_joint,
+            ..Space::default()
+        },
+        base.arm.segments.len(),
+    );
+    let reading = Reading::ALL[p.reading];
+    let mut c = config_at(&rc, &ps, &p.x, reading.integral);
+    c.metrics.energy = reading.energy;
+    c
+}
+
+/// Runs the study.
+///
+/// # Errors
+///
+/// [`FidelityError::Invalid`] for a base configuration that is invalid or
+/// shorter than Table I's 60 s, or no points; [`FidelityError::Pool`] when
+/// the workers cannot start. Runs that fail score infinity.
+pub fn study(opts: &Options) -> Result<Study, FidelityError> {
+    let last = paper::TABLE1[paper::TABLE1.len() - 1].0;
+    if opts.base.sim.duration + 0.5 * opts.base.sim.control_period < last {
+        return Err(FidelityError::Invalid(format!(
+            "sim.duration = {} s: the study needs at least {last} s (Table I's last time)",
+            opts.base.sim.duration
+        )));
+    }
+    opts.base
+        .validate()
+        .map_err(|e| FidelityError::Invalid(format!("the base configuration: {e}")))?;
+    let joints = opts.base.arm.segments.len();
+    for (name, seed) in &opts.seeds {
+        let c = &seed.controller;
+        if [c.a.len(), c.b.len(), c.c.len()]
+            .iter()
+            .any(|&n| n != joints)
+        {
+            return Err(FidelityError::Invalid(format!(
+                "the seed {name} has gains for {} joints, the arm has {joints}",
+                c.a.len()
+            )));
+        }
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.jobs.max(1))
+        .build()
+        .map_err(|e| FidelityError::Pool(e.to_string()))?;
+    pool.install(|| search::run_study(opts))
+}

@@ -1,0 +1,517 @@
+//! The fidelity study's files: fidelity.md (the account), study.json (every
+//! number but the points), points.csv (every evaluated point), chosen.toml
+//! (or best.toml when no point is credible), and the compatibility figure.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+
+use super::map::{self, Map, PROPERTIES};
+use super::objective::{residual_name, RATIO};
+use super::{point_config, Fold, Phase, Reading, Scored, Study};
+use crate::analysis::assess::Assessment;
+use crate::config::Config;
+use crate::io::{write_atomic, write_csv, OutputError};
+use crate::paper;
+use crate::paper::JOURNAL_FEEDBACK_SHARE as JOURNAL_SHARE;
+use crate::report::assessment_md::assessment_markdown;
+use crate::report::figures::{write_compatibility_figure, CompatibilityPoint, FigureError};
+use crate::report::format::{format_change as pct, format_percent as rms_pct};
+
+/// Why the study's files could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum WriteError {
+    /// A file.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// The figure.
+    #[error(transparent)]
+    Figure(#[from] FigureError),
+}
+
+fn claims_of(s: &Scored) -> String {
+    let r: Vec<String> = s
+        .replicated()
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| **r)
+        .map(|(i, _)| format!("C{}", i + 1))
+        .collect();
+    if r.is_empty() {
+        "none".into()
+    } else {
+        r.join(" ")
+    }
+}
+
+fn gains(c: &Config) -> String {
+    let v = |x: &[f64]| {
+        x.iter()
+            .map(|v| format!("{v}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let g = &c.controller;
+    format!(
+        "k = {} N/m, A = [{}] N m/rad, B = [{}] N m s/rad, C = [{}] 1/s",
+        g.k,
+        v(&g.a),
+        v(&g.b),
+        v(&g.c)
+    )
+}
+
+#[derive(Serialize)]
+struct StudyFile<'a> {
+    seed: u64,
+    engine: String,
+    confirm: String,
+    regimes: &'a [super::Regime],
+    parameters: &'a [Vec<String>],
+    points: usize,
+    runs: usize,
+    candidates: &'a [super::Candidate],
+    chosen: Option<usize>,
+    folds: &'a [Fold],
+    map: &'a Map,
+}
+
+fn fold_rows(s: &mut String, folds: &[Fold], full: Option<&Scored>) {
+    s.push_str(
+        "| fit | predicts | paper | in-sample fit's residual | predicted residual (search) | predicted residual (confirmed) |\n\
+         |---|---|---:|---:|---:|---:|\n",
+    );
+    let times = paper::table1_times();
+    for f in folds.iter().skip(1) {
+        let i = f.held_out[0];
+        let paper_value = match i {
+            RATIO => paper::DISPLACEMENT_RATIO,
+            i if i < 7 => paper::TABLE1[i].1,
+            i => paper::TABLE1[i - 7].2,
+        };
+        let _ = times;
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} |",
+            f.objective.name,
+            residual_name(i),
+            paper_value,
+            pct(full.and_then(|x| x.residuals[i])),
+            pct(f.search.residuals[i]),
+            pct(f.confirmed.residuals[i]),
+        );
+    }
+    s.push('\n');
+}
+
+fn held_rms(s: &Scored, idx: &[usize]) -> f64 {
+    crate::analysis::evaluation::rms(&idx.iter().map(|&i| s.residuals[i]).collect::<Vec<_>>())
+}
+
+/// fidelity.md.
+fn markdown(study: &Study, base: &Config, m: &Map, figure: &str) -> String {
+    let mut s = String::new();
+    s += "# Fidelity study\n\n";
+    let _ = writeln!(
+        s,
+        "A search for a credible regime of the paper's experiment (docs/fidelity.md): {} points \
+         (configuration and reading) evaluated on the {} engine, seed {}, {} of them to the end \
+         (the others were abandoned at the search's limits, 1000 J per cycle or a full turn, or \
+         failed); {} runs started in all; every reported point confirmed on {}. The objective (fixed before the search): the mean squared relative residual of \
+         Table I's 14 cells and the displacement ratio, plus {} x the sum of the claims' squared \
+         negative margins; implausible points are pushed out and never chosen.\n",
+        study.points.len(),
+        study.engine,
+        study.seed,
+        study.points.iter().filter(|p| !p.scored.failed).count(),
+        study.runs,
+        study.confirm,
+        super::objective::CLAIM_WEIGHT
+    );
+    s += "## Best point per regime and reading (search engine)\n\n";
+    s += "| regime | reading | objective | Table I RMS | ratio | claims replicated | plausible |\n|---|---|---:|---:|---:|---|---|\n";
+    for (ri, r) in study.regimes.iter().enumerate() {
+        for (k, reading) in Reading::ALL.iter().enumerate() {
+            let best = study
+                .points
+                .iter()
+                .filter(|p| p.regime == ri && p.reading == k && p.phase != Phase::Fold)
+                .min_by(|a, b| a.value.total_cmp(&b.value));
+            if let Some(p) = best {
+                let _ = writeln!(
+                    s,
+                    "| {} | {} | {:.4} | {} | {} | {} | {} |",
+                    r.name(),
+                    reading.name(),
+                    p.value,
+                    rms_pct(p.scored.table_rms()),
+                    p.scored.residuals[RATIO]
+                        .map_or("-".into(), |x| format!("{:.3}", (1.0 + x) * 1.25)),
+                    claims_of(&p.scored),
+                    if p.scored.plausible { "yes" } else { "no" }
+                );
+            }
+        }
+    }
+    s += "\n## Table I alone\n\nThe best point of each regime for Table I and the ratio alone \
+          (no claims, no plausibility: what `reach calibrate` fits), under the default energy \
+          reading, and what else holds there.\n\n";
+    s += "| regime | integral | Table I RMS | ratio | claims replicated | plausible | worst joint beyond its range (deg) | PD last-cycle RMS error (m) |\n|---|---|---:|---:|---|---|---:|---:|\n";
+    let table_only = super::Objective::table_only();
+    for (ri, r) in study.regimes.iter().enumerate() {
+        for (k, reading) in Reading::ALL.iter().enumerate() {
+            if reading.energy != crate::analysis::evaluation::EnergyReading::TwoPiIntegral {
+                continue;
+            }
+            let best = study
+                .points
+                .iter()
+                .filter(|p| p.regime == ri && p.reading == k)
+                .min_by(|a, b| {
+                    a.scored
+                        .value(&table_only)
+                        .total_cmp(&b.scored.value(&table_only))
+                });
+            if let Some(p) = best.filter(|p| p.scored.value(&table_only).is_finite()) {
+                let _ = writeln!(
+                    s,
+                    "| {} | {} | {} | {} | {} | {} | {:.1} | {} |",
+                    r.name(),
+                    match reading.integral {
+                        crate::sim::control::IntegralMode::Feedback => "feedback",
+                        crate::sim::control::IntegralMode::Output => "output",
+                    },
+                    rms_pct(p.scored.table_rms()),
+                    p.scored.residuals[RATIO]
+                        .map_or("-".into(), |x| format!("{:.3}", (1.0 + x) * 1.25)),
+                    claims_of(&p.scored),
+                    if p.scored.plausible { "yes" } else { "no" },
+                    (-p.scored.range_margin_deg).max(0.0),
+                    p.scored
+                        .pd_last_rms_m
+                        .map_or("-".into(), |x| format!("{x:.3}")),
+                );
+            }
+        }
+    }
+    s += "\n## Shortlist, assessed on the confirmation engine\n\n";
+    s += "| # | regime | reading | objective | Table I RMS | claims replicated | plausible | converged | engines agree | robust | feedback share |\n|---:|---|---|---:|---:|---|---|---|---|---|---:|\n";
+    let yes = |b: bool| if b { "yes" } else { "**no**" };
+    for (i, c) in study.candidates.iter().enumerate() {
+        let p = &study.points[c.point];
+        let (pl, cv, ag, rb) = c
+            .assessment
+            .as_ref()
+            .map_or((false, false, false, false), |a| {
+                (a.plausible, a.converged, a.agrees, a.robust)
+            });
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {:.4} | {} | {} | {} | {} | {} | {} | {} |",
+            i + 1,
+            study.regimes[p.regime].name(),
+            Reading::ALL[p.reading].name(),
+            c.value,
+            rms_pct(c.confirmed.table_rms()),
+            claims_of(&c.confirmed),
+            yes(pl),
+            yes(cv),
+            yes(ag),
+            yes(rb),
+            c.confirmed
+                .share
+                .map_or("-".into(), |x| format!("{:.1} %", 100.0 * x)),
+        );
+    }
+    s.push('\n');
+    let reported = study.chosen.or((!study.candidates.is_empty()).then_some(0));
+    match study.chosen {
+        Some(i) => {
+            let c = &study.candidates[i];
+            let _ = writeln!(
+                s,
+                "## The chosen point\n\nShortlist #{}: the best confirmed point that is plausible, \
+                 converged, agrees between the engines and is robust. {}; control period {} s \
+                 ({} sub-steps); reading {}. Its configuration is chosen.toml.\n",
+                i + 1,
+                gains(&c.config),
+                c.config.sim.control_period,
+                c.config.sim.substeps,
+                Reading::ALL[study.points[c.point].reading].name()
+            );
+        }
+        None => {
+            s += "## No credible point\n\nNo shortlisted point is plausible, converged, agrees \
+                  between the engines and is robust at once. The best shortlisted point is \
+                  reported below as it is (best.toml), with what it fails.\n\n";
+        }
+    }
+    if let Some(i) = reported {
+        let c = &study.candidates[i];
+        if study.chosen.is_none() {
+            let _ = writeln!(
+                s,
+                "{}; control period {} s ({} sub-steps).\n",
+                gains(&c.config),
+                c.config.sim.control_period,
+                c.config.sim.substeps
+            );
+        }
+        if let Ok(a) = &c.assessment {
+            s += &assessment_markdown(a, 3);
+        }
+    }
+    if !study.folds.is_empty() {
+        let full = reported.map(|i| &study.candidates[i].confirmed);
+        s +=
+            "## Out of sample\n\nEach fit below is a search of its own (Nelder-Mead from the best \
+              random-phase point of the same regime and reading for its objective: no point a \
+              search fitted to the held-out numbers), on the search engine; its point is then \
+              run on the confirmation engine. The in-sample column is the full \
+              fit's residual for the same cell, which saw it.\n\n";
+        let f0 = &study.folds[0];
+        let tacit: Vec<usize> = (7..14).collect();
+        let fitted: Vec<usize> = f0.objective.residuals.clone();
+        let _ = writeln!(
+            s,
+            "**PD's column and the ratio fitted, tacit's column predicted.** Fitted residuals: \
+             RMS {} (confirmed {}). Predicted tacit column: RMS {} (confirmed {}); the full fit, \
+             which saw it, has {}.\n",
+            rms_pct(held_rms(&f0.search, &fitted)),
+            rms_pct(held_rms(&f0.confirmed, &fitted)),
+            rms_pct(held_rms(&f0.search, &tacit)),
+            rms_pct(held_rms(&f0.confirmed, &tacit)),
+            full.map_or("-".into(), |f| rms_pct(held_rms(f, &tacit))),
+        );
+        s += "**Leave one out.**\n\n";
+        fold_rows(&mut s, &study.folds, full);
+        let preds: Vec<Option<f64>> = study
+            .folds
+            .iter()
+            .skip(1)
+            .map(|f| f.confirmed.residuals[f.held_out[0]])
+            .collect();
+        let _ = writeln!(
+            s,
+            "Leave-one-out RMS of the predicted residuals (confirmed): {}; of the in-sample \
+             residuals: {}.\n",
+            rms_pct(crate::analysis::evaluation::rms(&preds)),
+            full.map_or("-".into(), |f| rms_pct(crate::analysis::evaluation::rms(
+                &f.residuals
+            ))),
+        );
+        if let Some(f) = full {
+            let _ = writeln!(
+                s,
+                "**Feedback share**, fitted by nobody: {} in the last cycle, against the \
+                 journal follow-up's {:.0} % with no load at the hand.\n",
+                f.share
+                    .map_or("-".into(), |x| format!("{:.1} %", 100.0 * x)),
+                100.0 * JOURNAL_SHARE
+            );
+        }
+    }
+    s += "## Compatibility map\n\n";
+    let _ = writeln!(
+        s,
+        "Over the {} evaluated points whose runs completed, read with the default energy \
+         reading (one point = one configuration and integral mode = one pair of runs): which \
+         properties hold together (Table I within {:.0} % in every cell, each claim replicated, \
+         plausible). Robustness, convergence and agreement are measured on the shortlist only \
+         (above).\n\n![compatibility]({figure})\n",
+        m.points,
+        100.0 * map::TABLE_TOLERANCE
+    );
+    s += "| property | points |\n|---|---:|\n";
+    for (n, c) in PROPERTIES.iter().zip(&m.counts) {
+        let _ = writeln!(s, "| {n} | {c} |");
+    }
+    s += "\nThe combinations found, most properties first (maximal: no found combination contains it):\n\n";
+    s += "| properties | points | best Table I RMS | maximal |\n|---|---:|---:|---|\n";
+    for c in m.combinations.iter().take(25) {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} |",
+            if c.names.is_empty() {
+                "none".to_string()
+            } else {
+                c.names.join(", ")
+            },
+            c.points,
+            rms_pct(c.best_table_rms),
+            if c.maximal { "yes" } else { "" }
+        );
+    }
+    s += "\nPoints satisfying both of each pair:\n\n| |";
+    for n in PROPERTIES {
+        let _ = write!(s, " {n} |");
+    }
+    s += "\n|---|";
+    s += &"---:|".repeat(PROPERTIES.len());
+    s.push('\n');
+    for (i, n) in PROPERTIES.iter().enumerate() {
+        let _ = write!(s, "| {n} |");
+        for j in 0..PROPERTIES.len() {
+            let _ = write!(s, " {} |", m.pairs[i][j]);
+        }
+        s.push('\n');
+    }
+    if m.never_together.is_empty() {
+        s += "\nEvery pair of properties that some point satisfies is satisfied together by some point.\n";
+    } else {
+        s += "\nNever satisfied together (each by some point, never both): ";
+        s += &m
+            .never_together
+            .iter()
+            .map(|(a, b)| format!("{a} & {b}"))
+            .collect::<Vec<_>>()
+            .join("; ");
+        s += ".\n";
+    }
+    let _ = base;
+    s
+}
+
+/// Writes the study's files into `dir` (which must exist); returns them.
+///
+/// # Errors
+///
+/// A [`WriteError`] naming the file.
+pub fn write(dir: &Path, study: &Study, base: &Config) -> Result<Vec<PathBuf>, WriteError> {
+    let m = map::map(&study.points);
+    let mut files = Vec::new();
+    let points_csv = dir.join("points.csv");
+    write_csv(&points_csv, |w| {
+        let mut header = vec![
+            "regime".to_string(),
+            "reading".into(),
+            "phase".into(),
+            "k".into(),
+        ];
+        for g in ["a", "b", "c"] {
+            header.extend((0..base.arm.segments.len()).map(|i| format!("{g}{i}")));
+        }
+        header.extend(
+            [
+                "completed",
+                "objective",
+                "table1_rms",
+                "table1_max_abs",
+                "ratio",
+            ]
+            .map(String::from),
+        );
+        header.extend((1..=7).map(|i| format!("margin_c{i}")));
+        header.extend(
+            [
+                "replicated",
+                "plausible",
+                "violation",
+                "range_margin_deg",
+                "pd_last_rms_m",
+                "feedback_share",
+            ]
+            .map(String::from),
+        );
+        w.write_record(&header)?;
+        for p in &study.points {
+            let c = point_config(base, study, p);
+            let mut row = vec![
+                study.regimes[p.regime].name(),
+                Reading::ALL[p.reading].name(),
+                format!("{:?}", p.phase).to_lowercase(),
+                format!("{}", c.controller.k),
+            ];
+            for v in [&c.controller.a, &c.controller.b, &c.controller.c] {
+                row.extend(v.iter().map(|x| format!("{x}")));
+            }
+            let opt = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v}"));
+            row.push(format!("{}", !p.scored.failed));
+            row.push(format!("{}", p.value));
+            row.push(format!("{}", p.scored.table_rms()));
+            let max_abs = p.scored.residuals[..RATIO]
+                .iter()
+                .map(|r| r.map_or(f64::INFINITY, f64::abs))
+                .fold(0.0, f64::max);
+            row.push(format!("{max_abs}"));
+            row.push(opt(
+                p.scored.residuals[RATIO].map(|r| (1.0 + r) * paper::DISPLACEMENT_RATIO)
+            ));
+            row.extend(p.scored.margins.0.iter().map(|m| opt(*m)));
+            row.push(claims_of(&p.scored));
+            row.push(format!("{}", p.scored.plausible));
+            row.push(format!("{}", p.scored.violation));
+            row.push(format!("{}", p.scored.range_margin_deg));
+            row.push(opt(p.scored.pd_last_rms_m));
+            row.push(opt(p.scored.share));
+            w.write_record(&row)?;
+        }
+        Ok(())
+    })?;
+    files.push(points_csv);
+    let pts: Vec<CompatibilityPoint> = study
+        .points
+        .iter()
+        .filter(|p| map::on_map(p))
+        .map(|p| CompatibilityPoint {
+            claims: p.scored.replicated().iter().filter(|r| **r).count(),
+            table_rms: p.scored.table_rms(),
+            plausible: p.scored.plausible,
+        })
+        .collect();
+    let chosen = study.chosen.map(|i| {
+        let s = &study.candidates[i].confirmed;
+        CompatibilityPoint {
+            claims: s.replicated().iter().filter(|r| **r).count(),
+            table_rms: s.table_rms(),
+            plausible: s.plausible,
+        }
+    });
+    files.extend(write_compatibility_figure(
+        &pts,
+        chosen,
+        &dir.join("compatibility"),
+    )?);
+    let reported = study.chosen.or((!study.candidates.is_empty()).then_some(0));
+    if let Some(i) = reported {
+        let name = if study.chosen.is_some() {
+            "chosen.toml"
+        } else {
+            "best.toml"
+        };
+        let path = dir.join(name);
+        write_atomic(&path, study.candidates[i].config.to_toml().as_bytes())?;
+        files.push(path);
+    }
+    let file = StudyFile {
+        seed: study.seed,
+        engine: study.engine.to_string(),
+        confirm: study.confirm.to_string(),
+        regimes: &study.regimes,
+        parameters: &study.parameters,
+        points: study.points.len(),
+        runs: study.runs,
+        candidates: &study.candidates,
+        chosen: study.chosen,
+        folds: &study.folds,
+        map: &m,
+    };
+    let mut json = serde_json::to_vec_pretty(&file).expect("the study serialises");
+    json.push(b'\n');
+    let path = dir.join("study.json");
+    write_atomic(&path, &json)?;
+    files.push(path);
+    let md = markdown(study, base, &m, "compatibility.png");
+    let path = dir.join("fidelity.md");
+    write_atomic(&path, md.as_bytes())?;
+    files.push(path);
+    Ok(files)
+}
+
+/// The assessment of the chosen point, if any.
+pub fn chosen_assessment(study: &Study) -> Option<&Assessment> {
+    study
+        .chosen
+        .and_then(|i| study.candidates[i].assessment.as_ref().ok())
+}

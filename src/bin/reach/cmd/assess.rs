@@ -1,0 +1,40 @@
+//! `reach assess`: whether a configuration's result can be trusted.
+
+use tacit_reach::analysis::assess;
+use tacit_reach::io::write_atomic;
+use tacit_reach::report::assessment_md::assessment_markdown;
+
+use super::Session;
+use crate::cli::AssessArgs;
+use crate::error::CliError;
+
+pub fn main(args: AssessArgs, session: &mut Session) -> Result<(), CliError> {
+    let config = super::load(&args.cfg, |c| {
+        if let Some(d) = args.duration {
+            c.sim.duration = d;
+        }
+    })?;
+    if let Some(dir) = &args.out {
+        session.prepare_dir(dir)?;
+    }
+    let engine = args.engine.map_or(config.sim.engine, Into::into);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(super::jobs(args.jobs))
+        .build()
+        .map_err(|e| CliError::failure(format!("cannot start the worker threads: {e}")))?;
+    eprintln!(
+        "assessing on {engine} ({} s runs, about {} of them)...",
+        config.sim.duration,
+        2 * (1 + assess::grid_variants(&config).len() + 1 + 2 + assess::gain_moves(&config).len())
+    );
+    let a = pool.install(|| assess::assess(&config, engine, args.reading.into()))?;
+    let md = assessment_markdown(&a, 2);
+    if let Some(dir) = &args.out {
+        let mut json = serde_json::to_vec_pretty(&a).expect("the assessment serialises");
+        json.push(b'\n');
+        write_atomic(&dir.join("assessment.json"), &json)?;
+        write_atomic(&dir.join("assessment.md"), md.as_bytes())?;
+    }
+    print!("{md}");
+    Ok(())
+}

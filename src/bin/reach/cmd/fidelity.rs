@@ -1,0 +1,60 @@
+//! `reach fidelity`: the study of which regime, if any, makes the paper's
+//! claims hold together.
+
+use std::time::Instant;
+
+use tacit_reach::batch::fidelity::{self, Options};
+
+use super::Session;
+use crate::cli::FidelityArgs;
+use crate::error::CliError;
+
+pub fn main(args: FidelityArgs, session: &mut Session) -> Result<(), CliError> {
+    let base = super::load(&args.cfg, |_| {})?;
+    session.prepare_dir(&args.out)?;
+    let opts = Options {
+        engine: args.engine.into(),
+        confirm: args.confirm.into(),
+        points: args.points as usize,
+        local_evals: args.local_evals as usize,
+        local_evals_per_joint: args.local_evals_per_joint as usize,
+        fold_evals: args.fold_evals as usize,
+        shortlist: args.shortlist as usize,
+        seed: args.seed,
+        jobs: super::jobs(args.jobs),
+        progress: !args.quiet,
+        ..Options::standard(base.clone())
+    };
+    let start = Instant::now();
+    let study = fidelity::study(&opts)?;
+    fidelity::write(&args.out, &study, &base)?;
+    let wall = start.elapsed().as_secs_f64();
+    match study.chosen {
+        Some(i) => {
+            let c = &study.candidates[i];
+            println!(
+                "chosen: shortlist #{} (objective {:.4} on {}), written to {}",
+                i + 1,
+                c.value,
+                study.confirm,
+                args.out.join("chosen.toml").display()
+            );
+        }
+        None if study.candidates.is_empty() => println!(
+            "no point was plausible and complete: nothing was shortlisted (see {})",
+            args.out.join("fidelity.md").display()
+        ),
+        None => println!(
+            "no shortlisted point is plausible, converged, agreeing and robust at once; \
+             the best is in {}",
+            args.out.join("best.toml").display()
+        ),
+    }
+    println!(
+        "{} points, {} runs in {wall:.0} s; wrote {}",
+        study.points.len(),
+        study.runs,
+        args.out.join("fidelity.md").display()
+    );
+    Ok(())
+}
