@@ -1,7 +1,36 @@
-//! Records the identity of the build for `reach --version`: the libode that
-//! `ode-sys` found (its `links = "ode"` metadata, `DEP_ODE_VERSION`; the only
-//! pkg-config probe of the workspace is ode-sys's own) and the build profile.
-//! The C code of the project is compiled by the `ode` crate's build script.
+//! Records the identity of the build for `reach --version` and for sweep
+//! records: the libode that `ode-sys` found (its `links = "ode"` metadata,
+//! `DEP_ODE_VERSION`; the only pkg-config probe of the workspace is
+//! ode-sys's own), the build profile, and a hash of the source that computes
+//! results (`src/`, `ode/src/`, `ode/csrc/`, `presets/`), so that `reach
+//! sweep --resume` can tell records made by other code. The C code of the
+//! project is compiled by the `ode` crate's build script.
+
+use std::path::{Path, PathBuf};
+
+/// Every file under `dir`, sorted, so that the hash does not depend on the
+/// order the file system lists them in.
+fn files(dir: &Path, out: &mut Vec<PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            files(&p, out);
+        } else {
+            out.push(p);
+        }
+    }
+}
+
+/// FNV-1a, 64 bits.
+fn fnv(hash: &mut u64, bytes: &[u8]) {
+    for b in bytes {
+        *hash ^= u64::from(*b);
+        *hash = hash.wrapping_mul(0x100_0000_01b3);
+    }
+}
 
 fn main() {
     println!("cargo:rerun-if-changed=build.rs");
@@ -10,4 +39,16 @@ fn main() {
     let profile = std::env::var("PROFILE").unwrap_or_else(|_| "unknown".into());
     println!("cargo:rustc-env=REACH_LIBODE_VERSION={libode}");
     println!("cargo:rustc-env=REACH_BUILD_PROFILE={profile}");
+    let mut all = Vec::new();
+    for dir in ["src", "ode/src", "ode/csrc", "presets"] {
+        println!("cargo:rerun-if-changed={dir}");
+        files(Path::new(dir), &mut all);
+    }
+    all.sort();
+    let mut hash = 0xcbf2_9ce4_8422_2325u64;
+    for p in &all {
+        fnv(&mut hash, p.to_string_lossy().as_bytes());
+        fnv(&mut hash, &std::fs::read(p).unwrap_or_default());
+    }
+    println!("cargo:rustc-env=REACH_SOURCE_HASH={hash:016x}");
 }

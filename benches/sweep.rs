@@ -40,6 +40,7 @@ fn sweep_200(c: &mut Criterion) {
                         jobs,
                         shard: Shard::ALL,
                         resume: false,
+                        any_version: false,
                         series: false,
                         progress: Progress::Quiet,
                         stop_after: None,

@@ -3,12 +3,14 @@
 //! summary, then the claims, the figures and report.md drawn from the first
 //! engine's series (ODE when it ran).
 //!
-//! Every simulation runs first, each streaming its series to a hidden
-//! pending name; only when all of them (both controllers, every engine) have
-//! succeeded are the series renamed into place and the tables, summaries
-//! and report written. A failed simulation leaves the folder as it was.
+//! Every check that can fail runs first ([`check_outputs`]: the figures'
+//! joint count, and every output name free or a regular file). Then every
+//! simulation runs, each streaming its series to an exclusive temporary;
+//! only when all of them (both controllers, every engine) have succeeded
+//! are the series renamed into place and the tables, summaries and report
+//! written. A failed simulation leaves the folder as it was.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde::Serialize;
 use thiserror::Error;
@@ -17,7 +19,7 @@ use crate::analysis::{self, assess::Assessment, claims::Claim};
 use crate::config::Config;
 use crate::experiment::text::engine_label;
 use crate::experiment::{self, RunError, RunResult, TableRow};
-use crate::io::{write_atomic, OutputError};
+use crate::io::{write_atomic, OutputError, PendingFile};
 use crate::report::{self, ReportError};
 use crate::sim::control::ControllerKind;
 use crate::sim::engine::EngineKind;
@@ -53,6 +55,60 @@ pub fn suffix(engine: EngineKind) -> &'static str {
         EngineKind::Ode => "",
         EngineKind::Rigid => "_rigid",
     }
+}
+
+/// The names of the files a replication of `engines` writes in its folder.
+pub fn output_names(engines: &[EngineKind], assess: bool) -> Vec<String> {
+    let mut v = Vec::new();
+    for &e in engines {
+        let sfx = suffix(e);
+        for base in ["pd", "tacit"] {
+            v.push(format!("{base}{sfx}.csv"));
+        }
+        v.push(format!("table1{sfx}.csv"));
+        v.push(format!("summary{sfx}.json"));
+    }
+    v.extend(["claims.json", "claims.md", "report.md"].map(String::from));
+    if assess {
+        v.extend(["assessment.md", "assessment.json"].map(String::from));
+    }
+    for f in report::figures::RUN_FIGURES
+        .iter()
+        .chain([&report::figures::ENERGY_FIGURE])
+    {
+        v.push(format!("{f}.png"));
+        v.push(format!("{f}.svg"));
+    }
+    v
+}
+
+/// What [`replicate`] checks before anything runs: the figures need the
+/// paper's 3 joints, and every output name in `out` must be free or a
+/// regular file.
+///
+/// # Errors
+///
+/// [`ReplicateError::Report`] for another joint count,
+/// [`ReplicateError::Output`] naming an output path that is not a regular
+/// file.
+pub fn check_outputs(
+    config: &Config,
+    engines: &[EngineKind],
+    out: &Path,
+    assess: bool,
+) -> Result<(), ReplicateError> {
+    let joints = config.arm.segments.len();
+    if joints != 3 {
+        return Err(ReplicateError::Report(ReportError::Figure(
+            report::figures::FigureError::Runs(format!(
+                "the figures need the paper's 3 joints; arm.segments has {joints}                  (use `reach run` for other arms)"
+            )),
+        )));
+    }
+    for name in output_names(engines, assess) {
+        crate::io::check_destination(&out.join(name))?;
+    }
+    Ok(())
 }
 
 /// One engine's share of a replication.
@@ -134,26 +190,26 @@ pub fn replicate(
     starting: &mut dyn FnMut(ControllerKind, EngineKind),
 ) -> Result<Replication, ReplicateError> {
     assert!(!engines.is_empty(), "a replication needs an engine");
-    // Every simulation first, to pending names; then every series is
-    // renamed into place, then the tables, summaries and report.
-    let mut pending: Vec<(PathBuf, PathBuf)> = Vec::new();
+    config.validate().map_err(|e| ReplicateError::Run {
+        controller: ControllerKind::Pd,
+        engine: engine_label(engines[0], config),
+        source: RunError::Invalid(e),
+    })?;
+    check_outputs(config, engines, out, assess)?;
+    // Every simulation first, each series complete under an exclusive
+    // temporary name; then every series is renamed into place, then the
+    // tables, summaries and report. A failure drops the pending files,
+    // which removes them.
+    let mut pending: Vec<PendingFile> = Vec::new();
     let mut runs = Vec::new();
     for &engine in engines {
-        match simulate(config, engine, out, &mut pending, starting) {
-            Ok(results) => runs.push((engine, results)),
-            Err(e) => {
-                for (tmp, _) in &pending {
-                    let _ = std::fs::remove_file(tmp);
-                }
-                return Err(e);
-            }
-        }
+        runs.push((
+            engine,
+            simulate(config, engine, out, &mut pending, starting)?,
+        ));
     }
-    for (tmp, done) in &pending {
-        std::fs::rename(tmp, done).map_err(|source| OutputError::Rename {
-            path: done.clone(),
-            source,
-        })?;
+    for p in pending {
+        p.commit()?;
     }
     let assessment = if assess {
         let engine = engines[0];
@@ -212,32 +268,27 @@ pub fn replicate(
     })
 }
 
-/// Runs PD and tacit on `engine`, streaming each time series to a hidden
-/// pending name in `out` (recorded in `pending` with its final name).
+/// Runs PD and tacit on `engine`, each time series complete but pending
+/// (recorded in `pending`, renamed into place by the caller).
 fn simulate(
     config: &Config,
     engine: EngineKind,
     out: &Path,
-    pending: &mut Vec<(PathBuf, PathBuf)>,
+    pending: &mut Vec<PendingFile>,
     starting: &mut dyn FnMut(ControllerKind, EngineKind),
 ) -> Result<[RunResult; 2], ReplicateError> {
     let sfx = suffix(engine);
     let mut run = |kind: ControllerKind| -> Result<RunResult, ReplicateError> {
         starting(kind, engine);
-        let tmp = out.join(format!(
-            ".{}{sfx}.csv.pending-{}",
-            kind.name(),
-            std::process::id()
-        ));
         let done = out.join(format!("{}{sfx}.csv", kind.name()));
-        let r = experiment::run(config, kind, engine, Some(&tmp)).map_err(|source| {
+        let (r, file) = experiment::run_pending(config, kind, engine, &done).map_err(|source| {
             ReplicateError::Run {
                 controller: kind,
                 engine: engine_label(engine, config),
                 source,
             }
         })?;
-        pending.push((tmp, done));
+        pending.push(file);
         Ok(r)
     };
     let pd = run(ControllerKind::Pd)?;

@@ -137,6 +137,7 @@ fn the_example_sweep_summary() {
         jobs: 2,
         shard: Shard::ALL,
         resume: false,
+        any_version: false,
         series: false,
         progress: Progress::Quiet,
         stop_after: None,

@@ -172,6 +172,27 @@ fn merged_shards_equal_the_whole_sweep() {
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("4 run(s) have no complete record"), "{err}");
+    // ... and writes nothing: not even the folder.
+    assert!(!tmp.path().join("half").exists());
+    // A truncated record counts as missing, with the same outcome.
+    let rec = std::fs::read_dir(s1.join("runs"))
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .path();
+    let bytes = std::fs::read(&rec).unwrap();
+    std::fs::write(&rec, &bytes[..bytes.len() / 2]).unwrap();
+    let out = reach(&[
+        "merge",
+        s0.to_str().unwrap(),
+        s1.to_str().unwrap(),
+        "--out",
+        tmp.path().join("cut").to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("1 run(s) have no complete record"));
+    assert!(!tmp.path().join("cut").exists());
 }
 
 #[test]
@@ -231,6 +252,7 @@ fn library_sweep_with_series_and_sample() {
         jobs: 2,
         shard: Shard::ALL,
         resume: false,
+        any_version: false,
         series: true,
         progress: Progress::Quiet,
         stop_after: None,
@@ -331,4 +353,57 @@ fn runs_past_the_limits_are_abandoned_and_recorded() {
     let o = sweep_cli(&bad, &tmp.path().join("bad"), &["--quiet"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("limits"));
+}
+
+/// Records carry the code and the engine that made them; `--resume` runs a
+/// record of other code again unless told to keep it; a series that cannot
+/// be written stops the sweep and is never recorded as the run's outcome.
+#[test]
+fn resume_reruns_other_codes_records_and_write_failures_are_errors() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = write_spec(tmp.path(), SPEC);
+    let out = tmp.path().join("out");
+    ok(&sweep_cli(&spec, &out, &["--jobs", "2", "--series"]));
+    let before = summary(&out);
+    let rec_path = std::fs::read_dir(out.join("runs"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .min()
+        .unwrap();
+    let mut rec: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&rec_path).unwrap()).unwrap();
+    let code = rec["code_version"].as_str().unwrap().to_string();
+    assert!(
+        code.starts_with(env!("CARGO_PKG_VERSION")) && code.contains('+'),
+        "{code}"
+    );
+    assert!(rec["engine_identity"].as_str().unwrap().starts_with("ode "));
+    // A record of other code, with its energies altered to tell it apart.
+    rec["code_version"] = "0.0.0+other".into();
+    rec["cycles"][0]["energy_j"] = 1234.5.into();
+    std::fs::write(&rec_path, serde_json::to_vec_pretty(&rec).unwrap()).unwrap();
+    ok(&sweep_cli(
+        &spec,
+        &out,
+        &["--resume", "--resume-any-version", "--series"],
+    ));
+    assert!(summary(&out).contains("1234.5"), "the old record was kept");
+    ok(&sweep_cli(&spec, &out, &["--resume", "--series"]));
+    assert_eq!(summary(&out), before, "the old record was run again");
+
+    // A series that cannot be written (a FIFO where it goes): the sweep
+    // stops with an error and records nothing for that run.
+    let id = rec["id"].as_str().unwrap().to_string();
+    std::fs::remove_file(&rec_path).unwrap();
+    let csv = out.join("series").join(format!("{id}.csv"));
+    std::fs::remove_file(&csv).unwrap();
+    assert!(std::process::Command::new("mkfifo")
+        .arg(&csv)
+        .status()
+        .unwrap()
+        .success());
+    let o = sweep_cli(&spec, &out, &["--resume", "--series"]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("not a regular file"));
+    assert!(!rec_path.exists(), "a write failure became a record");
 }

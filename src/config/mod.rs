@@ -242,8 +242,10 @@ impl Config {
 
     /// The configuration a complete TOML tree describes, not yet validated.
     fn from_tree_unvalidated(tree: toml::Value) -> Result<Config, ConfigError> {
-        tree.try_into()
-            .map_err(|e: toml::de::Error| ConfigError::Schema(e.message().to_string()))
+        serde_path_to_error::deserialize(tree).map_err(|e| {
+            let key = e.path().to_string();
+            ConfigError::Schema(schema_message(&key, e.inner().message()))
+        })
     }
 
     /// A configuration from a TOML tree holding every key (such as a preset's
@@ -423,6 +425,29 @@ impl Config {
             ControllerKind::Pd => TacitController::pd(self.gains()),
             ControllerKind::Tacit => TacitController::tacit(self.gains(), self.controller.integral),
         }
+    }
+}
+
+/// A schema error as the user reads it: the key first (`.` when the error
+/// is at the top), and the integer types spelled as their ranges.
+fn schema_message(key: &str, message: &str) -> String {
+    let mut m = message.to_string();
+    for (ty, range) in [
+        ("u8", "0 ..= 255"),
+        ("u16", "0 ..= 65535"),
+        ("u32", "0 ..= 4294967295"),
+        ("u64", "0 ..= 18446744073709551615"),
+        ("usize", "0 ..= 18446744073709551615"),
+    ] {
+        m = m.replace(
+            &format!("expected {ty}"),
+            &format!("expected an integer in {range}"),
+        );
+    }
+    if key.is_empty() || key == "." {
+        m
+    } else {
+        format!("{key}: {m}")
     }
 }
 

@@ -14,7 +14,7 @@ use thiserror::Error;
 pub use table1::{table1, write_table1, TableRow};
 
 use crate::config::Config;
-use crate::io::{OutputError, SeriesWriter};
+use crate::io::{OutputError, PendingFile, SeriesWriter};
 use crate::sim::control::ControllerKind;
 use crate::sim::driver::{self, DriverError, Observer};
 use crate::sim::engine::{Engine, EngineError, EngineKind, OdeArm, RigidArm, Stepper};
@@ -105,6 +105,26 @@ pub fn run_limited(
         s.finish()?;
     }
     Ok(result)
+}
+
+/// [`run`] with the time series written to `csv` but left under its
+/// temporary name: the returned [`PendingFile`] renames it into place on
+/// commit and removes it if dropped, so that a set of runs can appear
+/// together or not at all.
+///
+/// # Errors
+///
+/// As [`run`].
+pub fn run_pending(
+    config: &Config,
+    controller: ControllerKind,
+    engine: EngineKind,
+    csv: &Path,
+) -> Result<(RunResult, PendingFile), RunError> {
+    config.validate()?;
+    let mut series = SeriesWriter::create(csv, config.arm.segments.len())?;
+    let result = observed(config, controller, engine, &mut series, None)?;
+    Ok((result, series.finish_pending()?))
 }
 
 /// Runs `config` with `controller` on `engine`, handing every sample to

@@ -2,6 +2,15 @@
 //! temporary name in its destination folder and renamed over the final name
 //! only once fully written and flushed, so that a crash or a kill leaves the
 //! old file or the new one, never half of one.
+//!
+//! Outputs never harm: only regular files are written (a destination that
+//! exists as anything else, a device, a FIFO, a folder or a symbolic link,
+//! is refused before anything is written), and each temporary is created
+//! exclusively (`O_CREAT | O_EXCL`, which never follows a symbolic link)
+//! under an unpredictable name, `.NAME.PID.XXXXXXXX.reach-tmp` with eight
+//! random characters, and removed on every error path, on SIGINT, SIGTERM
+//! and SIGHUP, and (after a SIGKILL) by the next command that writes in the
+//! folder ([`super::cleanup`]).
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -15,6 +24,15 @@ pub enum OutputError {
     /// The path names no file (it ends in `..` or is empty).
     #[error("{} is not a file path", .0.display())]
     NotAFilePath(PathBuf),
+    /// The destination exists and is not a regular file (nothing was
+    /// written).
+    #[error("{} is {kind}, not a regular file: refusing to write over it", path.display())]
+    NotRegular {
+        /// The destination.
+        path: PathBuf,
+        /// What it is ("a device", "a FIFO", ...).
+        kind: &'static str,
+    },
     /// The temporary file could not be created in the folder.
     #[error("cannot write in {}: {source}", dir.display())]
     Create {
@@ -57,11 +75,48 @@ pub enum OutputError {
     },
 }
 
+/// The suffix of every temporary output file.
+pub const TEMP_SUFFIX: &str = ".reach-tmp";
+
+/// Checks that `path`, if it exists, is a regular file (not followed if it
+/// is a symbolic link).
+///
+/// # Errors
+///
+/// [`OutputError::NotRegular`] naming what it is.
+pub fn check_destination(path: &Path) -> Result<(), OutputError> {
+    let Ok(meta) = std::fs::symlink_metadata(path) else {
+        return Ok(());
+    };
+    let t = meta.file_type();
+    if t.is_file() {
+        return Ok(());
+    }
+    use std::os::unix::fs::FileTypeExt;
+    let kind = if t.is_symlink() {
+        "a symbolic link"
+    } else if t.is_dir() {
+        "a folder"
+    } else if t.is_char_device() || t.is_block_device() {
+        "a device"
+    } else if t.is_fifo() {
+        "a FIFO"
+    } else if t.is_socket() {
+        "a socket"
+    } else {
+        "not a file"
+    };
+    Err(OutputError::NotRegular {
+        path: path.to_path_buf(),
+        kind,
+    })
+}
+
 /// A file being written; it appears under its final name on [`AtomicFile::commit`]
 /// and is removed if dropped uncommitted.
 pub struct AtomicFile {
     final_path: PathBuf,
-    temp_path: PathBuf,
+    temp_path: Option<tempfile::TempPath>,
     writer: Option<BufWriter<File>>,
 }
 
@@ -79,18 +134,13 @@ impl AtomicFile {
         let name = path
             .file_name()
             .ok_or_else(|| OutputError::NotAFilePath(path.to_path_buf()))?;
-        let temp_path = dir.join(format!(
-            ".{}.tmp-{}",
-            name.to_string_lossy(),
-            std::process::id()
-        ));
-        let file = File::create(&temp_path).map_err(|source| OutputError::Create {
-            dir: dir.clone(),
-            source,
-        })?;
+        check_destination(path)?;
+        crate::io::cleanup::remove_stale_once(&dir);
+        let (file, temp_path) = temp_in(&dir, &name.to_string_lossy())?.into_parts();
+        crate::io::cleanup::register(&temp_path);
         Ok(AtomicFile {
             final_path: path.to_path_buf(),
-            temp_path,
+            temp_path: Some(temp_path),
             writer: Some(BufWriter::with_capacity(1 << 16, file)),
         })
     }
@@ -125,45 +175,104 @@ impl AtomicFile {
     ///
     /// # Errors
     ///
-    /// [`OutputError::Write`] or [`OutputError::Rename`]; the temporary
-    /// file is removed either way.
-    pub fn commit(mut self) -> Result<(), OutputError> {
-        let writer = self.writer.take().expect("writer present until commit");
+    /// [`OutputError::Write`], [`OutputError::NotRegular`] or
+    /// [`OutputError::Rename`]; the temporary file is removed either way.
+    pub fn commit(self) -> Result<(), OutputError> {
+        self.finish_pending()?.commit()
+    }
+
+    /// Flushes and syncs the file, keeping it under its temporary name until
+    /// [`PendingFile::commit`]: how a set of files is completed first and
+    /// renamed into place together.
+    ///
+    /// # Errors
+    ///
+    /// [`OutputError::Write`]; the temporary file is removed.
+    pub fn finish_pending(mut self) -> Result<PendingFile, OutputError> {
+        let writer = self.writer.take().expect("writer present until finished");
         let write_err = |source| OutputError::Write {
             path: self.final_path.clone(),
             source,
         };
-        let file = match writer.into_inner().map_err(|e| e.into_error()) {
-            Ok(f) => f,
-            Err(e) => {
-                let _ = std::fs::remove_file(&self.temp_path);
-                return Err(write_err(e));
-            }
-        };
-        if let Err(e) = file.sync_all() {
-            drop(file);
-            let _ = std::fs::remove_file(&self.temp_path);
-            return Err(write_err(e));
-        }
+        // On every error below, dropping `self` removes the temporary.
+        let file = writer.into_inner().map_err(|e| write_err(e.into_error()))?;
+        file.sync_all().map_err(write_err)?;
         drop(file);
-        if let Err(source) = std::fs::rename(&self.temp_path, &self.final_path) {
-            let _ = std::fs::remove_file(&self.temp_path);
-            return Err(OutputError::Rename {
+        Ok(PendingFile {
+            final_path: self.final_path.clone(),
+            temp: self.temp_path.take(),
+        })
+    }
+}
+
+/// A complete file under its temporary name, renamed into place by
+/// [`PendingFile::commit`] and removed if dropped.
+pub struct PendingFile {
+    final_path: PathBuf,
+    temp: Option<tempfile::TempPath>,
+}
+
+impl PendingFile {
+    /// The final path.
+    pub fn path(&self) -> &Path {
+        &self.final_path
+    }
+
+    /// Renames the file to its final name.
+    ///
+    /// # Errors
+    ///
+    /// [`OutputError::NotRegular`] when the destination has become something
+    /// other than a regular file, or [`OutputError::Rename`]; the temporary
+    /// is removed either way.
+    pub fn commit(mut self) -> Result<(), OutputError> {
+        // The destination is checked again: it may have become a device or
+        // a link since the file was begun.
+        check_destination(&self.final_path)?;
+        let temp = self.temp.take().expect("temporary present until commit");
+        crate::io::cleanup::unregister(&temp);
+        temp.persist(&self.final_path)
+            .map_err(|e| OutputError::Rename {
                 path: self.final_path.clone(),
-                source,
-            });
-        }
+                source: e.error,
+            })?;
         Ok(())
+    }
+}
+
+impl Drop for PendingFile {
+    fn drop(&mut self) {
+        if let Some(t) = self.temp.take() {
+            crate::io::cleanup::unregister(&t);
+        }
     }
 }
 
 impl Drop for AtomicFile {
     fn drop(&mut self) {
-        if self.writer.is_some() {
-            self.writer = None;
-            let _ = std::fs::remove_file(&self.temp_path);
+        self.writer = None;
+        // Dropping the TempPath removes the file.
+        if let Some(t) = self.temp_path.take() {
+            crate::io::cleanup::unregister(&t);
         }
     }
+}
+
+/// A new temporary file in `dir` for the output `name`, created
+/// exclusively under an unpredictable name, readable like any output
+/// (mode 0644 before the umask).
+fn temp_in(dir: &Path, name: &str) -> Result<tempfile::NamedTempFile, OutputError> {
+    use std::os::unix::fs::PermissionsExt;
+    tempfile::Builder::new()
+        .prefix(&format!(".{name}.{}.", std::process::id()))
+        .suffix(TEMP_SUFFIX)
+        .rand_bytes(8)
+        .permissions(std::fs::Permissions::from_mode(0o644))
+        .tempfile_in(dir)
+        .map_err(|source| OutputError::Create {
+            dir: dir.to_path_buf(),
+            source,
+        })
 }
 
 /// Writes `bytes` to `path` atomically.
@@ -218,12 +327,18 @@ pub fn prepare_dir(dir: &Path) -> Result<Vec<PathBuf>, OutputError> {
         dir: dir.to_path_buf(),
         source,
     })?;
-    let probe = dir.join(format!(".reach-probe-{}", std::process::id()));
-    std::fs::write(&probe, b"").map_err(|source| OutputError::NotWritable {
-        dir: dir.to_path_buf(),
-        source,
+    if !dir.is_dir() {
+        return Err(OutputError::NotRegular {
+            path: dir.to_path_buf(),
+            kind: "not a folder",
+        });
+    }
+    // The probe is an exclusive temporary like any other, removed on drop.
+    temp_in(dir, "probe").map_err(|e| match e {
+        OutputError::Create { dir, source } => OutputError::NotWritable { dir, source },
+        e => e,
     })?;
-    let _ = std::fs::remove_file(probe);
+    crate::io::cleanup::remove_stale_once(dir);
     Ok(missing)
 }
 

@@ -1,10 +1,14 @@
-//! Input and output: files that are complete or absent ([`atomic`]), and the
-//! one time-series type, written and read in one module ([`series`]).
+//! Input and output: files that are complete or absent, only ever regular
+//! files, through exclusive temporaries ([`atomic`]); what is removed when a
+//! command is interrupted ([`cleanup`]); and the one time-series type,
+//! written and read in one module ([`series`]).
 
 pub mod atomic;
+pub mod cleanup;
 pub mod series;
 
 pub use atomic::{
-    prepare_dir, remove_created_dirs, write_atomic, write_csv, AtomicFile, OutputError,
+    check_destination, prepare_dir, remove_created_dirs, write_atomic, write_csv, AtomicFile,
+    OutputError, PendingFile,
 };
 pub use series::{Series, SeriesError, SeriesWriter};

@@ -19,7 +19,7 @@
 use std::io::{BufRead, BufReader, Read, Write};
 use std::path::Path;
 
-use super::atomic::{AtomicFile, OutputError};
+use super::atomic::{AtomicFile, OutputError, PendingFile};
 use crate::sim::driver::{Observer, ObserverError, Sample};
 
 /// The time-series CSV header for the paper's 3 joints (a contract: see README).
@@ -113,6 +113,24 @@ pub enum SeriesError {
     NoRows {
         /// The file name.
         source_name: String,
+    },
+    /// A line longer than [`MAX_LINE_BYTES`].
+    #[error("{source_name}: line {line} is longer than {max} bytes: not a time series")]
+    LineTooLong {
+        /// The file name.
+        source_name: String,
+        /// 1-based line number.
+        line: usize,
+        /// The limit (bytes).
+        max: usize,
+    },
+    /// A line that is not UTF-8 text.
+    #[error("{source_name}: line {line} is not text: not a time series")]
+    NotText {
+        /// The file name.
+        source_name: String,
+        /// 1-based line number.
+        line: usize,
     },
 }
 
@@ -252,20 +270,35 @@ impl Series {
     ///
     /// As [`Series::read`].
     pub fn parse(reader: impl Read, source_name: &str) -> Result<Series, SeriesError> {
-        let src = || source_name.to_string();
-        let io = |error| SeriesError::Io {
-            source_name: src(),
-            error,
+        let src = || excerpt(source_name);
+        let mut reader = BufReader::with_capacity(1 << 16, reader);
+        let mut line_no = 0;
+        let mut next_line = || -> Result<Option<String>, SeriesError> {
+            line_no += 1;
+            read_line_bounded(&mut reader, MAX_LINE_BYTES).map_err(|e| match e {
+                LineError::Io(error) => SeriesError::Io {
+                    source_name: src(),
+                    error,
+                },
+                LineError::TooLong => SeriesError::LineTooLong {
+                    source_name: src(),
+                    line: line_no,
+                    max: MAX_LINE_BYTES,
+                },
+                LineError::NotUtf8 => SeriesError::NotText {
+                    source_name: src(),
+                    line: line_no,
+                },
+            })
         };
-        let mut lines = BufReader::with_capacity(1 << 16, reader).lines();
-        let header = match lines.next() {
+        let header = match next_line()? {
             None => {
                 return Err(SeriesError::Empty {
                     source_name: src(),
                     expected: csv_header(3),
                 })
             }
-            Some(h) => h.map_err(io)?,
+            Some(h) => h,
         };
         let header = header.trim_end_matches('\r');
         let names: Vec<&str> = header.split(',').collect();
@@ -275,15 +308,16 @@ impl Series {
         if n == 0 || header != expected {
             return Err(SeriesError::BadHeader {
                 source_name: src(),
-                found: header.to_string(),
+                found: excerpt(header),
                 expected,
             });
         }
         let cols = names.len();
         let mut data: Vec<Vec<f64>> = vec![Vec::new(); cols];
-        for (k, line) in lines.enumerate() {
-            let line_no = k + 2;
-            let line = line.map_err(io)?;
+        let mut k = 0;
+        while let Some(line) = next_line()? {
+            k += 1;
+            let line_no = k + 1;
             let line = line.trim_end_matches('\r');
             if line.is_empty() {
                 continue;
@@ -304,7 +338,7 @@ impl Series {
                         line: line_no,
                         column: c + 1,
                         name: names[c].to_string(),
-                        value: field.to_string(),
+                        value: excerpt(field),
                     })?;
                 data[c].push(v);
             }
@@ -348,6 +382,55 @@ impl Series {
     }
 }
 
+/// The longest line a time-series reader accepts (bytes): a row of the
+/// paper's arm is about 300; this bounds the memory a file without line
+/// breaks (`/dev/zero`) can take.
+pub const MAX_LINE_BYTES: usize = 1 << 20;
+
+/// Why a line could not be read.
+enum LineError {
+    Io(std::io::Error),
+    TooLong,
+    NotUtf8,
+}
+
+/// The next line of `r` without its `\n` (`None` at the end), at most `max`
+/// bytes long.
+fn read_line_bounded(
+    r: &mut impl std::io::BufRead,
+    max: usize,
+) -> Result<Option<String>, LineError> {
+    let mut bytes = Vec::new();
+    let n = r
+        .by_ref()
+        .take(max as u64 + 1)
+        .read_until(b'\n', &mut bytes)
+        .map_err(LineError::Io)?;
+    if n == 0 {
+        return Ok(None);
+    }
+    if bytes.last() == Some(&b'\n') {
+        bytes.pop();
+    } else if bytes.len() > max {
+        return Err(LineError::TooLong);
+    }
+    String::from_utf8(bytes)
+        .map(Some)
+        .map_err(|_| LineError::NotUtf8)
+}
+
+/// At most 60 characters of `s`, escaped (control characters and quotes
+/// shown as escapes), with the length when cut: how an error quotes input.
+pub fn excerpt(s: &str) -> String {
+    const KEEP: usize = 60;
+    let mut out: String = s.chars().take(KEEP).flat_map(char::escape_debug).collect();
+    let n = s.chars().count();
+    if n > KEEP {
+        out += &format!("... ({n} characters)");
+    }
+    out
+}
+
 /// Records every sample in memory, one row each.
 impl Observer for Series {
     fn observe(&mut self, s: &Sample<'_>) -> Result<(), ObserverError> {
@@ -386,6 +469,16 @@ impl SeriesWriter {
     /// As [`AtomicFile::commit`].
     pub fn finish(self) -> Result<(), OutputError> {
         self.file.commit()
+    }
+
+    /// Completes the file under its temporary name, to be renamed into place
+    /// later ([`PendingFile::commit`]).
+    ///
+    /// # Errors
+    ///
+    /// As [`AtomicFile::finish_pending`].
+    pub fn finish_pending(self) -> Result<PendingFile, OutputError> {
+        self.file.finish_pending()
     }
 }
 

@@ -50,10 +50,6 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<MergeReport, SweepError> 
         }
     }
     let plan = plan.expect("at least one input");
-    std::fs::create_dir_all(out.join("runs")).map_err(|source| OutputError::CreateDir {
-        dir: out.to_path_buf(),
-        source,
-    })?;
     let sources: Vec<&Path> = inputs.iter().map(|p| p.as_path()).collect();
     // Check first, so that a missing shard writes nothing.
     let mut copied = HashSet::new();
@@ -70,9 +66,31 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<MergeReport, SweepError> 
         }
     }
     if records.len() < copied.len() {
-        // write_summary names the missing runs.
-        write_summary(out, &plan, Shard::ALL, &sources)?;
+        let missing: Vec<&str> = copied
+            .iter()
+            .copied()
+            .filter(|id| !records.iter().any(|(_, r)| r == id))
+            .collect();
+        let mut missing = missing;
+        missing.sort_unstable();
+        return Err(SweepError::Records(format!(
+            "merge: {} run(s) have no complete record in the inputs, of {} (such as {}): a \
+             shard is missing or incomplete; nothing was written",
+            missing.len(),
+            copied.len(),
+            missing
+                .iter()
+                .take(3)
+                .copied()
+                .collect::<Vec<_>>()
+                .join(", ")
+        )));
     }
+    // Every record was read back whole before this: only now is `out` made.
+    std::fs::create_dir_all(out.join("runs")).map_err(|source| OutputError::CreateDir {
+        dir: out.to_path_buf(),
+        source,
+    })?;
     for (src, id) in records {
         let from = record_path(src, id);
         let to = record_path(out, id);

@@ -136,6 +136,9 @@ pub struct Options {
     pub shard: Shard,
     /// Keep the completed runs found in `out` and do only the rest.
     pub resume: bool,
+    /// With `resume`, keep records made by other code too (by default a
+    /// record whose `code_version` differs is run again).
+    pub any_version: bool,
     /// Write each run's time series to `series/<id>.csv`.
     pub series: bool,
     /// Progress on stderr.
@@ -201,7 +204,10 @@ pub fn run(plan: &Plan, opts: &Options) -> Result<Report, SweepError> {
     for r in &distinct {
         let config = config_of(r)?;
         let complete = opts.resume
-            && read_record(out, &r.id).is_some_and(|rec| rec.config == config.to_toml())
+            && read_record(out, &r.id).is_some_and(|rec| {
+                rec.config == config.to_toml()
+                    && (opts.any_version || rec.code_version == record::code_version())
+            })
             && (!opts.series || out.join("series").join(format!("{}.csv", r.id)).exists());
         if complete {
             kept += 1;
@@ -225,7 +231,7 @@ pub fn run(plan: &Plan, opts: &Options) -> Result<Report, SweepError> {
                 if opts.stop_after.is_some_and(|n| k >= n) {
                     return Ok(false);
                 }
-                let record = run_one(run, config, out, opts.series, plan.limits);
+                let record = run_one(run, config, out, opts.series, plan.limits)?;
                 let mut json = serde_json::to_vec_pretty(&record).expect("a record serialises");
                 json.push(b'\n');
                 write_atomic(&record_path(out, &run.id), &json)?;

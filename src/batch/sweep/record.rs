@@ -15,6 +15,7 @@ use crate::config::Config;
 use crate::experiment;
 use crate::io::{write_atomic, OutputError};
 use crate::sim::control::ControllerKind;
+use crate::sim::driver::DriverError;
 use crate::sim::engine::EngineKind;
 use crate::sim::metrics::{CycleLimits, CycleMetrics};
 
@@ -25,6 +26,15 @@ pub struct RunRecord {
     pub id: String,
     /// The crate version that ran it.
     pub crate_version: String,
+    /// The code that ran it: the crate version and a hash of the source
+    /// that computes results ([`code_version`]); `--resume` reruns a record
+    /// of other code. Empty in records older than the field.
+    #[serde(default)]
+    pub code_version: String,
+    /// The engine that ran it: `ode <ODE's configuration string>` or
+    /// `rigid <integrator>`. Empty in records older than the field.
+    #[serde(default)]
+    pub engine_identity: String,
     /// The controller.
     pub controller: ControllerKind,
     /// The engine.
@@ -37,6 +47,34 @@ pub struct RunRecord {
     pub cycles: Vec<CycleMetrics>,
     /// The effective configuration, TOML (loadable by `--config`).
     pub config: String,
+}
+
+/// The code that makes a record: the crate version and the hash of the
+/// source that computes results (recorded by build.rs).
+pub fn code_version() -> String {
+    format!(
+        "{}+{}",
+        env!("CARGO_PKG_VERSION"),
+        env!("REACH_SOURCE_HASH")
+    )
+}
+
+/// The identity of `engine` as it runs `config`.
+pub fn engine_identity(engine: EngineKind, config: &Config) -> String {
+    match engine {
+        EngineKind::Ode => format!(
+            "ode {} ({})",
+            env!("REACH_LIBODE_VERSION"),
+            ode::configuration().unwrap_or_else(|e| format!("configuration unavailable: {e}"))
+        ),
+        EngineKind::Rigid => format!(
+            "rigid {}",
+            serde_json::to_value(config.sim.integrator)
+                .ok()
+                .and_then(|v| v.as_str().map(str::to_string))
+                .unwrap_or_default()
+        ),
+    }
 }
 
 impl RunRecord {
@@ -72,13 +110,21 @@ pub fn read_record(out: &Path, id: &str) -> Option<RunRecord> {
     (r.id == id && id_of(&r.config) == id).then_some(r)
 }
 
+/// Runs one planned run into its record. A simulation that fails is a
+/// result (its record says why); an output that cannot be written (its time
+/// series, on a full disk) is an error that stops the sweep, never a run's
+/// outcome.
+///
+/// # Errors
+///
+/// [`SweepError::Output`] when the run's series could not be written.
 pub(super) fn run_one(
     run: &PlannedRun,
     config: &Config,
     out: &Path,
     series: bool,
     limits: Option<CycleLimits>,
-) -> RunRecord {
+) -> Result<RunRecord, SweepError> {
     let start = Instant::now();
     let csv = series.then(|| out.join("series").join(format!("{}.csv", run.id)));
     let result = std::panic::catch_unwind(AssertUnwindSafe(|| {
@@ -89,6 +135,16 @@ pub(super) fn run_one(
             None => ("ok".to_string(), r.cycles),
             Some(a) => (a.to_string(), r.cycles),
         },
+        Ok(Err(experiment::RunError::Output(e))) => return Err(SweepError::Output(e)),
+        // The sweep's only observers are the metrics (whose stop is not an
+        // error) and the series writer: an observer's error is a write.
+        Ok(Err(experiment::RunError::Simulation(DriverError::Observer { source, .. }))) => {
+            let path = csv.clone().unwrap_or_else(|| record_path(out, &run.id));
+            return Err(SweepError::Output(OutputError::Write {
+                path,
+                source: std::io::Error::other(source.to_string()),
+            }));
+        }
         Ok(Err(e)) => (e.to_string(), Vec::new()),
         Err(panic) => {
             let msg = panic
@@ -99,16 +155,18 @@ pub(super) fn run_one(
             (format!("panicked: {msg}"), Vec::new())
         }
     };
-    RunRecord {
+    Ok(RunRecord {
         id: run.id.clone(),
         crate_version: env!("CARGO_PKG_VERSION").into(),
+        code_version: code_version(),
+        engine_identity: engine_identity(run.engine, config),
         controller: run.controller,
         engine: run.engine,
         status,
         wall_s: start.elapsed().as_secs_f64(),
         cycles,
         config: config.to_toml(),
-    }
+    })
 }
 
 /// Writes a folder's `sweep.json`: the plan and the shard the folder holds.
@@ -181,6 +239,8 @@ mod tests {
         let record = RunRecord {
             id: id.clone(),
             crate_version: "test".into(),
+            code_version: code_version(),
+            engine_identity: "ode test".into(),
             controller: ControllerKind::Tacit,
             engine: EngineKind::Ode,
             status: "ok".into(),

@@ -138,6 +138,10 @@ pub(super) fn axis_domain(a: &AxisSpec) -> Result<Domain, SweepError> {
         (Some(_), Some(_)) | (None, None) => {
             spec_bail!("axis {k}: a range needs exactly one of `step` and `count`")
         }
+        (None, Some(n)) if n > MAX_RUNS => {
+            // Refused before anything is allocated.
+            spec_bail!("axis {k}: count = {n}, more than {MAX_RUNS}")
+        }
         (None, Some(n)) => (0..n)
             .map(|i| {
                 let f = if n == 1 {
@@ -166,6 +170,9 @@ pub(super) fn axis_domain(a: &AxisSpec) -> Result<Domain, SweepError> {
                 (stop - start, step)
             };
             let steps = span / unit;
+            if !steps.is_finite() || steps + 1.0 > MAX_RUNS as f64 {
+                spec_bail!("axis {k}: more than {MAX_RUNS} values from start = {start} to stop = {stop} by step = {step}");
+            }
             if steps < -1e-9 {
                 spec_bail!("axis {k}: stop = {stop} cannot be reached from start = {start} by step = {step}");
             }

@@ -293,9 +293,13 @@ pub struct SweepArgs {
     /// --confirm ode`.
     #[arg(long, value_enum, value_name = "ENGINE")]
     pub confirm: Option<EngineArg>,
-    /// Keep the completed runs already in DIR and do only the rest.
+    /// Keep the completed runs already in DIR and do only the rest (a record
+    /// made by other code, another crate version or source, is run again).
     #[arg(long)]
     pub resume: bool,
+    /// With --resume, keep records made by other code too.
+    #[arg(long, requires = "resume")]
+    pub resume_any_version: bool,
     /// Also write each run's time series to DIR/series/ID.csv (ID the run id).
     #[arg(long)]
     pub series: bool,

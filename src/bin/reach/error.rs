@@ -15,6 +15,7 @@ use tacit_reach::experiment::RunError;
 use tacit_reach::io::{OutputError, SeriesError};
 use tacit_reach::replication::ReplicateError;
 use tacit_reach::report::figures::FigureError;
+use tacit_reach::report::ReportError;
 use tacit_reach::sim::ParameterError;
 
 /// A command's failure, with its class.
@@ -73,13 +74,15 @@ impl From<SeriesError> for CliError {
 }
 
 impl From<OutputError> for CliError {
-    /// An output folder that cannot be created or written in is bad input;
-    /// a write that fails after that is a failure.
+    /// An output folder that cannot be created or written in, or an output
+    /// path that is not (or names no) regular file, is bad input; a write
+    /// that fails after that is a failure.
     fn from(e: OutputError) -> CliError {
         match e {
-            OutputError::CreateDir { .. } | OutputError::NotWritable { .. } => {
-                CliError::Input(e.into())
-            }
+            OutputError::CreateDir { .. }
+            | OutputError::NotWritable { .. }
+            | OutputError::NotRegular { .. }
+            | OutputError::NotAFilePath(_) => CliError::Input(e.into()),
             _ => CliError::Failure(e.into()),
         }
     }
@@ -103,10 +106,14 @@ impl From<ReplicateError> for CliError {
                 source: RunError::Invalid(_),
                 ..
             } => CliError::Input(e.into()),
-            ReplicateError::Run { .. }
-            | ReplicateError::Ode(_)
-            | ReplicateError::Output(_)
-            | ReplicateError::Report(_) => CliError::Failure(e.into()),
+            // Checked before anything runs: an arm the figures cannot draw.
+            ReplicateError::Report(ReportError::Figure(FigureError::Runs(_))) => {
+                CliError::Input(e.into())
+            }
+            ReplicateError::Output(e) => e.into(),
+            ReplicateError::Run { .. } | ReplicateError::Ode(_) | ReplicateError::Report(_) => {
+                CliError::Failure(e.into())
+            }
         }
     }
 }

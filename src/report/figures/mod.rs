@@ -214,6 +214,18 @@ pub fn write_run_figures(
     prefix: &str,
 ) -> Result<Vec<PathBuf>, FigureError> {
     check_runs(runs, 3)?;
+    // Values beyond the axes' limit are drawn at it: the drawing library's
+    // pixel arithmetic overflows on coordinates near the largest double.
+    let clamped: Vec<Option<Series>> = runs.iter().map(|r| clamp_series(r.series)).collect();
+    let runs: Vec<PlotRun<'_>> = runs
+        .iter()
+        .zip(&clamped)
+        .map(|(r, c)| PlotRun {
+            series: c.as_ref().unwrap_or(r.series),
+            ..*r
+        })
+        .collect();
+    let runs = &runs[..];
     let dt = runs[0].series.dt();
     let window_steps = if dt > 0.0 {
         (period_s / dt).round().max(1.0) as usize
@@ -247,6 +259,34 @@ pub fn write_run_figures(
         &base(RUN_FIGURES[3]),
     )?);
     Ok(out)
+}
+
+/// `s` with every value clamped to +-[`panel::AXIS_LIMIT`], or `None` when
+/// none is beyond it (the common case: no copy).
+fn clamp_series(s: &Series) -> Option<Series> {
+    let lim = panel::AXIS_LIMIT;
+    let cols = || {
+        [&s.x, &s.y, &s.target_x, &s.target_y]
+            .into_iter()
+            .chain(&s.theta)
+            .chain(&s.omega)
+            .chain(&s.tau)
+    };
+    if cols().all(|c| c.iter().all(|v| v.abs() <= lim || v.is_nan())) {
+        return None;
+    }
+    let clamp = |c: &Vec<f64>| c.iter().map(|v| v.clamp(-lim, lim)).collect::<Vec<f64>>();
+    let many = |cs: &Vec<Vec<f64>>| cs.iter().map(clamp).collect::<Vec<_>>();
+    Some(Series {
+        t: s.t.clone(),
+        x: clamp(&s.x),
+        y: clamp(&s.y),
+        target_x: clamp(&s.target_x),
+        target_y: clamp(&s.target_y),
+        theta: many(&s.theta),
+        omega: many(&s.omega),
+        tau: many(&s.tau),
+    })
 }
 
 /// Draws the energy per cycle of each curve, with the paper's points, as

@@ -68,11 +68,18 @@ where
     Ok(())
 }
 
+/// The largest magnitude an axis reaches: values beyond it (finite, up to
+/// 1.8e308) are drawn off the axis rather than stretching it, since the
+/// drawing library's tick computation does not finish on spans near the
+/// largest double.
+pub(super) const AXIS_LIMIT: f64 = 1e100;
+
 /// The range of `values` padded by 5 % each side (a unit range around a
-/// constant).
+/// constant), within +-[`AXIS_LIMIT`].
 pub(super) fn padded_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = values
         .filter(|v| v.is_finite())
+        .map(|v| v.clamp(-AXIS_LIMIT, AXIS_LIMIT))
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
             (lo.min(v), hi.max(v))
         });
@@ -232,7 +239,9 @@ pub(super) fn time_span(runs: &[PlotRun<'_>]) -> (f64, f64) {
         .iter()
         .filter_map(|r| r.series.t.last())
         .fold(f64::NEG_INFINITY, |a, &b| a.max(b));
-    if t0.is_finite() && t1 > t0 {
+    let (t0, t1) = (t0.max(-AXIS_LIMIT), t1.min(AXIS_LIMIT));
+    // A span below round-off of its ends would give the axis no ticks.
+    if t0.is_finite() && t1 > t0 && (t1 - t0) > 1e-12 * t0.abs().max(t1.abs()) {
         (t0, t1)
     } else {
         (0.0, 1.0)

@@ -15,6 +15,9 @@ pub fn main(args: AssessArgs, session: &mut Session) -> Result<(), CliError> {
         }
     })?;
     if let Some(dir) = &args.out {
+        for f in ["assessment.md", "assessment.json"] {
+            session.check_output(&dir.join(f))?;
+        }
         session.prepare_dir(dir)?;
     }
     let engine = args.engine.map_or(config.sim.engine, Into::into);

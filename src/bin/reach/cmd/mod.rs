@@ -21,12 +21,30 @@ use crate::cli::ConfigArgs;
 use crate::error::CliError;
 
 /// What a command leaves to undo if it fails: the output folders it created.
-#[derive(Default)]
+/// Starting one installs the signal handlers that remove the command's
+/// temporaries on SIGINT, SIGTERM and SIGHUP.
 pub struct Session {
     created: Vec<PathBuf>,
 }
 
+impl Default for Session {
+    fn default() -> Self {
+        if let Err(e) = io::cleanup::install_signal_handlers() {
+            eprintln!("warning: signals will not clean up temporaries: {e}");
+        }
+        Session {
+            created: Vec::new(),
+        }
+    }
+}
+
 impl Session {
+    /// Refuses an output path that exists and is not a regular file, before
+    /// anything runs.
+    pub fn check_output(&self, path: &Path) -> Result<(), CliError> {
+        Ok(io::check_destination(path)?)
+    }
+
     /// Makes sure `dir` exists and can be written in, before anything runs
     /// (a folder that cannot be is bad input), remembering the folders made.
     pub fn prepare_dir(&mut self, dir: &Path) -> Result<(), CliError> {
@@ -51,11 +69,19 @@ pub fn load(args: &ConfigArgs, adjust: impl FnOnce(&mut Config)) -> Result<Confi
     )?)
 }
 
-/// Worker threads: `n`, or the number of CPUs.
+/// Worker threads: `n`, or the number of CPUs; at most 4 per CPU (more
+/// only cost thread start-ups: `--jobs 10000` took 89 s for 4 runs).
 pub fn jobs(n: Option<u16>) -> usize {
-    n.map(usize::from).unwrap_or_else(|| {
-        std::thread::available_parallelism()
-            .map(|n| n.get())
-            .unwrap_or(1)
-    })
+    let cpus = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
+    let cap = 4 * cpus;
+    match n.map(usize::from) {
+        None => cpus,
+        Some(n) if n > cap => {
+            eprintln!("note: --jobs {n} is more than 4 per CPU; using {cap}");
+            cap
+        }
+        Some(n) => n,
+    }
 }

@@ -20,9 +20,14 @@ pub fn main(args: PlotArgs, session: &mut Session) -> Result<(), CliError> {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),
     });
+    let stem = report::run_stem(&args.csv);
+    for f in report::figures::RUN_FIGURES {
+        for ext in ["png", "svg"] {
+            session.check_output(&dir.join(format!("{stem}_{f}.{ext}")))?;
+        }
+    }
     let series = Series::read(&args.csv)?;
     session.prepare_dir(&dir)?;
-    let stem = report::run_stem(&args.csv);
     let files = report::plot_series(&series, &stem, &dir, period, args.colormap.into())?;
     for f in files {
         println!("wrote {}", f.display());

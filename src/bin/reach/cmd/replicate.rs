@@ -15,11 +15,13 @@ pub fn main(args: ReplicateArgs, session: &mut Session) -> Result<(), CliError> 
             c.sim.integrator = i.into();
         }
     })?;
-    session.prepare_dir(&args.out)?;
     let engines = match args.engine {
         None => vec![config.sim.engine],
         Some(choice) => choice.kinds().to_vec(),
     };
+    // Refused before any folder is made or anything runs.
+    replication::check_outputs(&config, &engines, &args.out, !args.no_assess)?;
+    session.prepare_dir(&args.out)?;
     if !args.no_assess {
         eprintln!("the assessment runs after the simulations (--no-assess skips it)");
     }

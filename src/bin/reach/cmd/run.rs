@@ -21,6 +21,9 @@ pub fn main(args: RunArgs, session: &mut Session) -> Result<(), CliError> {
     })?;
     let controller = args.controller.map_or(config.controller.kind, Into::into);
     let engine = args.engine.map_or(config.sim.engine, Into::into);
+    if let Some(out) = &args.out {
+        session.check_output(out)?;
+    }
     if let Some(dir) = args
         .out
         .as_deref()

@@ -24,6 +24,7 @@ pub fn main(args: SweepArgs, session: &mut Session) -> Result<(), CliError> {
         jobs: super::jobs(args.jobs),
         shard: args.shard.unwrap_or(Shard::ALL),
         resume: args.resume,
+        any_version: args.resume_any_version,
         series: args.series,
         progress: if args.quiet {
             Progress::Quiet
