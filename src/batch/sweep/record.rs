@@ -27,7 +27,7 @@ pub struct RunRecord {
     /// The crate version that ran it.
     pub crate_version: String,
     /// The code that ran it: the crate version and a hash of the source
-    /// that computes results ([`code_version`]); `--resume` reruns a record
+    /// that computes results (`code_version()` of this module); `--resume` reruns a record
     /// of other code. Empty in records older than the field.
     #[serde(default)]
     pub code_version: String,
