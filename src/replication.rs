@@ -4,11 +4,12 @@
 //! engine's series (ODE when it ran).
 //!
 //! Every check that can fail runs first ([`check_outputs`]: the figures'
-//! joint count, and every output name free or a regular file). Then every
-//! simulation runs, each streaming its series to an exclusive temporary;
-//! only when all of them (both controllers, every engine) have succeeded
-//! are the series renamed into place and the tables, summaries and report
-//! written. A failed simulation leaves the folder as it was.
+//! joint count, and every output name free or a regular file). Then the
+//! whole set is built in a staging folder beside the output folder
+//! ([`crate::io::staging`]) and swapped in by one atomic exchange at the
+//! end, keeping what the old folder held that is not a replication's
+//! output (such as `results/calibrated/`). After a failure, a kill or a
+//! full disk the folder is wholly the old set or wholly the new one.
 
 use std::path::Path;
 
@@ -19,7 +20,7 @@ use crate::analysis::{self, assess::Assessment, claims::Claim};
 use crate::config::Config;
 use crate::experiment::text::engine_label;
 use crate::experiment::{self, RunError, RunResult, TableRow};
-use crate::io::{write_atomic, OutputError, PendingFile};
+use crate::io::{write_atomic, OutputError, PendingFile, StagedFolder};
 use crate::report::{self, ReportError};
 use crate::sim::control::ControllerKind;
 use crate::sim::engine::EngineKind;
@@ -176,8 +177,7 @@ struct Summary<'a> {
 ///
 /// # Errors
 ///
-/// A [`ReplicateError`]; when a simulation fails, nothing in `out` has
-/// changed.
+/// A [`ReplicateError`]; after any failure `out` is as it was.
 ///
 /// # Panics
 ///
@@ -196,6 +196,24 @@ pub fn replicate(
         source: RunError::Invalid(e),
     })?;
     check_outputs(config, engines, out, assess)?;
+    // The whole set is built in a staging folder beside `out` and swapped
+    // in at the end: `out` is wholly old or wholly new after any failure.
+    let owned = output_names(&EngineKind::ALL, true);
+    crate::io::staging::recover_stale(out, &owned);
+    let staged = StagedFolder::create(out)?;
+    let set = build(config, engines, staged.path(), assess, starting)?;
+    staged.commit(&owned)?;
+    Ok(set)
+}
+
+/// [`replicate`] into the staging folder `out`.
+fn build(
+    config: &Config,
+    engines: &[EngineKind],
+    out: &Path,
+    assess: bool,
+    starting: &mut dyn FnMut(ControllerKind, EngineKind),
+) -> Result<Replication, ReplicateError> {
     // Every simulation first, each series complete under an exclusive
     // temporary name; then every series is renamed into place, then the
     // tables, summaries and report. A failure drops the pending files,

@@ -346,3 +346,98 @@ fn bad_series_are_quoted_in_short_and_read_in_bounded_memory() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(!dir.path().join("plots").exists());
 }
+
+/// Every file of `dir` with its bytes, sorted by name.
+fn snapshot(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<(String, Vec<u8>)> = files_in(dir)
+        .into_iter()
+        .filter(|f| dir.join(f).is_file())
+        .map(|f| {
+            let bytes = std::fs::read(dir.join(&f)).unwrap();
+            (f, bytes)
+        })
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn a_replication_killed_at_any_moment_leaves_the_old_set_or_the_new() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |k: &str| {
+        vec![
+            "replicate".to_string(),
+            "--no-assess".into(),
+            "--set".into(),
+            "sim.duration=4".into(),
+            "--set".into(),
+            format!("controller.k={k}"),
+            "--out".into(),
+            "r".into(),
+        ]
+    };
+    let args: Vec<String> = run("100");
+    let o = reach_in(
+        &args.iter().map(String::as_str).collect::<Vec<_>>(),
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    // Something that is not a replication's output, kept through the swaps.
+    std::fs::create_dir(dir.path().join("r/calibrated")).unwrap();
+    std::fs::write(dir.path().join("r/calibrated/notes.txt"), "mine").unwrap();
+    let old = snapshot(&dir.path().join("r"));
+    let new_dir = tempfile::tempdir().unwrap();
+    let o = reach_in(
+        &run("150").iter().map(String::as_str).collect::<Vec<_>>(),
+        new_dir.path(),
+    );
+    assert!(o.status.success());
+    let mut new = snapshot(&new_dir.path().join("r"));
+    new.push(("calibrated/notes.txt".into(), b"mine".to_vec()));
+    new.sort();
+    let mut saw_old = false;
+    for delay_ms in [50, 150, 300, 500, 800, 1200, 2000] {
+        // Start from the old set each time.
+        let o = reach_in(
+            &args.iter().map(String::as_str).collect::<Vec<_>>(),
+            dir.path(),
+        );
+        assert!(o.status.success());
+        let mut child = Command::new(env!("CARGO_BIN_EXE_reach"))
+            .args(run("150"))
+            .current_dir(dir.path())
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(delay_ms));
+        let _ = child.kill();
+        child.wait().unwrap();
+        let now = snapshot(&dir.path().join("r"));
+        assert!(
+            now == old || now == new,
+            "after a kill at {delay_ms} ms the folder is mixed"
+        );
+        saw_old |= now == old;
+    }
+    assert!(
+        saw_old,
+        "no kill landed before the swap: the test proves nothing"
+    );
+    // The next replication removes what the kills left beside the folder.
+    let o = reach_in(
+        &args.iter().map(String::as_str).collect::<Vec<_>>(),
+        dir.path(),
+    );
+    assert!(o.status.success());
+    assert_eq!(
+        files_in(dir.path())
+            .iter()
+            .filter(|f| !f.starts_with("r"))
+            .count(),
+        0,
+        "{:?}",
+        files_in(dir.path())
+    );
+    assert_eq!(snapshot(&dir.path().join("r")), old);
+}

@@ -13,6 +13,21 @@ use std::sync::{Mutex, Once};
 use super::atomic::TEMP_SUFFIX;
 
 static LIVE: Mutex<BTreeSet<PathBuf>> = Mutex::new(BTreeSet::new());
+static LIVE_DIRS: Mutex<BTreeSet<PathBuf>> = Mutex::new(BTreeSet::new());
+
+fn live_dirs() -> std::sync::MutexGuard<'static, BTreeSet<PathBuf>> {
+    LIVE_DIRS.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Records a staging folder of this process, to be removed on a signal.
+pub fn register_dir(path: &Path) {
+    live_dirs().insert(path.to_path_buf());
+}
+
+/// Forgets a staging folder (swapped in, or removed).
+pub fn unregister_dir(path: &Path) {
+    live_dirs().remove(path);
+}
 
 fn live() -> std::sync::MutexGuard<'static, BTreeSet<PathBuf>> {
     LIVE.lock().unwrap_or_else(|e| e.into_inner())
@@ -33,10 +48,14 @@ pub fn registered() -> Vec<PathBuf> {
     live().iter().cloned().collect()
 }
 
-/// Removes every registered temporary (what a signal does before exiting).
+/// Removes every registered temporary and staging folder (what a signal
+/// does before exiting).
 pub fn remove_registered() {
     for p in std::mem::take(&mut *live()) {
         let _ = std::fs::remove_file(p);
+    }
+    for d in std::mem::take(&mut *live_dirs()) {
+        let _ = std::fs::remove_dir_all(d);
     }
 }
 
@@ -76,7 +95,7 @@ fn owner(name: &str) -> Option<u32> {
 }
 
 /// Whether a process with this id is running (Linux: /proc/PID exists).
-fn running(pid: u32) -> bool {
+pub(crate) fn running(pid: u32) -> bool {
     Path::new("/proc").join(pid.to_string()).exists()
 }
 

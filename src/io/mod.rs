@@ -1,14 +1,17 @@
 //! Input and output: files that are complete or absent, only ever regular
 //! files, through exclusive temporaries ([`atomic`]); what is removed when a
-//! command is interrupted ([`cleanup`]); and the one time-series type,
-//! written and read in one module ([`series`]).
+//! command is interrupted ([`cleanup`]); folders of results swapped in
+//! whole ([`staging`]); and the one time-series type, written and read in
+//! one module ([`series`]).
 
 pub mod atomic;
 pub mod cleanup;
 pub mod series;
+pub mod staging;
 
 pub use atomic::{
     check_destination, prepare_dir, remove_created_dirs, write_atomic, write_csv, AtomicFile,
     OutputError, PendingFile,
 };
 pub use series::{Series, SeriesError, SeriesWriter};
+pub use staging::StagedFolder;
