@@ -243,7 +243,12 @@ fn a_huge_sweep_count_is_refused_at_once() {
         let start = Instant::now();
         let o = reach_in(&["sweep", "big.toml", "--out", "out"], dir.path());
         assert_eq!(o.status.code(), Some(2), "{count}: {}", stderr(&o));
-        assert!(stderr(&o).contains("more than"), "{}", stderr(&o));
+        // 1e9 is over the limit; 2^63 is not even a TOML integer.
+        let err = stderr(&o);
+        assert!(
+            err.contains("more than") || err.contains("parse error"),
+            "{err}"
+        );
         assert!(start.elapsed() < Duration::from_secs(5), "{count}");
     }
     // A step that makes too many values, likewise.
@@ -440,4 +445,102 @@ fn a_replication_killed_at_any_moment_leaves_the_old_set_or_the_new() {
         files_in(dir.path())
     );
     assert_eq!(snapshot(&dir.path().join("r")), old);
+}
+
+/// A small tmpfs, unmounted when dropped; `None` where this user cannot
+/// mount one (not root, or a container without the capability).
+struct SmallDisk {
+    dir: tempfile::TempDir,
+}
+
+impl SmallDisk {
+    fn new(size: &str) -> Option<SmallDisk> {
+        if !is_root() {
+            return None;
+        }
+        let dir = tempfile::tempdir().ok()?;
+        let ok = Command::new("mount")
+            .args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"])
+            .arg(dir.path())
+            .stderr(Stdio::null())
+            .status()
+            .ok()?
+            .success();
+        ok.then_some(SmallDisk { dir })
+    }
+
+    fn path(&self) -> &Path {
+        self.dir.path()
+    }
+}
+
+impl Drop for SmallDisk {
+    fn drop(&mut self) {
+        let _ = Command::new("umount").arg(self.dir.path()).status();
+    }
+}
+
+#[test]
+fn a_full_disk_is_an_error_and_leaves_the_old_set() {
+    let Some(disk) = SmallDisk::new("3m") else {
+        eprintln!("skipped: cannot mount a tmpfs here");
+        return;
+    };
+    let d = disk.path();
+    let rep = |secs: &str| {
+        reach_in(
+            &[
+                "replicate",
+                "--no-assess",
+                "--set",
+                &format!("sim.duration={secs}"),
+                "--out",
+                "r",
+            ],
+            d,
+        )
+    };
+    let o = rep("2");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let old = snapshot(&d.join("r"));
+    // Twelve seconds of series do not fit in what is left.
+    let o = rep("12");
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("No space left"), "{}", stderr(&o));
+    assert_eq!(snapshot(&d.join("r")), old);
+    assert_eq!(
+        files_in(d).iter().filter(|f| !f.starts_with('r')).count(),
+        0
+    );
+    assert!(temporaries(&d.join("r")).is_empty());
+
+    // A sweep writing its series stops with status 1 and records no run as
+    // failed by the full disk.
+    std::fs::write(
+        d.join("spec.toml"),
+        "[base]\nset = [\"sim.duration=20\"]\n[[axis]]\nkey = \"controller.k\"\nvalues = [80.0, 90.0, 100.0, 110.0]\n",
+    )
+    .unwrap();
+    let o = reach_in(
+        &[
+            "sweep",
+            "spec.toml",
+            "--out",
+            "s",
+            "--series",
+            "--jobs",
+            "1",
+        ],
+        d,
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    if let Ok(runs) = std::fs::read_dir(d.join("s/runs")) {
+        for r in runs.flatten() {
+            let text = std::fs::read_to_string(r.path()).unwrap_or_default();
+            assert!(
+                !text.contains("No space left"),
+                "a full disk became a result"
+            );
+        }
+    }
 }

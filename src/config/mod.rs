@@ -430,7 +430,7 @@ impl Config {
 
 /// A schema error as the user reads it: the key first (`.` when the error
 /// is at the top), and the integer types spelled as their ranges.
-fn schema_message(key: &str, message: &str) -> String {
+pub(crate) fn schema_message(key: &str, message: &str) -> String {
     let mut m = message.to_string();
     for (ty, range) in [
         ("u8", "0 ..= 255"),

@@ -411,6 +411,16 @@ fn format_table(reading: Reading, f: &Fit, engine: EngineKind) -> String {
     s
 }
 
+/// Every file [`write()`] may write in its folder.
+pub fn output_names() -> Vec<String> {
+    let mut v: Vec<String> = Reading::ALL
+        .iter()
+        .map(|r| format!("{}.toml", r.name()))
+        .collect();
+    v.extend(["calibration.txt", "calibration.json", "calibration.csv"].map(String::from));
+    v
+}
+
 /// Writes the calibration to `dir`: `<reading>.toml` (a complete
 /// configuration, loadable by `--config`, with the fit in its comments),
 /// `calibration.csv` (every cell's residual per reading), `calibration.json`

@@ -52,6 +52,17 @@ pub const CONTROL_PERIODS: [f64; 5] = [0.001, 0.002, 0.005, 0.010, 0.020];
 /// PHYSICS_STEP sub-steps.
 pub const PHYSICS_STEP: f64 = 0.001;
 
+/// Every file the study writes in its folder ([`write()`]).
+pub const OUTPUT_NAMES: [&str; 7] = [
+    "points.csv",
+    "compatibility.png",
+    "compatibility.svg",
+    "chosen.toml",
+    "best.toml",
+    "study.json",
+    "fidelity.md",
+];
+
 /// How far (deg) inside every joint's range a point must stay to be
 /// shortlisted as an interior point (a search heuristic, not a rule: the
 /// rules are those of the assessment).

@@ -73,11 +73,19 @@ impl Plan {
                 path.display()
             ))
         })?;
-        let spec: SweepSpec = toml::from_str(&text).map_err(|e| {
+        let bad = |m: String| {
             SweepError::Spec(format!(
-                "invalid sweep specification {}: {}",
-                path.display(),
-                e.message()
+                "invalid sweep specification {}: {m}",
+                path.display()
+            ))
+        };
+        // Parsed as TOML first (syntax errors keep their line), then read as
+        // a specification with the key of any error named.
+        let tree: toml::Value = toml::from_str(&text).map_err(|e| bad(e.to_string()))?;
+        let spec: SweepSpec = serde_path_to_error::deserialize(tree).map_err(|e| {
+            bad(crate::config::schema_message(
+                &e.path().to_string(),
+                e.inner().message(),
             ))
         })?;
         let dir = path.parent().unwrap_or(Path::new("."));

@@ -29,7 +29,12 @@ pub fn main(args: CalibrateArgs, session: &mut Session) -> Result<(), CliError> 
     let start = Instant::now();
     let cal = calibrate::calibrate(&opts)?;
     let wall = start.elapsed().as_secs_f64();
-    calibrate::write(&args.out, &cal)?;
+    // The folder's files are swapped in as one set (wholly old or new).
+    let owned = calibrate::output_names();
+    tacit_reach::io::staging::recover_stale(&args.out, &owned);
+    let staged = tacit_reach::io::StagedFolder::create(&args.out)?;
+    calibrate::write(staged.path(), &cal)?;
+    staged.commit(&owned)?;
     for r in &cal.readings {
         println!("{}", calibrate::format_fit(r, &cal));
     }
