@@ -140,8 +140,7 @@ pub fn run_observed<O: Observer + ?Sized>(
     engine: EngineKind,
     observer: &mut O,
 ) -> Result<RunResult, RunError> {
-    config.validate()?;
-    observed(config, controller, engine, observer, None)
+    run_observed_limited(config, controller, engine, observer, None)
 }
 
 /// [`run_observed`], abandoned at the end of the first cycle that crosses
