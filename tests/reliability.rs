@@ -163,15 +163,18 @@ fn wait_for_temporary(dir: &Path) {
 
 #[test]
 fn signals_remove_the_temporaries_and_exit_128_plus_the_signal() {
-    for (sig, code) in [("INT", 130), ("TERM", 143), ("HUP", 129)] {
+    use rustix::process::Signal;
+    for (sig, signal, code) in [
+        ("INT", Signal::INT, 130),
+        ("TERM", Signal::TERM, 143),
+        ("HUP", Signal::HUP, 129),
+    ] {
         let dir = tempfile::tempdir().unwrap();
         let mut child = spawn_long_run(dir.path());
         wait_for_temporary(dir.path());
-        let killed = Command::new("kill")
-            .args([format!("-{sig}"), child.id().to_string()])
-            .status()
-            .unwrap();
-        assert!(killed.success());
+        // Sent through rustix: a minimal Debian has no /usr/bin/kill.
+        let pid = rustix::process::Pid::from_raw(child.id() as i32).unwrap();
+        rustix::process::kill_process(pid, signal).unwrap();
         let status = child.wait().unwrap();
         assert_eq!(status.code(), Some(code), "SIG{sig}");
         assert!(
