@@ -14,8 +14,10 @@ use crate::sim::control::ControllerKind;
 use crate::sim::engine::EngineKind;
 use crate::sim::metrics::CycleLimits;
 
-/// The most runs one sweep may expand to.
-pub const MAX_RUNS: usize = 10_000_000;
+/// The most runs one sweep may expand to. Planning holds each run's
+/// configuration (about a kilobyte), so this bounds a plan at about a
+/// gigabyte and a minute; a larger study is several sweeps.
+pub const MAX_RUNS: usize = 1_000_000;
 
 /// A run's identity: [`fnv1a64`] of the configuration's canonical TOML text
 /// ([`Config::to_toml`]), as 16 lowercase hex digits.
@@ -26,6 +28,18 @@ pub fn run_id(config: &Config) -> String {
 /// The run id of a configuration's canonical TOML text.
 pub fn id_of(toml: &str) -> String {
     format!("{:016x}", fnv1a64(toml.as_bytes()))
+}
+
+/// A hash of `text` independent of [`fnv1a64`] (FNV-1a over the bytes in
+/// reverse order, from another offset), to tell apart two configurations
+/// that share a run id.
+fn second_hash(text: &str) -> u64 {
+    let mut h = 0x84222325cbf29ce4u64;
+    for b in text.bytes().rev() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x100_0000_01b3);
+    }
+    h
 }
 
 /// One run of a sweep.
@@ -231,7 +245,10 @@ impl Plan {
         }
 
         let mut runs = Vec::with_capacity(points.len() * controllers.len());
-        let mut ids: HashMap<String, String> = HashMap::new();
+        // Each id with a second, independent hash of its configuration's
+        // text: two different configurations with one id are caught without
+        // keeping every text (a kilobyte and more a run).
+        let mut ids: HashMap<String, u64> = HashMap::new();
         for point in &points {
             for c in &controllers {
                 let index = runs.len();
@@ -262,12 +279,13 @@ impl Plan {
                     .map_err(|e| in_context(&format!("run {index} ({})", describe()), e))?;
                 let text = config.to_toml();
                 let id = id_of(&text);
+                let check = second_hash(&text);
                 if let Some(other) = ids.get(&id) {
-                    if *other != text {
+                    if *other != check {
                         spec_bail!("run {index}: two different configurations hash to id {id}");
                     }
                 } else {
-                    ids.insert(id.clone(), text);
+                    ids.insert(id.clone(), check);
                 }
                 runs.push(PlannedRun {
                     index,
