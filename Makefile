@@ -11,7 +11,7 @@ DEB_PACKAGES := libode-dev libclang-dev pkg-config gcc fonts-dejavu-core
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all deps build release test replicate assess fidelity xval sweep calibrate bench valgrind fuzz fmt clippy doc clean
+.PHONY: all deps build release test man replicate assess fidelity xval sweep calibrate bench valgrind fuzz fmt clippy doc clean
 
 all: build
 
@@ -47,6 +47,12 @@ test: deps
 replicate: release
 	./target/release/reach replicate --out $(OUT)
 	./target/release/reach replicate --preset paper-calibrated --out $(OUT)/calibrated
+
+# The man pages of reach and of each subcommand, generated from the
+# command-line definition, into target/man/ (read one with `man -l
+# target/man/reach.1`). Shell completions: `reach completions bash`.
+man: release
+	./target/release/reach man --out target/man
 
 # The assessment of a preset (ASSESS_PRESET, default paper-calibrated):
 # range of motion, tracking, feedback share, convergence, engine agreement,

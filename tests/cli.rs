@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{files_in, reach_in, stderr};
+use common::{files_in, reach, reach_in, stderr};
 
 /// Runs `args` (with `--out` into the scratch folder for run and replicate)
 /// and checks exit status 2, a message containing every `needle`, and that the
@@ -331,4 +331,33 @@ fn divergence_exits_1_and_leaves_no_time_series() {
         "{:?}",
         files_in(dir.path())
     );
+}
+
+#[test]
+fn completions_and_man_pages_come_from_the_cli_definition() {
+    let o = reach(&["completions", "bash"]);
+    assert!(o.status.success());
+    let script = String::from_utf8_lossy(&o.stdout);
+    for sub in ["replicate", "fidelity", "assess", "sweep", "completions"] {
+        assert!(
+            script.contains(sub),
+            "{sub} missing from the bash completions"
+        );
+    }
+    for shell in ["zsh", "fish"] {
+        assert!(reach(&["completions", shell]).status.success(), "{shell}");
+    }
+    assert_eq!(reach(&["completions", "tcsh"]).status.code(), Some(2));
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("man");
+    let o = reach(&["man", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let page = std::fs::read_to_string(out.join("reach.1")).unwrap();
+    assert!(page.contains(".TH reach 1"), "{page}");
+    let sub = std::fs::read_to_string(out.join("reach-fidelity.1")).unwrap();
+    assert!(
+        sub.contains(".TH reach-fidelity 1") && sub.contains("\\-\\-shortlist"),
+        "{sub}"
+    );
+    assert!(out.join("reach-sweep.1").is_file());
 }

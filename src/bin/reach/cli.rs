@@ -105,6 +105,26 @@ pub enum Command {
     /// every claim in view, confirm on ODE, test out of sample, and map which
     /// claims hold together (docs/fidelity.md).
     Fidelity(FidelityArgs),
+    /// Print a shell completion script for `reach` (bash, zsh, fish, elvish,
+    /// powershell), such as `reach completions bash > /etc/bash_completion.d/reach`.
+    Completions(CompletionsArgs),
+    /// Write the man pages of `reach` and of each subcommand (roff) into a
+    /// folder, such as `reach man --out target/man` (`make man`).
+    Man(ManArgs),
+}
+
+#[derive(Args)]
+pub struct CompletionsArgs {
+    /// The shell.
+    #[arg(value_enum)]
+    pub shell: clap_complete::Shell,
+}
+
+#[derive(Args)]
+pub struct ManArgs {
+    /// Output folder for reach.1 and reach-SUBCOMMAND.1.
+    #[arg(long, value_name = "DIR", default_value = "target/man")]
+    pub out: PathBuf,
 }
 
 #[derive(Args)]

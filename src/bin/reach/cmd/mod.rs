@@ -5,6 +5,7 @@ pub mod assess;
 pub mod calibrate;
 pub mod config;
 pub mod fidelity;
+pub mod manual;
 pub mod merge;
 pub mod plot;
 pub mod replicate;
