@@ -213,6 +213,12 @@ fn run_writes_the_schema_and_is_deterministic() {
     let o = reach_in(&["run", "--duration", "2"], dir.path());
     assert!(o.status.success());
     assert_eq!(files_in(dir.path()), before);
+    // Off a terminal a long run stays quiet: no progress on stderr.
+    let o = reach_in(
+        &["run", "--duration", "400", "--engine", "rigid"],
+        dir.path(),
+    );
+    assert!(o.status.success() && o.stderr.is_empty(), "{}", stderr(&o));
 }
 
 #[test]
