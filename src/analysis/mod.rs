@@ -8,6 +8,7 @@ pub mod evaluation;
 pub mod margins;
 pub mod measures;
 pub mod motion;
+pub mod torques;
 pub mod xval;
 
 pub use claims::{evaluate, Claim, Verdict};

@@ -1,0 +1,172 @@
+//! The joint torques of a recorded run decomposed in the manner of Bastian
+//! et al. (1996) and Gribble & Ostry (1999): with the arm's mass matrix M,
+//! its velocity (Coriolis and centripetal) terms h and its gravity torques
+//! G, at each sample and for each joint i,
+//!
+//! - NET_i = M_ii thetaddot_i, the torque that accelerates joint i alone;
+//! - GRAV_i = -G_i, gravity's;
+//! - INT_i = -sum over j != i of M_ij thetaddot_j - h_i, the interaction
+//!   torque the other segments' motion exerts;
+//! - MUS_i = tau_i, the controller's ("muscle") torque;
+//!
+//! so that NET = MUS + GRAV + INT, the equations of motion
+//! M thetaddot + h + G = tau read joint by joint. The accelerations are the
+//! engine's own: the difference of the rates over each sample step. The
+//! residual of the identity is reported: round-off on the rigid engine
+//! (whose step is exactly this), the integrator's difference on ODE.
+
+use nalgebra::DMatrix;
+use serde::Serialize;
+
+use crate::config::Config;
+use crate::io::Series;
+use crate::sim::engine::{EngineError, PlanarChain};
+use crate::sim::ParameterError;
+
+/// The four torques of every joint at every sample but the last (N m).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Decomposition {
+    /// The sample times (s).
+    pub t: Vec<f64>,
+    /// NET, per joint.
+    pub net: Vec<Vec<f64>>,
+    /// GRAV, per joint.
+    pub grav: Vec<Vec<f64>>,
+    /// INT, per joint.
+    pub int: Vec<Vec<f64>>,
+    /// MUS, per joint.
+    pub mus: Vec<Vec<f64>>,
+    /// The largest |NET - (MUS + GRAV + INT)| over every joint and sample.
+    pub residual_max_nm: f64,
+}
+
+/// Why a series could not be decomposed.
+#[derive(Debug, thiserror::Error)]
+pub enum DecompositionError {
+    /// The configuration's arm is not valid.
+    #[error(transparent)]
+    Arm(#[from] ParameterError),
+    /// The arm's dynamics could not be built.
+    #[error(transparent)]
+    Dynamics(#[from] EngineError),
+    /// The series is not of this arm.
+    #[error("the series has {series} joints, the configuration's arm {arm}")]
+    Joints {
+        /// The series' joints.
+        series: usize,
+        /// The arm's.
+        arm: usize,
+    },
+}
+
+/// Decomposes the torques of `s`, a run of `config`'s arm.
+///
+/// # Errors
+///
+/// A [`DecompositionError`] when the arm is invalid or not the series'.
+pub fn decompose(s: &Series, config: &Config) -> Result<Decomposition, DecompositionError> {
+    let arm = config.arm()?;
+    let n = arm.len();
+    if s.joints() != n {
+        return Err(DecompositionError::Joints {
+            series: s.joints(),
+            arm: n,
+        });
+    }
+    let mut chain = PlanarChain::new(&arm, config.world.gravity)?;
+    let steps = s.len().saturating_sub(1);
+    let col = || vec![Vec::with_capacity(steps); n];
+    let (mut net, mut grav, mut int, mut mus) = (col(), col(), col(), col());
+    let mut m = DMatrix::zeros(n, n);
+    let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let (mut g, mut bias) = (vec![0.0; n], vec![0.0; n]);
+    let mut residual: f64 = 0.0;
+    for k in 0..steps {
+        let dt = s.t[k + 1] - s.t[k];
+        for i in 0..n {
+            q[i] = s.theta[i][k];
+            qd[i] = s.omega[i][k];
+            qdd[i] = (s.omega[i][k + 1] - s.omega[i][k]) / dt;
+        }
+        chain.mass_matrix(&q, &mut m);
+        chain.gravity_torque(&q, &mut g);
+        chain.bias(&q, &qd, &mut bias);
+        for i in 0..n {
+            // The velocity terms: the bias without gravity.
+            let h = bias[i] - g[i];
+            let coupled: f64 = (0..n).filter(|&j| j != i).map(|j| m[(i, j)] * qdd[j]).sum();
+            let (ne, gr, it, mu) = (m[(i, i)] * qdd[i], -g[i], -coupled - h, s.tau[i][k]);
+            residual = residual.max((ne - (mu + gr + it)).abs());
+            net[i].push(ne);
+            grav[i].push(gr);
+            int[i].push(it);
+            mus[i].push(mu);
+        }
+    }
+    Ok(Decomposition {
+        t: s.t[..steps].to_vec(),
+        net,
+        grav,
+        int,
+        mus,
+        residual_max_nm: residual,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::experiment::run_observed;
+    use crate::sim::control::ControllerKind;
+    use crate::sim::engine::EngineKind;
+
+    fn recorded(engine: EngineKind) -> (Series, Config) {
+        let mut config = Config::paper();
+        config.sim.duration = 4.0;
+        let mut s = Series::with_capacity(3, config.timing().samples());
+        run_observed(&config, ControllerKind::Tacit, engine, &mut s).unwrap();
+        (s, config)
+    }
+
+    #[test]
+    fn the_identity_holds_to_round_off_on_the_rigid_engine() {
+        let (s, config) = recorded(EngineKind::Rigid);
+        let d = decompose(&s, &config).unwrap();
+        assert_eq!(d.t.len(), s.len() - 1);
+        let scale = d.mus[0].iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        assert!(scale > 0.1, "{scale}");
+        assert!(
+            d.residual_max_nm < 1e-9 * scale.max(1.0),
+            "{}",
+            d.residual_max_nm
+        );
+        // The interaction torque is not negligible at the shoulder and elbow.
+        for i in 0..2 {
+            let peak = d.int[i].iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            assert!(peak > 1e-3, "joint {i}: {peak}");
+        }
+    }
+
+    #[test]
+    fn on_ode_the_residual_is_the_integrators_difference() {
+        let (s, config) = recorded(EngineKind::Ode);
+        let d = decompose(&s, &config).unwrap();
+        // ODE's dWorldStep and the rigid engine's semi-implicit Euler agree
+        // to 1e-5 m; the identity holds to a small fraction of the torques
+        // (measured: 8.6e-4 N m of 2.1 N m over 4 s of the paper preset).
+        let scale = d.mus[0].iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        assert!(
+            d.residual_max_nm < 2e-3 * scale,
+            "{} of {scale}",
+            d.residual_max_nm
+        );
+        assert!(d.residual_max_nm > 1e-9, "ODE is not the rigid engine");
+        let mut other = Config::paper();
+        other.arm.segments.pop();
+        other.arm.initial_angles_deg.pop();
+        assert!(matches!(
+            decompose(&s, &other),
+            Err(DecompositionError::Joints { series: 3, arm: 2 })
+        ));
+    }
+}
