@@ -19,7 +19,7 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::claims::Verdict;
+use super::claims::{ratio, Verdict};
 use super::evaluation::{evaluate, EnergyReading, Evaluation};
 use super::xval::{compare, Tolerances};
 use crate::config::Config;
@@ -125,11 +125,9 @@ pub struct Assessment {
 
 const CLAIMS: [&str; 7] = ["C1", "C2", "C3", "C4", "C5", "C6", "C7"];
 
+/// The relative change a / b - 1.
 fn rel(a: Option<f64>, b: Option<f64>) -> Option<f64> {
-    match (a, b) {
-        (Some(a), Some(b)) if b != 0.0 => Some(a / b - 1.0),
-        _ => None,
-    }
+    ratio(a, b).map(|r| r - 1.0)
 }
 
 /// `v` measured against `base`.

@@ -123,7 +123,9 @@ fn not_measured(what: &str) -> (Verdict, String) {
     )
 }
 
-fn ratio(a: Option<f64>, b: Option<f64>) -> Option<f64> {
+/// a / b, when both are measured and b is not 0: how every tacit/PD
+/// comparison of the claims, their margins and the assessment is taken.
+pub(crate) fn ratio(a: Option<f64>, b: Option<f64>) -> Option<f64> {
     match (a, b) {
         (Some(a), Some(b)) if b != 0.0 => Some(a / b),
         _ => None,

@@ -7,7 +7,7 @@
 
 use serde::Serialize;
 
-use super::claims::{evaluate as evaluate_claims, Verdict};
+use super::claims::{evaluate as evaluate_claims, ratio, Verdict};
 use super::margins::{margins, Margins};
 use super::measures::RunMeasures;
 use super::motion::{feedback_share, joint_ranges, shoulder_torque, JointRange, ShoulderTorque};
@@ -189,13 +189,6 @@ pub fn rms(r: &[Option<f64>]) -> f64 {
         return f64::INFINITY;
     }
     (r.iter().map(|x| x.unwrap().powi(2)).sum::<f64>() / r.len() as f64).sqrt()
-}
-
-fn ratio(a: Option<f64>, b: Option<f64>) -> Option<f64> {
-    match (a, b) {
-        (Some(a), Some(b)) if b != 0.0 => Some(a / b),
-        _ => None,
-    }
 }
 
 /// Judges a PD record and a tacit record of `config` together.

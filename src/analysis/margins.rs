@@ -12,6 +12,7 @@
 
 use serde::Serialize;
 
+use super::claims::ratio;
 use super::measures::RunMeasures;
 use crate::paper::thresholds::*;
 use crate::paper::DISPLACEMENT_RATIO;
@@ -37,13 +38,6 @@ impl Margins {
             .iter()
             .filter(|m| m.is_some_and(|m| m >= 0.0))
             .count()
-    }
-}
-
-fn ratio(a: Option<f64>, b: Option<f64>) -> Option<f64> {
-    match (a, b) {
-        (Some(a), Some(b)) if b != 0.0 => Some(a / b),
-        _ => None,
     }
 }
 
