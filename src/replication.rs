@@ -198,11 +198,9 @@ pub fn replicate(
     check_outputs(config, engines, out, assess)?;
     // The whole set is built in a staging folder beside `out` and swapped
     // in at the end: `out` is wholly old or wholly new after any failure.
-    let owned = output_names(&EngineKind::ALL, true);
-    crate::io::staging::recover_stale(out, &owned);
-    let staged = StagedFolder::create(out)?;
+    let staged = StagedFolder::create(out, output_names(&EngineKind::ALL, true))?;
     let set = build(config, engines, staged.path(), assess, starting)?;
-    staged.commit(&owned)?;
+    staged.commit()?;
     Ok(set)
 }
 

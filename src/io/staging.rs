@@ -22,6 +22,9 @@ pub const STAGING_SUFFIX: &str = ".reach-new";
 pub struct StagedFolder {
     target: PathBuf,
     staging: Option<PathBuf>,
+    /// The names the command writes: the old folder's entries of these
+    /// names are replaced, every other entry is kept.
+    owned: Vec<String>,
 }
 
 fn err(dir: &Path, source: std::io::Error) -> OutputError {
@@ -105,14 +108,17 @@ pub fn recover_stale(target: &Path, owned: &[String]) -> Vec<PathBuf> {
 }
 
 impl StagedFolder {
-    /// Starts a new set of files for `target` (whose parent must exist).
+    /// Starts a new set of files for `target` (whose parent must exist),
+    /// whose names are among `owned`; first finishes what a killed command
+    /// left of a swap of `target` ([`recover_stale`]).
     ///
     /// # Errors
     ///
     /// [`OutputError::NotRegular`] when `target` exists and is not a folder
     /// (a link among them), [`OutputError::CreateDir`] when the staging
     /// folder cannot be made.
-    pub fn create(target: &Path) -> Result<StagedFolder, OutputError> {
+    pub fn create(target: &Path, owned: Vec<String>) -> Result<StagedFolder, OutputError> {
+        recover_stale(target, &owned);
         if let Ok(meta) = std::fs::symlink_metadata(target) {
             if !meta.file_type().is_dir() {
                 return Err(OutputError::NotRegular {
@@ -137,6 +143,7 @@ impl StagedFolder {
         Ok(StagedFolder {
             target: target.to_path_buf(),
             staging: Some(dir),
+            owned,
         })
     }
 
@@ -152,14 +159,13 @@ impl StagedFolder {
     }
 
     /// Swaps the new set in; entries of the old folder that are not among
-    /// `owned` (the names the command writes) and that the new set lacks
-    /// are kept.
+    /// the owned names and that the new set lacks are kept.
     ///
     /// # Errors
     ///
     /// [`OutputError::Rename`] when the swap fails (the target is then as
     /// it was) or an entry cannot be moved across.
-    pub fn commit(mut self, owned: &[String]) -> Result<(), OutputError> {
+    pub fn commit(mut self) -> Result<(), OutputError> {
         let staging = self
             .staging
             .take()
@@ -194,7 +200,7 @@ impl StagedFolder {
                 aside
             }
         };
-        carry_over(&old, &self.target, owned)?;
+        carry_over(&old, &self.target, &self.owned)?;
         std::fs::remove_dir_all(&old).map_err(|e| err(&old, e))?;
         Ok(())
     }
@@ -243,14 +249,14 @@ mod tests {
         std::fs::create_dir(target.join("calibrated")).unwrap();
         std::fs::write(target.join("calibrated/keep"), "x").unwrap();
         let owned: Vec<String> = ["pd.csv", "pd_rigid.csv"].map(String::from).to_vec();
-        let staged = StagedFolder::create(&target).unwrap();
+        let staged = StagedFolder::create(&target, owned).unwrap();
         std::fs::write(staged.path().join("pd.csv"), "new").unwrap();
         // Until the commit the old set stands.
         assert_eq!(
             std::fs::read_to_string(target.join("pd.csv")).unwrap(),
             "old"
         );
-        staged.commit(&owned).unwrap();
+        staged.commit().unwrap();
         assert_eq!(
             std::fs::read_to_string(target.join("pd.csv")).unwrap(),
             "new"
@@ -267,14 +273,14 @@ mod tests {
         let root = tempfile::tempdir().unwrap();
         let target = root.path().join("new");
         {
-            let staged = StagedFolder::create(&target).unwrap();
+            let staged = StagedFolder::create(&target, Vec::new()).unwrap();
             std::fs::write(staged.path().join("a"), "x").unwrap();
         }
         assert!(names(root.path()).is_empty());
         // A link as the target is refused.
         std::os::unix::fs::symlink(root.path(), &target).unwrap();
         assert!(matches!(
-            StagedFolder::create(&target),
+            StagedFolder::create(&target, Vec::new()),
             Err(OutputError::NotRegular { .. })
         ));
     }

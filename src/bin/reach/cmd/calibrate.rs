@@ -30,11 +30,9 @@ pub fn main(args: CalibrateArgs, session: &mut Session) -> Result<(), CliError> 
     let cal = calibrate::calibrate(&opts)?;
     let wall = start.elapsed().as_secs_f64();
     // The folder's files are swapped in as one set (wholly old or new).
-    let owned = calibrate::output_names();
-    tacit_reach::io::staging::recover_stale(&args.out, &owned);
-    let staged = tacit_reach::io::StagedFolder::create(&args.out)?;
+    let staged = tacit_reach::io::StagedFolder::create(&args.out, calibrate::output_names())?;
     calibrate::write(staged.path(), &cal)?;
-    staged.commit(&owned)?;
+    staged.commit()?;
     for r in &cal.readings {
         println!("{}", calibrate::format_fit(r, &cal));
     }

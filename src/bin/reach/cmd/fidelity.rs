@@ -28,11 +28,10 @@ pub fn main(args: FidelityArgs, session: &mut Session) -> Result<(), CliError> {
     let start = Instant::now();
     let study = fidelity::study(&opts)?;
     // The folder's files are swapped in as one set (wholly old or new).
-    let owned: Vec<String> = fidelity::OUTPUT_NAMES.map(String::from).to_vec();
-    tacit_reach::io::staging::recover_stale(&args.out, &owned);
-    let staged = tacit_reach::io::StagedFolder::create(&args.out)?;
+    let owned = fidelity::OUTPUT_NAMES.map(String::from).to_vec();
+    let staged = tacit_reach::io::StagedFolder::create(&args.out, owned)?;
     fidelity::write(staged.path(), &study, &base)?;
-    staged.commit(&owned)?;
+    staged.commit()?;
     let wall = start.elapsed().as_secs_f64();
     match study.chosen {
         Some(i) => {
