@@ -40,12 +40,12 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 use serde::Serialize;
-use thiserror::Error;
 
 pub use objective::{fit, measure, Cell, Fit, Measure, ObjectiveInputs, Reading};
 pub use space::{Space, STEPS};
 
 use crate::batch::rng::{round_sig, SplitMix64};
+use crate::batch::{check_reaches_table1, search_pool, SearchError};
 use crate::config::Config;
 use crate::io::{write_atomic, write_csv, OutputError};
 use crate::paper::{self, DISPLACEMENT_RATIO};
@@ -55,16 +55,8 @@ use crate::sim::metrics::CycleLimits;
 use optimiser::nelder_mead;
 use space::{base_point, config_at, params};
 
-/// Why a calibration did not run.
-#[derive(Debug, Error)]
-pub enum CalibrateError {
-    /// What was asked for cannot be calibrated (nothing has run).
-    #[error("{0}")]
-    Invalid(String),
-    /// The worker threads could not start.
-    #[error("cannot start the worker threads: {0}")]
-    Pool(String),
-}
+/// Why a calibration did not run: [`SearchError`].
+pub type CalibrateError = SearchError;
 
 /// How to calibrate.
 #[derive(Debug, Clone)]
@@ -179,20 +171,14 @@ impl Counter {
 ///
 /// # Errors
 ///
-/// [`CalibrateError::Invalid`] for a base configuration too short for Table
+/// [`SearchError::Invalid`] for a base configuration too short for Table
 /// I or invalid, or a budget below 6 runs (nothing runs);
-/// [`CalibrateError::Pool`] when the workers cannot start. A run that fails
+/// [`SearchError::Pool`] when the workers cannot start. A run that fails
 /// scores infinity and is not an error.
 pub fn calibrate(opts: &Options) -> Result<Calibration, CalibrateError> {
-    let last = paper::TABLE1[paper::TABLE1.len() - 1].0;
-    if opts.base.sim.duration + 0.5 * opts.base.sim.control_period < last {
-        return Err(CalibrateError::Invalid(format!(
-            "sim.duration = {} s: calibration needs at least {last} s (Table I's last time)",
-            opts.base.sim.duration
-        )));
-    }
+    check_reaches_table1(&opts.base, "calibration")?;
     if opts.budget < 6 {
-        return Err(CalibrateError::Invalid(format!(
+        return Err(SearchError::Invalid(format!(
             "--budget {}: at least 6 runs are needed",
             opts.budget
         )));
@@ -200,12 +186,9 @@ pub fn calibrate(opts: &Options) -> Result<Calibration, CalibrateError> {
     let mut base = opts.base.clone();
     base.sim.engine = opts.engine;
     base.validate()
-        .map_err(|e| CalibrateError::Invalid(format!("the base configuration: {e}")))?;
+        .map_err(|e| SearchError::Invalid(format!("the base configuration: {e}")))?;
     let ps = params(opts.space, base.arm.segments.len());
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(opts.jobs.max(1))
-        .build()
-        .map_err(|e| CalibrateError::Pool(e.to_string()))?;
+    let pool = search_pool(opts.jobs)?;
     let counter = Mutex::new(Counter {
         runs: 0,
         budget: opts.budget,

@@ -33,15 +33,14 @@ mod search;
 mod write;
 
 use serde::Serialize;
-use thiserror::Error;
 
 pub use objective::{Objective, Reading, Scored};
 pub use write::{chosen_assessment, write, WriteError};
 
 use super::calibrate::space::{config_at, params, Space};
+use super::{check_reaches_table1, search_pool, SearchError};
 use crate::analysis::assess::Assessment;
 use crate::config::Config;
-use crate::paper;
 use crate::sim::engine::EngineKind;
 
 /// The control periods (s) the study searches; MatODE's examples use 10-50
@@ -68,16 +67,8 @@ pub const OUTPUT_NAMES: [&str; 7] = [
 /// rules are those of the assessment).
 pub const INTERIOR_MARGIN_DEG: f64 = 10.0;
 
-/// Why the study did not run.
-#[derive(Debug, Error)]
-pub enum FidelityError {
-    /// The options cannot be studied (nothing has run).
-    #[error("{0}")]
-    Invalid(String),
-    /// The worker threads could not start.
-    #[error("cannot start the worker threads: {0}")]
-    Pool(String),
-}
+/// Why the study did not run: [`SearchError`].
+pub type FidelityError = SearchError;
 
 /// How to run the study.
 #[derive(Debug, Clone)]
@@ -311,20 +302,14 @@ pub fn point_config(base: &Config, study: &Study, p: &Point) -> Config {
 ///
 /// # Errors
 ///
-/// [`FidelityError::Invalid`] for a base configuration that is invalid or
-/// shorter than Table I's 60 s, or no points; [`FidelityError::Pool`] when
+/// [`SearchError::Invalid`] for a base configuration that is invalid or
+/// shorter than Table I's 60 s, or no points; [`SearchError::Pool`] when
 /// the workers cannot start. Runs that fail score infinity.
-pub fn study(opts: &Options) -> Result<Study, FidelityError> {
-    let last = paper::TABLE1[paper::TABLE1.len() - 1].0;
-    if opts.base.sim.duration + 0.5 * opts.base.sim.control_period < last {
-        return Err(FidelityError::Invalid(format!(
-            "sim.duration = {} s: the study needs at least {last} s (Table I's last time)",
-            opts.base.sim.duration
-        )));
-    }
+pub fn study(opts: &Options) -> Result<Study, SearchError> {
+    check_reaches_table1(&opts.base, "the study")?;
     opts.base
         .validate()
-        .map_err(|e| FidelityError::Invalid(format!("the base configuration: {e}")))?;
+        .map_err(|e| SearchError::Invalid(format!("the base configuration: {e}")))?;
     let joints = opts.base.arm.segments.len();
     for (name, seed) in &opts.seeds {
         let c = &seed.controller;
@@ -332,15 +317,12 @@ pub fn study(opts: &Options) -> Result<Study, FidelityError> {
             .iter()
             .any(|&n| n != joints)
         {
-            return Err(FidelityError::Invalid(format!(
+            return Err(SearchError::Invalid(format!(
                 "the seed {name} has gains for {} joints, the arm has {joints}",
                 c.a.len()
             )));
         }
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(opts.jobs.max(1))
-        .build()
-        .map_err(|e| FidelityError::Pool(e.to_string()))?;
+    let pool = search_pool(opts.jobs)?;
     pool.install(|| search::run_study(opts))
 }

@@ -10,8 +10,7 @@ use rayon::prelude::*;
 
 use super::objective::{self, Objective, Reading, Scored};
 use super::{
-    point_config, regime_config, Candidate, FidelityError, Fold, Options, Phase, Point, Study,
-    INTERIOR_MARGIN_DEG,
+    point_config, regime_config, Candidate, Fold, Options, Phase, Point, Study, INTERIOR_MARGIN_DEG,
 };
 use crate::analysis::assess::{assess, gain_moves, grid_variants};
 use crate::analysis::evaluation::{judge, record, EnergyReading};
@@ -19,6 +18,7 @@ use crate::batch::calibrate::optimiser::nelder_mead;
 use crate::batch::calibrate::space::{base_point, config_at, params, Param, Space};
 use crate::batch::calibrate::SEARCH_LIMITS;
 use crate::batch::rng::{fnv1a64, SplitMix64};
+use crate::batch::SearchError;
 use crate::config::Config;
 use crate::sim::control::{ControllerKind, IntegralMode};
 use crate::sim::engine::EngineKind;
@@ -78,11 +78,11 @@ fn evaluate_point(
     out
 }
 
-pub(super) fn run_study(opts: &Options) -> Result<Study, FidelityError> {
+pub(super) fn run_study(opts: &Options) -> Result<Study, SearchError> {
     let joints = opts.base.arm.segments.len();
     let regimes = opts.regimes.clone();
     if regimes.is_empty() {
-        return Err(FidelityError::Invalid("no regime to search".into()));
+        return Err(SearchError::Invalid("no regime to search".into()));
     }
     let spaces: Vec<Vec<Param>> = regimes
         .iter()
@@ -100,7 +100,7 @@ pub(super) fn run_study(opts: &Options) -> Result<Study, FidelityError> {
         .collect();
     for (b, r) in bases.iter().zip(&regimes) {
         b.validate()
-            .map_err(|e| FidelityError::Invalid(format!("the regime {}: {e}", r.name())))?;
+            .map_err(|e| SearchError::Invalid(format!("the regime {}: {e}", r.name())))?;
     }
     let progress = Progress {
         runs: AtomicUsize::new(0),

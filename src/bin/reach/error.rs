@@ -7,9 +7,9 @@
 use std::fmt;
 
 use tacit_reach::analysis::xval::XvalError;
-use tacit_reach::batch::calibrate::CalibrateError;
-use tacit_reach::batch::fidelity::{FidelityError, WriteError};
+use tacit_reach::batch::fidelity::WriteError;
 use tacit_reach::batch::sweep::SweepError;
+use tacit_reach::batch::SearchError;
 use tacit_reach::config::ConfigError;
 use tacit_reach::experiment::RunError;
 use tacit_reach::io::{OutputError, SeriesError};
@@ -150,20 +150,13 @@ impl From<SweepError> for CliError {
     }
 }
 
-impl From<CalibrateError> for CliError {
-    fn from(e: CalibrateError) -> CliError {
+impl From<SearchError> for CliError {
+    /// A calibration or a study asked for what cannot be searched is bad
+    /// input; workers that cannot start, a failure.
+    fn from(e: SearchError) -> CliError {
         match e {
-            CalibrateError::Invalid(_) => CliError::Input(e.into()),
-            CalibrateError::Pool(_) => CliError::Failure(e.into()),
-        }
-    }
-}
-
-impl From<FidelityError> for CliError {
-    fn from(e: FidelityError) -> CliError {
-        match e {
-            FidelityError::Invalid(_) => CliError::Input(e.into()),
-            FidelityError::Pool(_) => CliError::Failure(e.into()),
+            SearchError::Invalid(_) => CliError::Input(e.into()),
+            SearchError::Pool(_) => CliError::Failure(e.into()),
         }
     }
 }
