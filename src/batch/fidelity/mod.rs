@@ -264,6 +264,58 @@ pub struct Study {
     pub folds: Vec<Fold>,
     /// Runs spent (search engine and confirmation engine).
     pub runs: usize,
+    /// The points of the per-regime tables ([`regime_bests`],
+    /// [`table_only_bests`]) run again on the confirmation engine, by index
+    /// into `points`.
+    pub reported: std::collections::BTreeMap<usize, Scored>,
+}
+
+/// Per regime and reading, the point with the best full objective (the
+/// out-of-sample fits' points aside): (regime, reading, point index).
+pub fn regime_bests(study: &Study) -> Vec<(usize, usize, usize)> {
+    bests(study, |_| true, |p| p.phase != Phase::Fold, |p| p.value)
+}
+
+/// Per regime and integral mode, under the default energy reading, the point
+/// with the best value for Table I alone ([`Objective::table_only`]), where
+/// it is finite: (regime, reading, point index).
+pub fn table_only_bests(study: &Study) -> Vec<(usize, usize, usize)> {
+    let objective = Objective::table_only();
+    bests(
+        study,
+        |r| r.energy == crate::analysis::evaluation::EnergyReading::TwoPiIntegral,
+        |_| true,
+        |p| p.scored.value(&objective),
+    )
+    .into_iter()
+    .filter(|&(_, _, i)| study.points[i].scored.value(&objective).is_finite())
+    .collect()
+}
+
+fn bests(
+    study: &Study,
+    reading: impl Fn(&Reading) -> bool,
+    point: impl Fn(&Point) -> bool,
+    value: impl Fn(&Point) -> f64,
+) -> Vec<(usize, usize, usize)> {
+    let mut out = Vec::new();
+    for ri in 0..study.regimes.len() {
+        for (k, r) in Reading::ALL.iter().enumerate() {
+            if !reading(r) {
+                continue;
+            }
+            let best = study
+                .points
+                .iter()
+                .enumerate()
+                .filter(|(_, p)| p.regime == ri && p.reading == k && point(p))
+                .min_by(|a, b| value(a.1).total_cmp(&value(b.1)));
+            if let Some((i, _)) = best {
+                out.push((ri, k, i));
+            }
+        }
+    }
+    out
 }
 
 /// The base configuration of a regime.

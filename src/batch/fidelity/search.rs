@@ -271,6 +271,7 @@ pub(super) fn run_study(opts: &Options) -> Result<Study, SearchError> {
         chosen: None,
         folds: Vec::new(),
         runs: 0,
+        reported: Default::default(),
     };
     let mut candidates: Vec<Candidate> = best
         .iter()
@@ -366,6 +367,30 @@ pub(super) fn run_study(opts: &Options) -> Result<Study, SearchError> {
             study.folds.push(fold);
         }
     }
+    // Every point the per-regime tables report, confirmed too.
+    let mut reported: Vec<usize> = super::regime_bests(&study)
+        .into_iter()
+        .chain(super::table_only_bests(&study))
+        .map(|(_, _, i)| i)
+        .collect();
+    reported.sort_unstable();
+    reported.dedup();
+    let confirmed: Vec<(usize, Scored)> = reported
+        .par_iter()
+        .with_max_len(1)
+        .map(|&i| {
+            let p = &study.points[i];
+            let integral = Reading::ALL[p.reading].integral;
+            let (base, ps) = (&bases[p.regime], &spaces[p.regime]);
+            let s = evaluate_point(base, ps, &p.x, &[integral], opts.confirm, None)
+                .into_iter()
+                .find(|(k, _)| *k == p.reading)
+                .map_or_else(Scored::failed, |(_, s)| s);
+            progress.add(2, "confirming the tables");
+            (i, s)
+        })
+        .collect();
+    study.reported = confirmed.into_iter().collect();
     study.runs = progress.runs.load(Ordering::Relaxed);
     Ok(study)
 }

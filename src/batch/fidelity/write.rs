@@ -9,7 +9,7 @@ use serde::Serialize;
 
 use super::map::{self, Map, PROPERTIES};
 use super::objective::{residual_name, RATIO};
-use super::{point_config, Fold, Phase, Reading, Scored, Study};
+use super::{point_config, Fold, Reading, Scored, Study};
 use crate::analysis::assess::Assessment;
 use crate::config::Config;
 use crate::io::{write_atomic, write_csv, OutputError};
@@ -129,71 +129,70 @@ fn markdown(study: &Study, base: &Config, m: &Map, figure: &str) -> String {
         study.confirm,
         super::objective::CLAIM_WEIGHT
     );
-    s += "## Best point per regime and reading (search engine)\n\n";
-    s += "| regime | reading | objective | Table I RMS | ratio | claims replicated | plausible |\n|---|---|---:|---:|---:|---|---|\n";
-    for (ri, r) in study.regimes.iter().enumerate() {
-        for (k, reading) in Reading::ALL.iter().enumerate() {
-            let best = study
-                .points
-                .iter()
-                .filter(|p| p.regime == ri && p.reading == k && p.phase != Phase::Fold)
-                .min_by(|a, b| a.value.total_cmp(&b.value));
-            if let Some(p) = best {
-                let _ = writeln!(
-                    s,
-                    "| {} | {} | {:.4} | {} | {} | {} | {} |",
-                    r.name(),
-                    reading.name(),
-                    p.value,
-                    rms_pct(p.scored.table_rms()),
-                    p.scored.residuals[RATIO]
-                        .map_or("-".into(), |x| format!("{:.3}", (1.0 + x) * 1.25)),
-                    claims_of(&p.scored),
-                    if p.scored.plausible { "yes" } else { "no" }
-                );
-            }
-        }
+    let confirmed_rms = |i: usize| {
+        study
+            .reported
+            .get(&i)
+            .map_or("-".into(), |c| rms_pct(c.table_rms()))
+    };
+    let _ = writeln!(
+        s,
+        "## Best point per regime and reading\n\nFound on the {} engine; each point run \
+         again on {} (its Table I RMS there in the last column).\n",
+        study.engine, study.confirm
+    );
+    let _ = writeln!(
+        s,
+        "| regime | reading | objective | Table I RMS | ratio | claims replicated | plausible | Table I RMS on {} |\n|---|---|---:|---:|---:|---|---|---:|",
+        study.confirm
+    );
+    for (ri, k, i) in super::regime_bests(study) {
+        let p = &study.points[i];
+        let _ = writeln!(
+            s,
+            "| {} | {} | {:.4} | {} | {} | {} | {} | {} |",
+            study.regimes[ri].name(),
+            Reading::ALL[k].name(),
+            p.value,
+            rms_pct(p.scored.table_rms()),
+            p.scored.residuals[RATIO].map_or("-".into(), |x| format!("{:.3}", (1.0 + x) * 1.25)),
+            claims_of(&p.scored),
+            if p.scored.plausible { "yes" } else { "no" },
+            confirmed_rms(i),
+        );
     }
-    s += "\n## Table I alone\n\nThe best point of each regime for Table I and the ratio alone \
-          (no claims, no plausibility: what `reach calibrate` fits), under the default energy \
-          reading, and what else holds there.\n\n";
-    s += "| regime | integral | Table I RMS | ratio | claims replicated | plausible | worst joint beyond its range (deg) | PD last-cycle RMS error (m) |\n|---|---|---:|---:|---|---|---:|---:|\n";
-    let table_only = super::Objective::table_only();
-    for (ri, r) in study.regimes.iter().enumerate() {
-        for (k, reading) in Reading::ALL.iter().enumerate() {
-            if reading.energy != crate::analysis::evaluation::EnergyReading::TwoPiIntegral {
-                continue;
-            }
-            let best = study
-                .points
-                .iter()
-                .filter(|p| p.regime == ri && p.reading == k)
-                .min_by(|a, b| {
-                    a.scored
-                        .value(&table_only)
-                        .total_cmp(&b.scored.value(&table_only))
-                });
-            if let Some(p) = best.filter(|p| p.scored.value(&table_only).is_finite()) {
-                let _ = writeln!(
-                    s,
-                    "| {} | {} | {} | {} | {} | {} | {:.1} | {} |",
-                    r.name(),
-                    match reading.integral {
-                        crate::sim::control::IntegralMode::Feedback => "feedback",
-                        crate::sim::control::IntegralMode::Output => "output",
-                    },
-                    rms_pct(p.scored.table_rms()),
-                    p.scored.residuals[RATIO]
-                        .map_or("-".into(), |x| format!("{:.3}", (1.0 + x) * 1.25)),
-                    claims_of(&p.scored),
-                    if p.scored.plausible { "yes" } else { "no" },
-                    (-p.scored.range_margin_deg).max(0.0),
-                    p.scored
-                        .pd_last_rms_m
-                        .map_or("-".into(), |x| format!("{x:.3}")),
-                );
-            }
-        }
+    let _ = writeln!(
+        s,
+        "\n## Table I alone\n\nThe best point of each regime for Table I and the ratio alone \
+         (no claims, no plausibility: what `reach calibrate` fits), under the default energy \
+         reading, and what else holds there; found on the {} engine, run again on {}.\n",
+        study.engine, study.confirm
+    );
+    let _ = writeln!(
+        s,
+        "| regime | integral | Table I RMS | ratio | claims replicated | plausible | worst joint beyond its range (deg) | PD last-cycle RMS error (m) | Table I RMS on {} |\n|---|---|---:|---:|---|---|---:|---:|---:|",
+        study.confirm
+    );
+    for (ri, k, i) in super::table_only_bests(study) {
+        let p = &study.points[i];
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {:.1} | {} | {} |",
+            study.regimes[ri].name(),
+            match Reading::ALL[k].integral {
+                crate::sim::control::IntegralMode::Feedback => "feedback",
+                crate::sim::control::IntegralMode::Output => "output",
+            },
+            rms_pct(p.scored.table_rms()),
+            p.scored.residuals[RATIO].map_or("-".into(), |x| format!("{:.3}", (1.0 + x) * 1.25)),
+            claims_of(&p.scored),
+            if p.scored.plausible { "yes" } else { "no" },
+            (-p.scored.range_margin_deg).max(0.0),
+            p.scored
+                .pd_last_rms_m
+                .map_or("-".into(), |x| format!("{x:.3}")),
+            confirmed_rms(i),
+        );
     }
     s += "\n## Shortlist, assessed on the confirmation engine\n\n";
     s += "| # | regime | reading | objective | Table I RMS | claims replicated | plausible | converged | engines agree | robust | feedback share |\n|---:|---|---|---:|---:|---|---|---|---|---|---:|\n";
