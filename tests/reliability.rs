@@ -7,7 +7,7 @@
 
 mod common;
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -266,7 +266,9 @@ fn a_huge_sweep_count_is_refused_at_once() {
 
 /// Runs `reach plot` on a series whose every column holds `value(k, j)`,
 /// failing if it does not finish within a minute.
-fn plot_finishes(dir: &Path, name: &str, value: impl Fn(usize, usize) -> f64) {
+/// Writes `DIR/NAME.csv`: 4 s of a series whose columns after the time are
+/// `value(sample, column)`.
+fn write_series(dir: &Path, name: &str, value: impl Fn(usize, usize) -> f64) -> PathBuf {
     let mut text = String::from(
         "t,x,y,target_x,target_y,theta1,theta2,theta3,omega1,omega2,omega3,tau1,tau2,tau3\n",
     );
@@ -279,6 +281,11 @@ fn plot_finishes(dir: &Path, name: &str, value: impl Fn(usize, usize) -> f64) {
     }
     let csv = dir.join(format!("{name}.csv"));
     std::fs::write(&csv, text).unwrap();
+    csv
+}
+
+fn plot_finishes(dir: &Path, name: &str, value: impl Fn(usize, usize) -> f64) {
+    let csv = write_series(dir, name, value);
     let mut child = Command::new(env!("CARGO_BIN_EXE_reach"))
         .args([
             "plot",
@@ -546,4 +553,43 @@ fn a_full_disk_is_an_error_and_leaves_the_old_set() {
             );
         }
     }
+}
+
+#[test]
+fn a_plot_on_a_full_disk_leaves_the_old_figures() {
+    let Some(disk) = SmallDisk::new("8m") else {
+        eprintln!("skipped: cannot mount a tmpfs here");
+        return;
+    };
+    let d = disk.path();
+    // `reach plot` draws every figure before any replaces its namesake: on
+    // a disk with room for only part of the new set, the old set stands.
+    let figures = d.join("f");
+    std::fs::create_dir(&figures).unwrap();
+    write_series(&figures, "pd", |k, j| ((k * (j + 1)) as f64 * 0.003).sin());
+    let plot = |cmap: &str| reach_in(&["plot", "f/pd.csv", "--colormap", cmap], d);
+    let o = plot("cool");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let old = snapshot(&figures);
+    let biggest = old
+        .iter()
+        .filter(|(name, _)| !name.ends_with(".csv"))
+        .map(|(_, b)| b.len())
+        .max()
+        .unwrap();
+    // Fill the disk, then free a little more than the largest figure.
+    {
+        use std::io::Write;
+        let mut filler = std::fs::File::create(d.join("filler")).unwrap();
+        let chunk = vec![0u8; 1 << 16];
+        while filler.write_all(&chunk).is_ok() {}
+        let _ = filler.sync_all();
+        let len = filler.metadata().unwrap().len();
+        filler
+            .set_len(len.saturating_sub(biggest as u64 * 3 / 2))
+            .unwrap();
+    }
+    let o = plot("jet");
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert_eq!(snapshot(&figures), old, "the old figures changed");
 }

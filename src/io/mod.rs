@@ -1,11 +1,13 @@
 //! Input and output: files that are complete or absent, only ever regular
 //! files, through exclusive temporaries ([`atomic`]); what is removed when a
 //! command is interrupted ([`cleanup`]); folders of results swapped in
-//! whole ([`staging`]); and the one time-series type, written and read in
-//! one module ([`series`]).
+//! whole ([`staging`]), or, in a folder other files share, renamed in only
+//! once all are complete ([`fileset`]); and the one time-series type,
+//! written and read in one module ([`series`]).
 
 pub mod atomic;
 pub mod cleanup;
+pub mod fileset;
 pub mod series;
 pub mod staging;
 
@@ -13,5 +15,6 @@ pub use atomic::{
     check_destination, prepare_dir, remove_created_dirs, write_atomic, write_csv, AtomicFile,
     OutputError, PendingFile,
 };
+pub use fileset::FileSet;
 pub use series::{Series, SeriesError, SeriesWriter};
 pub use staging::StagedFolder;

@@ -94,7 +94,6 @@ pub use shard::{Shard, ShardError};
 pub use spec::{AxisSpec, BaseSpec, SampleSpec, SweepSpec};
 pub use summary::summary_header;
 
-use crate::config::Config;
 use crate::io::{write_atomic, OutputError};
 use progress::Reporter;
 use record::{record_path, run_one, write_plan};
@@ -194,25 +193,24 @@ pub fn run(plan: &Plan, opts: &Options) -> Result<Report, SweepError> {
         .copied()
         .filter(|r| seen.insert(r.id.as_str()))
         .collect();
-    let config_of = |r: &PlannedRun| -> Result<Config, SweepError> {
-        r.config.clone().ok_or_else(|| {
-            SweepError::Records(format!("run {} has no configuration in this plan", r.index))
-        })
-    };
+    // Configurations are built when needed and dropped after: a sweep of a
+    // million runs never holds a million configurations.
     let mut todo = Vec::new();
     let mut kept = 0;
     for r in &distinct {
-        let config = config_of(r)?;
         let complete = opts.resume
-            && read_record(out, &r.id).is_some_and(|rec| {
-                rec.config == config.to_toml()
-                    && (opts.any_version || rec.code_version == record::code_version())
-            })
+            && match read_record(out, &r.id) {
+                Some(rec) => {
+                    rec.config == plan.config(r)?.to_toml()
+                        && (opts.any_version || rec.code_version == record::code_version())
+                }
+                None => false,
+            }
             && (!opts.series || out.join("series").join(format!("{}.csv", r.id)).exists());
         if complete {
             kept += 1;
         } else {
-            todo.push((*r, config));
+            todo.push(*r);
         }
     }
 
@@ -226,12 +224,13 @@ pub fn run(plan: &Plan, opts: &Options) -> Result<Report, SweepError> {
     let results: Vec<Result<bool, SweepError>> = pool.install(|| {
         todo.par_iter()
             .with_max_len(1)
-            .map(|(run, config)| {
+            .map(|run| {
                 let k = started.fetch_add(1, Ordering::SeqCst);
                 if opts.stop_after.is_some_and(|n| k >= n) {
                     return Ok(false);
                 }
-                let record = run_one(run, config, out, opts.series, plan.limits)?;
+                let config = plan.config(run)?;
+                let record = run_one(run, &config, out, opts.series, plan.limits)?;
                 let mut json = serde_json::to_vec_pretty(&record).expect("a record serialises");
                 json.push(b'\n');
                 write_atomic(&record_path(out, &run.id), &json)?;

@@ -14,9 +14,11 @@ use crate::sim::control::ControllerKind;
 use crate::sim::engine::EngineKind;
 use crate::sim::metrics::CycleLimits;
 
-/// The most runs one sweep may expand to. Planning holds each run's
-/// configuration (about a kilobyte), so this bounds a plan at about a
-/// gigabyte and a minute; a larger study is several sweeps.
+/// The most runs one sweep may expand to. Planning builds each run's
+/// configuration once, to hash it, and keeps only its description (about
+/// 200 bytes a run); the configuration is built again when the run starts.
+/// This bounds a plan at about 200 MB and half a minute; a larger study is
+/// several sweeps.
 pub const MAX_RUNS: usize = 1_000_000;
 
 /// A run's identity: [`fnv1a64`] of the configuration's canonical TOML text
@@ -55,9 +57,52 @@ pub struct PlannedRun {
     pub engine: EngineKind,
     /// The axis values, as text, in axis order.
     pub params: Vec<String>,
-    /// The effective configuration.
+    /// The point of [`Recipe::points`] the run was made from (absent in a
+    /// plan read back from a folder).
     #[serde(skip)]
-    pub config: Option<Config>,
+    point: Option<usize>,
+}
+
+/// What a plan's configurations are made from: the base configuration's
+/// tree and each point's axis values. A run's configuration is rebuilt from
+/// them when it is needed ([`Plan::config`]), so a plan of a million runs
+/// holds a million short descriptions, not a million configurations.
+#[derive(Debug, Clone, PartialEq)]
+struct Recipe {
+    /// The base configuration, as a tree.
+    tree: toml::Value,
+    /// The axis keys.
+    keys: Vec<String>,
+    /// Each point's axis values, in axis order.
+    points: Vec<Vec<toml::Value>>,
+}
+
+impl Recipe {
+    /// The configuration of `point` with `controller`, on `engine`.
+    fn config(
+        &self,
+        point: usize,
+        controller: Option<ControllerKind>,
+        engine: Option<EngineKind>,
+    ) -> Result<Config, config::ConfigError> {
+        let mut t = self.tree.clone();
+        for (key, v) in self.keys.iter().zip(&self.points[point]) {
+            let slot = config::key_slot(&mut t, key)?.clone();
+            config::set_key(&mut t, key, adapt(v, &slot))?;
+        }
+        if let Some(c) = controller {
+            config::set_key(
+                &mut t,
+                "controller.kind",
+                toml::Value::String(c.name().into()),
+            )?;
+        }
+        let mut config = Config::from_tree(t)?;
+        if let Some(e) = engine {
+            config.sim.engine = e;
+        }
+        Ok(config)
+    }
 }
 
 /// The runs of a sweep, in run order.
@@ -72,6 +117,10 @@ pub struct Plan {
     /// The bounds at which a run is abandoned, if any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub limits: Option<CycleLimits>,
+    /// What the runs' configurations are made from (absent in a plan read
+    /// back from a folder).
+    #[serde(skip)]
+    recipe: Option<std::sync::Arc<Recipe>>,
 }
 
 impl Plan {
@@ -244,56 +293,43 @@ impl Plan {
             spec_bail!("the sweep has no runs: axis {} has no values", a.0.key);
         }
 
-        let mut runs = Vec::with_capacity(points.len() * controllers.len());
+        let recipe = Recipe {
+            tree,
+            keys: spec.axes.iter().map(|a| a.key.clone()).collect(),
+            points,
+        };
+        let mut runs = Vec::with_capacity(recipe.points.len() * controllers.len());
         // Each id with a second, independent hash of its configuration's
         // text: two different configurations with one id are caught without
         // keeping every text (a kilobyte and more a run).
-        let mut ids: HashMap<String, u64> = HashMap::new();
-        for point in &points {
-            for c in &controllers {
+        let mut ids: HashMap<u64, u64> = HashMap::new();
+        for (p, point) in recipe.points.iter().enumerate() {
+            for &c in &controllers {
                 let index = runs.len();
-                let mut t = tree.clone();
-                let spec_err = |e: config::ConfigError| SweepError::Spec(e.to_string());
-                for (a, v) in spec.axes.iter().zip(point) {
-                    let slot = config::key_slot(&mut t, &a.key).map_err(spec_err)?.clone();
-                    config::set_key(&mut t, &a.key, adapt(v, &slot)).map_err(spec_err)?;
-                }
-                if let Some(c) = c {
-                    config::set_key(
-                        &mut t,
-                        "controller.kind",
-                        toml::Value::String(c.name().into()),
-                    )
-                    .map_err(spec_err)?;
-                }
                 let params: Vec<String> = point.iter().map(value_text).collect();
-                let describe = || {
-                    spec.axes
+                let config = recipe.config(p, c, None).map_err(|e| {
+                    let at = recipe
+                        .keys
                         .iter()
                         .zip(&params)
-                        .map(|(a, v)| format!("{}={v}", a.key))
+                        .map(|(k, v)| format!("{k}={v}"))
                         .collect::<Vec<_>>()
-                        .join(", ")
-                };
-                let config = Config::from_tree(t)
-                    .map_err(|e| in_context(&format!("run {index} ({})", describe()), e))?;
+                        .join(", ");
+                    in_context(&format!("run {index} ({at})"), e)
+                })?;
                 let text = config.to_toml();
-                let id = id_of(&text);
+                let hash = fnv1a64(text.as_bytes());
                 let check = second_hash(&text);
-                if let Some(other) = ids.get(&id) {
-                    if *other != check {
-                        spec_bail!("run {index}: two different configurations hash to id {id}");
-                    }
-                } else {
-                    ids.insert(id.clone(), check);
+                if *ids.entry(hash).or_insert(check) != check {
+                    spec_bail!("run {index}: two different configurations hash to id {hash:016x}");
                 }
                 runs.push(PlannedRun {
                     index,
-                    id,
+                    id: format!("{hash:016x}"),
                     controller: config.controller.kind,
                     engine: config.sim.engine,
                     params,
-                    config: Some(config),
+                    point: Some(p),
                 });
             }
         }
@@ -321,7 +357,36 @@ impl Plan {
             table_times: base.metrics.table_times.clone(),
             runs,
             limits: spec.limits,
+            recipe: Some(std::sync::Arc::new(recipe)),
         })
+    }
+
+    /// The configuration of `run`, a run of this plan, built again from the
+    /// plan's base configuration and the run's point.
+    ///
+    /// # Errors
+    ///
+    /// [`SweepError::Records`] for a plan read back from a folder (which
+    /// keeps no configurations), or when the configuration built is not the
+    /// one planned (its id differs).
+    pub fn config(&self, run: &PlannedRun) -> Result<Config, SweepError> {
+        let missing = || {
+            SweepError::Records(format!(
+                "run {} has no configuration in this plan",
+                run.index
+            ))
+        };
+        let (recipe, point) = self.recipe.as_ref().zip(run.point).ok_or_else(missing)?;
+        let config = recipe
+            .config(point, Some(run.controller), Some(run.engine))
+            .map_err(|e| SweepError::Records(format!("run {}: {e}", run.index)))?;
+        if run_id(&config) != run.id {
+            return Err(SweepError::Records(format!(
+                "run {}: the configuration built again is not the one planned (id {})",
+                run.index, run.id
+            )));
+        }
+        Ok(config)
     }
 
     /// The plan with every run on `engine` (if given) and, when `confirm`
@@ -331,34 +396,29 @@ impl Plan {
     ///
     /// # Errors
     ///
-    /// [`SweepError::Spec`] for a run of this plan without its configuration
-    /// (a plan read back from a folder).
+    /// [`SweepError::Records`] for a plan read back from a folder (see
+    /// [`Plan::config`]).
     pub fn on_engines(
         self,
         engine: Option<EngineKind>,
         confirm: Option<EngineKind>,
     ) -> Result<Plan, SweepError> {
         let mut runs = Vec::with_capacity(self.runs.len() * 2);
-        for r in self.runs {
-            let mut config = r.config.ok_or_else(|| {
-                SweepError::Spec(format!("run {} has no configuration in this plan", r.index))
-            })?;
+        for r in &self.runs {
+            let mut config = self.config(r)?;
             if let Some(e) = engine {
                 config.sim.engine = e;
             }
-            let twin = confirm.filter(|&c| c != config.sim.engine).map(|c| {
-                let mut t = config.clone();
-                t.sim.engine = c;
-                t
-            });
-            for c in std::iter::once(config).chain(twin) {
+            let twin = confirm.filter(|&c| c != config.sim.engine);
+            for e in std::iter::once(config.sim.engine).chain(twin) {
+                config.sim.engine = e;
                 runs.push(PlannedRun {
                     index: runs.len(),
-                    id: run_id(&c),
+                    id: run_id(&config),
                     controller: r.controller,
-                    engine: c.sim.engine,
+                    engine: e,
                     params: r.params.clone(),
-                    config: Some(c),
+                    point: r.point,
                 });
             }
         }
@@ -387,7 +447,7 @@ mod tests {
         let r = &p.runs[3];
         assert_eq!(r.params, vec!["50", "1"]);
         assert_eq!(r.controller, ControllerKind::Tacit);
-        let c = r.config.as_ref().unwrap();
+        let c = &p.config(r).unwrap();
         assert_eq!(c.controller.c, vec![1.0; 3]);
         assert_eq!(c.controller.k, 50.0);
         assert_eq!(r.id, run_id(c));
@@ -414,7 +474,7 @@ mod tests {
         assert_eq!(a.runs.len(), 5);
         assert_eq!(a, plan(text).unwrap());
         for r in &a.runs {
-            let k = r.config.as_ref().unwrap().controller.k;
+            let k = a.config(r).unwrap().controller.k;
             assert!((10.0..=1000.0).contains(&k));
         }
         let b = plan(&text.replace("seed = 3", "seed = 4")).unwrap();
@@ -439,5 +499,32 @@ mod tests {
         assert!(format!("{e:#}").contains("pid"), "{e:#}");
         let e = plan("axes = 1\n").unwrap_err();
         assert!(format!("{e:#}").contains("axes"), "{e:#}");
+    }
+
+    /// A run's configuration is built again from the recipe, to the very
+    /// configuration planned (its id), on every engine of `on_engines`; a
+    /// plan read back from its file has no recipe and says so.
+    #[test]
+    fn configurations_are_rebuilt_not_kept() {
+        let p = plan(
+            "[[axis]]\nkey = \"controller.kind\"\nvalues = [\"pd\", \"tacit\"]\n\
+             [[axis]]\nkey = \"controller.c\"\nvalues = [0.5, 1.0]\n",
+        )
+        .unwrap();
+        let both = p
+            .clone()
+            .on_engines(Some(EngineKind::Rigid), Some(EngineKind::Ode))
+            .unwrap();
+        assert_eq!(both.runs.len(), 8);
+        for plan in [&p, &both] {
+            for r in &plan.runs {
+                let c = plan.config(r).unwrap();
+                assert_eq!(run_id(&c), r.id);
+                assert_eq!((c.controller.kind, c.sim.engine), (r.controller, r.engine));
+            }
+        }
+        let back: Plan = serde_json::from_str(&serde_json::to_string(&p).unwrap()).unwrap();
+        let e = back.config(&back.runs[0]).unwrap_err();
+        assert!(e.to_string().contains("no configuration"), "{e}");
     }
 }

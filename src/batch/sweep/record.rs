@@ -13,7 +13,7 @@ use super::shard::Shard;
 use super::SweepError;
 use crate::config::Config;
 use crate::experiment;
-use crate::io::{write_atomic, OutputError};
+use crate::io::{AtomicFile, OutputError};
 use crate::sim::control::ControllerKind;
 use crate::sim::driver::DriverError;
 use crate::sim::engine::EngineKind;
@@ -175,14 +175,27 @@ pub(super) fn run_one(
 ///
 /// An [`OutputError`] naming the file.
 pub(super) fn write_plan(out: &Path, plan: &Plan, shard: Shard) -> Result<(), OutputError> {
-    let file = PlanFile {
+    /// [`PlanFile`] by reference: the plan is written as it stands, never
+    /// copied (a plan may hold a million runs).
+    #[derive(Serialize)]
+    struct PlanFileRef<'a> {
+        format: u32,
+        shard: Shard,
+        plan: &'a Plan,
+    }
+    let path = out.join("sweep.json");
+    let mut file = AtomicFile::create(&path)?;
+    let file_ref = PlanFileRef {
         format: PLAN_FORMAT,
         shard,
-        plan: plan.clone(),
+        plan,
     };
-    let mut json = serde_json::to_vec_pretty(&file).expect("a plan serialises");
-    json.push(b'\n');
-    write_atomic(&out.join("sweep.json"), &json)
+    serde_json::to_writer_pretty(file.writer(), &file_ref).map_err(|e| OutputError::Write {
+        path: path.clone(),
+        source: e.into(),
+    })?;
+    file.write_all(b"\n")?;
+    file.commit()
 }
 
 /// Reads a folder's `sweep.json`.
@@ -214,6 +227,7 @@ pub fn read_plan(dir: &Path) -> Result<PlanFile, SweepError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::io::write_atomic;
 
     /// A record read back holds the very doubles that were written. (These
     /// values came back one ulp off with serde_json's default float parser,

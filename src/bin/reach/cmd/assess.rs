@@ -1,7 +1,7 @@
 //! `reach assess`: whether a configuration's result can be trusted.
 
 use tacit_reach::analysis::assess;
-use tacit_reach::io::write_atomic;
+use tacit_reach::io::{write_atomic, FileSet};
 use tacit_reach::report::assessment_md::assessment_markdown;
 
 use super::Session;
@@ -35,8 +35,11 @@ pub fn main(args: AssessArgs, session: &mut Session) -> Result<(), CliError> {
     if let Some(dir) = &args.out {
         let mut json = serde_json::to_vec_pretty(&a).expect("the assessment serialises");
         json.push(b'\n');
-        write_atomic(&dir.join("assessment.json"), &json)?;
-        write_atomic(&dir.join("assessment.md"), md.as_bytes())?;
+        // Both files complete before either replaces its namesake.
+        let set = FileSet::create(dir)?;
+        write_atomic(&set.path().join("assessment.json"), &json)?;
+        write_atomic(&set.path().join("assessment.md"), md.as_bytes())?;
+        set.commit()?;
     }
     print!("{md}");
     Ok(())

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use tacit_reach::io::Series;
+use tacit_reach::io::{FileSet, Series};
 use tacit_reach::report;
 
 use super::Session;
@@ -28,8 +28,11 @@ pub fn main(args: PlotArgs, session: &mut Session) -> Result<(), CliError> {
     }
     let series = Series::read(&args.csv)?;
     session.prepare_dir(&dir)?;
-    let files = report::plot_series(&series, &stem, &dir, period, args.colormap.into())?;
-    for f in files {
+    // Every figure is drawn before any replaces its namesake: a figure that
+    // fails leaves the old set whole.
+    let set = FileSet::create(&dir)?;
+    report::plot_series(&series, &stem, set.path(), period, args.colormap.into())?;
+    for f in set.commit()? {
         println!("wrote {}", f.display());
     }
     Ok(())

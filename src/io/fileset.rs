@@ -1,0 +1,201 @@
+//! A set of files written into a folder that other files share (a time
+//! series' own folder, the current folder), where swapping the whole folder
+//! ([`super::StagedFolder`]) would move files that are not the command's:
+//! every file of the set is completed in a hidden folder inside the target,
+//! `.reach-set.PID.XXXXXXXX.reach-new`, and only when all of them are
+//! complete are they renamed into place, one rename each. A failure while
+//! the set is being made (a full disk, a figure that cannot be drawn) leaves
+//! every old file as it was and no new one; only a kill during the final
+//! renames (a few system calls) can leave part of the set new. A killed
+//! command's hidden folder is removed by the next set made in that folder.
+
+use std::path::{Path, PathBuf};
+
+use super::atomic::{check_destination, OutputError};
+use super::staging::STAGING_SUFFIX;
+
+/// The prefix of every file set's hidden folder.
+const PREFIX: &str = ".reach-set.";
+
+/// A set of files being completed before they replace their namesakes in
+/// a folder.
+pub struct FileSet {
+    dir: PathBuf,
+    staging: Option<PathBuf>,
+}
+
+/// Removes the hidden folders of file sets in `dir` whose process no longer
+/// runs; returns them.
+fn remove_stale_sets(dir: &Path) -> Vec<PathBuf> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    let mut removed = Vec::new();
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let Some(rest) = name
+            .strip_prefix(PREFIX)
+            .and_then(|r| r.strip_suffix(STAGING_SUFFIX))
+        else {
+            continue;
+        };
+        let pid = rest.split('.').next().and_then(|p| p.parse::<u32>().ok());
+        let dead = pid.is_some_and(|p| p != std::process::id() && !super::cleanup::running(p));
+        if dead
+            && e.file_type().is_ok_and(|t| t.is_dir())
+            && std::fs::remove_dir_all(e.path()).is_ok()
+        {
+            removed.push(e.path());
+        }
+    }
+    removed
+}
+
+impl FileSet {
+    /// Starts a set of files for the folder `dir` (which must exist), first
+    /// removing what killed commands left of theirs.
+    ///
+    /// # Errors
+    ///
+    /// [`OutputError::CreateDir`] when the hidden folder cannot be made.
+    pub fn create(dir: &Path) -> Result<FileSet, OutputError> {
+        remove_stale_sets(dir);
+        let staging = tempfile::Builder::new()
+            .prefix(&format!("{PREFIX}{}.", std::process::id()))
+            .suffix(STAGING_SUFFIX)
+            .rand_bytes(8)
+            .tempdir_in(dir)
+            .map_err(|source| OutputError::CreateDir {
+                dir: dir.to_path_buf(),
+                source,
+            })?
+            .keep();
+        super::cleanup::register_dir(&staging);
+        Ok(FileSet {
+            dir: dir.to_path_buf(),
+            staging: Some(staging),
+        })
+    }
+
+    /// The hidden folder to write the set in.
+    ///
+    /// # Panics
+    ///
+    /// Never: the folder is there until [`FileSet::commit`].
+    pub fn path(&self) -> &Path {
+        self.staging
+            .as_deref()
+            .expect("staging folder present until commit")
+    }
+
+    /// Renames every file of the set into the target folder, in name order,
+    /// and returns their final paths.
+    ///
+    /// # Errors
+    ///
+    /// [`OutputError::NotRegular`] when a destination has become something
+    /// other than a regular file (checked for every file before any is
+    /// renamed), [`OutputError::Rename`] when a rename fails.
+    pub fn commit(self) -> Result<Vec<PathBuf>, OutputError> {
+        let staging = self.path().to_path_buf();
+        let read_err = |source| OutputError::CreateDir {
+            dir: staging.clone(),
+            source,
+        };
+        let mut names: Vec<_> = std::fs::read_dir(&staging)
+            .map_err(read_err)?
+            .map(|e| e.map(|e| e.file_name()))
+            .collect::<Result<_, _>>()
+            .map_err(read_err)?;
+        names.sort();
+        let finals: Vec<PathBuf> = names.iter().map(|n| self.dir.join(n)).collect();
+        for f in &finals {
+            check_destination(f)?;
+        }
+        for (n, f) in names.iter().zip(&finals) {
+            std::fs::rename(staging.join(n), f).map_err(|source| OutputError::Rename {
+                path: f.clone(),
+                source,
+            })?;
+        }
+        Ok(finals)
+    }
+}
+
+impl Drop for FileSet {
+    fn drop(&mut self) {
+        if let Some(dir) = self.staging.take() {
+            super::cleanup::unregister_dir(&dir);
+            let _ = std::fs::remove_dir_all(dir);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn names(dir: &Path) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn a_set_replaces_its_namesakes_only_when_committed() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("a.png"), "old").unwrap();
+        std::fs::write(dir.path().join("series.csv"), "input").unwrap();
+        let set = FileSet::create(dir.path()).unwrap();
+        std::fs::write(set.path().join("a.png"), "new").unwrap();
+        std::fs::write(set.path().join("b.png"), "new").unwrap();
+        assert_eq!(
+            std::fs::read_to_string(dir.path().join("a.png")).unwrap(),
+            "old"
+        );
+        let finals = set.commit().unwrap();
+        assert_eq!(
+            finals,
+            vec![dir.path().join("a.png"), dir.path().join("b.png")]
+        );
+        assert_eq!(names(dir.path()), vec!["a.png", "b.png", "series.csv"]);
+        assert_eq!(
+            std::fs::read_to_string(dir.path().join("a.png")).unwrap(),
+            "new"
+        );
+    }
+
+    #[test]
+    fn a_dropped_set_changes_nothing_and_a_killed_one_is_removed_later() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("a.png"), "old").unwrap();
+        {
+            let set = FileSet::create(dir.path()).unwrap();
+            std::fs::write(set.path().join("a.png"), "new").unwrap();
+        }
+        assert_eq!(names(dir.path()), vec!["a.png"]);
+        assert_eq!(
+            std::fs::read_to_string(dir.path().join("a.png")).unwrap(),
+            "old"
+        );
+        let stale = dir.path().join(".reach-set.4000000000.abcdefgh.reach-new");
+        std::fs::create_dir(&stale).unwrap();
+        std::fs::write(stale.join("a.png"), "half").unwrap();
+        drop(FileSet::create(dir.path()).unwrap());
+        assert_eq!(names(dir.path()), vec!["a.png"]);
+    }
+
+    #[test]
+    fn a_destination_that_is_not_a_regular_file_stops_the_whole_set() {
+        let dir = tempfile::tempdir().unwrap();
+        std::os::unix::fs::symlink("/dev/null", dir.path().join("b.png")).unwrap();
+        let set = FileSet::create(dir.path()).unwrap();
+        std::fs::write(set.path().join("a.png"), "new").unwrap();
+        std::fs::write(set.path().join("b.png"), "new").unwrap();
+        assert!(matches!(set.commit(), Err(OutputError::NotRegular { .. })));
+        assert_eq!(names(dir.path()), vec!["b.png"]);
+    }
+}
