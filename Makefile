@@ -11,7 +11,7 @@ DEB_PACKAGES := libode-dev libclang-dev pkg-config gcc fonts-dejavu-core
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all deps build release test man replicate assess fidelity xval sweep calibrate bench valgrind fuzz fmt clippy doc clean
+.PHONY: all deps build release test man replicate extended assess fidelity xval sweep calibrate bench valgrind fuzz fmt clippy doc clean
 
 all: build
 
@@ -43,10 +43,19 @@ test: deps
 # The paper with the built-in paper preset (docs/model.md's readings and preliminary
 # gains) into $(OUT)/, then the same with the fidelity study's chosen point
 # (--preset paper-calibrated) into $(OUT)/calibrated/; each with its
-# assessment (report.md, assessment.md).
+# assessment (report.md, assessment.md); then the experiments beyond the
+# paper (`make extended`).
 replicate: release
 	./target/release/reach replicate --out $(OUT)
 	./target/release/reach replicate --preset paper-calibrated --out $(OUT)/calibrated
+	./target/release/reach extended --out $(OUT)/extended
+
+# Beyond the paper (docs/extended.md), for the paper and paper-calibrated
+# presets on ODE: the interaction-torque decomposition and claim C8, a
+# 0.5 kg load at 60 s, lesions of the learned integral at 60 s, and the
+# claims at 0.25, 0.5 and 1 Hz, into $(OUT)/extended/ (a few seconds).
+extended: release
+	./target/release/reach extended --out $(OUT)/extended
 
 # The man pages of reach and of each subcommand, generated from the
 # command-line definition, into target/man/ (read one with `man -l

@@ -74,6 +74,16 @@ pub fn decompose(s: &Series, config: &Config) -> Result<Decomposition, Decomposi
         });
     }
     let mut chain = PlanarChain::new(&arm, config.world.gravity)?;
+    // With a load, the arm's dynamics from the moment it is taken.
+    let mut loaded = if config.load.is_active() {
+        let arm = config.arm_at(config.load.at)?;
+        Some((
+            config.load.at,
+            PlanarChain::new(&arm, config.world.gravity)?,
+        ))
+    } else {
+        None
+    };
     let steps = s.len().saturating_sub(1);
     let col = || vec![Vec::with_capacity(steps); n];
     let (mut net, mut grav, mut int, mut mus) = (col(), col(), col(), col());
@@ -88,6 +98,10 @@ pub fn decompose(s: &Series, config: &Config) -> Result<Decomposition, Decomposi
             qd[i] = s.omega[i][k];
             qdd[i] = (s.omega[i][k + 1] - s.omega[i][k]) / dt;
         }
+        let chain = match &mut loaded {
+            Some((at, c)) if s.t[k] >= *at - 1e-9 => c,
+            _ => &mut chain,
+        };
         chain.mass_matrix(&q, &mut m);
         chain.gravity_torque(&q, &mut g);
         chain.bias(&q, &qd, &mut bias);

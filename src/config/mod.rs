@@ -5,6 +5,7 @@
 //! value before anything runs, naming the key and its allowed range.
 
 mod error;
+pub mod intervention;
 pub mod overrides;
 pub mod plausibility;
 pub mod preset;
@@ -14,6 +15,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 pub use error::ConfigError;
+pub use intervention::{LesionConfig, LoadConfig};
 pub use overrides::{apply_override, key_slot, merge, set_key};
 pub use plausibility::PlausibilityConfig;
 pub use preset::{preset_tree, PRESETS};
@@ -122,6 +124,13 @@ pub struct Config {
     /// What `reach assess` accepts as plausible (`[plausibility]`, optional).
     #[serde(default, skip_serializing_if = "PlausibilityConfig::is_default")]
     pub plausibility: PlausibilityConfig,
+    /// A load taken in the hand part-way through (`[load]`, optional).
+    #[serde(default, skip_serializing_if = "LoadConfig::is_default")]
+    pub load: LoadConfig,
+    /// A lesion of the learned integral part-way through (`[lesion]`,
+    /// optional).
+    #[serde(default, skip_serializing_if = "LesionConfig::is_default")]
+    pub lesion: LesionConfig,
 }
 
 impl Default for Config {
@@ -166,6 +175,8 @@ impl Config {
                 energy: EnergyReading::TwoPiIntegral,
             },
             plausibility: PlausibilityConfig::default(),
+            load: LoadConfig::default(),
+            lesion: LesionConfig::default(),
         }
     }
 
@@ -354,6 +365,14 @@ impl Config {
         for (i, t) in self.metrics.table_times.iter().enumerate() {
             check_range(&format!("metrics.table_times[{i}]"), *t, 0.0, 1e7, true)?;
         }
+        self.load
+            .validate(self.sim.duration, self.sim.control_period)?;
+        if self.load.is_active() {
+            // The loaded arm must be one ODE can simulate too.
+            ode_arm::check_arm(&arm.with_tip_load(self.load.mass)?)?;
+        }
+        self.lesion
+            .validate(self.sim.duration, self.sim.control_period)?;
         self.plausibility.validate(n)
     }
 

@@ -32,10 +32,13 @@ pub fn preset_tree(name: &str) -> Result<toml::Value, ConfigError> {
     // The keys a printed configuration leaves out while they hold their
     // defaults must still be in the tree, for `--set` and files to name them.
     let defaults: toml::Value = toml::from_str(&format!(
-        "[sim]\nsampling = \"control\"\n[metrics]\nenergy = \"{}\"\n[plausibility]\n{}",
+        "[sim]\nsampling = \"control\"\n[metrics]\nenergy = \"{}\"\n[plausibility]\n{}\n\
+         [load]\n{}\n[lesion]\n{}",
         crate::sim::metrics::EnergyReading::default().name(),
         toml::to_string(&super::PlausibilityConfig::default())
-            .expect("the plausibility defaults serialise")
+            .expect("the plausibility defaults serialise"),
+        toml::to_string(&super::LoadConfig::default()).expect("the load defaults serialise"),
+        toml::to_string(&super::LesionConfig::default()).expect("the lesion defaults serialise"),
     ))
     .expect("the defaults are valid TOML");
     merge(&mut tree, defaults);

@@ -13,13 +13,15 @@ use thiserror::Error;
 
 pub use table1::{table1, write_table1, TableRow};
 
+use crate::config::intervention::step_of;
 use crate::config::Config;
 use crate::io::{OutputError, PendingFile, SeriesWriter};
-use crate::sim::control::ControllerKind;
-use crate::sim::driver::{self, DriverError, Observer};
+use crate::sim::control::{ControllerKind, Lesion, TacitController};
+use crate::sim::driver::{self, DriverError, Intervention, Observer};
 use crate::sim::engine::{Engine, EngineError, EngineKind, OdeArm, RigidArm, Stepper};
 use crate::sim::kinematics::Kinematics;
 use crate::sim::metrics::{Abandoned, CycleLimits, CycleMetrics, MetricsRecorder};
+use crate::sim::model::Arm;
 use crate::sim::ParameterError;
 
 /// Why a run did not complete.
@@ -180,14 +182,16 @@ fn observed<O: Observer + ?Sized>(
     if let Some(l) = limits {
         metrics = metrics.with_limits(l);
     }
+    let mut schedule = Schedule::of(config)?;
     let mut drive = |e: &mut dyn Engine| {
-        driver::run(
+        driver::run_with(
             e,
             &mut ctrl,
             &config.target,
             &kin,
             &timing,
             &mut (&mut metrics, &mut *observer),
+            &mut schedule,
         )
     };
     // Quick-step runs take turns process-wide (they share ODE's random
@@ -217,4 +221,50 @@ fn observed<O: Observer + ?Sized>(
         abandoned: metrics.abandoned().cloned(),
         cycles: metrics.into_cycles(),
     })
+}
+
+/// The configuration's interventions ([`Config::load`], [`Config::lesion`])
+/// at their control steps.
+struct Schedule {
+    /// The step at which the load is taken, and the arm from then on.
+    load: Option<(usize, Arm)>,
+    /// The step of the lesion, and the lesion.
+    lesion: Option<(usize, Lesion)>,
+}
+
+impl Schedule {
+    fn of(config: &Config) -> Result<Schedule, ParameterError> {
+        let dt = config.sim.control_period;
+        let load = if config.load.is_active() {
+            let arm = config.arm()?.with_tip_load(config.load.mass)?;
+            Some((step_of(config.load.at, dt), arm))
+        } else {
+            None
+        };
+        let lesion = (config.lesion.kind != Lesion::None)
+            .then(|| (step_of(config.lesion.at, dt), config.lesion.kind));
+        Ok(Schedule { load, lesion })
+    }
+}
+
+impl Intervention<dyn Engine + '_, TacitController> for Schedule {
+    fn before_step(
+        &mut self,
+        k: usize,
+        _t: f64,
+        engine: &mut (dyn Engine + '_),
+        controller: &mut TacitController,
+    ) -> Result<(), EngineError> {
+        if let Some((at, arm)) = &self.load {
+            if *at == k {
+                engine.change_mass_properties(arm)?;
+            }
+        }
+        if let Some((at, lesion)) = self.lesion {
+            if at == k {
+                controller.lesion(lesion);
+            }
+        }
+        Ok(())
+    }
 }

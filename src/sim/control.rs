@@ -41,6 +41,22 @@ pub enum IntegralMode {
     Output,
 }
 
+/// A lesion of tacit learning's integral, applied part-way through a run
+/// ([`TacitController::lesion`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Lesion {
+    /// No lesion.
+    #[default]
+    None,
+    /// Learning stops: the integral holds what it has accumulated, so the
+    /// learned torque C * integral stays as it was.
+    Hold,
+    /// What was learned is erased: the integral is set to zero and goes on
+    /// accumulating from there.
+    Reset,
+}
+
 /// Which controller runs: the paper's two.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -87,6 +103,8 @@ pub struct TacitController {
     /// The integral of the accumulated signal over [0, t) (N m s), per joint.
     accumulated: Vec<f64>,
     feedback: Vec<f64>,
+    /// Whether the integral accumulates (false after a [`Lesion::Hold`]).
+    learning: bool,
 }
 
 impl TacitController {
@@ -107,6 +125,17 @@ impl TacitController {
             integral,
             accumulated: vec![0.0; n],
             feedback: vec![0.0; n],
+            learning: true,
+        }
+    }
+
+    /// Applies `lesion` from the next control step on. PD has no integral,
+    /// so a lesion leaves it as it is.
+    pub fn lesion(&mut self, lesion: Lesion) {
+        match lesion {
+            Lesion::None => {}
+            Lesion::Hold => self.learning = false,
+            Lesion::Reset => self.accumulated.fill(0.0),
         }
     }
 
@@ -147,10 +176,12 @@ impl Controller for TacitController {
             // before this step, so this step's torque depends on its own
             // feedback only through u.
             *t = u + c * *acc;
-            *acc += match mode {
-                IntegralMode::Feedback => u,
-                IntegralMode::Output => *t,
-            } * dt;
+            if self.learning {
+                *acc += match mode {
+                    IntegralMode::Feedback => u,
+                    IntegralMode::Output => *t,
+                } * dt;
+            }
         }
     }
 }
@@ -291,5 +322,45 @@ mod tests {
         for i in 0..3 {
             assert!(c.accumulated()[i].abs() > 100.0 * u[i].abs() * dt * 1.5);
         }
+    }
+
+    /// Hold stops the integral where it stands; reset zeroes it and it
+    /// accumulates again; PD is untouched by either.
+    #[test]
+    fn lesions_hold_or_reset_the_integral() {
+        let theta = [0.1, 1.2, 0.0];
+        let omega = [0.0; 3];
+        let pose = pose_of(&theta);
+        let obs = obs_at(&theta, &omega, &pose, [0.3, -0.3]);
+        let mut tau = [0.0; 3];
+        let run = |c: &mut TacitController, steps: usize, tau: &mut [f64; 3]| {
+            for _ in 0..steps {
+                c.torque(&obs, &kin(), 0.01, tau);
+            }
+        };
+        let mut held = TacitController::tacit(gains(), IntegralMode::Feedback);
+        run(&mut held, 10, &mut tau);
+        let learned = held.accumulated().to_vec();
+        assert!(learned.iter().any(|a| a.abs() > 0.0));
+        held.lesion(Lesion::Hold);
+        run(&mut held, 10, &mut tau);
+        assert_eq!(held.accumulated(), &learned[..]);
+
+        let mut reset = TacitController::tacit(gains(), IntegralMode::Feedback);
+        run(&mut reset, 10, &mut tau);
+        reset.lesion(Lesion::Reset);
+        assert!(reset.accumulated().iter().all(|&a| a == 0.0));
+        run(&mut reset, 10, &mut tau);
+        for (a, l) in reset.accumulated().iter().zip(&learned) {
+            approx::assert_relative_eq!(a, l, max_relative = 1e-12);
+        }
+
+        let mut pd = TacitController::pd(gains());
+        let mut before = [0.0; 3];
+        pd.torque(&obs, &kin(), 0.01, &mut before);
+        pd.lesion(Lesion::Reset);
+        pd.lesion(Lesion::Hold);
+        pd.torque(&obs, &kin(), 0.01, &mut tau);
+        assert_eq!(tau, before);
     }
 }

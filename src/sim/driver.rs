@@ -219,6 +219,32 @@ impl Observer for () {
     }
 }
 
+/// Changes made to a run part-way through: a load taken in the hand, a
+/// lesion of the controller. Called at the start of every control step,
+/// before the state is read, so that a change acts from that step on.
+pub trait Intervention<E: ?Sized, C: ?Sized> {
+    /// Makes the changes due at control step `k` (time `t`, s).
+    ///
+    /// # Errors
+    ///
+    /// The engine's, when it refuses the change.
+    fn before_step(
+        &mut self,
+        k: usize,
+        t: f64,
+        engine: &mut E,
+        controller: &mut C,
+    ) -> Result<(), EngineError>;
+}
+
+/// No intervention.
+impl<E: ?Sized, C: ?Sized> Intervention<E, C> for () {
+    #[inline]
+    fn before_step(&mut self, _: usize, _: f64, _: &mut E, _: &mut C) -> Result<(), EngineError> {
+        Ok(())
+    }
+}
+
 /// Why a run stopped early.
 #[derive(Debug, Error)]
 pub enum DriverError {
@@ -365,6 +391,31 @@ where
     T: Target + ?Sized,
     O: Observer + ?Sized,
 {
+    run_with(engine, controller, target, kin, timing, observer, &mut ())
+}
+
+/// [`run`] with `interventions` made at the start of each control step.
+///
+/// # Errors
+///
+/// As [`run`]; an intervention the engine refuses is
+/// [`DriverError::Engine`] at its step.
+pub fn run_with<E, C, T, O, I>(
+    engine: &mut E,
+    controller: &mut C,
+    target: &T,
+    kin: &Kinematics,
+    timing: &Timing,
+    observer: &mut O,
+    interventions: &mut I,
+) -> Result<(), DriverError>
+where
+    E: Engine + ?Sized,
+    C: Controller + ?Sized,
+    T: Target + ?Sized,
+    O: Observer + ?Sized,
+    I: Intervention<E, C> + ?Sized,
+{
     let n = engine.joints();
     if n != kin.joints() {
         return Err(DriverError::JointCount {
@@ -381,6 +432,11 @@ where
     let steps = timing.steps();
     for k in 0..=steps {
         let t = timing.time(k);
+        if k < steps {
+            interventions
+                .before_step(k, t, engine, controller)
+                .map_err(|source| DriverError::Engine { step: k, t, source })?;
+        }
         engine.angles(&mut theta);
         engine.rates(&mut omega);
         if let Some(what) = first_out_of_range("theta", &theta, f64::MAX)

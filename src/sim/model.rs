@@ -197,6 +197,54 @@ impl Arm {
         &self.theta0
     }
 
+    /// The arm with a point mass of `mass` kg fixed at the fingertip (the
+    /// distal end of the last segment): the last segment becomes the
+    /// combined rigid body, with the summed mass, the centre of mass of the
+    /// two (still on the segment's axis) and the inertia about it by the
+    /// parallel-axis theorem, I' = I + m d^2 + m_load d_load^2, d and d_load
+    /// the distances of the segment's and the load's mass from the new
+    /// centre. Lengths, the initial posture and every other segment are
+    /// unchanged. The configuration is rewritten in unscaled terms, so that
+    /// the scales still apply as configured.
+    ///
+    /// ```
+    /// use tacit_reach::sim::model::{Arm, ArmConfig};
+    ///
+    /// let arm = Arm::new(ArmConfig::paper())?;
+    /// let loaded = arm.with_tip_load(0.5)?;
+    /// // The hand's 0.105 kg and the load's 0.5 kg, its centre of mass
+    /// // moved toward the fingertip.
+    /// assert!((loaded.masses()[2] - 0.605).abs() < 1e-12);
+    /// assert!(loaded.com_fractions()[2] > arm.com_fractions()[2]);
+    /// # Ok::<(), tacit_reach::sim::ParameterError>(())
+    /// ```
+    ///
+    /// # Errors
+    ///
+    /// A [`ParameterError`] for `load.mass` not finite and positive, or a
+    /// combined segment out of range.
+    pub fn with_tip_load(&self, mass: f64) -> Result<Arm, ParameterError> {
+        check_range("load.mass", mass, 0.0, 1e6, true)?;
+        let last = self.len() - 1;
+        let (m, l, f, inertia) = (
+            self.masses[last],
+            self.lengths[last],
+            self.com[last],
+            self.inertias[last],
+        );
+        let total = m + mass;
+        // Centre of the combined body, as a fraction of the length.
+        let f_new = (m * f + mass) / total;
+        let (d_seg, d_load) = ((f_new - f) * l, (1.0 - f_new) * l);
+        let i_new = inertia + m * d_seg * d_seg + mass * d_load * d_load;
+        let mut config = self.config.clone();
+        let seg = &mut config.segments[last];
+        seg.mass = total / config.mass_scale;
+        seg.inertia = i_new / config.inertia_scale;
+        seg.com_fraction = f_new.min(1.0);
+        Arm::new(config)
+    }
+
     /// Joint positions and centres of mass (m) in a posture `theta` (rad).
     /// The arithmetic is written in the same order as the C reference
     /// (`csrc/hinge_chain.c`), so that ODE receives identical bits from both.
@@ -279,5 +327,32 @@ mod tests {
         let mut c = ArmConfig::paper();
         c.segments[2].inertia = 0.0;
         assert_eq!(Arm::new(c).unwrap_err().field, "arm.segments[2].inertia");
+    }
+
+    /// The combined body of a tip load: its mass, centre and inertia about
+    /// the shoulder's end of the hand are those of the two bodies summed.
+    #[test]
+    fn a_tip_load_combines_mass_centre_and_inertia() {
+        let arm = Arm::new(ArmConfig::paper()).unwrap();
+        let loaded = arm.with_tip_load(0.5).unwrap();
+        let (m, l, f, i) = (arm.masses()[2], 0.10, 0.5, arm.inertias()[2]);
+        let (m2, f2, i2) = (
+            loaded.masses()[2],
+            loaded.com_fractions()[2],
+            loaded.inertias()[2],
+        );
+        approx::assert_relative_eq!(m2, m + 0.5, epsilon = 1e-12);
+        // First moment about the wrist.
+        approx::assert_relative_eq!(m2 * f2 * l, m * f * l + 0.5 * l, epsilon = 1e-12);
+        // Second moment about the wrist: I + m (f l)^2 + m_load l^2.
+        approx::assert_relative_eq!(
+            i2 + m2 * (f2 * l).powi(2),
+            i + m * (f * l).powi(2) + 0.5 * l * l,
+            epsilon = 1e-12
+        );
+        assert_eq!(loaded.masses()[..2], arm.masses()[..2]);
+        assert_eq!(loaded.lengths(), arm.lengths());
+        assert_eq!(arm.with_tip_load(-1.0).unwrap_err().field, "load.mass");
+        assert_eq!(arm.with_tip_load(f64::NAN).unwrap_err().field, "load.mass");
     }
 }

@@ -105,12 +105,65 @@ pub enum Command {
     /// every claim in view, confirm on ODE, test out of sample, and map which
     /// claims hold together (docs/fidelity.md).
     Fidelity(FidelityArgs),
+    /// Beyond the paper: the interaction-torque decomposition and claim C8,
+    /// a load taken in the hand, lesions of the learned integral, and the
+    /// claims at other speeds, for each preset (docs/extended.md).
+    Extended(ExtendedArgs),
     /// Print a shell completion script for `reach` (bash, zsh, fish, elvish,
     /// powershell), such as `reach completions bash > /etc/bash_completion.d/reach`.
     Completions(CompletionsArgs),
     /// Write the man pages of `reach` and of each subcommand (roff) into a
     /// folder, such as `reach man --out target/man` (`make man`).
     Man(ManArgs),
+}
+
+#[derive(Args)]
+pub struct ExtendedArgs {
+    /// Output folder.
+    #[arg(long, value_name = "DIR", default_value = "results/extended")]
+    pub out: PathBuf,
+    /// The presets to measure (comma-separated).
+    #[arg(long, value_delimiter = ',', default_value = "paper,paper-calibrated")]
+    pub presets: Vec<String>,
+    /// The engine of every run.
+    #[arg(long, value_enum, default_value = "ode")]
+    pub engine: EngineArg,
+    /// The load's mass (kg).
+    #[arg(
+        long,
+        value_name = "KG",
+        default_value_t = 0.5,
+        allow_negative_numbers = true
+    )]
+    pub load_kg: f64,
+    /// Learning before the load or the lesion (s).
+    #[arg(
+        long,
+        value_name = "S",
+        default_value_t = 60.0,
+        allow_negative_numbers = true
+    )]
+    pub learn: f64,
+    /// Time after the load or the lesion (s).
+    #[arg(
+        long,
+        value_name = "S",
+        default_value_t = 60.0,
+        allow_negative_numbers = true
+    )]
+    pub after: f64,
+    /// The target frequencies of the speed comparison (Hz, comma-separated).
+    #[arg(
+        long,
+        value_name = "HZ",
+        value_delimiter = ',',
+        default_value = "0.25,0.5,1.0",
+        allow_negative_numbers = true
+    )]
+    pub frequencies: Vec<f64>,
+    /// Worker threads (default: the number of CPUs).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    pub jobs: Option<u16>,
 }
 
 #[derive(Args)]

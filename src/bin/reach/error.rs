@@ -13,6 +13,8 @@ use tacit_reach::batch::SearchError;
 use tacit_reach::config::ConfigError;
 use tacit_reach::experiment::RunError;
 use tacit_reach::io::{OutputError, SeriesError};
+use tacit_reach::replication::extended::write::WriteError as ExtendedWriteError;
+use tacit_reach::replication::extended::ExtendedError;
 use tacit_reach::replication::ReplicateError;
 use tacit_reach::report::figures::FigureError;
 use tacit_reach::report::ReportError;
@@ -166,6 +168,29 @@ impl From<WriteError> for CliError {
         match e {
             WriteError::Output(e) => e.into(),
             WriteError::Figure(e) => e.into(),
+        }
+    }
+}
+
+impl From<ExtendedError> for CliError {
+    /// A bad preset or key is bad input; a run or a decomposition that
+    /// fails, a failure.
+    fn from(e: ExtendedError) -> CliError {
+        match e {
+            ExtendedError::Config(e) => e.into(),
+            ExtendedError::Run { ref source, .. } if matches!(source, RunError::Invalid(_)) => {
+                CliError::Input(e.into())
+            }
+            _ => CliError::Failure(e.into()),
+        }
+    }
+}
+
+impl From<ExtendedWriteError> for CliError {
+    fn from(e: ExtendedWriteError) -> CliError {
+        match e {
+            ExtendedWriteError::Output(e) => e.into(),
+            ExtendedWriteError::Figure(e) => e.into(),
         }
     }
 }

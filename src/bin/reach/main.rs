@@ -27,6 +27,7 @@ fn main() -> ExitCode {
         Command::Calibrate(args) => cmd::calibrate::main(args, &mut session),
         Command::Assess(args) => cmd::assess::main(args, &mut session),
         Command::Fidelity(args) => cmd::fidelity::main(args, &mut session),
+        Command::Extended(args) => cmd::extended::main(args, &mut session),
         Command::Completions(args) => cmd::manual::completions(args),
         Command::Man(args) => cmd::manual::man(args, &mut session),
     };

@@ -13,6 +13,7 @@ pub mod colormap;
 mod compatibility;
 mod energy;
 pub mod font;
+mod lines;
 mod panel;
 mod path;
 mod phase;
@@ -28,6 +29,7 @@ pub use colormap::Colormap;
 pub use compatibility::CompatibilityPoint;
 pub use energy::EnergyCurve;
 pub use font::{init_font, FONT_PATHS};
+pub use lines::{Line, LinePanel, LinesFigure};
 
 use crate::io::{write_atomic, OutputError, Series};
 use compatibility::CompatibilityFigure;
@@ -314,6 +316,16 @@ pub fn write_compatibility_figure(
     base: &Path,
 ) -> Result<Vec<PathBuf>, FigureError> {
     save(&CompatibilityFigure { points, chosen }, base)
+}
+
+/// Draws a [`LinesFigure`] as `base.png` and `base.svg`. Returns the files
+/// written.
+///
+/// # Errors
+///
+/// No font, or a file that cannot be written.
+pub fn write_lines_figure(figure: &LinesFigure, base: &Path) -> Result<Vec<PathBuf>, FigureError> {
+    save(figure, base)
 }
 
 #[cfg(test)]

@@ -148,6 +148,11 @@ impl PlanarChain {
         self.p.lengths.len()
     }
 
+    /// The segments' lengths (m).
+    pub fn lengths(&self) -> &[f64] {
+        &self.p.lengths
+    }
+
     /// Gravity (m/s^2).
     pub fn gravity(&self) -> [f64; 2] {
         [self.gravity[0], self.gravity[1]]

@@ -1,4 +1,4 @@
-//! Physics engines that simulate an [`Arm`](crate::sim::model::Arm) under
+//! Physics engines that simulate an [`Arm`] under
 //! joint torques. The driver and the controllers see only the [`Engine`]
 //! trait, so the ODE arm ([`ode_arm`]) and the pure-Rust rigid-body engine
 //! ([`rigid`], on the chain dynamics of [`dynamics`]) plug into the same
@@ -17,6 +17,7 @@ pub use ode_arm::{OdeArm, OdeSettings, Stepper};
 pub use rigid::{Integrator, RigidArm};
 
 use super::kinematics::{Kinematics, Pose};
+use super::model::Arm;
 use super::param::ParameterError;
 
 /// An engine failed to build or to step.
@@ -104,4 +105,27 @@ pub trait Engine {
     /// Advances by one physics step of `dt` (s) with joint torques `tau` (N m)
     /// applied over the step: +tau_i on segment i, -tau_i on its parent.
     fn step(&mut self, tau: &[f64], dt: f64) -> Result<(), EngineError>;
+    /// Gives the arm new mass properties (each segment's mass, centre of
+    /// mass and inertia; the same segments and lengths) while it moves,
+    /// keeping the joint angles and rates: a load taken in the hand
+    /// ([`Arm::with_tip_load`](crate::sim::model::Arm::with_tip_load)).
+    ///
+    /// # Errors
+    ///
+    /// [`EngineError::Arm`] when `arm` has other segments or lengths than
+    /// the running arm, or masses this engine cannot simulate.
+    fn change_mass_properties(&mut self, arm: &Arm) -> Result<(), EngineError>;
+}
+
+/// Checks that `new` has the segments and lengths of `old` (a change of
+/// mass properties must not change the kinematics).
+pub(crate) fn check_same_kinematics(old: &[f64], new: &Arm) -> Result<(), EngineError> {
+    if old != new.lengths() {
+        return Err(EngineError::Arm(ParameterError::new(
+            "arm.segments",
+            format!("lengths {:?}", new.lengths()),
+            format!("the running arm's lengths {old:?} (only masses may change)"),
+        )));
+    }
+    Ok(())
 }

@@ -128,6 +128,12 @@ pub struct OdeArm<'w> {
     last_raw: Vec<f64>,
     /// Hinge rates (rad/s) before the current step, for the unwrapping.
     rate_before: Vec<f64>,
+    /// The arm as built, or as last changed by
+    /// [`Engine::change_mass_properties`].
+    arm: Arm,
+    /// Each segment's unit direction in its body's frame (the bodies are
+    /// built unrotated, so the direction in the initial posture).
+    directions: Vec<[f64; 2]>,
 }
 
 impl<'w> OdeArm<'w> {
@@ -181,6 +187,15 @@ impl<'w> OdeArm<'w> {
             turns: vec![0.0; n],
             last_raw: vec![0.0; n],
             rate_before: vec![0.0; n],
+            directions: (0..n)
+                .map(|i| {
+                    let to = geometry.joints.get(i + 1).copied().unwrap_or(geometry.tip);
+                    let l = arm.lengths()[i];
+                    let from = geometry.joints[i];
+                    [(to[0] - from[0]) / l, (to[1] - from[1]) / l]
+                })
+                .collect(),
+            arm: arm.clone(),
         })
     }
 
@@ -211,6 +226,65 @@ impl Engine for OdeArm<'_> {
         for (o, h) in out.iter_mut().zip(&self.hinges) {
             *o = h.angle_rate();
         }
+    }
+
+    /// Each changed segment's body takes the new mass and inertia and moves
+    /// to the new centre of mass (ODE keeps a body's centre at its
+    /// position), with the velocity of that point of the moving body; the
+    /// hinges at both ends are anchored again at their current points. ODE
+    /// measures a hinge's angle from the posture where its anchor was last
+    /// set, so the angles' offsets are carried over: the joint state reads
+    /// the same before and after.
+    fn change_mass_properties(&mut self, arm: &Arm) -> Result<(), EngineError> {
+        super::check_same_kinematics(self.arm.lengths(), arm)?;
+        check_arm(arm)?;
+        let n = self.hinges.len();
+        let mut angles = vec![0.0; n];
+        self.angles(&mut angles);
+        let mut reanchored = vec![false; n];
+        for i in 0..n {
+            let (f_old, f_new) = (self.arm.com_fractions()[i], arm.com_fractions()[i]);
+            let unchanged = f_old == f_new
+                && self.arm.masses()[i] == arm.masses()[i]
+                && self.arm.inertias()[i] == arm.inertias()[i];
+            if unchanged {
+                continue;
+            }
+            let ends: Vec<usize> = (i..n.min(i + 2)).collect();
+            let anchors: Vec<[f64; 3]> = ends.iter().map(|&j| self.hinges[j].anchor()).collect();
+            let body = self.bodies[i];
+            let (p, r, v, w) = (
+                body.position(),
+                body.rotation(),
+                body.linear_velocity(),
+                body.angular_velocity(),
+            );
+            let d = self.directions[i];
+            let shift = (f_new - f_old) * arm.lengths()[i];
+            let delta: [f64; 3] =
+                std::array::from_fn(|k| shift * (r[k][0] * d[0] + r[k][1] * d[1]));
+            body.set_position([p[0] + delta[0], p[1] + delta[1], p[2] + delta[2]])?;
+            // v + w x delta: the velocity of the new centre on the old body.
+            body.set_linear_velocity([
+                v[0] + w[1] * delta[2] - w[2] * delta[1],
+                v[1] + w[2] * delta[0] - w[0] * delta[2],
+                v[2] + w[0] * delta[1] - w[1] * delta[0],
+            ])?;
+            let inertia = arm.inertias()[i];
+            body.set_mass(&Mass::diagonal(arm.masses()[i], [inertia; 3])?);
+            for (&j, a) in ends.iter().zip(&anchors) {
+                self.hinges[j].set_anchor(*a)?;
+                reanchored[j] = true;
+            }
+        }
+        for j in (0..n).filter(|&j| reanchored[j]) {
+            let raw = self.hinges[j].angle();
+            self.theta0[j] = angles[j] - raw;
+            self.turns[j] = 0.0;
+            self.last_raw[j] = raw;
+        }
+        self.arm = arm.clone();
+        Ok(())
     }
 
     fn step(&mut self, tau: &[f64], dt: f64) -> Result<(), EngineError> {

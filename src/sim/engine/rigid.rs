@@ -313,6 +313,16 @@ impl Engine for RigidArm {
         }
     }
 
+    fn change_mass_properties(&mut self, arm: &Arm) -> Result<(), EngineError> {
+        super::check_same_kinematics(self.chain.lengths(), arm)?;
+        let (q, qd) = self.state();
+        let (q, qd) = (q.to_vec(), qd.to_vec());
+        let closed_form = self.closed_form();
+        *self = Self::build(arm, self.chain.gravity(), self.integrator, closed_form)?;
+        self.set_state(&q, &qd);
+        Ok(())
+    }
+
     fn step(&mut self, tau: &[f64], dt: f64) -> Result<(), EngineError> {
         let joints = self.joints();
         if tau.len() != joints {

@@ -4,6 +4,7 @@
 pub mod assess;
 pub mod calibrate;
 pub mod config;
+pub mod extended;
 pub mod fidelity;
 pub mod manual;
 pub mod merge;

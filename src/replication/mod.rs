@@ -13,6 +13,8 @@
 
 use std::path::Path;
 
+pub mod extended;
+
 use serde::Serialize;
 use thiserror::Error;
 

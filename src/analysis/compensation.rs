@@ -1,0 +1,231 @@
+//! How far the controller's torque cancels the interaction torques, per
+//! cycle (claim C8), and the curvature of the hand's path, the measures
+//! Bastian et al. (1996) compare between cerebellar patients and controls.
+//!
+//! From a run's [`Decomposition`], for the shoulder and the elbow in each
+//! complete task cycle:
+//!
+//! - the **cancellation** corr(MUS_i, -INT_i), the Pearson correlation of
+//!   the muscle torque with the interaction torque reversed: 1 when the
+//!   controller's torque moves exactly against what the other segments
+//!   exert, 0 when it ignores it;
+//! - the **residual ratio** RMS(MUS_i + INT_i + GRAV_i) / RMS(INT_i), what
+//!   is left of the torques after the muscle's and gravity's part, relative
+//!   to the interaction torque (by the equations of motion the sum is
+//!   NET_i).
+//!
+//! The **path curvature** of a cycle is the largest distance of the
+//! fingertip from the straight line the target moves on (the vertical line
+//! `x = target.center[0]`), relative to the target's peak-to-peak excursion.
+//!
+//! C8 ("tacit learning learns to compensate interaction torques") is judged
+//! by a rule fixed before any run was measured: on the last cycle, tacit's
+//! cancellation must exceed PD's by at least [`C8_MARGIN`] and exceed its
+//! own first cycle's (it was learned), at both the shoulder and the elbow
+//! (replicated), at one of them (partly), or at neither (not replicated).
+
+use serde::Serialize;
+
+use super::torques::Decomposition;
+use super::Verdict;
+use crate::config::Config;
+use crate::io::Series;
+use crate::sim::metrics::windows;
+
+/// How much more tacit's cancellation must be than PD's for C8 (a
+/// correlation difference).
+pub const C8_MARGIN: f64 = 0.05;
+
+/// The joints C8 looks at: the shoulder (0) and the elbow (1).
+pub const C8_JOINTS: [(usize, &str); 2] = [(0, "shoulder"), (1, "elbow")];
+
+/// One joint's compensation over one cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct JointCompensation {
+    /// corr(MUS, -INT); NaN when either is constant over the cycle.
+    pub cancellation: f64,
+    /// RMS(MUS + INT + GRAV) / RMS(INT).
+    pub residual_ratio: f64,
+}
+
+/// The compensation of each C8 joint, and the path curvature, in one cycle.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CycleCompensation {
+    /// The cycle, from 0.
+    pub index: usize,
+    /// The end of the cycle (s).
+    pub t_end: f64,
+    /// Shoulder, then elbow.
+    pub joints: [JointCompensation; 2],
+    /// Largest distance from the target's line over the excursion.
+    pub path_curvature: f64,
+}
+
+fn pearson(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len() as f64;
+    let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);
+    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
+    for (x, y) in a.iter().zip(b) {
+        let (dx, dy) = (x - ma, y - mb);
+        sab += dx * dy;
+        saa += dx * dx;
+        sbb += dy * dy;
+    }
+    sab / (saa * sbb).sqrt()
+}
+
+fn rms(v: impl Iterator<Item = f64>) -> f64 {
+    let (mut s, mut n) = (0.0, 0usize);
+    for x in v {
+        s += x * x;
+        n += 1;
+    }
+    (s / n.max(1) as f64).sqrt()
+}
+
+/// The compensation per complete cycle of `d`, decomposed from `s`, a run
+/// of `config`.
+pub fn per_cycle(d: &Decomposition, s: &Series, config: &Config) -> Vec<CycleCompensation> {
+    let window = config.window_steps();
+    let excursion = 2.0 * config.target.amplitude;
+    let line_x = config.target.center[0];
+    // The cycles of the series; the decomposition lacks the series' last
+    // sample (its acceleration needs the next), so the last cycle is one
+    // sample short.
+    windows(s.len(), window)
+        .into_iter()
+        .map(|w| w.start..w.end.min(d.t.len()))
+        .enumerate()
+        .map(|(index, rows)| {
+            let joint = |i: usize| {
+                let r = rows.clone();
+                let neg_int: Vec<f64> = d.int[i][r.clone()].iter().map(|v| -v).collect();
+                JointCompensation {
+                    cancellation: pearson(&d.mus[i][r.clone()], &neg_int),
+                    residual_ratio: rms(r
+                        .clone()
+                        .map(|k| d.mus[i][k] + d.int[i][k] + d.grav[i][k]))
+                        / rms(r.map(|k| d.int[i][k])),
+                }
+            };
+            let curvature = rows
+                .clone()
+                .map(|k| (s.x[k] - line_x).abs())
+                .fold(0.0, f64::max)
+                / excursion;
+            CycleCompensation {
+                index,
+                t_end: s.t[rows.start] + window as f64 * s.dt(),
+                joints: [joint(C8_JOINTS[0].0), joint(C8_JOINTS[1].0)],
+                path_curvature: curvature,
+            }
+        })
+        .collect()
+}
+
+/// C8 judged from PD's and tacit's cycles (see the module's rule).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct C8 {
+    /// The verdict.
+    pub verdict: Verdict,
+    /// Per joint (shoulder, elbow): PD's last, tacit's first and tacit's
+    /// last cancellation.
+    pub cancellation: [[f64; 3]; 2],
+    /// Per joint: whether the rule holds there.
+    pub holds: [bool; 2],
+}
+
+/// Judges C8 (the module's rule).
+pub fn judge_c8(pd: &[CycleCompensation], tacit: &[CycleCompensation]) -> C8 {
+    let (Some(p), Some(first), Some(last)) = (pd.last(), tacit.first(), tacit.last()) else {
+        return C8 {
+            verdict: Verdict::NotMeasured,
+            cancellation: [[f64::NAN; 3]; 2],
+            holds: [false; 2],
+        };
+    };
+    let mut cancellation = [[0.0; 3]; 2];
+    let mut holds = [false; 2];
+    for j in 0..2 {
+        let (pd_c, t0, t1) = (
+            p.joints[j].cancellation,
+            first.joints[j].cancellation,
+            last.joints[j].cancellation,
+        );
+        cancellation[j] = [pd_c, t0, t1];
+        // Written so that a NaN fails.
+        holds[j] = t1 >= pd_c + C8_MARGIN && t1 > t0;
+    }
+    let verdict = match holds.iter().filter(|&&h| h).count() {
+        2 => Verdict::Replicated,
+        1 => Verdict::Partly,
+        _ if tacit.len() < 2 => Verdict::NotMeasured,
+        _ => Verdict::NotReplicated,
+    };
+    C8 {
+        verdict,
+        cancellation,
+        holds,
+    }
+}
+
+/// The cycles after `from` (a cycle index) until a value of `error` is
+/// within 5 % of `reference` again: the recovery after a load. `None` when
+/// it never is.
+pub fn cycles_to_recover(error: &[f64], from: usize, reference: f64) -> Option<usize> {
+    error
+        .iter()
+        .enumerate()
+        .skip(from)
+        .find(|(_, &e)| e <= 1.05 * reference)
+        .map(|(k, _)| k + 1 - from)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cycle(c_sh: f64, c_el: f64) -> CycleCompensation {
+        let j = |c| JointCompensation {
+            cancellation: c,
+            residual_ratio: 1.0,
+        };
+        CycleCompensation {
+            index: 0,
+            t_end: 2.0,
+            joints: [j(c_sh), j(c_el)],
+            path_curvature: 0.0,
+        }
+    }
+
+    #[test]
+    fn pearson_and_rms_on_known_values() {
+        let a = [1.0, 2.0, 3.0, 4.0];
+        approx::assert_relative_eq!(pearson(&a, &a), 1.0, epsilon = 1e-12);
+        let b: Vec<f64> = a.iter().map(|v| -2.0 * v + 1.0).collect();
+        approx::assert_relative_eq!(pearson(&a, &b), -1.0, epsilon = 1e-12);
+        assert!(pearson(&a, &[1.0; 4]).is_nan());
+        approx::assert_relative_eq!(rms([3.0, -3.0].into_iter()), 3.0);
+    }
+
+    #[test]
+    fn the_c8_rule() {
+        let pd = [cycle(0.5, 0.5)];
+        let judge = |first: (f64, f64), last: (f64, f64)| {
+            judge_c8(&pd, &[cycle(first.0, first.1), cycle(last.0, last.1)]).verdict
+        };
+        assert_eq!(judge((0.4, 0.4), (0.6, 0.6)), Verdict::Replicated);
+        assert_eq!(judge((0.4, 0.4), (0.6, 0.52)), Verdict::Partly);
+        // Above PD but not learned (no rise over the run).
+        assert_eq!(judge((0.7, 0.7), (0.6, 0.6)), Verdict::NotReplicated);
+        assert_eq!(judge((0.4, 0.4), (f64::NAN, 0.5)), Verdict::NotReplicated);
+        assert_eq!(judge_c8(&pd, &[]).verdict, Verdict::NotMeasured);
+    }
+
+    #[test]
+    fn recovery_counts_cycles_after_the_load() {
+        let e = [1.0, 1.0, 2.0, 1.5, 1.04, 1.0];
+        assert_eq!(cycles_to_recover(&e, 2, 1.0), Some(3));
+        assert_eq!(cycles_to_recover(&e[..4], 2, 1.0), None);
+    }
+}

@@ -1,0 +1,69 @@
+//! `reach extended`: the interaction-torque mechanism (C8), a load, lesions
+//! and other speeds, for each preset.
+
+use std::time::Instant;
+
+use tacit_reach::replication::extended::{self, write, ExtendedOptions};
+
+use super::Session;
+use crate::cli::ExtendedArgs;
+use crate::error::CliError;
+
+pub fn main(args: ExtendedArgs, session: &mut Session) -> Result<(), CliError> {
+    for (flag, v) in [("--learn", args.learn), ("--after", args.after)] {
+        if !(v.is_finite() && v > 0.0 && v <= 1e5) {
+            return Err(CliError::input(format!(
+                "{flag} must be in (0, 1e5] s, got {v}"
+            )));
+        }
+    }
+    if !(args.load_kg.is_finite() && args.load_kg > 0.0 && args.load_kg <= 100.0) {
+        return Err(CliError::input(format!(
+            "--load-kg must be in (0, 100] kg, got {}",
+            args.load_kg
+        )));
+    }
+    if args.presets.is_empty() || args.frequencies.is_empty() {
+        return Err(CliError::input(
+            "--presets and --frequencies need at least one value each".to_string(),
+        ));
+    }
+    for p in &args.presets {
+        // Every name checked before anything runs.
+        tacit_reach::config::Config::preset(p)?;
+    }
+    session.prepare_dir(&args.out)?;
+    let opts = ExtendedOptions {
+        presets: args.presets,
+        engine: args.engine.into(),
+        load_kg: args.load_kg,
+        learn_s: args.learn,
+        after_s: args.after,
+        frequencies: args.frequencies,
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(super::jobs(args.jobs))
+        .build()
+        .map_err(|e| CliError::failure(format!("cannot start the worker threads: {e}")))?;
+    let start = Instant::now();
+    eprintln!(
+        "extended experiments on {} for {} ...",
+        opts.engine,
+        opts.presets.join(", ")
+    );
+    let study = pool.install(|| extended::run(&opts))?;
+    // The folder's files are swapped in as one set (wholly old or new).
+    let staged =
+        tacit_reach::io::StagedFolder::create(&args.out, write::output_names(&opts.presets))?;
+    write::write(staged.path(), &study)?;
+    staged.commit()?;
+    for p in &study.presets {
+        println!("{}: C8 {}", p.preset, p.mechanism.c8.verdict);
+    }
+    println!(
+        "wrote {} in {:.1} s",
+        args.out.join("extended.md").display(),
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
+}

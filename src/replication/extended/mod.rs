@@ -1,0 +1,435 @@
+//! Beyond the paper (`reach extended`): the mechanism the paper proposes
+//! and the comparisons its discussion draws, measured for each preset.
+//!
+//! - **Mechanism.** The joint torques of PD and tacit learning decomposed
+//!   into NET, MUS, GRAV and INT ([`crate::analysis::torques`]), the
+//!   cancellation of the interaction torque per cycle, and claim C8
+//!   ([`crate::analysis::compensation`]).
+//! - **Load.** Learning for `learn_s`, a point mass of `load_kg` taken in
+//!   the hand, and `after_s` more: energy, tracking error, feedback share
+//!   and path curvature per cycle before and after, and the cycles tacit
+//!   learning needs to come back within 5 % of its error before the load.
+//!   The feedback share before and after is set beside the journal
+//!   follow-up's 12 % and 16 %.
+//! - **Lesion.** After `learn_s` of learning, the integral held (learning
+//!   off) or reset (what was learned erased), against intact tacit learning
+//!   and PD over the same time.
+//! - **Speed.** The claims C1-C8 at each target frequency of `frequencies`.
+//!
+//! Every number comes from runs of the preset's configuration with only the
+//! named keys changed ([`Config::load`], [`Config::lesion`],
+//! `target.frequency`, `sim.duration`); nothing is fitted.
+
+pub mod write;
+
+use serde::Serialize;
+
+use crate::analysis::claims::{self, Verdict};
+use crate::analysis::compensation::{self, CycleCompensation, C8};
+use crate::analysis::measures::RunMeasures;
+use crate::analysis::motion::feedback_share;
+use crate::analysis::torques::{decompose, DecompositionError};
+use crate::config::{Config, ConfigError};
+use crate::experiment::{self, RunError};
+use crate::io::Series;
+use crate::sim::control::{ControllerKind, Lesion};
+use crate::sim::engine::EngineKind;
+
+/// What the extended experiments run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ExtendedOptions {
+    /// The presets, each measured in full.
+    pub presets: Vec<String>,
+    /// The engine every run is on.
+    pub engine: EngineKind,
+    /// The load's mass (kg).
+    pub load_kg: f64,
+    /// Learning before the load or the lesion (s).
+    pub learn_s: f64,
+    /// Time after the load or the lesion (s).
+    pub after_s: f64,
+    /// The target frequencies of the speed comparison (Hz).
+    pub frequencies: Vec<f64>,
+}
+
+impl Default for ExtendedOptions {
+    fn default() -> Self {
+        ExtendedOptions {
+            presets: vec!["paper".into(), "paper-calibrated".into()],
+            engine: EngineKind::Ode,
+            load_kg: 0.5,
+            learn_s: 60.0,
+            after_s: 60.0,
+            frequencies: vec![0.25, 0.5, 1.0],
+        }
+    }
+}
+
+/// Why the extended experiments did not complete.
+#[derive(Debug, thiserror::Error)]
+pub enum ExtendedError {
+    /// A preset or a changed key is not valid.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// A run failed.
+    #[error("{what}: {source}")]
+    Run {
+        /// The run ("paper, tacit with the load").
+        what: String,
+        /// Why.
+        source: RunError,
+    },
+    /// A series could not be decomposed.
+    #[error(transparent)]
+    Decomposition(#[from] DecompositionError),
+}
+
+/// The measures of one cycle of one run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CycleRow {
+    /// The cycle, from 0.
+    pub index: usize,
+    /// Its end (s).
+    pub t_end: f64,
+    /// The energy E = 2 pi integral (J).
+    pub energy_j: f64,
+    /// RMS tracking error (m).
+    pub rms_error_m: f64,
+    /// The feedback share (1 for PD).
+    pub feedback_share: f64,
+    /// corr(MUS, -INT) at the shoulder and the elbow.
+    pub cancellation: [f64; 2],
+    /// RMS(MUS + INT + GRAV) / RMS(INT) at the shoulder and the elbow.
+    pub residual_ratio: [f64; 2],
+    /// Largest distance from the target's line over the excursion.
+    pub path_curvature: f64,
+}
+
+/// One run, measured.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MeasuredRun {
+    /// What ran ("tacit, load at 60 s").
+    pub label: String,
+    /// The controller.
+    pub controller: ControllerKind,
+    /// Every complete cycle.
+    pub cycles: Vec<CycleRow>,
+    /// The largest |NET - (MUS + GRAV + INT)| (N m): round-off on the rigid
+    /// engine, the integrators' difference on ODE.
+    pub residual_max_nm: f64,
+    /// The largest |MUS| (N m), the residual's scale.
+    pub torque_max_nm: f64,
+    /// The last cycle's decomposition at the shoulder and the elbow, for
+    /// the figure: (t (s), NET, MUS, GRAV, INT) per sample, decimated.
+    #[serde(skip)]
+    pub last_cycle_torques: [Vec<[f64; 5]>; 2],
+}
+
+impl MeasuredRun {
+    /// The cycle ending at `t` (s), if the run has it.
+    pub fn cycle_ending_at(&self, t: f64) -> Option<&CycleRow> {
+        self.cycles.iter().find(|c| (c.t_end - t).abs() < 1e-6)
+    }
+}
+
+/// The mechanism: PD and tacit over the preset's own run, and C8.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Mechanism {
+    /// PD's run.
+    pub pd: MeasuredRun,
+    /// Tacit learning's run.
+    pub tacit: MeasuredRun,
+    /// C8, judged.
+    pub c8: C8,
+}
+
+/// A load taken at `at_s`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LoadResult {
+    /// The load's mass (kg).
+    pub mass_kg: f64,
+    /// When it was taken (s).
+    pub at_s: f64,
+    /// PD, then tacit learning.
+    pub runs: [MeasuredRun; 2],
+    /// The cycles after the load until tacit's tracking error is within
+    /// 5 % of its last cycle before the load; `None` when it never is.
+    pub tacit_recovery_cycles: Option<usize>,
+}
+
+/// The lesions at `at_s`, beside intact tacit learning and PD.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LesionResult {
+    /// When the lesion was made (s).
+    pub at_s: f64,
+    /// PD, intact tacit, tacit held, tacit reset.
+    pub runs: Vec<MeasuredRun>,
+}
+
+/// One target frequency: the claims C1-C8 on the preset's runs.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SpeedResult {
+    /// The target frequency (Hz).
+    pub frequency_hz: f64,
+    /// C1 ... C7 and C8 with their verdicts.
+    pub verdicts: Vec<(String, Verdict)>,
+    /// The last cycle's energy, PD then tacit (J).
+    pub last_energy_j: [f64; 2],
+    /// The last cycle's RMS tracking error, PD then tacit (m).
+    pub last_rms_error_m: [f64; 2],
+    /// The last cycle's cancellation at the shoulder and the elbow, PD then
+    /// tacit.
+    pub last_cancellation: [[f64; 2]; 2],
+}
+
+/// Everything measured for one preset.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PresetResult {
+    /// The preset's name.
+    pub preset: String,
+    /// The mechanism and C8.
+    pub mechanism: Mechanism,
+    /// The load experiment.
+    pub load: LoadResult,
+    /// The lesion experiment.
+    pub lesion: LesionResult,
+    /// The speed comparison, one per frequency.
+    pub speed: Vec<SpeedResult>,
+}
+
+/// The whole extended study.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Extended {
+    /// What ran.
+    pub options: ExtendedOptions,
+    /// One per preset.
+    pub presets: Vec<PresetResult>,
+}
+
+/// Samples kept per joint of the last cycle's torques for the figure.
+const FIGURE_POINTS: usize = 500;
+
+/// Runs `config` with `controller` and measures it.
+fn measure(
+    config: &Config,
+    controller: ControllerKind,
+    engine: EngineKind,
+    label: String,
+) -> Result<MeasuredRun, ExtendedError> {
+    Ok(measure_series(config, controller, engine, label)?.0)
+}
+
+/// [`measure`], returning the run's series too.
+fn measure_series(
+    config: &Config,
+    controller: ControllerKind,
+    engine: EngineKind,
+    label: String,
+) -> Result<(MeasuredRun, Series), ExtendedError> {
+    let mut s = Series::with_capacity(config.arm.segments.len(), config.timing().samples());
+    let result =
+        experiment::run_observed(config, controller, engine, &mut s).map_err(|source| {
+            ExtendedError::Run {
+                what: label.clone(),
+                source,
+            }
+        })?;
+    let window = config.window_steps();
+    let d = decompose(&s, config)?;
+    let comp: Vec<CycleCompensation> = compensation::per_cycle(&d, &s, config);
+    let share = feedback_share(&s, config, window);
+    let cycles = result
+        .cycles
+        .iter()
+        .zip(&comp)
+        .zip(&share)
+        .map(|((m, c), &sh)| CycleRow {
+            index: m.index,
+            t_end: m.t_end,
+            energy_j: m.energy_j,
+            rms_error_m: m.rms_error_m,
+            feedback_share: sh,
+            cancellation: [c.joints[0].cancellation, c.joints[1].cancellation],
+            residual_ratio: [c.joints[0].residual_ratio, c.joints[1].residual_ratio],
+            path_curvature: c.path_curvature,
+        })
+        .collect();
+    let from = d.t.len().saturating_sub(window.saturating_sub(1));
+    let step = ((d.t.len() - from) / FIGURE_POINTS).max(1);
+    let last = |i: usize| -> Vec<[f64; 5]> {
+        (from..d.t.len())
+            .step_by(step)
+            .map(|k| [d.t[k], d.net[i][k], d.mus[i][k], d.grav[i][k], d.int[i][k]])
+            .collect()
+    };
+    let run = MeasuredRun {
+        label,
+        controller,
+        cycles,
+        residual_max_nm: d.residual_max_nm,
+        torque_max_nm: d.mus.iter().flatten().fold(0.0, |a: f64, v| a.max(v.abs())),
+        last_cycle_torques: [last(0), last(1)],
+    };
+    Ok((run, s))
+}
+
+fn comp_rows(run: &MeasuredRun) -> Vec<CycleCompensation> {
+    run.cycles
+        .iter()
+        .map(|c| CycleCompensation {
+            index: c.index,
+            t_end: c.t_end,
+            joints: std::array::from_fn(|j| compensation::JointCompensation {
+                cancellation: c.cancellation[j],
+                residual_ratio: c.residual_ratio[j],
+            }),
+            path_curvature: c.path_curvature,
+        })
+        .collect()
+}
+
+/// Runs every extended experiment on one preset.
+///
+/// # Errors
+///
+/// An [`ExtendedError`] naming the run that failed.
+pub fn run_preset(name: &str, opts: &ExtendedOptions) -> Result<PresetResult, ExtendedError> {
+    let base = Config::preset(name)?;
+    let e = opts.engine;
+    let with = |sets: &[String]| -> Result<Config, ExtendedError> {
+        let mut tree = crate::config::preset_tree(name)?;
+        for s in sets {
+            crate::config::apply_override(&mut tree, s)?;
+        }
+        Ok(Config::from_tree(tree)?)
+    };
+    let label = |what: &str| format!("{name}, {what}");
+
+    // The mechanism on the preset's own runs.
+    let pd = measure(&base, ControllerKind::Pd, e, label("pd"))?;
+    let tacit = measure(&base, ControllerKind::Tacit, e, label("tacit"))?;
+    let c8 = compensation::judge_c8(&comp_rows(&pd), &comp_rows(&tacit));
+    let mechanism = Mechanism { pd, tacit, c8 };
+
+    // Learning, then the load or the lesion, then more.
+    let total = opts.learn_s + opts.after_s;
+    let long = format!("sim.duration={total}");
+    let at = opts.learn_s;
+    let loaded = with(&[
+        long.clone(),
+        format!("load.mass={}", opts.load_kg),
+        format!("load.at={at}"),
+    ])?;
+    let what = |c: &str| label(&format!("{c} with {} kg at {at} s", opts.load_kg));
+    let load_runs = [
+        measure(&loaded, ControllerKind::Pd, e, what("pd"))?,
+        measure(&loaded, ControllerKind::Tacit, e, what("tacit"))?,
+    ];
+    let before = load_runs[1]
+        .cycles
+        .iter()
+        .rev()
+        .find(|c| c.t_end <= at + 1e-9);
+    let first_after = load_runs[1].cycles.iter().position(|c| c.t_end > at + 1e-9);
+    let errors: Vec<f64> = load_runs[1].cycles.iter().map(|c| c.rms_error_m).collect();
+    let tacit_recovery_cycles = match (before, first_after) {
+        (Some(b), Some(from)) => compensation::cycles_to_recover(&errors, from, b.rms_error_m),
+        _ => None,
+    };
+    let load = LoadResult {
+        mass_kg: opts.load_kg,
+        at_s: at,
+        runs: load_runs,
+        tacit_recovery_cycles,
+    };
+
+    let intact = with(std::slice::from_ref(&long))?;
+    let mut runs = vec![
+        measure(&intact, ControllerKind::Pd, e, label("pd"))?,
+        measure(&intact, ControllerKind::Tacit, e, label("tacit, intact"))?,
+    ];
+    for (kind, word) in [(Lesion::Hold, "hold"), (Lesion::Reset, "reset")] {
+        let c = with(&[
+            long.clone(),
+            format!("lesion.kind={word}"),
+            format!("lesion.at={at}"),
+        ])?;
+        debug_assert_eq!(c.lesion.kind, kind);
+        runs.push(measure(
+            &c,
+            ControllerKind::Tacit,
+            e,
+            label(&format!("tacit, {word} at {at} s")),
+        )?);
+    }
+    let lesion = LesionResult { at_s: at, runs };
+
+    let mut speed = Vec::new();
+    for &f in &opts.frequencies {
+        let c = with(&[format!("target.frequency={f}")])?;
+        let pd = measure_series(&c, ControllerKind::Pd, e, label(&format!("pd at {f} Hz")))?;
+        let tacit = measure_series(
+            &c,
+            ControllerKind::Tacit,
+            e,
+            label(&format!("tacit at {f} Hz")),
+        )?;
+        speed.push(speed_result(&c, f, &pd, &tacit));
+    }
+    Ok(PresetResult {
+        preset: name.to_string(),
+        mechanism,
+        load,
+        lesion,
+        speed,
+    })
+}
+
+/// The claims C1-C7 and C8 at one frequency, from PD's and tacit's runs
+/// and series.
+fn speed_result(
+    config: &Config,
+    frequency_hz: f64,
+    (pd, pd_series): &(MeasuredRun, Series),
+    (tacit, tacit_series): &(MeasuredRun, Series),
+) -> SpeedResult {
+    let window = config.window_steps();
+    let dt = config.sample_period();
+    let mp = RunMeasures::new(pd_series, window, dt);
+    let mt = RunMeasures::new(tacit_series, window, dt);
+    let mut verdicts: Vec<(String, Verdict)> = claims::evaluate(&mp, &mt)
+        .into_iter()
+        .map(|c| (c.id.to_string(), c.verdict))
+        .collect();
+    let c8 = compensation::judge_c8(&comp_rows(pd), &comp_rows(tacit));
+    verdicts.push(("C8".into(), c8.verdict));
+    let last = |r: &MeasuredRun, f: fn(&CycleRow) -> f64| r.cycles.last().map_or(f64::NAN, f);
+    let cancel = |r: &MeasuredRun| r.cycles.last().map_or([f64::NAN; 2], |c| c.cancellation);
+    SpeedResult {
+        frequency_hz,
+        verdicts,
+        last_energy_j: [last(pd, |c| c.energy_j), last(tacit, |c| c.energy_j)],
+        last_rms_error_m: [last(pd, |c| c.rms_error_m), last(tacit, |c| c.rms_error_m)],
+        last_cancellation: [cancel(pd), cancel(tacit)],
+    }
+}
+
+/// Runs the extended experiments on every preset of `opts`, in parallel
+/// over the presets (each run is deterministic, so the results do not
+/// depend on the thread count).
+///
+/// # Errors
+///
+/// The first preset's error, in preset order.
+pub fn run(opts: &ExtendedOptions) -> Result<Extended, ExtendedError> {
+    use rayon::prelude::*;
+    let presets = opts
+        .presets
+        .par_iter()
+        .map(|p| run_preset(p, opts))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(Extended {
+        options: opts.clone(),
+        presets,
+    })
+}
