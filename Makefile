@@ -11,7 +11,7 @@ DEB_PACKAGES := libode-dev libclang-dev pkg-config gcc fonts-dejavu-core
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all deps build release test man replicate extended assess fidelity xval sweep calibrate bench valgrind fuzz fmt clippy doc clean
+.PHONY: all deps build release test man replicate extended animate assess fidelity xval sweep calibrate bench valgrind fuzz fmt clippy doc clean
 
 all: build
 
@@ -56,6 +56,13 @@ replicate: release
 # claims at 0.25, 0.5 and 1 Hz, into $(OUT)/extended/ (a few seconds).
 extended: release
 	./target/release/reach extended --out $(OUT)/extended
+
+# The last cycle of the calibrated replication as a GIF, PD beside tacit
+# learning (after `make replicate`): $(OUT)/calibrated/animation.gif, the
+# animation README shows (docs/figures/animation.gif).
+animate: release
+	./target/release/reach animate $(OUT)/calibrated/pd.csv --compare $(OUT)/calibrated/tacit.csv \
+	  --preset paper-calibrated --from 57.999 --to 59.999 --fps 12 --out $(OUT)/calibrated/animation.gif
 
 # The man pages of reach and of each subcommand, generated from the
 # command-line definition, into target/man/ (read one with `man -l

@@ -109,12 +109,44 @@ pub enum Command {
     /// a load taken in the hand, lesions of the learned integral, and the
     /// claims at other speeds, for each preset (docs/extended.md).
     Extended(ExtendedArgs),
+    /// Animate a time series as a GIF: the arm's segments, the target and
+    /// the fingertip's trail over the last task cycle.
+    Animate(AnimateArgs),
     /// Print a shell completion script for `reach` (bash, zsh, fish, elvish,
     /// powershell), such as `reach completions bash > /etc/bash_completion.d/reach`.
     Completions(CompletionsArgs),
     /// Write the man pages of `reach` and of each subcommand (roff) into a
     /// folder, such as `reach man --out target/man` (`make man`).
     Man(ManArgs),
+}
+
+#[derive(Args)]
+pub struct AnimateArgs {
+    /// A time series written by `reach run --out` or `reach replicate`.
+    #[arg(value_name = "RUN.csv")]
+    pub csv: PathBuf,
+    /// The configuration whose arm made the series (its segment lengths
+    /// draw the arm; its target frequency sets the trail).
+    #[command(flatten)]
+    pub cfg: ConfigArgs,
+    /// A second run of the same arm and time grid, drawn beside the first
+    /// (such as pd.csv beside tacit.csv).
+    #[arg(long, value_name = "OTHER.csv")]
+    pub compare: Option<PathBuf>,
+    /// Output GIF (default: the CSV's path with .gif).
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+    /// First frame's time (s; default: 4 s before the series' end, or its
+    /// start).
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub from: Option<f64>,
+    /// Last frame's time (s; default: the series' end).
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub to: Option<f64>,
+    /// Frames per second.
+    #[arg(long, value_name = "N", default_value_t = 25,
+          value_parser = clap::value_parser!(u32).range(1..=100))]
+    pub fps: u32,
 }
 
 #[derive(Args)]

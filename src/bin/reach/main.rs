@@ -28,6 +28,7 @@ fn main() -> ExitCode {
         Command::Assess(args) => cmd::assess::main(args, &mut session),
         Command::Fidelity(args) => cmd::fidelity::main(args, &mut session),
         Command::Extended(args) => cmd::extended::main(args, &mut session),
+        Command::Animate(args) => cmd::animate::main(args, &mut session),
         Command::Completions(args) => cmd::manual::completions(args),
         Command::Man(args) => cmd::manual::man(args, &mut session),
     };

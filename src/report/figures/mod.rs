@@ -9,6 +9,7 @@
 //! Text is drawn with a TrueType font read at run time ([`font`]). Every
 //! file is written atomically ([`crate::io::write_atomic`]).
 
+pub mod animation;
 pub mod colormap;
 mod compatibility;
 mod energy;

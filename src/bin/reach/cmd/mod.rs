@@ -1,6 +1,7 @@
 //! One module per subcommand, and what they share: loading the
 //! configuration, preparing output folders, the worker count.
 
+pub mod animate;
 pub mod assess;
 pub mod calibrate;
 pub mod config;
