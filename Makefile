@@ -5,13 +5,15 @@
 CARGO ?= cargo
 OUT ?= results
 # Debian packages the build needs: libode (the physics engine, with its
-# pkg-config file), libclang (for bindgen), pkg-config, a C compiler, and the
-# DejaVu font that the figures are labelled with.
-DEB_PACKAGES := libode-dev libclang-dev pkg-config gcc fonts-dejavu-core
+# pkg-config file), libclang (for bindgen), pkg-config, a C compiler, the
+# DejaVu font that the figures are labelled with, Python's venv (the test that
+# replays the MJCF export in MuJoCo installs the mujoco package into one) and
+# GNU parallel (the test of sharded sweeps with it).
+DEB_PACKAGES := libode-dev libclang-dev pkg-config gcc fonts-dejavu-core python3-venv parallel
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all deps build release test man replicate extended animate assess fidelity xval sweep calibrate bench valgrind fuzz fmt clippy doc clean
+.PHONY: all deps build release test man replicate extended animate slurm-check parallel-check assess fidelity xval sweep calibrate bench valgrind fuzz fmt clippy doc clean
 
 all: build
 
@@ -63,6 +65,16 @@ extended: release
 animate: release
 	./target/release/reach animate $(OUT)/calibrated/pd.csv --compare $(OUT)/calibrated/tacit.csv \
 	  --preset paper-calibrated --from 57.999 --to 59.999 --fps 12 --out $(OUT)/calibrated/animation.gif
+
+# Sweeps on real schedulers, on this machine: a Slurm job array (as root:
+# installs slurm-wlm and munge, starts and stops its own daemons) and GNU
+# parallel, each merged and compared byte for byte with the one-machine
+# summary, also after a shard killed mid-run. Both run in `make test` too
+# (tests/cluster.rs), on a smaller sweep.
+slurm-check: release
+	bash scripts/slurm-check.sh sweeps/example.toml
+parallel-check: release
+	bash scripts/parallel-check.sh sweeps/example.toml
 
 # The man pages of reach and of each subcommand, generated from the
 # command-line definition, into target/man/ (read one with `man -l

@@ -9,7 +9,8 @@
 #
 # The array must be 0-based (--array=0-(N-1)): shard I of N holds the runs
 # whose index % N == I. A task that was killed (time limit, preemption) can
-# simply be requeued: --resume keeps its completed runs. Set REACH to the path
+# simply be requeued, or resubmitted alone with the shard count given
+# (SHARDS=8 sbatch --array=3 ...): --resume keeps its completed runs. Set REACH to the path
 # of the reach binary (default: ./target/release/reach) and JOBS to the worker
 # threads per task (default: the CPUs Slurm gave the task).
 #
@@ -30,7 +31,7 @@ fi
 spec=${1:?usage: slurm-sweep.sh SPEC.toml OUT}
 out=${2:?usage: slurm-sweep.sh SPEC.toml OUT}
 : "${SLURM_ARRAY_TASK_ID:?run this script with sbatch --array=0-(N-1)}"
-count=${SLURM_ARRAY_TASK_COUNT:-$(( ${SLURM_ARRAY_TASK_MAX:?} - ${SLURM_ARRAY_TASK_MIN:-0} + 1 ))}
+count=${SHARDS:-${SLURM_ARRAY_TASK_COUNT:-$(( ${SLURM_ARRAY_TASK_MAX:?} - ${SLURM_ARRAY_TASK_MIN:-0} + 1 ))}}
 jobs=${JOBS:-${SLURM_CPUS_PER_TASK:-1}}
 
 exec "$REACH" sweep "$spec" \

@@ -6,6 +6,8 @@
 
 mod error;
 pub mod intervention;
+pub mod matode;
+pub mod mjcf;
 pub mod overrides;
 pub mod plausibility;
 pub mod preset;
@@ -217,7 +219,7 @@ impl Config {
         file: Option<&Path>,
         overrides: &[String],
     ) -> Result<Config, ConfigError> {
-        Config::load_adjusted(preset, file, overrides, |_| {})
+        Config::load_adjusted(preset, &[], file, overrides, |_| {})
     }
 
     /// [`Config::load_preset`], with `adjust` applied to the loaded values
@@ -225,16 +227,24 @@ impl Config {
     /// `--duration`) take effect as typed values, over the file and the
     /// overrides, and are checked with everything else.
     ///
+    /// `layers` (such as an imported model file's keys,
+    /// [`matode::MatodeModel::to_tree`]) are merged over the preset, before
+    /// the file.
+    ///
     /// # Errors
     ///
     /// As [`Config::load_preset`].
     pub fn load_adjusted(
         preset: &str,
+        layers: &[toml::Value],
         file: Option<&Path>,
         overrides: &[String],
         adjust: impl FnOnce(&mut Config),
     ) -> Result<Config, ConfigError> {
         let mut tree = preset_tree(preset)?;
+        for layer in layers {
+            merge(&mut tree, layer.clone());
+        }
         if let Some(path) = file {
             let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
                 path: path.to_path_buf(),

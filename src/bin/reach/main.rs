@@ -29,6 +29,7 @@ fn main() -> ExitCode {
         Command::Fidelity(args) => cmd::fidelity::main(args, &mut session),
         Command::Extended(args) => cmd::extended::main(args, &mut session),
         Command::Animate(args) => cmd::animate::main(args, &mut session),
+        Command::Model(command) => cmd::model::main(command, &mut session),
         Command::Completions(args) => cmd::manual::completions(args),
         Command::Man(args) => cmd::manual::man(args, &mut session),
     };

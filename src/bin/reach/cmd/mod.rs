@@ -9,6 +9,7 @@ pub mod extended;
 pub mod fidelity;
 pub mod manual;
 pub mod merge;
+pub mod model;
 pub mod plot;
 pub mod replicate;
 pub mod run;
@@ -64,8 +65,13 @@ impl Session {
 /// The configuration of `args`, with `adjust` (the command's typed flags)
 /// applied before validation.
 pub fn load(args: &ConfigArgs, adjust: impl FnOnce(&mut Config)) -> Result<Config, CliError> {
+    let layers = match &args.model {
+        Some(path) => vec![model::read_matode(path)?.to_tree()],
+        None => Vec::new(),
+    };
     Ok(Config::load_adjusted(
         &args.preset,
+        &layers,
         args.config.as_deref(),
         &args.set,
         adjust,

@@ -2,9 +2,13 @@
 //! values parsed here are typed; each subcommand's module (`crate::cmd`)
 //! applies them to the configuration as typed values.
 
+mod beyond;
+
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
+
+pub use beyond::{AnimateArgs, ExtendedArgs, ModelCommand, ModelFormat};
 
 use tacit_reach::batch::sweep::Shard;
 use tacit_reach::report::figures::Colormap;
@@ -43,6 +47,10 @@ pub struct ConfigArgs {
     #[arg(long, value_name = "NAME", default_value = "paper",
           value_parser = clap::builder::PossibleValuesParser::new(tacit_reach::config::PRESETS))]
     pub preset: String,
+    /// A MatODE/odesim XML model file: its arm, gravity, ERP/CFM, control
+    /// period and sub-steps replace the preset's (before --config and --set).
+    #[arg(long, value_name = "FILE.xml")]
+    pub model: Option<PathBuf>,
     /// A TOML configuration file; its keys replace the preset's.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
@@ -109,6 +117,11 @@ pub enum Command {
     /// a load taken in the hand, lesions of the learned integral, and the
     /// claims at other speeds, for each preset (docs/extended.md).
     Extended(ExtendedArgs),
+    /// Model files: read a MatODE/odesim XML model into a configuration, or
+    /// write the configuration's arm as MatODE XML or MuJoCo MJCF
+    /// (docs/model-files.md).
+    #[command(subcommand)]
+    Model(ModelCommand),
     /// Animate a time series as a GIF: the arm's segments, the target and
     /// the fingertip's trail over the last task cycle.
     Animate(AnimateArgs),
@@ -118,84 +131,6 @@ pub enum Command {
     /// Write the man pages of `reach` and of each subcommand (roff) into a
     /// folder, such as `reach man --out target/man` (`make man`).
     Man(ManArgs),
-}
-
-#[derive(Args)]
-pub struct AnimateArgs {
-    /// A time series written by `reach run --out` or `reach replicate`.
-    #[arg(value_name = "RUN.csv")]
-    pub csv: PathBuf,
-    /// The configuration whose arm made the series (its segment lengths
-    /// draw the arm; its target frequency sets the trail).
-    #[command(flatten)]
-    pub cfg: ConfigArgs,
-    /// A second run of the same arm and time grid, drawn beside the first
-    /// (such as pd.csv beside tacit.csv).
-    #[arg(long, value_name = "OTHER.csv")]
-    pub compare: Option<PathBuf>,
-    /// Output GIF (default: the CSV's path with .gif).
-    #[arg(long, value_name = "FILE")]
-    pub out: Option<PathBuf>,
-    /// First frame's time (s; default: 4 s before the series' end, or its
-    /// start).
-    #[arg(long, value_name = "S", allow_negative_numbers = true)]
-    pub from: Option<f64>,
-    /// Last frame's time (s; default: the series' end).
-    #[arg(long, value_name = "S", allow_negative_numbers = true)]
-    pub to: Option<f64>,
-    /// Frames per second.
-    #[arg(long, value_name = "N", default_value_t = 25,
-          value_parser = clap::value_parser!(u32).range(1..=100))]
-    pub fps: u32,
-}
-
-#[derive(Args)]
-pub struct ExtendedArgs {
-    /// Output folder.
-    #[arg(long, value_name = "DIR", default_value = "results/extended")]
-    pub out: PathBuf,
-    /// The presets to measure (comma-separated).
-    #[arg(long, value_delimiter = ',', default_value = "paper,paper-calibrated")]
-    pub presets: Vec<String>,
-    /// The engine of every run.
-    #[arg(long, value_enum, default_value = "ode")]
-    pub engine: EngineArg,
-    /// The load's mass (kg).
-    #[arg(
-        long,
-        value_name = "KG",
-        default_value_t = 0.5,
-        allow_negative_numbers = true
-    )]
-    pub load_kg: f64,
-    /// Learning before the load or the lesion (s).
-    #[arg(
-        long,
-        value_name = "S",
-        default_value_t = 60.0,
-        allow_negative_numbers = true
-    )]
-    pub learn: f64,
-    /// Time after the load or the lesion (s).
-    #[arg(
-        long,
-        value_name = "S",
-        default_value_t = 60.0,
-        allow_negative_numbers = true
-    )]
-    pub after: f64,
-    /// The target frequencies of the speed comparison (Hz, comma-separated).
-    #[arg(
-        long,
-        value_name = "HZ",
-        value_delimiter = ',',
-        default_value = "0.25,0.5,1.0",
-        allow_negative_numbers = true
-    )]
-    pub frequencies: Vec<f64>,
-    /// Worker threads (default: the number of CPUs).
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
-    pub jobs: Option<u16>,
 }
 
 #[derive(Args)]

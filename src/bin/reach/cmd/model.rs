@@ -1,0 +1,54 @@
+//! `reach model import|export`: MatODE/odesim XML and MuJoCo MJCF.
+
+use std::path::Path;
+
+use tacit_reach::config::matode::{self, MatodeModel};
+use tacit_reach::config::{mjcf, Config};
+use tacit_reach::io::write_atomic;
+
+use super::Session;
+use crate::cli::{ModelCommand, ModelFormat};
+use crate::error::CliError;
+
+/// Reads and imports a MatODE model file.
+pub fn read_matode(path: &Path) -> Result<MatodeModel, CliError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::input(format!("cannot read model file {}: {e}", path.display())))?;
+    matode::import(&text)
+        .map_err(|e| CliError::input(format!("model file {}: {e}", path.display())))
+}
+
+fn emit(text: &str, out: Option<&Path>, session: &mut Session) -> Result<(), CliError> {
+    match out {
+        None => print!("{text}"),
+        Some(path) => {
+            session.check_output(path)?;
+            if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+                session.prepare_dir(dir)?;
+            }
+            write_atomic(path, text.as_bytes())?;
+            eprintln!("wrote {}", path.display());
+        }
+    }
+    Ok(())
+}
+
+pub fn main(command: ModelCommand, session: &mut Session) -> Result<(), CliError> {
+    match command {
+        ModelCommand::Import { file, preset, out } => {
+            let model = read_matode(&file)?;
+            let config = Config::load_adjusted(&preset, &[model.to_tree()], None, &[], |_| {})?;
+            emit(&config.to_toml(), out.as_deref(), session)
+        }
+        ModelCommand::Export { cfg, format, out } => {
+            let config = super::load(&cfg, |_| {})?;
+            let text = match format {
+                ModelFormat::Matode => {
+                    matode::export(&config).map_err(|e| CliError::input(e.to_string()))?
+                }
+                ModelFormat::Mjcf => mjcf::export(&config).map_err(CliError::input)?,
+            };
+            emit(&text, out.as_deref(), session)
+        }
+    }
+}

@@ -1,0 +1,263 @@
+//! Model files: the MatODE/odesim XML read and written (the paper arm
+//! round-trips to the same arm and the same run, byte for byte; ODE's sign
+//! convention is mapped to ours; what cannot be simulated is refused naming
+//! the element), and MJCF written for MuJoCo.
+
+mod common;
+
+use tacit_reach::config::matode::{export, import, MatodeError};
+use tacit_reach::config::Config;
+use tacit_reach::experiment::run_observed;
+use tacit_reach::io::Series;
+use tacit_reach::sim::control::ControllerKind;
+use tacit_reach::sim::engine::EngineKind;
+
+fn series(config: &Config) -> Series {
+    let mut s = Series::with_capacity(3, config.timing().samples());
+    run_observed(config, ControllerKind::Tacit, EngineKind::Ode, &mut s).unwrap();
+    s
+}
+
+#[test]
+fn the_paper_arm_round_trips_to_the_same_arm_and_run() {
+    for preset in ["paper", "paper-calibrated"] {
+        let mut config = Config::preset(preset).unwrap();
+        config.sim.duration = 2.0;
+        let xml = export(&config).unwrap();
+        let model = import(&xml).unwrap();
+        let mut back = config.clone();
+        model.apply(&mut back);
+        back.validate().unwrap();
+        // The same effective arm (the file holds scaled masses, so the
+        // scales read back as 1).
+        let (a, b) = (config.arm().unwrap(), back.arm().unwrap());
+        assert_eq!(a.masses(), b.masses());
+        assert_eq!(a.inertias(), b.inertias());
+        assert_eq!(a.lengths(), b.lengths());
+        assert_eq!(a.com_fractions(), b.com_fractions());
+        assert_eq!(a.initial_angles(), b.initial_angles());
+        assert_eq!(
+            (back.world.gravity, back.world.erp, back.world.cfm),
+            (config.world.gravity, config.world.erp, config.world.cfm)
+        );
+        // And the same run, bit for bit.
+        assert_eq!(series(&config), series(&back), "{preset}");
+        // Exporting the imported arm gives the same file.
+        assert_eq!(export(&back).unwrap(), xml);
+    }
+}
+
+/// A two-segment arm written by hand the other way round: anchor 1 on the
+/// child, the axis along -z, the bodies defined along +x, the initial
+/// condition in ODE's sign, K and D instead of ERP and CFM.
+#[test]
+fn signs_orientation_and_spring_damper_are_mapped_to_ours() {
+    // The world's values as attributes, as some files write them.
+    let xml = r#"<ode steptime="0.002" subsamplingfactor="2">
+      <gravityY>-9.81</gravityY>
+      <globalK>1e6</globalK><globalD>100</globalD>
+      <object name="arm">
+        <body name="upper"><mass>1</mass><IZZ>0.01</IZZ><CMX>0.15</CMX></body>
+        <body name="lower"><mass>0.5</mass><IZZ>0.005</IZZ><CMX>0.1</CMX></body>
+        <joint type="hinge" name="shoulder">
+          <anchor1><body>world</body></anchor1>
+          <anchor2><body>upper</body></anchor2>
+          <axisX>0</axisX><axisZ>1</axisZ><motor><type>torque</type></motor>
+        </joint>
+        <joint type="hinge" name="elbow">
+          <anchor1><body>lower</body></anchor1>
+          <anchor2><body>upper</body><x>0.3</x></anchor2>
+          <axisX>0</axisX><axisZ>-1</axisZ><motor><type>torque</type></motor>
+        </joint>
+        <tip><body>lower</body><x>0.25</x></tip>
+      </object>
+      <initialcondition>
+        <joint><name>shoulder</name><angle>-0.5</angle></joint>
+        <joint><name>elbow</name><angle>-0.25</angle></joint>
+      </initialcondition>
+    </ode>"#;
+    let m = import(xml).unwrap();
+    let s = &m.arm.segments;
+    assert_eq!((s[0].length, s[1].length), (0.3, 0.25));
+    approx::assert_relative_eq!(s[0].com_fraction, 0.5, epsilon = 1e-12);
+    approx::assert_relative_eq!(s[1].com_fraction, 0.4, epsilon = 1e-12);
+    // Along +x is 90 deg from our downward vertical; the shoulder's ODE
+    // angle -0.5 rad (world relative to the upper arm about +z) is +0.5
+    // rad of ours. The elbow's anchor 1 is the child (ODE's angle is then
+    // the child relative to the parent) but its axis is -z: its -0.25 rad
+    // is +0.25 rad of ours.
+    let expect = [90.0 + 0.5f64.to_degrees(), 0.25f64.to_degrees()];
+    for (a, e) in m.arm.initial_angles_deg.iter().zip(expect) {
+        approx::assert_abs_diff_eq!(*a, e, epsilon = 1e-8);
+    }
+    let h = 0.001;
+    approx::assert_relative_eq!(m.erp, h * 1e6 / (h * 1e6 + 100.0));
+    approx::assert_relative_eq!(m.cfm, 1.0 / (h * 1e6 + 100.0));
+    assert_eq!((m.control_period, m.substeps), (0.002, 2));
+    assert_eq!(m.gravity, [0.0, -9.81]);
+}
+
+#[test]
+fn what_cannot_be_simulated_is_refused_naming_the_element() {
+    let good = export(&Config::paper()).unwrap();
+    let cases: [(String, &str); 9] = [
+        (
+            good.replace("<axisZ>1.0</axisZ>", "<axisZ>0.0</axisZ>"),
+            "joint[shoulder]/axis",
+        ),
+        (
+            good.replacen("<axisX>0.0</axisX>", "<axisX>1.0</axisX>", 1),
+            "not along z",
+        ),
+        (
+            good.replacen("type=\"hinge\"", "type=\"ball\"", 1),
+            "only hinge",
+        ),
+        (good.replace("</object>", "<geom/></object>"), "<geom>"),
+        (
+            good.replacen("<body>world</body>", "<body>hand</body>", 1),
+            "chain",
+        ),
+        (
+            good.replacen("<type>torque</type>", "<type>velocity</type>", 1),
+            "motor/type",
+        ),
+        (
+            good.replacen("<mass>0.579</mass>", "<mass>heavy</mass>", 1),
+            "body[upper_arm]/mass",
+        ),
+        (
+            good.replace("<gravityZ>0.0</gravityZ>", "<gravityZ>-9.81</gravityZ>"),
+            "gravityZ",
+        ),
+        (
+            good.replacen(
+                "<lineardamping>0.0</lineardamping>",
+                "<lineardamping>0.1</lineardamping>",
+                1,
+            ),
+            "lineardamping",
+        ),
+    ];
+    for (xml, needle) in cases {
+        let e = import(&xml).unwrap_err();
+        assert!(matches!(e, MatodeError::Model { .. }), "{e}");
+        assert!(e.to_string().contains(needle), "{needle}: {e}");
+    }
+    assert!(matches!(import("<ode"), Err(MatodeError::Xml(_))));
+}
+
+/// A Python with the `mujoco` package: a virtual environment under
+/// `target/`, made and filled with pip when missing. `None` (the test is
+/// then skipped, saying so) where Python's venv or the package index is not
+/// available.
+fn mujoco_python() -> Option<std::path::PathBuf> {
+    use std::process::{Command, Stdio};
+    let venv = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("mujoco-venv");
+    let python = venv.join("bin/python");
+    let has_mujoco = |p: &std::path::Path| {
+        Command::new(p)
+            .args(["-c", "import mujoco"])
+            .stderr(Stdio::null())
+            .status()
+            .is_ok_and(|s| s.success())
+    };
+    if has_mujoco(&python) {
+        return Some(python);
+    }
+    let quiet = |c: &mut Command| c.stdout(Stdio::null()).stderr(Stdio::null()).status();
+    let made =
+        quiet(Command::new("python3").args(["-m", "venv"]).arg(&venv)).is_ok_and(|s| s.success());
+    let installed = made
+        && quiet(Command::new(&python).args(["-m", "pip", "install", "-q", "mujoco"]))
+            .is_ok_and(|s| s.success());
+    (installed && has_mujoco(&python)).then_some(python)
+}
+
+/// The exported MJCF, loaded in MuJoCo itself, replays a rigid-engine
+/// series open loop (the series' torques applied step by step from its
+/// first state) to within 1e-9 rad over 2 s: the same arm, the same
+/// semi-implicit Euler.
+#[test]
+fn the_mjcf_replays_a_rigid_engine_run_in_mujoco() {
+    let Some(python) = mujoco_python() else {
+        eprintln!("skipped: no Python venv with the mujoco package could be made here");
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    for preset in ["paper", "paper-calibrated"] {
+        let mut c = Config::preset(preset).unwrap();
+        c.sim.duration = 2.0;
+        let model = dir.path().join("arm.xml");
+        let csv = dir.path().join("run.csv");
+        std::fs::write(&model, tacit_reach::config::mjcf::export(&c).unwrap()).unwrap();
+        tacit_reach::experiment::run(&c, ControllerKind::Tacit, EngineKind::Rigid, Some(&csv))
+            .unwrap();
+        let script =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/mujoco_replay.py");
+        let out = std::process::Command::new(&python)
+            .arg(script)
+            .arg(&model)
+            .arg(&csv)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let worst: f64 = String::from_utf8_lossy(&out.stdout).trim().parse().unwrap();
+        assert!(worst < 1e-9, "{preset}: MuJoCo differs by {worst} rad");
+    }
+}
+
+/// The command line: export, import, and a run on the imported model gives
+/// the very bytes of the run on the preset; a bad file is an input error
+/// naming the element.
+#[test]
+fn reach_model_export_import_and_run_on_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let ok = |o: &std::process::Output| assert!(o.status.success(), "{}", common::stderr(o));
+    ok(&common::reach_in(
+        &["model", "export", "--format", "matode", "--out", "arm.xml"],
+        d,
+    ));
+    ok(&common::reach_in(
+        &[
+            "model",
+            "export",
+            "--format",
+            "mjcf",
+            "--out",
+            "arm.mjcf.xml",
+        ],
+        d,
+    ));
+    let o = common::reach_in(&["model", "import", "arm.xml"], d);
+    ok(&o);
+    assert!(common::text(&o).contains("[[arm.segments]]"));
+    let run = |extra: &[&str], out: &str| {
+        let mut args = vec!["run", "--duration", "2", "--out", out];
+        args.extend_from_slice(extra);
+        ok(&common::reach_in(&args, d));
+        std::fs::read(d.join(out)).unwrap()
+    };
+    assert_eq!(
+        run(&["--model", "arm.xml"], "model.csv"),
+        run(&[], "preset.csv")
+    );
+    let text = std::fs::read_to_string(d.join("arm.xml")).unwrap();
+    std::fs::write(
+        d.join("bad.xml"),
+        text.replacen("type=\"hinge\"", "type=\"slider\"", 1),
+    )
+    .unwrap();
+    let o = common::reach_in(&["run", "--model", "bad.xml", "--duration", "2"], d);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        common::stderr(&o).contains("joint[shoulder]"),
+        "{}",
+        common::stderr(&o)
+    );
+}
