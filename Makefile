@@ -69,12 +69,12 @@ animate: release
 # Sweeps on real schedulers, on this machine: a Slurm job array (as root:
 # installs slurm-wlm and munge, starts and stops its own daemons) and GNU
 # parallel, each merged and compared byte for byte with the one-machine
-# summary, also after a shard killed mid-run. Both run in `make test` too
-# (tests/cluster.rs), on a smaller sweep.
+# summary, also after a shard killed mid-run, on a sweep of 8 runs of 300 s.
+# Both run in `make test` too (tests/cluster.rs).
 slurm-check: release
-	bash scripts/slurm-check.sh sweeps/example.toml
+	bash scripts/slurm-check.sh
 parallel-check: release
-	bash scripts/parallel-check.sh sweeps/example.toml
+	bash scripts/parallel-check.sh
 
 # The man pages of reach and of each subcommand, generated from the
 # command-line definition, into target/man/ (read one with `man -l

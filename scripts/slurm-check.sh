@@ -9,34 +9,47 @@
 #
 #   scripts/slurm-check.sh [SPEC.toml] [REACH]      (as root; `make slurm-check`)
 #
+# Without SPEC, a sweep of 8 runs of 300 s (about a second each, 2 per
+# shard), so that a task can be killed between its runs.
+#
 # Installs Debian's slurm-wlm and munge when missing. Exit status 3: not
 # root, Slurm could not be installed, or its daemons did not come up here
 # (the check did not run); 1: a job failed or a summary differs.
 set -euo pipefail
-spec=${1:-sweeps/example.toml}
+spec=${1:-}
 reach=$(realpath "${2:-./target/release/reach}")
 root=$(pwd)
 [ "$(id -u)" = 0 ] || { echo "slurm-check: needs root (it starts daemons)" >&2; exit 3; }
 if ! command -v slurmctld >/dev/null || ! command -v munged >/dev/null; then
   echo "slurm-check: installing slurm-wlm and munge" >&2
-  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
-     --no-install-recommends slurm-wlm munge) >/dev/null 2>&1 \
+  (timeout 300 apt-get update -qq && DEBIAN_FRONTEND=noninteractive timeout 600 \
+     apt-get install -y -qq --no-install-recommends slurm-wlm munge) >/dev/null 2>&1 \
     || { echo "slurm-check: cannot install slurm-wlm and munge" >&2; exit 3; }
 fi
 
 work=$(mktemp -d /tmp/slurm-check.XXXXXXXX)
 chmod 755 "$work"
+if [ -z "$spec" ]; then
+  spec=$work/small.toml
+  printf '%s\n' 'controllers = "both"' '[base]' 'set = ["sim.duration=300"]' \
+    '[[axis]]' 'key = "controller.k"' 'values = [80.0, 90.0, 100.0, 110.0]' > "$spec"
+fi
+spec=$(realpath "$spec")
 pids=()
 # The job step daemons of this check's jobs: those with a file open in the
 # check's folder (slurmd starts them detached).
 stepds() {
-  for p in $(pgrep -x slurmstepd 2>/dev/null); do
-    if ls -l "/proc/$p/fd" 2>/dev/null | grep -q "$work"; then echo "$p"; fi
+  for p in $(pgrep -x slurmstepd 2>/dev/null || true); do
+    if [[ "$(ls -l "/proc/$p/fd" 2>/dev/null || true)" == *"$work"* ]]; then echo "$p"; fi
   done
 }
 cleanup() {
-  if [ -n "${SLURM_CONF:-}" ]; then scancel --partition=check 2>/dev/null || true; fi
+  if [ -n "${SLURM_CONF:-}" ]; then timeout 10 scancel --partition=check 2>/dev/null || true; fi
   for _ in $(seq 1 50); do [ -z "$(stepds)" ] && break; sleep 0.1; done
+  # The daemons' own children (slurmctld's slurmscriptd) go with them.
+  for p in "${pids[@]}"; do
+    for c in $(pgrep -P "$p" 2>/dev/null || true); do pids+=("$c"); done
+  done
   for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
   for p in "${pids[@]}"; do
     for _ in $(seq 1 50); do kill -0 "$p" 2>/dev/null || break; sleep 0.1; done
@@ -46,13 +59,22 @@ cleanup() {
   rm -rf "$work"
 }
 trap cleanup EXIT
+trap 'exit 143' TERM INT HUP
 
-# munge, on a socket of its own.
-mkdir -m 700 "$work/munge"
-munged --socket="$work/munge/munge.socket" --pid-file="$work/munge/munged.pid" \
-  --log-file="$work/munge/munged.log" --seed-file="$work/munge/seed" --force
-for _ in $(seq 1 50); do [ -s "$work/munge/munged.pid" ] && break; sleep 0.1; done
-pids+=("$(cat "$work/munge/munged.pid")")
+# munge, on a socket of its own; each daemon in the foreground of a
+# background job, so that its pid is known at once.
+mkdir -m 755 "$work/munge"
+munged -F --socket="$work/munge/munge.socket" --pid-file="$work/munge/munged.pid" \
+  --log-file="$work/munge/munged.log" --seed-file="$work/munge/seed" --force \
+  >"$work/munge/stdout" 2>&1 &
+pids+=("$!")
+for _ in $(seq 1 50); do [ -S "$work/munge/munge.socket" ] && break; sleep 0.1; done
+sleep 0.2
+if ! kill -0 "${pids[0]}" 2>/dev/null || [ ! -S "$work/munge/munge.socket" ]; then
+  echo "slurm-check: munged did not start here (the check did not run)" >&2
+  cat "$work/munge/stdout" >&2 || true
+  exit 3
+fi
 
 host=$(hostname -s)
 cpus=$(nproc)
@@ -90,20 +112,18 @@ NodeName=$host CPUs=$cpus RealMemory=$mem State=UNKNOWN
 PartitionName=check Nodes=$host Default=YES MaxTime=INFINITE State=UP OverSubscribe=YES
 CONF
 export SLURM_CONF=$work/slurm.conf
-slurmctld -i -f "$SLURM_CONF"
-for _ in $(seq 1 100); do [ -s "$work/slurmctld.pid" ] && break; sleep 0.1; done
-pids+=("$(cat "$work/slurmctld.pid")")
-slurmd -f "$SLURM_CONF"
-for _ in $(seq 1 100); do [ -s "$work/slurmd.pid" ] && break; sleep 0.1; done
-pids+=("$(cat "$work/slurmd.pid")")
+slurmctld -D -i -f "$SLURM_CONF" >"$work/slurmctld.stdout" 2>&1 &
+pids+=("$!")
+slurmd -D -f "$SLURM_CONF" >"$work/slurmd.stdout" 2>&1 &
+pids+=("$!")
 up=0
-for _ in $(seq 1 150); do
-  if sinfo -h -o %T 2>/dev/null | grep -qE '^(idle|mixed|allocated)'; then up=1; break; fi
-  sleep 0.2
+for _ in $(seq 1 60); do
+  if [[ "$(timeout 5 sinfo -h -o %T 2>/dev/null || true)" =~ (idle|mixed|allocated) ]]; then up=1; break; fi
+  sleep 0.5
 done
 if [ "$up" != 1 ]; then
   echo "slurm-check: Slurm did not come up on this machine (the check did not run)" >&2
-  tail -n 20 "$work/slurmctld.log" "$work/slurmd.log" >&2 || true
+  tail -n 20 "$work"/*.stdout "$work/slurmctld.log" "$work/slurmd.log" >&2 2>/dev/null || true
   exit 3
 fi
 sinfo -h -o "%P %T %D" | sed 's/^/slurm-check: partition /'
@@ -112,7 +132,7 @@ sinfo -h -o "%P %T %D" | sed 's/^/slurm-check: partition /'
 wait_job() {
   local limit=$1 id=$2
   for _ in $(seq 1 $(( limit * 5 ))); do
-    [ -z "$(squeue -h -j "$id" 2>/dev/null)" ] && return 0
+    [ -z "$(timeout 10 squeue -h -j "$id" 2>/dev/null || echo busy)" ] && return 0
     sleep 0.2
   done
   echo "slurm-check: job $id did not finish in $limit s" >&2
@@ -132,7 +152,9 @@ submit() {
 }
 
 "$reach" sweep "$spec" --out "$work/one" --quiet >/dev/null
-read -r array merge < <(submit "$work/array")
+ids=$(submit "$work/array")
+read -r array merge <<<"$ids"
+[ -n "$array" ] && [ -n "$merge" ] || { echo "slurm-check: sbatch gave no job ids" >&2; exit 1; }
 wait_job 300 "$array"
 wait_job 120 "$merge"
 echo "slurm-check: array and merge done after ${SECONDS} s"
@@ -149,7 +171,7 @@ for _ in $(seq 1 1500); do
 done
 scancel --signal=KILL "${array}_1"
 wait_job 300 "$array"
-done_runs=$(ls "$work/again/shard-1/runs" | wc -l)
+done_runs=$(find "$work/again/shard-1/runs" -name '*.json' 2>/dev/null | wc -l)
 echo "slurm-check: task ${array}_1 killed with $done_runs of its runs recorded"
 again=$(cd "$root" && REACH=$reach JOBS=1 SHARDS=4 sbatch --parsable --array=1 --cpus-per-task=1 \
   --output="$work/slurm-again-%A_%a.out" contrib/slurm-sweep.sh "$spec" "$work/again")
@@ -158,6 +180,11 @@ merge=$(cd "$root" && REACH=$reach sbatch --parsable --cpus-per-task=1 --depende
 wait_job 300 "$again"
 wait_job 120 "$merge"
 echo "slurm-check: resubmitted task and merge done after ${SECONDS} s"
-grep -h "kept" "$work"/slurm-again-*.out | sed 's/^/slurm-check: /'
+grep -h "kept" "$work"/slurm-again-*.out | sed 's/^/slurm-check: /' || true
 cmp "$work/one/summary.csv" "$work/again/summary.csv"
+shard_runs=$(( $(wc -l < "$work/again/shard-1/summary.csv") - 1 ))
+if [ "$done_runs" -ge "$shard_runs" ]; then
+  echo "slurm-check: task 1 had finished all $shard_runs runs before the kill; use a sweep of longer runs" >&2
+  exit 1
+fi
 echo "slurm-check: with a task killed mid-run and resubmitted, --resume gave the same bytes"

@@ -24,7 +24,9 @@ fn spec(dir: &Path) -> std::path::PathBuf {
 fn check(script: &str) -> Option<String> {
     let dir = tempfile::tempdir().unwrap();
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let out = Command::new("bash")
+    // Bounded: a scheduler that hangs fails the test rather than CI.
+    let out = Command::new("timeout")
+        .args(["900", "bash"])
         .arg(root.join("scripts").join(script))
         .arg(spec(dir.path()))
         .arg(env!("CARGO_BIN_EXE_reach"))
@@ -50,7 +52,7 @@ fn check(script: &str) -> Option<String> {
 fn gnu_parallel_shards_merge_to_the_one_machine_bytes() {
     if let Some(text) = check("parallel-check.sh") {
         assert!(text.contains("byte for byte"), "{text}");
-        assert!(text.contains("killed mid-run and resumed"), "{text}");
+        assert!(text.contains("resumed gives the same bytes"), "{text}");
     }
 }
 

@@ -139,6 +139,9 @@ fn load_and_lesion_keys_are_checked_and_hidden_at_their_defaults() {
     assert!(format!("{e}").contains("load.mass"), "{e}");
     let e = Config::load(None, &["load.mass=0.5".into(), "load.at=100".into()]).unwrap_err();
     assert!(format!("{e}").contains("load.at"), "{e}");
+    // At the very end nothing would happen: refused.
+    let e = Config::load(None, &["load.mass=0.5".into(), "load.at=60".into()]).unwrap_err();
+    assert!(format!("{e}").contains("before the end"), "{e}");
     let e = Config::load(None, &["lesion.kind=cut".into()]).unwrap_err();
     assert!(format!("{e}").contains("hold"), "{e}");
     let c = Config::load(None, &["load.mass=0.5".into(), "load.at=30".into()]).unwrap();

@@ -145,6 +145,79 @@ fn what_cannot_be_simulated_is_refused_naming_the_element() {
         assert!(e.to_string().contains(needle), "{needle}: {e}");
     }
     assert!(matches!(import("<ode"), Err(MatodeError::Xml(_))));
+    // A joint's type given as an element, as every other value can be.
+    let slider = good.replacen(
+        "<joint type=\"hinge\" name=\"wrist\">",
+        "<joint name=\"wrist\"><type>slider</type>",
+        1,
+    );
+    assert!(import(&slider)
+        .unwrap_err()
+        .to_string()
+        .contains("only hinge"));
+    for (from, to, needle) in [
+        (
+            "<mass>0.579</mass>",
+            "<mass>-1</mass>",
+            "body[upper_arm]/mass",
+        ),
+        ("<IZZ>0.012</IZZ>", "<IZZ>0</IZZ>", "body[forearm]/IZZ"),
+        ("<CMY>-0.05</CMY>", "<CMY>0.05</CMY>", "outside the segment"),
+        (
+            "<globalERP>0.2</globalERP>",
+            "<globalERP>7</globalERP>",
+            "ERP = 7",
+        ),
+    ] {
+        let e = import(&good.replacen(from, to, 1)).unwrap_err().to_string();
+        assert!(e.contains(needle), "{needle}: {e}");
+    }
+}
+
+/// A posture whose angles, taken segment by segment, pass a half turn is
+/// read into the configuration's -180 ..= 180 degrees.
+#[test]
+fn angles_past_a_half_turn_are_wrapped() {
+    let mut c = Config::paper();
+    c.arm.initial_angles_deg = vec![170.0, -160.0, 0.0];
+    let xml = export(&c).unwrap();
+    // The shoulder's initial condition given a whole turn more.
+    let turned = xml.replacen(
+        &format!("<angle>{:?}</angle>", -170f64.to_radians()),
+        &format!(
+            "<angle>{:?}</angle>",
+            -170f64.to_radians() - std::f64::consts::TAU
+        ),
+        1,
+    );
+    assert_ne!(turned, xml);
+    let m = import(&turned).unwrap();
+    for (a, e) in m.arm.initial_angles_deg.iter().zip([170.0, -160.0, 0.0]) {
+        approx::assert_abs_diff_eq!(*a, e, epsilon = 1e-8);
+    }
+}
+
+#[test]
+fn export_refuses_what_a_file_cannot_say() {
+    let mut c = Config::paper();
+    c.load.mass = 0.5;
+    c.load.at = 30.0;
+    assert!(export(&c).unwrap_err().to_string().contains("[load]"));
+    assert!(tacit_reach::config::mjcf::export(&c)
+        .unwrap_err()
+        .contains("[load]"));
+    let mut c = Config::paper();
+    c.arm.segments[1].name = "world".into();
+    assert!(export(&c)
+        .unwrap_err()
+        .to_string()
+        .contains("arm.segments[1].name"));
+    let mut c = Config::paper();
+    c.arm.segments[2].name = "forearm".into();
+    assert!(export(&c)
+        .unwrap_err()
+        .to_string()
+        .contains("arm.segments[2].name"));
 }
 
 /// A Python with the `mujoco` package: a virtual environment under

@@ -18,7 +18,7 @@ pub struct LoadConfig {
     /// The load's mass (kg); 0 is no load. The experiment uses 0.5.
     pub mass: f64,
     /// When the load is taken (s from the start), a whole number of control
-    /// periods, at most `sim.duration`.
+    /// periods, before `sim.duration`.
     pub at: f64,
 }
 
@@ -58,7 +58,7 @@ pub struct LesionConfig {
     /// learned is kept) or `"reset"` (what was learned is erased, learning
     /// goes on). PD has no integral: a lesion leaves it unchanged.
     pub kind: Lesion,
-    /// When (s from the start), a whole number of control periods, at most
+    /// When (s from the start), a whole number of control periods, before
     /// `sim.duration`.
     pub at: f64,
 }
@@ -117,6 +117,14 @@ fn check_time(
     control_period: f64,
 ) -> Result<(), ParameterError> {
     check_range(key, at, 0.0, duration, false)?;
+    if at >= duration {
+        // The last control step starts one period before the end.
+        return Err(ParameterError::new(
+            key,
+            at,
+            format!("must be before the end of the run (sim.duration = {duration} s)"),
+        ));
+    }
     let steps = at / control_period;
     if (steps - steps.round()).abs() > 1e-6 * steps.max(1.0) {
         return Err(ParameterError::new(

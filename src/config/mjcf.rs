@@ -20,8 +20,15 @@ use crate::config::Config;
 /// # Errors
 ///
 /// The arm's [`ParameterError`](crate::sim::ParameterError) as text, for an
-/// invalid arm.
+/// invalid arm; a message for a load (which MJCF cannot take part-way
+/// through a run).
 pub fn export(config: &Config) -> Result<String, String> {
+    if config.load.is_active() {
+        return Err(
+            "[load]: a load taken part-way through has no MJCF counterpart; export without it"
+                .into(),
+        );
+    }
     let arm = config.arm().map_err(|e| e.to_string())?;
     let n = arm.len();
     let names: Vec<String> = if n == 3 {

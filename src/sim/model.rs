@@ -238,6 +238,14 @@ impl Arm {
         let (d_seg, d_load) = ((f_new - f) * l, (1.0 - f_new) * l);
         let i_new = inertia + m * d_seg * d_seg + mass * d_load * d_load;
         let mut config = self.config.clone();
+        if total / config.mass_scale > 1e6 || i_new / config.inertia_scale > 1e6 {
+            return Err(ParameterError::new(
+                "load.mass",
+                mass,
+                "too heavy for the arm: the hand and the load, unscaled by arm.mass_scale, \
+                 must stay within a segment's 1e6 kg (and 1e6 kg m^2)",
+            ));
+        }
         let seg = &mut config.segments[last];
         seg.mass = total / config.mass_scale;
         seg.inertia = i_new / config.inertia_scale;

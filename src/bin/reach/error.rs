@@ -178,6 +178,7 @@ impl From<ExtendedError> for CliError {
     fn from(e: ExtendedError) -> CliError {
         match e {
             ExtendedError::Config(e) => e.into(),
+            ExtendedError::Invalid(_) => CliError::Input(e.into()),
             ExtendedError::Run { ref source, .. } if matches!(source, RunError::Invalid(_)) => {
                 CliError::Input(e.into())
             }

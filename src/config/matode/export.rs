@@ -32,17 +32,35 @@ fn escape(s: &str) -> String {
 /// # Errors
 ///
 /// [`MatodeError::Export`] for a configuration odesim cannot express (the
-/// quick-step solver; an invalid arm).
+/// quick-step solver; a load; segment names a file cannot tell apart; an
+/// invalid arm).
 pub fn export(config: &Config) -> Result<String, MatodeError> {
     if config.world.stepper == Stepper::Quick {
         return Err(MatodeError::Export(
             "world.stepper = \"quick\": odesim always steps with dWorldStep".into(),
         ));
     }
+    if config.load.is_active() {
+        return Err(MatodeError::Export(
+            "[load]: a load taken part-way through has no odesim counterpart; export without it"
+                .into(),
+        ));
+    }
     let arm = config
         .arm()
         .map_err(|e| MatodeError::Export(e.to_string()))?;
     let n = arm.len();
+    // Names the file's readers can tell apart from the world and each other.
+    for (i, s) in arm.config().segments.iter().enumerate() {
+        let name = &s.name;
+        let clash = arm.config().segments[..i].iter().any(|o| o.name == *name);
+        if name.is_empty() || name == "world" || name.trim() != name || clash {
+            return Err(MatodeError::Export(format!(
+                "arm.segments[{i}].name = {name:?}: a body needs a name of its own, other than \
+                 \"world\", without leading or trailing spaces"
+            )));
+        }
+    }
     let names = joint_names(n);
     let mut x = String::new();
     let w = &mut x;

@@ -240,6 +240,12 @@ pub fn import(text: &str) -> Result<MatodeModel, MatodeError> {
             ))
         }
     };
+    if !((0.0..=1.0).contains(&erp) && (0.0..=1e6).contains(&cfm)) {
+        return Err(model_err(
+            "ode/globalERP, globalCFM (or globalK, globalD)",
+            format!("ERP = {erp} must be in 0 ..= 1 and CFM = {cfm} in 0 ..= 1e6"),
+        ));
+    }
 
     let objects: Vec<Node> = children(ode, "object").collect();
     let [object] = objects[..] else {
@@ -260,7 +266,7 @@ pub fn import(text: &str) -> Result<MatodeModel, MatodeError> {
     }
     let mut bodies = Vec::new();
     for b in children(object, "body") {
-        let name = b.attribute("name").unwrap_or("").to_string();
+        let name = b.attribute("name").unwrap_or("").trim().to_string();
         let path = format!("ode/object/body[{name}]");
         if name.is_empty() || name == "world" {
             return Err(model_err(
@@ -278,9 +284,20 @@ pub fn import(text: &str) -> Result<MatodeModel, MatodeError> {
         if number(b, "CMZ", &path)?.unwrap_or(0.0) != 0.0 {
             return Err(model_err(format!("{path}/CMZ"), "must be 0 (a planar arm)"));
         }
+        let positive = |key: &str| -> Result<f64, MatodeError> {
+            let v = required(b, key, &path)?;
+            if v > 0.0 && v <= 1e6 {
+                Ok(v)
+            } else {
+                Err(model_err(
+                    format!("{path}/{key}"),
+                    format!("{v} must be in (0, 1e6]"),
+                ))
+            }
+        };
         bodies.push(Body {
-            mass: required(b, "mass", &path)?,
-            inertia: required(b, "IZZ", &path)?,
+            mass: positive("mass")?,
+            inertia: positive("IZZ")?,
             com,
             name,
         });
@@ -309,9 +326,9 @@ pub fn import(text: &str) -> Result<MatodeModel, MatodeError> {
     };
     let mut hinges = Vec::new();
     for j in children(object, "joint") {
-        let name = j.attribute("name").unwrap_or("").to_string();
+        let name = j.attribute("name").unwrap_or("").trim().to_string();
         let path = format!("ode/object/joint[{name}]");
-        let kind = j.attribute("type").unwrap_or("hinge");
+        let kind = text_of(j, "type", &path)?.unwrap_or_else(|| "hinge".into());
         if kind != "hinge" {
             return Err(model_err(
                 path,
@@ -491,6 +508,12 @@ pub fn import(text: &str) -> Result<MatodeModel, MatodeError> {
                 format!("its centre of mass is {off:e} m off the line from its joint to the next: the arm model keeps it on that line"),
             ));
         }
+        if !(0.0..=1.0).contains(&fraction) {
+            return Err(model_err(
+                path,
+                format!("its centre of mass lies outside the segment (at {fraction} of its length from its joint)"),
+            ));
+        }
         segments.push(Segment {
             name: b.name.clone(),
             length,
@@ -500,7 +523,10 @@ pub fn import(text: &str) -> Result<MatodeModel, MatodeError> {
         });
         // Our angle convention: direction (sin phi, -cos phi).
         let phi = d[0].atan2(-d[1]);
-        let theta = phi - phi_parent + initial[i];
+        let raw = phi - phi_parent + initial[i];
+        // Into (-pi, pi]: the configuration's range of an initial angle.
+        let theta = raw
+            - std::f64::consts::TAU * ((raw - std::f64::consts::PI) / std::f64::consts::TAU).ceil();
         phi_parent = phi;
         // Read to 1e-9 degree, the configuration's unit.
         angles_deg.push((theta.to_degrees() * 1e9).round() / 1e9);

@@ -82,6 +82,9 @@ pub enum ExtendedError {
     /// A series could not be decomposed.
     #[error(transparent)]
     Decomposition(#[from] DecompositionError),
+    /// An option does not fit the preset (nothing has run).
+    #[error("{0}")]
+    Invalid(String),
 }
 
 /// The measures of one cycle of one run.
@@ -305,13 +308,17 @@ pub fn run_preset(name: &str, opts: &ExtendedOptions) -> Result<PresetResult, Ex
     };
     let label = |what: &str| format!("{name}, {what}");
 
-    // The mechanism on the preset's own runs.
-    let pd = measure(&base, ControllerKind::Pd, e, label("pd"))?;
-    let tacit = measure(&base, ControllerKind::Tacit, e, label("tacit"))?;
-    let c8 = compensation::judge_c8(&comp_rows(&pd), &comp_rows(&tacit));
-    let mechanism = Mechanism { pd, tacit, c8 };
-
-    // Learning, then the load or the lesion, then more.
+    // Every configuration first, so that a bad option stops the study
+    // before anything runs.
+    let period = 1.0 / base.target.frequency;
+    let cycles = opts.learn_s / period;
+    if (cycles - cycles.round()).abs() > 1e-9 * cycles.max(1.0) || cycles.round() < 1.0 {
+        return Err(ExtendedError::Invalid(format!(
+            "--learn {} s must be a whole number of the {name} preset's {period} s task cycles, \
+             so that the load and the lesion fall between cycles",
+            opts.learn_s
+        )));
+    }
     let total = opts.learn_s + opts.after_s;
     let long = format!("sim.duration={total}");
     let at = opts.learn_s;
@@ -320,6 +327,32 @@ pub fn run_preset(name: &str, opts: &ExtendedOptions) -> Result<PresetResult, Ex
         format!("load.mass={}", opts.load_kg),
         format!("load.at={at}"),
     ])?;
+    let intact = with(std::slice::from_ref(&long))?;
+    let lesioned = [(Lesion::Hold, "hold"), (Lesion::Reset, "reset")]
+        .into_iter()
+        .map(|(kind, word)| {
+            let c = with(&[
+                long.clone(),
+                format!("lesion.kind={word}"),
+                format!("lesion.at={at}"),
+            ])?;
+            debug_assert_eq!(c.lesion.kind, kind);
+            Ok((word, c))
+        })
+        .collect::<Result<Vec<_>, ExtendedError>>()?;
+    let at_speed = opts
+        .frequencies
+        .iter()
+        .map(|&f| Ok((f, with(&[format!("target.frequency={f}")])?)))
+        .collect::<Result<Vec<_>, ExtendedError>>()?;
+
+    // The mechanism on the preset's own runs.
+    let pd = measure(&base, ControllerKind::Pd, e, label("pd"))?;
+    let tacit = measure(&base, ControllerKind::Tacit, e, label("tacit"))?;
+    let c8 = compensation::judge_c8(&comp_rows(&pd), &comp_rows(&tacit));
+    let mechanism = Mechanism { pd, tacit, c8 };
+
+    // Learning, then the load or the lesion, then more.
     let what = |c: &str| label(&format!("{c} with {} kg at {at} s", opts.load_kg));
     let load_runs = [
         measure(&loaded, ControllerKind::Pd, e, what("pd"))?,
@@ -343,20 +376,13 @@ pub fn run_preset(name: &str, opts: &ExtendedOptions) -> Result<PresetResult, Ex
         tacit_recovery_cycles,
     };
 
-    let intact = with(std::slice::from_ref(&long))?;
     let mut runs = vec![
         measure(&intact, ControllerKind::Pd, e, label("pd"))?,
         measure(&intact, ControllerKind::Tacit, e, label("tacit, intact"))?,
     ];
-    for (kind, word) in [(Lesion::Hold, "hold"), (Lesion::Reset, "reset")] {
-        let c = with(&[
-            long.clone(),
-            format!("lesion.kind={word}"),
-            format!("lesion.at={at}"),
-        ])?;
-        debug_assert_eq!(c.lesion.kind, kind);
+    for (word, c) in &lesioned {
         runs.push(measure(
-            &c,
+            c,
             ControllerKind::Tacit,
             e,
             label(&format!("tacit, {word} at {at} s")),
@@ -365,16 +391,15 @@ pub fn run_preset(name: &str, opts: &ExtendedOptions) -> Result<PresetResult, Ex
     let lesion = LesionResult { at_s: at, runs };
 
     let mut speed = Vec::new();
-    for &f in &opts.frequencies {
-        let c = with(&[format!("target.frequency={f}")])?;
-        let pd = measure_series(&c, ControllerKind::Pd, e, label(&format!("pd at {f} Hz")))?;
+    for (f, c) in &at_speed {
+        let pd = measure_series(c, ControllerKind::Pd, e, label(&format!("pd at {f} Hz")))?;
         let tacit = measure_series(
-            &c,
+            c,
             ControllerKind::Tacit,
             e,
             label(&format!("tacit at {f} Hz")),
         )?;
-        speed.push(speed_result(&c, f, &pd, &tacit));
+        speed.push(speed_result(c, *f, &pd, &tacit));
     }
     Ok(PresetResult {
         preset: name.to_string(),

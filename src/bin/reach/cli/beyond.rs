@@ -19,6 +19,10 @@ pub enum ModelCommand {
         #[arg(long, value_name = "NAME", default_value = "paper",
               value_parser = clap::builder::PossibleValuesParser::new(tacit_reach::config::PRESETS))]
         preset: String,
+        /// Override one key over the model, such as the per-joint gains of an
+        /// arm of other than 3 segments: `--set controller.a=[0.5,0.5]`.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
         /// Write the configuration (TOML) here instead of printing it.
         #[arg(long, value_name = "FILE.toml")]
         out: Option<PathBuf>,

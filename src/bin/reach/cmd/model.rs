@@ -35,9 +35,14 @@ fn emit(text: &str, out: Option<&Path>, session: &mut Session) -> Result<(), Cli
 
 pub fn main(command: ModelCommand, session: &mut Session) -> Result<(), CliError> {
     match command {
-        ModelCommand::Import { file, preset, out } => {
+        ModelCommand::Import {
+            file,
+            preset,
+            set,
+            out,
+        } => {
             let model = read_matode(&file)?;
-            let config = Config::load_adjusted(&preset, &[model.to_tree()], None, &[], |_| {})?;
+            let config = Config::load_adjusted(&preset, &[model.to_tree()], None, &set, |_| {})?;
             emit(&config.to_toml(), out.as_deref(), session)
         }
         ModelCommand::Export { cfg, format, out } => {
