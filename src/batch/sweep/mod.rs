@@ -193,34 +193,41 @@ pub fn run(plan: &Plan, opts: &Options) -> Result<Report, SweepError> {
         .copied()
         .filter(|r| seen.insert(r.id.as_str()))
         .collect();
-    // Configurations are built when needed and dropped after: a sweep of a
-    // million runs never holds a million configurations.
-    let mut todo = Vec::new();
-    let mut kept = 0;
-    for r in &distinct {
-        let complete = opts.resume
-            && match read_record(out, &r.id) {
-                Some(rec) => {
-                    rec.config == plan.config(r)?.to_toml()
-                        && (opts.any_version || rec.code_version == record::code_version())
-                }
-                None => false,
-            }
-            && (!opts.series || out.join("series").join(format!("{}.csv", r.id)).exists());
-        if complete {
-            kept += 1;
-        } else {
-            todo.push(*r);
-        }
-    }
-
-    let reporter = Mutex::new(Reporter::new(opts.progress, todo.len()));
-    let started = AtomicUsize::new(0);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.jobs.max(1))
         .thread_name(|i| format!("sweep-worker-{i}"))
         .build()
         .map_err(|e| SweepError::Pool(e.to_string()))?;
+    // Configurations are built when needed and dropped after: a sweep of a
+    // million runs never holds a million configurations. The records found
+    // on --resume are checked against them on the workers (the order is
+    // kept: collect preserves it).
+    let complete: Vec<bool> = pool.install(|| {
+        distinct
+            .par_iter()
+            .map(|r| -> Result<bool, SweepError> {
+                let matches = match opts.resume.then(|| read_record(out, &r.id)).flatten() {
+                    Some(rec) => {
+                        rec.config == plan.config(r)?.to_toml()
+                            && (opts.any_version || rec.code_version == record::code_version())
+                    }
+                    None => false,
+                };
+                Ok(matches
+                    && (!opts.series || out.join("series").join(format!("{}.csv", r.id)).exists()))
+            })
+            .collect::<Result<_, _>>()
+    })?;
+    let kept = complete.iter().filter(|&&c| c).count();
+    let todo: Vec<&PlannedRun> = distinct
+        .iter()
+        .zip(&complete)
+        .filter(|(_, &c)| !c)
+        .map(|(r, _)| *r)
+        .collect();
+
+    let reporter = Mutex::new(Reporter::new(opts.progress, todo.len()));
+    let started = AtomicUsize::new(0);
     let results: Vec<Result<bool, SweepError>> = pool.install(|| {
         todo.par_iter()
             .with_max_len(1)
