@@ -135,8 +135,10 @@ pub struct C8 {
     pub holds: [bool; 2],
 }
 
-/// Judges C8 (the module's rule).
-pub fn judge_c8(pd: &[CycleCompensation], tacit: &[CycleCompensation]) -> C8 {
+/// Judges C8 (the module's rule) from each cycle's cancellation at the
+/// shoulder and the elbow ([`JointCompensation::cancellation`]), PD's and
+/// tacit's, in cycle order.
+pub fn judge_c8(pd: &[[f64; 2]], tacit: &[[f64; 2]]) -> C8 {
     let (Some(p), Some(first), Some(last)) = (pd.last(), tacit.first(), tacit.last()) else {
         return C8 {
             verdict: Verdict::NotMeasured,
@@ -147,11 +149,7 @@ pub fn judge_c8(pd: &[CycleCompensation], tacit: &[CycleCompensation]) -> C8 {
     let mut cancellation = [[0.0; 3]; 2];
     let mut holds = [false; 2];
     for j in 0..2 {
-        let (pd_c, t0, t1) = (
-            p.joints[j].cancellation,
-            first.joints[j].cancellation,
-            last.joints[j].cancellation,
-        );
+        let (pd_c, t0, t1) = (p[j], first[j], last[j]);
         cancellation[j] = [pd_c, t0, t1];
         // Written so that a NaN fails.
         holds[j] = t1 >= pd_c + C8_MARGIN && t1 > t0;
@@ -185,17 +183,8 @@ pub fn cycles_to_recover(error: &[f64], from: usize, reference: f64) -> Option<u
 mod tests {
     use super::*;
 
-    fn cycle(c_sh: f64, c_el: f64) -> CycleCompensation {
-        let j = |c| JointCompensation {
-            cancellation: c,
-            residual_ratio: 1.0,
-        };
-        CycleCompensation {
-            index: 0,
-            t_end: 2.0,
-            joints: [j(c_sh), j(c_el)],
-            path_curvature: 0.0,
-        }
+    fn cycle(c_sh: f64, c_el: f64) -> [f64; 2] {
+        [c_sh, c_el]
     }
 
     #[test]

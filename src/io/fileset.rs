@@ -12,7 +12,7 @@
 use std::path::{Path, PathBuf};
 
 use super::atomic::{check_destination, OutputError};
-use super::staging::STAGING_SUFFIX;
+use super::staging::{discard, stale_folders, STAGING_SUFFIX};
 
 /// The prefix of every file set's hidden folder.
 const PREFIX: &str = ".reach-set.";
@@ -27,28 +27,10 @@ pub struct FileSet {
 /// Removes the hidden folders of file sets in `dir` whose process no longer
 /// runs; returns them.
 fn remove_stale_sets(dir: &Path) -> Vec<PathBuf> {
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return Vec::new();
-    };
-    let mut removed = Vec::new();
-    for e in entries.flatten() {
-        let name = e.file_name().to_string_lossy().into_owned();
-        let Some(rest) = name
-            .strip_prefix(PREFIX)
-            .and_then(|r| r.strip_suffix(STAGING_SUFFIX))
-        else {
-            continue;
-        };
-        let pid = rest.split('.').next().and_then(|p| p.parse::<u32>().ok());
-        let dead = pid.is_some_and(|p| p != std::process::id() && !super::cleanup::running(p));
-        if dead
-            && e.file_type().is_ok_and(|t| t.is_dir())
-            && std::fs::remove_dir_all(e.path()).is_ok()
-        {
-            removed.push(e.path());
-        }
-    }
-    removed
+    stale_folders(dir, PREFIX)
+        .into_iter()
+        .filter(|p| std::fs::remove_dir_all(p).is_ok())
+        .collect()
 }
 
 impl FileSet {
@@ -125,8 +107,7 @@ impl FileSet {
 impl Drop for FileSet {
     fn drop(&mut self) {
         if let Some(dir) = self.staging.take() {
-            super::cleanup::unregister_dir(&dir);
-            let _ = std::fs::remove_dir_all(dir);
+            discard(&dir);
         }
     }
 }

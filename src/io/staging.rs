@@ -76,27 +76,11 @@ fn carry_over(from: &Path, to: &Path, owned: &[String]) -> Result<(), OutputErro
 /// interrupted) are moved back, and the folder is removed. Returns the
 /// folders recovered.
 pub fn recover_stale(target: &Path, owned: &[String]) -> Vec<PathBuf> {
-    let (Ok(prefix), parent) = (prefix_of(target), parent_of(target)) else {
-        return Vec::new();
-    };
-    let Ok(entries) = std::fs::read_dir(&parent) else {
+    let Ok(prefix) = prefix_of(target) else {
         return Vec::new();
     };
     let mut done = Vec::new();
-    for e in entries.flatten() {
-        let name = e.file_name().to_string_lossy().into_owned();
-        let Some(rest) = name
-            .strip_prefix(&prefix)
-            .and_then(|r| r.strip_suffix(STAGING_SUFFIX))
-        else {
-            continue;
-        };
-        let pid = rest.split('.').next().and_then(|p| p.parse::<u32>().ok());
-        let dead = pid.is_some_and(|p| p != std::process::id() && !super::cleanup::running(p));
-        if !dead || !e.file_type().is_ok_and(|t| t.is_dir()) {
-            continue;
-        }
-        let path = e.path();
+    for path in stale_folders(&parent_of(target), &prefix) {
         if target.is_dir() && carry_over(&path, target, owned).is_err() {
             continue;
         }
@@ -105,6 +89,35 @@ pub fn recover_stale(target: &Path, owned: &[String]) -> Vec<PathBuf> {
         }
     }
     done
+}
+
+/// The folders in `parent` named `PREFIX` + `PID.XXXXXXXX` +
+/// [`STAGING_SUFFIX`] whose process no longer runs (never this one's): what
+/// killed commands left of their staging folders and file sets.
+pub(super) fn stale_folders(parent: &Path, prefix: &str) -> Vec<PathBuf> {
+    let Ok(entries) = std::fs::read_dir(parent) else {
+        return Vec::new();
+    };
+    entries
+        .flatten()
+        .filter(|e| {
+            let name = e.file_name().to_string_lossy().into_owned();
+            let pid = name
+                .strip_prefix(prefix)
+                .and_then(|r| r.strip_suffix(STAGING_SUFFIX))
+                .and_then(|rest| rest.split('.').next()?.parse::<u32>().ok());
+            let dead = pid.is_some_and(|p| p != std::process::id() && !super::cleanup::running(p));
+            dead && e.file_type().is_ok_and(|t| t.is_dir())
+        })
+        .map(|e| e.path())
+        .collect()
+}
+
+/// Removes a staging folder that will not be committed (and forgets it for
+/// the signal handlers).
+pub(super) fn discard(dir: &Path) {
+    super::cleanup::unregister_dir(dir);
+    let _ = std::fs::remove_dir_all(dir);
 }
 
 impl StagedFolder {
@@ -220,8 +233,7 @@ fn exchange(_: &Path, _: &Path) -> std::io::Result<()> {
 impl Drop for StagedFolder {
     fn drop(&mut self) {
         if let Some(dir) = self.staging.take() {
-            super::cleanup::unregister_dir(&dir);
-            let _ = std::fs::remove_dir_all(dir);
+            discard(&dir);
         }
     }
 }

@@ -38,6 +38,18 @@ pub enum ReportError {
     Output(#[from] OutputError),
 }
 
+/// Why a set of output files (tables and figures, such as the fidelity
+/// study's or the extended experiments') could not be written.
+#[derive(Debug, Error)]
+pub enum WriteError {
+    /// A file.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// A figure.
+    #[error(transparent)]
+    Figure(#[from] FigureError),
+}
+
 /// The claims file's content.
 #[derive(Serialize)]
 struct ClaimsFile<'a> {

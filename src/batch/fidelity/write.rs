@@ -12,23 +12,13 @@ use super::objective::{residual_name, RATIO};
 use super::{point_config, Fold, Reading, Scored, Study};
 use crate::analysis::assess::Assessment;
 use crate::config::Config;
-use crate::io::{write_atomic, write_csv, OutputError};
+use crate::io::{write_atomic, write_csv};
 use crate::paper;
 use crate::paper::JOURNAL_FEEDBACK_SHARE as JOURNAL_SHARE;
 use crate::report::assessment_md::assessment_markdown;
-use crate::report::figures::{write_compatibility_figure, CompatibilityPoint, FigureError};
+use crate::report::figures::{write_compatibility_figure, CompatibilityPoint};
 use crate::report::format::{format_change as pct, format_percent as rms_pct};
-
-/// Why the study's files could not be written.
-#[derive(Debug, thiserror::Error)]
-pub enum WriteError {
-    /// A file.
-    #[error(transparent)]
-    Output(#[from] OutputError),
-    /// The figure.
-    #[error(transparent)]
-    Figure(#[from] FigureError),
-}
+pub use crate::report::WriteError;
 
 fn claims_of(s: &Scored) -> String {
     let r: Vec<String> = s

@@ -7,17 +7,15 @@
 use std::fmt;
 
 use tacit_reach::analysis::xval::XvalError;
-use tacit_reach::batch::fidelity::WriteError;
 use tacit_reach::batch::sweep::SweepError;
 use tacit_reach::batch::SearchError;
 use tacit_reach::config::ConfigError;
 use tacit_reach::experiment::RunError;
 use tacit_reach::io::{OutputError, SeriesError};
-use tacit_reach::replication::extended::write::WriteError as ExtendedWriteError;
 use tacit_reach::replication::extended::ExtendedError;
 use tacit_reach::replication::ReplicateError;
 use tacit_reach::report::figures::FigureError;
-use tacit_reach::report::ReportError;
+use tacit_reach::report::{ReportError, WriteError};
 use tacit_reach::sim::ParameterError;
 
 /// A command's failure, with its class.
@@ -183,15 +181,6 @@ impl From<ExtendedError> for CliError {
                 CliError::Input(e.into())
             }
             _ => CliError::Failure(e.into()),
-        }
-    }
-}
-
-impl From<ExtendedWriteError> for CliError {
-    fn from(e: ExtendedWriteError) -> CliError {
-        match e {
-            ExtendedWriteError::Output(e) => e.into(),
-            ExtendedWriteError::Figure(e) => e.into(),
         }
     }
 }

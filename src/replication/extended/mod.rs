@@ -128,13 +128,6 @@ pub struct MeasuredRun {
     pub last_cycle_torques: [Vec<[f64; 5]>; 2],
 }
 
-impl MeasuredRun {
-    /// The cycle ending at `t` (s), if the run has it.
-    pub fn cycle_ending_at(&self, t: f64) -> Option<&CycleRow> {
-        self.cycles.iter().find(|c| (c.t_end - t).abs() < 1e-6)
-    }
-}
-
 /// The mechanism: PD and tacit over the preset's own run, and C8.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Mechanism {
@@ -276,19 +269,9 @@ fn measure_series(
     Ok((run, s))
 }
 
-fn comp_rows(run: &MeasuredRun) -> Vec<CycleCompensation> {
-    run.cycles
-        .iter()
-        .map(|c| CycleCompensation {
-            index: c.index,
-            t_end: c.t_end,
-            joints: std::array::from_fn(|j| compensation::JointCompensation {
-                cancellation: c.cancellation[j],
-                residual_ratio: c.residual_ratio[j],
-            }),
-            path_curvature: c.path_curvature,
-        })
-        .collect()
+/// Each cycle's cancellation at the shoulder and the elbow, for C8.
+fn cancellations(run: &MeasuredRun) -> Vec<[f64; 2]> {
+    run.cycles.iter().map(|c| c.cancellation).collect()
 }
 
 /// Runs every extended experiment on one preset.
@@ -349,7 +332,7 @@ pub fn run_preset(name: &str, opts: &ExtendedOptions) -> Result<PresetResult, Ex
     // The mechanism on the preset's own runs.
     let pd = measure(&base, ControllerKind::Pd, e, label("pd"))?;
     let tacit = measure(&base, ControllerKind::Tacit, e, label("tacit"))?;
-    let c8 = compensation::judge_c8(&comp_rows(&pd), &comp_rows(&tacit));
+    let c8 = compensation::judge_c8(&cancellations(&pd), &cancellations(&tacit));
     let mechanism = Mechanism { pd, tacit, c8 };
 
     // Learning, then the load or the lesion, then more.
@@ -426,7 +409,7 @@ fn speed_result(
         .into_iter()
         .map(|c| (c.id.to_string(), c.verdict))
         .collect();
-    let c8 = compensation::judge_c8(&comp_rows(pd), &comp_rows(tacit));
+    let c8 = compensation::judge_c8(&cancellations(pd), &cancellations(tacit));
     verdicts.push(("C8".into(), c8.verdict));
     let last = |r: &MeasuredRun, f: fn(&CycleRow) -> f64| r.cycles.last().map_or(f64::NAN, f);
     let cancel = |r: &MeasuredRun| r.cycles.last().map_or([f64::NAN; 2], |c| c.cancellation);

@@ -8,9 +8,10 @@ use std::path::{Path, PathBuf};
 
 use super::{CycleRow, Extended, MeasuredRun, PresetResult};
 use crate::analysis::compensation::{C8_JOINTS, C8_MARGIN};
-use crate::io::{write_atomic, OutputError};
+use crate::io::write_atomic;
 use crate::paper;
-use crate::report::figures::{write_lines_figure, FigureError, Line, LinePanel, LinesFigure};
+use crate::report::figures::{write_lines_figure, Line, LinePanel, LinesFigure};
+pub use crate::report::WriteError;
 
 /// The file names the study writes for `presets` (for a staged folder).
 pub fn output_names(presets: &[String]) -> Vec<String> {
@@ -23,17 +24,6 @@ pub fn output_names(presets: &[String]) -> Vec<String> {
         }
     }
     names
-}
-
-/// Why the files could not be written.
-#[derive(Debug, thiserror::Error)]
-pub enum WriteError {
-    /// A file.
-    #[error(transparent)]
-    Output(#[from] OutputError),
-    /// A figure.
-    #[error(transparent)]
-    Figure(#[from] FigureError),
 }
 
 /// Writes every file into `dir`; returns the paths.
