@@ -330,8 +330,8 @@ pub fn run_preset(name: &str, opts: &ExtendedOptions) -> Result<PresetResult, Ex
         .collect::<Result<Vec<_>, ExtendedError>>()?;
 
     // The mechanism on the preset's own runs.
-    let pd = measure(&base, ControllerKind::Pd, e, label("pd"))?;
-    let tacit = measure(&base, ControllerKind::Tacit, e, label("tacit"))?;
+    let (pd, pd_series) = measure_series(&base, ControllerKind::Pd, e, label("pd"))?;
+    let (tacit, tacit_series) = measure_series(&base, ControllerKind::Tacit, e, label("tacit"))?;
     let c8 = compensation::judge_c8(&cancellations(&pd), &cancellations(&tacit));
     let mechanism = Mechanism { pd, tacit, c8 };
 
@@ -375,6 +375,12 @@ pub fn run_preset(name: &str, opts: &ExtendedOptions) -> Result<PresetResult, Ex
 
     let mut speed = Vec::new();
     for (f, c) in &at_speed {
+        if *c == base {
+            // The preset's own frequency: the mechanism's runs are these.
+            let (m, pd_s, tacit_s) = (&mechanism, &pd_series, &tacit_series);
+            speed.push(speed_result(c, *f, (&m.pd, pd_s), (&m.tacit, tacit_s)));
+            continue;
+        }
         let pd = measure_series(c, ControllerKind::Pd, e, label(&format!("pd at {f} Hz")))?;
         let tacit = measure_series(
             c,
@@ -382,7 +388,7 @@ pub fn run_preset(name: &str, opts: &ExtendedOptions) -> Result<PresetResult, Ex
             e,
             label(&format!("tacit at {f} Hz")),
         )?;
-        speed.push(speed_result(c, *f, &pd, &tacit));
+        speed.push(speed_result(c, *f, (&pd.0, &pd.1), (&tacit.0, &tacit.1)));
     }
     Ok(PresetResult {
         preset: name.to_string(),
@@ -398,8 +404,8 @@ pub fn run_preset(name: &str, opts: &ExtendedOptions) -> Result<PresetResult, Ex
 fn speed_result(
     config: &Config,
     frequency_hz: f64,
-    (pd, pd_series): &(MeasuredRun, Series),
-    (tacit, tacit_series): &(MeasuredRun, Series),
+    (pd, pd_series): (&MeasuredRun, &Series),
+    (tacit, tacit_series): (&MeasuredRun, &Series),
 ) -> SpeedResult {
     let window = config.window_steps();
     let dt = config.sample_period();
