@@ -135,6 +135,7 @@ fn one_command_writes_every_table_and_figure_the_same_on_any_thread_count() {
         &["extended", "--presets", "nope"],
         &["extended", "--frequencies", "0.3"],
         &["extended", "--learn", "1"],
+        &["extended", "--set", "sim.nope=1"],
     ] {
         let mut v = args.to_vec();
         let out = dir.path().join("bad");

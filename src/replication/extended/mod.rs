@@ -50,6 +50,9 @@ pub struct ExtendedOptions {
     pub after_s: f64,
     /// The target frequencies of the speed comparison (Hz).
     pub frequencies: Vec<f64>,
+    /// `--set` overrides applied to every preset first (such as
+    /// `sim.substeps=2`, to see how the numbers move with the step).
+    pub set: Vec<String>,
 }
 
 impl Default for ExtendedOptions {
@@ -61,6 +64,7 @@ impl Default for ExtendedOptions {
             learn_s: 60.0,
             after_s: 60.0,
             frequencies: vec![0.25, 0.5, 1.0],
+            set: Vec::new(),
         }
     }
 }
@@ -280,15 +284,15 @@ fn cancellations(run: &MeasuredRun) -> Vec<[f64; 2]> {
 ///
 /// An [`ExtendedError`] naming the run that failed.
 pub fn run_preset(name: &str, opts: &ExtendedOptions) -> Result<PresetResult, ExtendedError> {
-    let base = Config::preset(name)?;
     let e = opts.engine;
     let with = |sets: &[String]| -> Result<Config, ExtendedError> {
         let mut tree = crate::config::preset_tree(name)?;
-        for s in sets {
+        for s in opts.set.iter().chain(sets) {
             crate::config::apply_override(&mut tree, s)?;
         }
         Ok(Config::from_tree(tree)?)
     };
+    let base = with(&[])?;
     let label = |what: &str| format!("{name}, {what}");
 
     // Every configuration first, so that a bad option stops the study

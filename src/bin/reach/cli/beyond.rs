@@ -122,6 +122,10 @@ pub struct ExtendedArgs {
         allow_negative_numbers = true
     )]
     pub frequencies: Vec<f64>,
+    /// Override one key of every preset, such as `--set sim.substeps=2` (the
+    /// physics step halved) to see how the numbers move.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
     /// Worker threads (default: the number of CPUs).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
     pub jobs: Option<u16>,

@@ -29,8 +29,8 @@ pub fn main(args: ExtendedArgs, session: &mut Session) -> Result<(), CliError> {
         ));
     }
     for p in &args.presets {
-        // Every name checked before anything runs.
-        tacit_reach::config::Config::preset(p)?;
+        // Every name and override checked before anything runs.
+        tacit_reach::config::Config::load_preset(p, None, &args.set)?;
     }
     session.prepare_dir(&args.out)?;
     let opts = ExtendedOptions {
@@ -40,6 +40,7 @@ pub fn main(args: ExtendedArgs, session: &mut Session) -> Result<(), CliError> {
         learn_s: args.learn,
         after_s: args.after,
         frequencies: args.frequencies,
+        set: args.set,
     };
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(super::jobs(args.jobs))
