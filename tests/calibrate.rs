@@ -6,16 +6,17 @@
 mod common;
 
 use common::reach;
-use tacit_reach::batch::calibrate::{self, Measure, Options, Space, SEARCH_LIMITS};
+use tacit_reach::batch::calibrate::{self, Measure, Options};
+use tacit_reach::batch::search::{Space, SEARCH_LIMITS};
 use tacit_reach::config::Config;
-use tacit_reach::experiment;
+
 use tacit_reach::paper::TABLE1 as PAPER_TABLE1;
 use tacit_reach::sim::control::ControllerKind;
 use tacit_reach::sim::engine::EngineKind;
 
 fn options(jobs: usize) -> Options {
     Options {
-        base: Config::paper(),
+        base: Config::preset("paper").unwrap(),
         engine: EngineKind::Ode,
         budget: 18,
         seed: 5,
@@ -51,7 +52,7 @@ fn calibration_is_deterministic_and_its_configs_reproduce_the_fit() {
     let path = dir.path().join(format!("{}.toml", best.name));
     let config = Config::load(Some(&path), &[]).unwrap();
     assert_eq!(config, best.config);
-    let pd = experiment::run(&config, ControllerKind::Pd, EngineKind::Ode, None).unwrap();
+    let pd = common::run_to(&config, ControllerKind::Pd, EngineKind::Ode, None).unwrap();
     let dt = config.sim.control_period;
     let e2 = tacit_reach::sim::metrics::window_ending_at(&pd.cycles, PAPER_TABLE1[0].0, dt)
         .unwrap()
@@ -80,7 +81,7 @@ fn a_search_on_the_rigid_engine_is_confirmed_on_ode() {
         assert_eq!(r.config.sim.engine, EngineKind::Ode);
         if r.reading.measure == Measure::E {
             let kind = ControllerKind::Pd;
-            let run = experiment::run(&r.config, kind, EngineKind::Ode, None).unwrap();
+            let run = common::run_to(&r.config, kind, EngineKind::Ode, None).unwrap();
             let dt = r.config.sim.control_period;
             let e60 = tacit_reach::sim::metrics::window_ending_at(&run.cycles, 60.0, dt)
                 .map(|c| c.energy_j);
@@ -145,7 +146,7 @@ fn the_calibrated_preset_is_selectable() {
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
     let shown: Config = toml::from_str(&text).unwrap();
-    assert_eq!(shown, Config::preset("paper-calibrated").unwrap());
+    assert_eq!(Config::preset("paper-calibrated").unwrap(), shown);
     let out = reach(&["config", "--preset", "paper"]);
     let shown: Config = toml::from_str(&String::from_utf8(out.stdout).unwrap()).unwrap();
     assert_eq!(shown, Config::paper());

@@ -1,9 +1,11 @@
 //! The experiment end to end on ODE: the arm's masses, centres of mass and
 //! signs against a hand computation, and the paper run.
 
+mod common;
+
 use ode::World;
 use tacit_reach::config::Config;
-use tacit_reach::experiment;
+
 use tacit_reach::sim::control::ControllerKind;
 use tacit_reach::sim::engine::{Engine, EngineKind, OdeArm};
 
@@ -57,8 +59,8 @@ fn static_gravity_torque_holds_the_arm_still() {
 #[test]
 fn the_paper_run_completes_and_tacit_tracks_better() {
     let config = Config::paper();
-    let pd = experiment::run(&config, ControllerKind::Pd, EngineKind::Ode, None).unwrap();
-    let tacit = experiment::run(&config, ControllerKind::Tacit, EngineKind::Ode, None).unwrap();
+    let pd = common::run_to(&config, ControllerKind::Pd, EngineKind::Ode, None).unwrap();
+    let tacit = common::run_to(&config, ControllerKind::Tacit, EngineKind::Ode, None).unwrap();
     assert_eq!(pd.cycles.len(), 30);
     assert_eq!(tacit.cycles.len(), 30);
     let (p, t) = (pd.last_cycle().unwrap(), tacit.last_cycle().unwrap());
@@ -92,7 +94,7 @@ fn divergence_stops_with_step_and_time() {
         ],
     )
     .unwrap();
-    let err = experiment::run(&config, ControllerKind::Pd, EngineKind::Ode, None).unwrap_err();
+    let err = common::run_to(&config, ControllerKind::Pd, EngineKind::Ode, None).unwrap_err();
     let msg = format!("{err:#}");
     assert!(msg.contains("diverged at step"), "{msg}");
     assert!(msg.contains("t = "), "{msg}");
@@ -104,18 +106,17 @@ fn divergence_stops_with_step_and_time() {
 /// the two samplings are the same run.
 #[test]
 fn sampling_every_physics_step_measures_the_same_motion_finer() {
-    use tacit_reach::io::Series;
     use tacit_reach::sim::driver::Sampling;
+    use tacit_reach::sim::series::Series;
     // The calibrated preset's gains: stable at a 20-ms control period.
     let record = |sampling: Sampling, period: f64, substeps: u32| {
-        let mut c = Config::preset("paper-calibrated").unwrap();
+        let mut c = Config::preset("paper-calibrated").unwrap().into_inner();
         c.sim.duration = 4.0;
         c.sim.control_period = period;
         c.sim.substeps = substeps;
         c.sim.sampling = sampling;
         let mut s = Series::with_capacity(3, c.timing().samples());
-        let r =
-            experiment::run_observed(&c, ControllerKind::Tacit, EngineKind::Rigid, &mut s).unwrap();
+        let r = common::run_observed(&c, ControllerKind::Tacit, EngineKind::Rigid, &mut s).unwrap();
         (s, r)
     };
     let (coarse, rc) = record(Sampling::Control, 0.02, 20);

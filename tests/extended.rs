@@ -11,11 +11,10 @@ use tacit_reach::analysis::torques::decompose;
 use tacit_reach::analysis::Verdict;
 use tacit_reach::batch::sweep::Plan;
 use tacit_reach::config::Config;
-use tacit_reach::experiment::run_observed;
-use tacit_reach::io::Series;
-use tacit_reach::replication::extended::{self, ExtendedOptions};
 use tacit_reach::sim::control::{ControllerKind, Lesion};
 use tacit_reach::sim::engine::EngineKind;
+use tacit_reach::sim::series::Series;
+use tacit_reach::study::extended::{self, ExtendedOptions};
 
 fn short() -> ExtendedOptions {
     ExtendedOptions {
@@ -32,12 +31,12 @@ fn short() -> ExtendedOptions {
 /// new dynamics from the step the load is taken.
 #[test]
 fn the_decomposition_holds_through_a_load_on_the_rigid_engine() {
-    let mut config = Config::preset("paper-calibrated").unwrap();
+    let mut config = Config::preset("paper-calibrated").unwrap().into_inner();
     config.sim.duration = 6.0;
     config.load.mass = 0.5;
     config.load.at = 3.0;
     let mut s = Series::with_capacity(3, config.timing().samples());
-    run_observed(&config, ControllerKind::Tacit, EngineKind::Rigid, &mut s).unwrap();
+    common::run_observed(&config, ControllerKind::Tacit, EngineKind::Rigid, &mut s).unwrap();
     let d = decompose(&s, &config).unwrap();
     let scale = d.mus.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
     assert!(
@@ -110,7 +109,7 @@ fn one_command_writes_every_table_and_figure_the_same_on_any_thread_count() {
     let (a, b) = (dir.path().join("a"), dir.path().join("b"));
     run("1", &a);
     run("2", &b);
-    for name in extended::write::output_names(&short().presets) {
+    for name in tacit_reach::report::extended::output_names(&short().presets) {
         let (x, y) = (
             std::fs::read(a.join(&name)).unwrap(),
             std::fs::read(b.join(&name)).unwrap(),

@@ -104,7 +104,7 @@ fn bad_plausibility_settings_are_refused_by_name() {
 }
 
 fn tiny(jobs: usize) -> Options {
-    let mut o = Options::standard(Config::paper());
+    let mut o = Options::standard(Config::preset("paper").unwrap());
     o.regimes = vec![Regime {
         control_period_s: 0.01,
         per_joint: false,
@@ -156,7 +156,7 @@ fn a_tiny_study_is_deterministic_and_writes_its_map() {
     assert_eq!(a.folds[0].held_out, (7..14).collect::<Vec<_>>());
 
     let dir = tempfile::tempdir().unwrap();
-    let files = fidelity::write(dir.path(), &a, &Config::paper()).unwrap();
+    let files = tacit_reach::report::fidelity::write(dir.path(), &a, &Config::paper()).unwrap();
     let names: Vec<String> = files
         .iter()
         .map(|f| f.file_name().unwrap().to_string_lossy().into_owned())

@@ -7,9 +7,10 @@
 //! any of these outputs must be deliberate: update the hash here, in the same
 //! commit, saying why the bytes moved.
 
+mod common;
+
 use std::path::Path;
 
-use tacit_reach::analysis::xval::{self, Tolerances};
 use tacit_reach::batch::rng::fnv1a64;
 use tacit_reach::batch::sweep::{self, Options, Plan, Progress, Shard};
 use tacit_reach::config::Config;
@@ -17,6 +18,7 @@ use tacit_reach::experiment;
 use tacit_reach::replication::{self, suffix};
 use tacit_reach::sim::control::ControllerKind;
 use tacit_reach::sim::engine::EngineKind;
+use tacit_reach::study::xval::{self, Tolerances};
 
 fn hash_of(path: &Path) -> String {
     format!("{:016x}", fnv1a64(&std::fs::read(path).unwrap()))
@@ -31,7 +33,7 @@ fn replicate_hashes(preset: &str, engine: EngineKind) -> [String; 3] {
     let mut runs = Vec::new();
     for kind in ControllerKind::BOTH {
         let csv = dir.path().join(format!("{}{sfx}.csv", kind.name()));
-        runs.push(experiment::run(&config, kind, engine, Some(&csv)).unwrap());
+        runs.push(common::run_to(&config, kind, engine, Some(&csv)).unwrap());
     }
     let table = dir.path().join(format!("table1{sfx}.csv"));
     experiment::write_table1(&table, &experiment::table1(&config, &runs[0], &runs[1])).unwrap();
@@ -48,7 +50,7 @@ fn replicate_hashes(preset: &str, engine: EngineKind) -> [String; 3] {
 #[test]
 fn reach_replicate_on_the_paper_preset() {
     let dir = tempfile::tempdir().unwrap();
-    let config = Config::paper();
+    let config = Config::preset("paper").unwrap();
     let rep = replication::replicate(
         &config,
         &[EngineKind::Ode],
@@ -151,7 +153,7 @@ fn the_example_sweep_summary() {
 
 #[test]
 fn the_cross_validation_tables() {
-    let config = Config::paper();
+    let config = Config::preset("paper").unwrap();
     let tol = Tolerances::default();
     let mut text = String::new();
     for kind in ControllerKind::BOTH {

@@ -1,21 +1,22 @@
 //! A load taken in the hand: the same combined body on both engines, and on
 //! each engine the same as an arm built with the combined segment.
 
+mod common;
+
 use tacit_reach::config::Config;
-use tacit_reach::experiment::run_observed;
-use tacit_reach::io::Series;
 use tacit_reach::sim::control::{ControllerKind, Lesion};
 use tacit_reach::sim::engine::EngineKind;
+use tacit_reach::sim::series::Series;
 
 /// The tacit run of `config` on `engine`, sampled every control step.
 fn series(config: &Config, engine: EngineKind) -> Series {
     let mut s = Series::with_capacity(3, config.timing().samples());
-    run_observed(config, ControllerKind::Tacit, engine, &mut s).unwrap();
+    common::run_observed(config, ControllerKind::Tacit, engine, &mut s).unwrap();
     s
 }
 
 fn short() -> Config {
-    let mut c = Config::preset("paper-calibrated").unwrap();
+    let mut c = Config::preset("paper-calibrated").unwrap().into_inner();
     c.sim.duration = 4.0;
     c
 }
@@ -117,10 +118,10 @@ fn a_lesion_acts_at_its_time_on_tacit_only() {
     assert_eq!(held.x[..=2000], intact.x[..=2000]);
     assert_ne!(held.x[3000], intact.x[3000]);
     let mut pd = Series::with_capacity(3, config.timing().samples());
-    run_observed(&config, ControllerKind::Pd, EngineKind::Rigid, &mut pd).unwrap();
+    common::run_observed(&config, ControllerKind::Pd, EngineKind::Rigid, &mut pd).unwrap();
     let mut pd_intact = Series::with_capacity(3, config.timing().samples());
     config.lesion = Default::default();
-    run_observed(
+    common::run_observed(
         &config,
         ControllerKind::Pd,
         EngineKind::Rigid,

@@ -7,21 +7,20 @@ mod common;
 
 use tacit_reach::config::matode::{export, import, MatodeError};
 use tacit_reach::config::Config;
-use tacit_reach::experiment::run_observed;
-use tacit_reach::io::Series;
 use tacit_reach::sim::control::ControllerKind;
 use tacit_reach::sim::engine::EngineKind;
+use tacit_reach::sim::series::Series;
 
 fn series(config: &Config) -> Series {
     let mut s = Series::with_capacity(3, config.timing().samples());
-    run_observed(config, ControllerKind::Tacit, EngineKind::Ode, &mut s).unwrap();
+    common::run_observed(config, ControllerKind::Tacit, EngineKind::Ode, &mut s).unwrap();
     s
 }
 
 #[test]
 fn the_paper_arm_round_trips_to_the_same_arm_and_run() {
     for preset in ["paper", "paper-calibrated"] {
-        let mut config = Config::preset(preset).unwrap();
+        let mut config = Config::preset(preset).unwrap().into_inner();
         config.sim.duration = 2.0;
         let xml = export(&config).unwrap();
         let model = import(&xml).unwrap();
@@ -259,13 +258,12 @@ fn the_mjcf_replays_a_rigid_engine_run_in_mujoco() {
     };
     let dir = tempfile::tempdir().unwrap();
     for preset in ["paper", "paper-calibrated"] {
-        let mut c = Config::preset(preset).unwrap();
+        let mut c = Config::preset(preset).unwrap().into_inner();
         c.sim.duration = 2.0;
         let model = dir.path().join("arm.xml");
         let csv = dir.path().join("run.csv");
         std::fs::write(&model, tacit_reach::config::mjcf::export(&c).unwrap()).unwrap();
-        tacit_reach::experiment::run(&c, ControllerKind::Tacit, EngineKind::Rigid, Some(&csv))
-            .unwrap();
+        common::run_to(&c, ControllerKind::Tacit, EngineKind::Rigid, Some(&csv)).unwrap();
         let script =
             std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/mujoco_replay.py");
         let out = std::process::Command::new(&python)

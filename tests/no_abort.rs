@@ -13,6 +13,8 @@
 //! The last section holds the regression tests of the aborts these properties
 //! found (each was a SIGABRT in ODE 0.16.2 before the wrapper checked for it).
 
+mod common;
+
 use proptest::collection::vec;
 use proptest::prelude::*;
 use proptest::test_runner::FileFailurePersistence;
@@ -772,11 +774,11 @@ proptest! {
     #[test]
     fn config_overrides_never_abort(overrides in vec(override_text(), 0..6)) {
         trace(&overrides);
-        let Ok(mut config) = Config::load(None, &overrides) else { return Ok(()); };
+        let Ok(mut config) = Config::load(None, &overrides).map(|c| c.into_inner()) else { return Ok(()); };
         let steps = config.timing().steps().min(50) as f64;
         config.sim.duration = config.sim.control_period * steps.max(1.0);
         for kind in [ControllerKind::Pd, ControllerKind::Tacit] {
-            let _ = tacit_reach::experiment::run(&config, kind, EngineKind::Ode, None);
+            let _ = common::run_to(&config, kind, EngineKind::Ode, None);
         }
     }
 }

@@ -6,11 +6,11 @@ use nalgebra::DMatrix;
 use proptest::prelude::*;
 
 use ode::World;
-use tacit_reach::analysis::xval::{self, Tolerances};
 use tacit_reach::config::Config;
 use tacit_reach::sim::control::ControllerKind;
 use tacit_reach::sim::engine::{Engine, Integrator, OdeArm, PlanarChain, RigidArm};
 use tacit_reach::sim::model::{Arm, ArmConfig, Segment};
+use tacit_reach::study::xval::{self, Tolerances};
 
 const G: f64 = 9.81;
 const GRAVITY: [f64; 2] = [0.0, -G];
@@ -314,7 +314,7 @@ fn semi_implicit_euler_energy_stays_bounded() {
 }
 
 fn xval_paper(controller: ControllerKind) {
-    let config = Config::paper();
+    let config = Config::preset("paper").unwrap();
     assert_eq!(config.sim.integrator, Integrator::Sie);
     let c = xval::compare(&config, controller).unwrap();
     eprint!("{}", c.format(&Tolerances::default()));

@@ -19,12 +19,17 @@ fuzz_target!(|data: &[u8]| {
     let mut parts = text.split('\0');
     let toml = parts.next().unwrap_or("");
     let overrides: Vec<String> = parts.map(str::to_string).collect();
-    let Ok(mut config) = Config::from_toml_str(toml, &overrides) else {
+    let Ok(config) = Config::from_toml_str(toml, &overrides) else {
         return;
     };
+    let mut config = config.into_inner();
     // A valid configuration must run to a result or an error, never abort.
     config.sim.substeps = config.sim.substeps.min(MAX_STEPS);
     let control_steps = (MAX_STEPS / config.sim.substeps).max(1);
     config.sim.duration = config.sim.control_period * f64::from(control_steps);
-    let _ = tacit_reach::experiment::run(&config, ControllerKind::Tacit, EngineKind::Ode, None);
+    let Ok(config) = config.validated() else {
+        return;
+    };
+    let run = config.for_run(ControllerKind::Tacit, EngineKind::Ode);
+    let _ = tacit_reach::run(&run, tacit_reach::RunOptions::new());
 });

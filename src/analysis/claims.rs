@@ -488,7 +488,7 @@ fn c7(pd: &RunMeasures, tacit: &RunMeasures) -> Claim {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::io::Series;
+    use crate::sim::series::Series;
     use approx::assert_abs_diff_eq;
     use std::f64::consts::PI;
 

@@ -26,11 +26,12 @@
 
 use serde::Serialize;
 
+use super::stats::{pearson, rms};
 use super::torques::Decomposition;
 use super::Verdict;
 use crate::config::Config;
-use crate::io::Series;
 use crate::sim::metrics::windows;
+use crate::sim::series::Series;
 
 /// How much more tacit's cancellation must be than PD's for C8 (a
 /// correlation difference).
@@ -59,28 +60,6 @@ pub struct CycleCompensation {
     pub joints: [JointCompensation; 2],
     /// Largest distance from the target's line over the excursion.
     pub path_curvature: f64,
-}
-
-fn pearson(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len() as f64;
-    let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);
-    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
-    for (x, y) in a.iter().zip(b) {
-        let (dx, dy) = (x - ma, y - mb);
-        sab += dx * dy;
-        saa += dx * dx;
-        sbb += dy * dy;
-    }
-    sab / (saa * sbb).sqrt()
-}
-
-fn rms(v: impl Iterator<Item = f64>) -> f64 {
-    let (mut s, mut n) = (0.0, 0usize);
-    for x in v {
-        s += x * x;
-        n += 1;
-    }
-    (s / n.max(1) as f64).sqrt()
 }
 
 /// The compensation per complete cycle of `d`, decomposed from `s`, a run
@@ -185,16 +164,6 @@ mod tests {
 
     fn cycle(c_sh: f64, c_el: f64) -> [f64; 2] {
         [c_sh, c_el]
-    }
-
-    #[test]
-    fn pearson_and_rms_on_known_values() {
-        let a = [1.0, 2.0, 3.0, 4.0];
-        approx::assert_relative_eq!(pearson(&a, &a), 1.0, epsilon = 1e-12);
-        let b: Vec<f64> = a.iter().map(|v| -2.0 * v + 1.0).collect();
-        approx::assert_relative_eq!(pearson(&a, &b), -1.0, epsilon = 1e-12);
-        assert!(pearson(&a, &[1.0; 4]).is_nan());
-        approx::assert_relative_eq!(rms([3.0, -3.0].into_iter()), 3.0);
     }
 
     #[test]

@@ -144,63 +144,6 @@ pub fn margins(pd: &RunMeasures, tacit: &RunMeasures) -> Margins {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::claims::{evaluate, Verdict};
-    use crate::config::Config;
-    use crate::experiment::run_observed;
-    use crate::io::Series;
-    use crate::sim::control::ControllerKind;
-    use crate::sim::engine::EngineKind;
-
-    fn measures(config: &Config, kind: ControllerKind) -> RunMeasures {
-        let mut s = Series::with_capacity(3, config.timing().steps());
-        run_observed(config, kind, EngineKind::Rigid, &mut s).unwrap();
-        RunMeasures::new(&s, config.window_steps(), config.sample_period())
-    }
-
-    #[test]
-    fn a_margin_is_non_negative_exactly_when_the_claim_is_replicated() {
-        // Gains from across the space, so that verdicts of every kind occur.
-        let mut seen = [[false; 2]; 7];
-        for (k, a, b, c) in [
-            (100.0, 0.5, 1.0, 1.0),
-            (13.0, 0.059, 0.0153, 0.0424),
-            (19.7, 0.012, 0.0102, 0.076),
-            (300.0, 2.0, 0.5, 3.0),
-            (40.0, 0.2, 0.05, 0.3),
-        ] {
-            let mut config = Config::paper();
-            config.sim.duration = 12.0;
-            config.controller.k = k;
-            config.controller.a = vec![a; 3];
-            config.controller.b = vec![b; 3];
-            config.controller.c = vec![c; 3];
-            let pd = measures(&config, ControllerKind::Pd);
-            let tacit = measures(&config, ControllerKind::Tacit);
-            let m = margins(&pd, &tacit);
-            for (i, claim) in evaluate(&pd, &tacit).iter().enumerate() {
-                let replicated = claim.verdict == Verdict::Replicated;
-                let margin = m.0[i].expect("12-s runs measure every claim");
-                assert_eq!(
-                    margin >= 0.0,
-                    replicated,
-                    "{} at k = {k}: margin {margin}, verdict {} ({})",
-                    claim.id,
-                    claim.verdict,
-                    claim.reason
-                );
-                seen[i][usize::from(replicated)] = true;
-            }
-            assert_eq!(
-                m.replicated(),
-                m.0.iter().filter(|x| x.unwrap() >= 0.0).count()
-            );
-        }
-        // Not vacuous: some claims were seen both ways.
-        assert!(
-            seen.iter().filter(|s| s[0] && s[1]).count() >= 2,
-            "{seen:?}"
-        );
-    }
 
     #[test]
     fn the_penalty_counts_only_what_fails() {

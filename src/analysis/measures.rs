@@ -7,8 +7,8 @@
 
 use serde::Serialize;
 
-use crate::io::Series;
 use crate::sim::metrics::{peak_to_peak, windows, MetricsRecorder};
+use crate::sim::series::Series;
 
 /// The principal variances (larger, smaller) of the 2-D point cloud
 /// (`a[k]`, `b[k]`): the eigenvalues of its covariance matrix, in the squared

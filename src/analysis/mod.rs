@@ -1,17 +1,17 @@
-//! What the runs show: the claim measures of a recorded run ([`measures`]),
-//! the claims C1-C7 judged from them by written rules ([`claims`]), the
-//! torque decomposition ([`torques`]) and claim C8 on it ([`compensation`]), and the
-//! cross-validation of the rigid engine against ODE ([`xval`]).
+//! What a recorded run shows, as pure functions of its data (this module
+//! runs no simulation: the [`crate::study`] layer does): the claim measures
+//! ([`measures`]), the claims C1-C7 judged from them by written rules
+//! ([`claims`]) and their margins ([`margins`]), the motion's readings
+//! ([`motion`]), the torque decomposition ([`torques`]) and claim C8 on it
+//! ([`compensation`]), and the statistics they share ([`stats`]).
 
-pub mod assess;
 pub mod claims;
 pub mod compensation;
-pub mod evaluation;
 pub mod margins;
 pub mod measures;
 pub mod motion;
+pub mod stats;
 pub mod torques;
-pub mod xval;
 
 pub use claims::{evaluate, Claim, Verdict};
 pub use measures::RunMeasures;

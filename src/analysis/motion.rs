@@ -6,10 +6,11 @@
 
 use serde::Serialize;
 
+use super::stats;
 use crate::config::Config;
-use crate::io::Series;
 use crate::sim::kinematics::Kinematics;
 use crate::sim::metrics::{windows, Extent};
+use crate::sim::series::Series;
 
 /// One joint's smallest and largest angle over a run (degrees).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -53,7 +54,7 @@ pub fn shoulder_torque(s: &Series, window_steps: usize) -> Option<ShoulderTorque
     let r = windows(s.len(), window_steps).pop()?;
     let tau = &s.tau.first()?[r];
     let e = Extent::of(tau);
-    let rms = (tau.iter().map(|t| t * t).sum::<f64>() / tau.len() as f64).sqrt();
+    let rms = stats::rms(tau.iter().copied());
     Some(ShoulderTorque {
         p2p_nm: e.span(),
         rms_nm: rms,
@@ -115,44 +116,6 @@ pub fn feedback_share(s: &Series, config: &Config, window_steps: usize) -> Vec<f
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::experiment::run_observed;
-    use crate::sim::control::ControllerKind;
-    use crate::sim::engine::EngineKind;
-
-    fn recorded(kind: ControllerKind, config: &Config) -> Series {
-        let mut s = Series::with_capacity(3, config.timing().steps());
-        run_observed(config, kind, EngineKind::Rigid, &mut s).unwrap();
-        s
-    }
-
-    #[test]
-    fn pd_is_all_feedback_and_tacit_learns_a_share() {
-        let mut config = Config::paper();
-        config.sim.duration = 8.0;
-        let steps = config.window_steps();
-        let pd = feedback_share(&recorded(ControllerKind::Pd, &config), &config, steps);
-        assert_eq!(pd.len(), 4);
-        // The rebuilt u is PD's torque to round-off: a share of 1.
-        for s in &pd {
-            assert!((s - 1.0).abs() < 1e-9, "{pd:?}");
-        }
-        let tacit = feedback_share(&recorded(ControllerKind::Tacit, &config), &config, steps);
-        assert_eq!(tacit.len(), 4);
-        assert!(tacit.iter().all(|s| *s > 0.0 && *s < 1.0), "{tacit:?}");
-        // The learned part grows: the share falls from the first cycle.
-        assert!(tacit[3] < tacit[0], "{tacit:?}");
-    }
-
-    #[test]
-    fn the_learned_part_is_the_integral_term() {
-        // With C = 0 tacit learning is PD: the share is 1 again.
-        let mut config = Config::paper();
-        config.sim.duration = 4.0;
-        config.controller.c = vec![0.0; 3];
-        let steps = config.window_steps();
-        let s = feedback_share(&recorded(ControllerKind::Tacit, &config), &config, steps);
-        assert!(s.iter().all(|v| (v - 1.0).abs() < 1e-9), "{s:?}");
-    }
 
     #[test]
     fn ranges_and_shoulder_readings() {

@@ -19,8 +19,8 @@ use nalgebra::DMatrix;
 use serde::Serialize;
 
 use crate::config::Config;
-use crate::io::Series;
 use crate::sim::engine::{EngineError, PlanarChain};
+use crate::sim::series::Series;
 use crate::sim::ParameterError;
 
 /// The four torques of every joint at every sample but the last (N m).
@@ -125,62 +125,4 @@ pub fn decompose(s: &Series, config: &Config) -> Result<Decomposition, Decomposi
         mus,
         residual_max_nm: residual,
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::experiment::run_observed;
-    use crate::sim::control::ControllerKind;
-    use crate::sim::engine::EngineKind;
-
-    fn recorded(engine: EngineKind) -> (Series, Config) {
-        let mut config = Config::paper();
-        config.sim.duration = 4.0;
-        let mut s = Series::with_capacity(3, config.timing().samples());
-        run_observed(&config, ControllerKind::Tacit, engine, &mut s).unwrap();
-        (s, config)
-    }
-
-    #[test]
-    fn the_identity_holds_to_round_off_on_the_rigid_engine() {
-        let (s, config) = recorded(EngineKind::Rigid);
-        let d = decompose(&s, &config).unwrap();
-        assert_eq!(d.t.len(), s.len() - 1);
-        let scale = d.mus[0].iter().fold(0.0f64, |a, v| a.max(v.abs()));
-        assert!(scale > 0.1, "{scale}");
-        assert!(
-            d.residual_max_nm < 1e-9 * scale.max(1.0),
-            "{}",
-            d.residual_max_nm
-        );
-        // The interaction torque is not negligible at the shoulder and elbow.
-        for i in 0..2 {
-            let peak = d.int[i].iter().fold(0.0f64, |a, v| a.max(v.abs()));
-            assert!(peak > 1e-3, "joint {i}: {peak}");
-        }
-    }
-
-    #[test]
-    fn on_ode_the_residual_is_the_integrators_difference() {
-        let (s, config) = recorded(EngineKind::Ode);
-        let d = decompose(&s, &config).unwrap();
-        // ODE's dWorldStep and the rigid engine's semi-implicit Euler agree
-        // to 1e-5 m; the identity holds to a small fraction of the torques
-        // (measured: 8.6e-4 N m of 2.1 N m over 4 s of the paper preset).
-        let scale = d.mus[0].iter().fold(0.0f64, |a, v| a.max(v.abs()));
-        assert!(
-            d.residual_max_nm < 2e-3 * scale,
-            "{} of {scale}",
-            d.residual_max_nm
-        );
-        assert!(d.residual_max_nm > 1e-9, "ODE is not the rigid engine");
-        let mut other = Config::paper();
-        other.arm.segments.pop();
-        other.arm.initial_angles_deg.pop();
-        assert!(matches!(
-            decompose(&s, &other),
-            Err(DecompositionError::Joints { series: 3, arm: 2 })
-        ));
-    }
 }

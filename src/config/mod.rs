@@ -2,7 +2,9 @@
 //! is the default; a file replaces any part of it, `--set key=value` overrides
 //! single keys ([`overrides`]), and unknown keys are rejected. Built-in
 //! starting points are the [`preset`]s. [`Config::validate`] checks every
-//! value before anything runs, naming the key and its allowed range.
+//! value before anything runs, naming the key and its allowed range; every
+//! loader returns a [`ValidConfig`], the type that says so, and what runs a
+//! configuration takes that type, so that the check runs once.
 
 mod error;
 pub mod intervention;
@@ -11,6 +13,7 @@ pub mod mjcf;
 pub mod overrides;
 pub mod plausibility;
 pub mod preset;
+mod valid;
 
 use std::path::Path;
 
@@ -21,6 +24,7 @@ pub use intervention::{LesionConfig, LoadConfig};
 pub use overrides::{apply_override, key_slot, merge, set_key};
 pub use plausibility::PlausibilityConfig;
 pub use preset::{preset_tree, PRESETS};
+pub use valid::ValidConfig;
 
 use crate::paper;
 use crate::sim::control::{ControllerKind, Gains, IntegralMode, TacitController};
@@ -192,7 +196,7 @@ impl Config {
     /// # Errors
     ///
     /// [`ConfigError::UnknownPreset`] for another name.
-    pub fn preset(name: &str) -> Result<Config, ConfigError> {
+    pub fn preset(name: &str) -> Result<ValidConfig, ConfigError> {
         Config::from_tree(preset_tree(name)?)
     }
 
@@ -203,7 +207,7 @@ impl Config {
     /// # Errors
     ///
     /// As [`Config::load_preset`].
-    pub fn load(file: Option<&Path>, overrides: &[String]) -> Result<Config, ConfigError> {
+    pub fn load(file: Option<&Path>, overrides: &[String]) -> Result<ValidConfig, ConfigError> {
         Config::load_preset("paper", file, overrides)
     }
 
@@ -218,7 +222,7 @@ impl Config {
         preset: &str,
         file: Option<&Path>,
         overrides: &[String],
-    ) -> Result<Config, ConfigError> {
+    ) -> Result<ValidConfig, ConfigError> {
         Config::load_adjusted(preset, &[], file, overrides, |_| {})
     }
 
@@ -240,7 +244,7 @@ impl Config {
         file: Option<&Path>,
         overrides: &[String],
         adjust: impl FnOnce(&mut Config),
-    ) -> Result<Config, ConfigError> {
+    ) -> Result<ValidConfig, ConfigError> {
         let mut tree = preset_tree(preset)?;
         for layer in layers {
             merge(&mut tree, layer.clone());
@@ -257,8 +261,7 @@ impl Config {
         }
         let mut config = Config::from_tree_unvalidated(tree)?;
         adjust(&mut config);
-        config.validate()?;
-        Ok(config)
+        Ok(config.validated()?)
     }
 
     /// The configuration a complete TOML tree describes, not yet validated.
@@ -276,10 +279,8 @@ impl Config {
     ///
     /// [`ConfigError::Schema`] for a key or a type the configuration does not
     /// have, [`ConfigError::Invalid`] for a value out of range.
-    pub fn from_tree(tree: toml::Value) -> Result<Config, ConfigError> {
-        let config = Config::from_tree_unvalidated(tree)?;
-        config.validate()?;
-        Ok(config)
+    pub fn from_tree(tree: toml::Value) -> Result<ValidConfig, ConfigError> {
+        Ok(Config::from_tree_unvalidated(tree)?.validated()?)
     }
 
     /// Like [`Config::load`] with a file whose text is `text` (TOML): the
@@ -290,7 +291,7 @@ impl Config {
     /// # Errors
     ///
     /// As [`Config::load_preset`].
-    pub fn from_toml_str(text: &str, overrides: &[String]) -> Result<Config, ConfigError> {
+    pub fn from_toml_str(text: &str, overrides: &[String]) -> Result<ValidConfig, ConfigError> {
         let mut tree = preset_tree("paper")?;
         merge(&mut tree, overrides::parse_toml(text, None)?);
         for o in overrides {

@@ -1,6 +1,7 @@
-//! One experiment run end to end: a configuration, a controller and an engine
-//! in, the per-cycle metrics (and optionally the time series) out
-//! ([`run`], [`run_observed`]); Table I from a PD run and a tacit run
+//! One experiment run end to end: a validated configuration in (its
+//! controller on its engine), the per-cycle metrics out, and optionally the
+//! time series or every sample to an observer ([`run`] with [`RunOptions`]);
+//! Table I from a PD run and a tacit run
 //! ([`table1()`]); and their text for the terminal ([`text`]).
 
 pub mod table1;
@@ -14,8 +15,8 @@ use thiserror::Error;
 pub use table1::{table1, write_table1, TableRow};
 
 use crate::config::intervention::step_of;
-use crate::config::Config;
-use crate::io::{OutputError, PendingFile, SeriesWriter};
+use crate::config::{Config, ValidConfig};
+use crate::io::{OutputError, SeriesWriter};
 use crate::sim::control::{ControllerKind, Lesion, TacitController};
 use crate::sim::driver::{self, DriverError, Intervention, Observer};
 use crate::sim::engine::{Engine, EngineError, EngineKind, OdeArm, RigidArm, Stepper};
@@ -52,7 +53,7 @@ pub struct RunResult {
     /// Every complete cycle's metrics.
     pub cycles: Vec<CycleMetrics>,
     /// Set when the run stopped early at a cycle that crossed its limits
-    /// ([`run_limited`]); its cycles end with that one.
+    /// ([`RunOptions::limits`]); its cycles end with that one.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub abandoned: Option<Abandoned>,
 }
@@ -64,112 +65,100 @@ impl RunResult {
     }
 }
 
-/// Runs `config` with `controller` on `engine`, streaming the time series to
-/// `csv` when given. A divergence is an error naming the step and time.
-/// The rigid engine integrates with `config.sim.integrator`.
+/// What a run does besides measuring its cycles: stop early at limits, hand
+/// every sample to an observer, write the time series. The default does none
+/// of these.
 ///
-/// # Errors
-///
-/// A [`RunError`]: an invalid configuration, an engine that cannot be built,
-/// a simulation that stopped, or a series that could not be written (the
-/// file then does not appear).
-pub fn run(
-    config: &Config,
-    controller: ControllerKind,
-    engine: EngineKind,
-    csv: Option<&Path>,
-) -> Result<RunResult, RunError> {
-    run_limited(config, controller, engine, csv, None)
+/// ```no_run
+/// # use tacit_reach::experiment::{self, RunOptions};
+/// # use tacit_reach::sim::series::Series;
+/// # let config = tacit_reach::config::Config::preset("paper")?;
+/// let mut series = Series::with_capacity(3, 60_000);
+/// let r = experiment::run(&config, RunOptions::new().observe(&mut series))?;
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Default)]
+pub struct RunOptions<'a> {
+    limits: Option<CycleLimits>,
+    observer: Option<&'a mut dyn Observer>,
+    series: Option<&'a Path>,
 }
 
-/// [`run`], abandoned at the end of the first cycle that crosses `limits`
-/// (a search's candidate that is not worth finishing): the result then has
-/// `abandoned` set and the cycles up to that one, and no series is written.
+impl<'a> RunOptions<'a> {
+    /// No limits, no observer, no series file.
+    pub fn new() -> RunOptions<'a> {
+        RunOptions::default()
+    }
+
+    /// Abandons the run at the end of the first cycle that crosses `limits`
+    /// (a search's candidate that is not worth finishing): the result then
+    /// has `abandoned` set and the cycles up to that one, and no series file
+    /// is written. `None` sets no limits.
+    pub fn limits(mut self, limits: Option<CycleLimits>) -> RunOptions<'a> {
+        self.limits = limits;
+        self
+    }
+
+    /// Hands every sample to `observer` as well as to the metrics (a
+    /// [`crate::sim::series::Series`] records them in memory, a
+    /// [`crate::io::SeriesWriter`] streams them to a file left for the
+    /// caller to finish).
+    pub fn observe(mut self, observer: &'a mut dyn Observer) -> RunOptions<'a> {
+        self.observer = Some(observer);
+        self
+    }
+
+    /// Writes the time series to `csv` (atomically: the file appears only
+    /// when the run completes); `None` writes none.
+    pub fn write_series(mut self, csv: Option<&'a Path>) -> RunOptions<'a> {
+        self.series = csv;
+        self
+    }
+}
+
+/// Runs `config`: its controller (`controller.kind`) on its engine
+/// (`sim.engine`; the rigid engine integrates with `sim.integrator`), with
+/// `options`. A divergence is an error naming the step and time. The one way
+/// to run an experiment: choose the controller and the engine with
+/// [`ValidConfig::for_run`].
 ///
 /// # Errors
 ///
-/// As [`run`]; an abandoned run is not an error.
-pub fn run_limited(
-    config: &Config,
-    controller: ControllerKind,
-    engine: EngineKind,
-    csv: Option<&Path>,
-    limits: Option<CycleLimits>,
-) -> Result<RunResult, RunError> {
-    config.validate()?;
-    let joints = config.arm.segments.len();
-    let mut series = csv.map(|p| SeriesWriter::create(p, joints)).transpose()?;
-    let result = match series.as_mut() {
-        Some(s) => observed(config, controller, engine, s, limits)?,
-        None => observed(config, controller, engine, &mut (), limits)?,
+/// A [`RunError`]: an engine that cannot be built, a simulation that
+/// stopped, or a series that could not be written (the file then does not
+/// appear). An abandoned run is not an error.
+pub fn run(config: &ValidConfig, options: RunOptions<'_>) -> Result<RunResult, RunError> {
+    let RunOptions {
+        limits,
+        observer,
+        series,
+    } = options;
+    let mut none = ();
+    let observer: &mut dyn Observer = match observer {
+        Some(o) => o,
+        None => &mut none,
     };
-    if let (Some(s), None) = (series, &result.abandoned) {
-        s.finish()?;
+    let joints = config.arm.segments.len();
+    let mut writer = series
+        .map(|p| SeriesWriter::create(p, joints))
+        .transpose()?;
+    let result = match writer.as_mut() {
+        Some(w) => observed(config, &mut (w, observer), limits)?,
+        None => observed(config, observer, limits)?,
+    };
+    if let (Some(w), None) = (writer, &result.abandoned) {
+        w.finish()?;
     }
     Ok(result)
 }
 
-/// [`run`] with the time series written to `csv` but left under its
-/// temporary name: the returned [`PendingFile`] renames it into place on
-/// commit and removes it if dropped, so that a set of runs can appear
-/// together or not at all.
-///
-/// # Errors
-///
-/// As [`run`].
-pub fn run_pending(
-    config: &Config,
-    controller: ControllerKind,
-    engine: EngineKind,
-    csv: &Path,
-) -> Result<(RunResult, PendingFile), RunError> {
-    config.validate()?;
-    let mut series = SeriesWriter::create(csv, config.arm.segments.len())?;
-    let result = observed(config, controller, engine, &mut series, None)?;
-    Ok((result, series.finish_pending()?))
-}
-
-/// Runs `config` with `controller` on `engine`, handing every sample to
-/// `observer` as well as to the metrics. The rigid engine integrates with
-/// `config.sim.integrator`.
-///
-/// # Errors
-///
-/// As [`run`].
-pub fn run_observed<O: Observer + ?Sized>(
-    config: &Config,
-    controller: ControllerKind,
-    engine: EngineKind,
-    observer: &mut O,
-) -> Result<RunResult, RunError> {
-    run_observed_limited(config, controller, engine, observer, None)
-}
-
-/// [`run_observed`], abandoned at the end of the first cycle that crosses
-/// `limits` (as [`run_limited`]).
-///
-/// # Errors
-///
-/// As [`run`]; an abandoned run is not an error.
-pub fn run_observed_limited<O: Observer + ?Sized>(
-    config: &Config,
-    controller: ControllerKind,
-    engine: EngineKind,
-    observer: &mut O,
-    limits: Option<CycleLimits>,
-) -> Result<RunResult, RunError> {
-    config.validate()?;
-    observed(config, controller, engine, observer, limits)
-}
-
-/// [`run_observed`] on a validated configuration, with optional limits.
+/// [`run`] with every sample handed to `observer`, with optional limits.
 fn observed<O: Observer + ?Sized>(
-    config: &Config,
-    controller: ControllerKind,
-    engine: EngineKind,
+    config: &ValidConfig,
     observer: &mut O,
     limits: Option<CycleLimits>,
 ) -> Result<RunResult, RunError> {
+    let (controller, engine) = (config.controller.kind, config.sim.engine);
     let arm = config.arm()?;
     let kin = Kinematics::new(arm.lengths());
     let timing = config.timing();

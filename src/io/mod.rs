@@ -2,8 +2,9 @@
 //! files, through exclusive temporaries ([`atomic`]); what is removed when a
 //! command is interrupted ([`cleanup`]); folders of results swapped in
 //! whole ([`staging`]), or, in a folder other files share, renamed in only
-//! once all are complete ([`fileset`]); and the one time-series type,
-//! written and read in one module ([`series`]).
+//! once all are complete ([`fileset`]); and the time series
+//! ([`crate::sim::series::Series`]) written to and read from its CSV
+//! ([`series`]).
 
 pub mod atomic;
 pub mod cleanup;
@@ -16,5 +17,5 @@ pub use atomic::{
     OutputError, PendingFile,
 };
 pub use fileset::FileSet;
-pub use series::{Series, SeriesError, SeriesWriter};
+pub use series::{SeriesError, SeriesWriter};
 pub use staging::StagedFolder;

@@ -1,13 +1,14 @@
-//! A run's time series, one row per control step: the one time-series type
-//! of the project ([`Series`], by column), recorded in memory or streamed to
-//! a CSV file while a run goes (both are [`Observer`]s of the driver), and
-//! read back from that CSV. The header is [`CSV_HEADER`] for the paper's 3
+//! A run's time series as a CSV file, one row per sample: streamed to the
+//! file while a run goes ([`SeriesWriter`], an [`Observer`] of the driver),
+//! and read back into a [`Series`] (the in-memory type of
+//! [`crate::sim::series`]). The header is [`CSV_HEADER`] for the paper's 3
 //! joints, [`csv_header`] for `n`; numbers are printed in the shortest form
 //! that reads back to the same double. Every malformed input is an error
 //! naming the line and column.
 //!
 //! ```
-//! use tacit_reach::io::series::{csv_header, Series};
+//! use tacit_reach::io::series::csv_header;
+//! use tacit_reach::sim::series::Series;
 //!
 //! let text = format!("{}\n0,0.37,-0.31,0.3,-0.3,0,1.5708,0,0,0,0,0.1,0.2,0.3\n", csv_header(3));
 //! let s = Series::parse(text.as_bytes(), "run.csv")?;
@@ -21,6 +22,7 @@ use std::path::Path;
 
 use super::atomic::{AtomicFile, OutputError, PendingFile};
 use crate::sim::driver::{Observer, ObserverError, Sample};
+use crate::sim::series::Series;
 
 /// The time-series CSV header for the paper's 3 joints (a contract: see README).
 pub const CSV_HEADER: &str =
@@ -134,121 +136,9 @@ pub enum SeriesError {
     },
 }
 
-/// A run's time series, by column. All vectors have [`Series::len`] entries;
-/// `theta[i]`, `omega[i]` and `tau[i]` are joint `i + 1` (shoulder, elbow,
-/// wrist for the paper's arm).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Series {
-    /// Time (s), strictly increasing.
-    pub t: Vec<f64>,
-    /// Fingertip x (m).
-    pub x: Vec<f64>,
-    /// Fingertip y (m).
-    pub y: Vec<f64>,
-    /// Target x (m).
-    pub target_x: Vec<f64>,
-    /// Target y (m).
-    pub target_y: Vec<f64>,
-    /// Joint angles (rad), per joint.
-    pub theta: Vec<Vec<f64>>,
-    /// Joint angular velocities (rad/s), per joint.
-    pub omega: Vec<Vec<f64>>,
-    /// Joint torques (N m), per joint.
-    pub tau: Vec<Vec<f64>>,
-}
-
+/// Reading a [`Series`] back from its CSV (the type itself is
+/// [`crate::sim::series`]'s: in memory, it needs no file).
 impl Series {
-    /// An empty series of `joints` joints with room for `steps` rows.
-    pub fn with_capacity(joints: usize, steps: usize) -> Series {
-        let col = || Vec::with_capacity(steps);
-        Series {
-            t: col(),
-            x: col(),
-            y: col(),
-            target_x: col(),
-            target_y: col(),
-            theta: (0..joints).map(|_| col()).collect(),
-            omega: (0..joints).map(|_| col()).collect(),
-            tau: (0..joints).map(|_| col()).collect(),
-        }
-    }
-
-    /// Appends one sample as a row.
-    ///
-    /// # Panics
-    ///
-    /// If the sample has another number of joints than the series.
-    pub fn push(&mut self, s: &Sample<'_>) {
-        assert_eq!(s.theta.len(), self.joints(), "a sample of another arm");
-        self.t.push(s.t);
-        self.x.push(s.fingertip[0]);
-        self.y.push(s.fingertip[1]);
-        self.target_x.push(s.target[0]);
-        self.target_y.push(s.target[1]);
-        for i in 0..self.joints() {
-            self.theta[i].push(s.theta[i]);
-            self.omega[i].push(s.omega[i]);
-            self.tau[i].push(s.tau[i]);
-        }
-    }
-
-    /// Hands rows `rows` to `observer` as the samples they were recorded
-    /// from, in order: how a recorded series is measured by the same code
-    /// that measures a running simulation.
-    ///
-    /// # Errors
-    ///
-    /// The observer's first error.
-    pub fn replay<O: Observer + ?Sized>(
-        &self,
-        rows: std::ops::Range<usize>,
-        observer: &mut O,
-    ) -> Result<(), ObserverError> {
-        let n = self.joints();
-        let (mut theta, mut omega, mut tau) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        for k in rows {
-            for i in 0..n {
-                theta[i] = self.theta[i][k];
-                omega[i] = self.omega[i][k];
-                tau[i] = self.tau[i][k];
-            }
-            observer.observe(&Sample {
-                step: k,
-                t: self.t[k],
-                fingertip: [self.x[k], self.y[k]],
-                target: [self.target_x[k], self.target_y[k]],
-                theta: &theta,
-                omega: &omega,
-                tau: &tau,
-            })?;
-        }
-        Ok(())
-    }
-
-    /// Number of rows (control steps).
-    pub fn len(&self) -> usize {
-        self.t.len()
-    }
-
-    /// Whether there are no rows.
-    pub fn is_empty(&self) -> bool {
-        self.t.is_empty()
-    }
-
-    /// Number of joints.
-    pub fn joints(&self) -> usize {
-        self.theta.len()
-    }
-
-    /// The control period (s): the mean time step over the series (0 for a
-    /// single row).
-    pub fn dt(&self) -> f64 {
-        match (self.t.first(), self.t.last()) {
-            (Some(a), Some(b)) if self.len() > 1 => (b - a) / (self.len() - 1) as f64,
-            _ => 0.0,
-        }
-    }
-
     /// Reads a time-series CSV file.
     ///
     /// # Errors
@@ -429,14 +319,6 @@ pub fn excerpt(s: &str) -> String {
         out += &format!("... ({n} characters)");
     }
     out
-}
-
-/// Records every sample in memory, one row each.
-impl Observer for Series {
-    fn observe(&mut self, s: &Sample<'_>) -> Result<(), ObserverError> {
-        self.push(s);
-        Ok(())
-    }
 }
 
 /// Streams samples to a CSV file, one row per control step; the file appears

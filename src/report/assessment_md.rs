@@ -4,8 +4,8 @@
 use std::fmt::Write as _;
 
 use super::format::format_ratio;
-use crate::analysis::assess::{holds_under_move, rules, Assessment, Variant};
 use crate::analysis::claims::Verdict;
+use crate::study::assess::{holds_under_move, rules, Assessment, Variant};
 
 use super::format::{format_change as pct, format_percent as abs_pct};
 

@@ -5,10 +5,10 @@ use std::fmt::Write as _;
 
 use super::assessment_md::assessment_markdown;
 use super::claims_md;
-use crate::analysis::assess::Assessment;
 use crate::analysis::claims::{Claim, Verdict};
 use crate::config::Config;
 use crate::experiment::TableRow;
+use crate::study::assess::Assessment;
 
 fn cell(v: Option<f64>) -> String {
     v.map_or("-".to_string(), |x| format!("{x:.2}"))

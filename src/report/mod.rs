@@ -6,6 +6,8 @@
 
 pub mod assessment_md;
 pub mod claims_md;
+pub mod extended;
+pub mod fidelity;
 pub mod figures;
 pub mod format;
 pub mod markdown;
@@ -15,13 +17,14 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::analysis::assess::Assessment;
 use crate::analysis::claims::{self, Claim};
 use crate::analysis::measures::RunMeasures;
 use crate::config::Config;
 use crate::experiment::TableRow;
-use crate::io::{write_atomic, OutputError, Series, SeriesError};
+use crate::io::{write_atomic, OutputError, SeriesError};
 use crate::paper;
+use crate::sim::series::Series;
+use crate::study::assess::Assessment;
 use figures::{Colormap, EnergyCurve, FigureError, PlotRun};
 
 /// Why a report could not be made.
@@ -202,7 +205,9 @@ mod tests {
         let mut results = Vec::new();
         for kind in [ControllerKind::Pd, ControllerKind::Tacit] {
             let csv = dir.path().join(format!("{}.csv", kind.name()));
-            results.push(experiment::run(&config, kind, EngineKind::Ode, Some(&csv)).unwrap());
+            let run = config.for_run(kind, EngineKind::Ode);
+            let options = experiment::RunOptions::new().write_series(Some(&csv));
+            results.push(experiment::run(&run, options).unwrap());
         }
         let rows = experiment::table1(&config, &results[0], &results[1]);
         let rep = write_replication(dir.path(), "", &config, &rows, None).unwrap();

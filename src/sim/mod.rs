@@ -16,6 +16,7 @@
 //! - [`driver`]: the fixed-step loop that joins them, with observers of every
 //!   sample.
 //! - [`metrics`]: the per-cycle measures, taken while running.
+//! - [`series`]: the time series of a run, recorded in memory and replayed.
 //! - [`param`]: the error of a parameter out of range.
 //!
 //! A controller never knows which engine runs it: the [`driver`] hands it an
@@ -28,6 +29,7 @@ pub mod kinematics;
 pub mod metrics;
 pub mod model;
 pub mod param;
+pub mod series;
 pub mod target;
 
 pub use param::ParameterError;

@@ -91,3 +91,28 @@ pub fn reference_params<'a>(arm: &'a Arm, settings: &OdeSettings) -> ChainParams
         quick_step: settings.stepper == Stepper::Quick,
     }
 }
+
+/// `config`, checked here, run with `kind` on `engine` through the one entry
+/// point, every sample handed to `observer`: how a test that changes a
+/// configuration's fields runs it.
+pub fn run_observed(
+    config: &tacit_reach::Config,
+    kind: tacit_reach::ControllerKind,
+    engine: tacit_reach::EngineKind,
+    observer: &mut dyn tacit_reach::sim::driver::Observer,
+) -> Result<tacit_reach::RunResult, tacit_reach::RunError> {
+    let valid = config.clone().validated()?.for_run(kind, engine);
+    tacit_reach::run(&valid, tacit_reach::RunOptions::new().observe(observer))
+}
+
+/// `config`, checked here, run with `kind` on `engine`, its series written
+/// to `csv` when given.
+pub fn run_to(
+    config: &tacit_reach::Config,
+    kind: tacit_reach::ControllerKind,
+    engine: tacit_reach::EngineKind,
+    csv: Option<&Path>,
+) -> Result<tacit_reach::RunResult, tacit_reach::RunError> {
+    let valid = config.clone().validated()?.for_run(kind, engine);
+    tacit_reach::run(&valid, tacit_reach::RunOptions::new().write_series(csv))
+}

@@ -29,8 +29,6 @@
 //! depends only on the seed, the budget and the base configuration.
 
 pub mod objective;
-pub(crate) mod optimiser;
-pub mod space;
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -42,18 +40,17 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 pub use objective::{fit, measure, Cell, Fit, Measure, ObjectiveInputs, Reading};
-pub use space::{Space, STEPS};
 
 use crate::batch::rng::{round_sig, SplitMix64};
-use crate::batch::{check_reaches_table1, search_pool, SearchError};
-use crate::config::Config;
+use crate::batch::search::optimiser::nelder_mead;
+use crate::batch::search::space::{base_point, candidate_at, config_at, params, Space};
+use crate::batch::search::{check_reaches_table1, search_pool, SearchError};
+use crate::config::{Config, ValidConfig};
 use crate::io::{write_atomic, write_csv, OutputError};
 use crate::paper::{self, DISPLACEMENT_RATIO};
 use crate::sim::control::{ControllerKind, IntegralMode};
 use crate::sim::engine::EngineKind;
 use crate::sim::metrics::CycleLimits;
-use optimiser::nelder_mead;
-use space::{base_point, config_at, params};
 
 /// Why a calibration did not run: [`SearchError`].
 pub type CalibrateError = SearchError;
@@ -63,7 +60,7 @@ pub type CalibrateError = SearchError;
 pub struct Options {
     /// The configuration whose gains are searched (its duration must reach
     /// Table I's last time, 60 s).
-    pub base: Config,
+    pub base: ValidConfig,
     /// The engine of every run.
     pub engine: EngineKind,
     /// The number of simulated runs (each sim.duration long) to spend.
@@ -84,15 +81,6 @@ pub struct Options {
     /// the rigid engine).
     pub confirm: Option<EngineKind>,
 }
-
-/// The limits of a search's candidates unless told otherwise: a cycle of
-/// more than 1000 J (50 times the paper's cells; a candidate there cannot
-/// fit Table I), or a joint beyond a full turn from the hanging posture (an
-/// arm that spins): neither can be a reported point.
-pub const SEARCH_LIMITS: CycleLimits = CycleLimits {
-    max_energy_j: 1000.0,
-    max_angle_rad: std::f64::consts::TAU,
-};
 
 /// The outcome for one reading.
 #[derive(Debug, Clone, Serialize)]
@@ -172,7 +160,7 @@ impl Counter {
 /// # Errors
 ///
 /// [`SearchError::Invalid`] for a base configuration too short for Table
-/// I or invalid, or a budget below 6 runs (nothing runs);
+/// I, or a budget below 6 runs (nothing runs);
 /// [`SearchError::Pool`] when the workers cannot start. A run that fails
 /// scores infinity and is not an error.
 pub fn calibrate(opts: &Options) -> Result<Calibration, CalibrateError> {
@@ -183,10 +171,7 @@ pub fn calibrate(opts: &Options) -> Result<Calibration, CalibrateError> {
             opts.budget
         )));
     }
-    let mut base = opts.base.clone();
-    base.sim.engine = opts.engine;
-    base.validate()
-        .map_err(|e| SearchError::Invalid(format!("the base configuration: {e}")))?;
+    let base = opts.base.with_engine(opts.engine);
     let ps = params(opts.space, base.arm.segments.len());
     let pool = search_pool(opts.jobs)?;
     let counter = Mutex::new(Counter {
@@ -222,8 +207,8 @@ pub fn calibrate(opts: &Options) -> Result<Calibration, CalibrateError> {
             .par_iter()
             .with_max_len(1)
             .map(|x| {
-                let fb = config_at(&base, &ps, x, IntegralMode::Feedback);
-                let out = config_at(&base, &ps, x, IntegralMode::Output);
+                let fb = candidate_at(&base, &ps, x, IntegralMode::Feedback);
+                let out = candidate_at(&base, &ps, x, IntegralMode::Output);
                 let r = (
                     measure(&fb, ControllerKind::Pd, engine, limits),
                     measure(&fb, ControllerKind::Tacit, engine, limits),
@@ -260,7 +245,7 @@ pub fn calibrate(opts: &Options) -> Result<Calibration, CalibrateError> {
                     .expect("at least one point");
                 let mut best = (points[i0].clone(), f0.clone());
                 let mut objective = |x: &[f64]| -> f64 {
-                    let c = config_at(&base, &ps, x, reading.integral);
+                    let c = candidate_at(&base, &ps, x, reading.integral);
                     let pd = measure(&c, ControllerKind::Pd, engine, limits);
                     let tacit = measure(&c, ControllerKind::Tacit, engine, limits);
                     abandon(&[&pd, &tacit]);
@@ -298,8 +283,9 @@ pub fn calibrate(opts: &Options) -> Result<Calibration, CalibrateError> {
                     Some(other) => {
                         let mut c = config;
                         c.sim.engine = other;
-                        let pd = measure(&c, ControllerKind::Pd, other, None);
-                        let tacit = measure(&c, ControllerKind::Tacit, other, None);
+                        let valid = c.clone().validated();
+                        let pd = measure(&valid, ControllerKind::Pd, other, None);
+                        let tacit = measure(&valid, ControllerKind::Tacit, other, None);
                         let f = fit(reading.measure, &pd, &tacit);
                         (c, Some(f))
                     }

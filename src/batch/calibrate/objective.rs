@@ -4,8 +4,10 @@
 
 use serde::Serialize;
 
-use crate::config::Config;
-use crate::experiment;
+use crate::batch::search::CandidateConfig;
+
+use crate::analysis::stats::mean_square_of_residuals;
+use crate::experiment::{self, RunError, RunOptions};
 use crate::paper::{self, DISPLACEMENT_RATIO};
 use crate::sim::control::{ControllerKind, IntegralMode};
 use crate::sim::engine::EngineKind;
@@ -83,10 +85,11 @@ pub struct ObjectiveInputs {
 }
 
 /// Runs `config` with `kind` on `engine` and takes what the objective needs;
-/// a failed run keeps its error in `status`, and a run abandoned at `limits`
-/// (crossed by a cycle, [`CycleLimits`]) the reason: both score infinity.
+/// a candidate out of range or a failed run keeps its error in `status`,
+/// and a run abandoned at `limits` (crossed by a cycle, [`CycleLimits`]) the
+/// reason: all score infinity.
 pub fn measure(
-    config: &Config,
+    config: &CandidateConfig,
     kind: ControllerKind,
     engine: EngineKind,
     limits: Option<CycleLimits>,
@@ -98,7 +101,12 @@ pub fn measure(
         status,
         abandoned,
     };
-    match experiment::run_limited(config, kind, engine, None, limits) {
+    let config = match config {
+        Ok(c) => c,
+        Err(e) => return failed(RunError::from(e.clone()).to_string(), false),
+    };
+    let options = RunOptions::new().limits(limits);
+    match experiment::run(&config.for_run(kind, engine), options) {
         Ok(r) => {
             if let Some(a) = &r.abandoned {
                 return failed(a.to_string(), true);
@@ -187,11 +195,7 @@ pub fn fit(measure: Measure, pd: &ObjectiveInputs, tacit: &ObjectiveInputs) -> F
         .map(|c| c.residual)
         .chain([ratio_residual])
         .collect();
-    let loss = if residuals.iter().all(|r| r.is_some_and(f64::is_finite)) {
-        residuals.iter().map(|r| r.unwrap().powi(2)).sum::<f64>() / residuals.len() as f64
-    } else {
-        f64::INFINITY
-    };
+    let loss = mean_square_of_residuals(&residuals);
     Fit {
         cells,
         ratio,

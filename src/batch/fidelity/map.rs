@@ -6,7 +6,7 @@
 use serde::Serialize;
 
 use super::{Point, Reading, Scored};
-use crate::analysis::evaluation::EnergyReading;
+use crate::study::evaluation::EnergyReading;
 
 /// Table I "within" means every cell within this relative error.
 pub const TABLE_TOLERANCE: f64 = 0.05;

@@ -14,7 +14,7 @@
 //!    best random point.
 //! 4. **Shortlist and confirmation**: the best plausible point of each
 //!    regime and reading, the `shortlist` best of them assessed in full
-//!    ([`crate::analysis::assess`]) on the confirmation engine. The chosen
+//!    ([`crate::study::assess`]) on the confirmation engine. The chosen
 //!    point is the best confirmed one that is plausible, converged, agrees
 //!    between the engines and is robust; there may be none.
 //! 5. **Out of sample**, in the chosen (or else the best shortlisted)
@@ -30,18 +30,16 @@
 pub mod map;
 pub mod objective;
 mod search;
-mod write;
 
 use serde::Serialize;
 
 pub use objective::{Objective, Reading, Scored};
-pub use write::{chosen_assessment, write, WriteError};
 
-use super::calibrate::space::{config_at, params, Space};
-use super::{check_reaches_table1, search_pool, SearchError};
-use crate::analysis::assess::Assessment;
-use crate::config::Config;
+use super::search::space::{config_at, params, Space};
+use super::search::{check_reaches_table1, search_pool, SearchError};
+use crate::config::{Config, ValidConfig};
 use crate::sim::engine::EngineKind;
+use crate::study::assess::Assessment;
 
 /// The control periods (s) the study searches; MatODE's examples use 10-50
 /// ms, the paper's reading 1 ms.
@@ -75,7 +73,7 @@ pub type FidelityError = SearchError;
 pub struct Options {
     /// The configuration whose gains and readings are searched (60 s or
     /// more).
-    pub base: Config,
+    pub base: ValidConfig,
     /// The regimes searched ([`Regime::all`] for the study).
     pub regimes: Vec<Regime>,
     /// The engine of the search.
@@ -112,13 +110,15 @@ impl Options {
     /// # Panics
     ///
     /// If the built-in `table1-fit` preset does not load (a test checks it).
-    pub fn standard(base: Config) -> Options {
+    pub fn standard(base: ValidConfig) -> Options {
         Options {
             base,
             regimes: Regime::all(),
             seeds: vec![(
                 "table1-fit".into(),
-                Config::preset("table1-fit").expect("the built-in table1-fit preset loads"),
+                Config::preset("table1-fit")
+                    .expect("the built-in table1-fit preset loads")
+                    .into_inner(),
             )],
             engine: EngineKind::Rigid,
             confirm: EngineKind::Ode,
@@ -283,7 +283,7 @@ pub fn table_only_bests(study: &Study) -> Vec<(usize, usize, usize)> {
     let objective = Objective::table_only();
     bests(
         study,
-        |r| r.energy == crate::analysis::evaluation::EnergyReading::TwoPiIntegral,
+        |r| r.energy == crate::study::evaluation::EnergyReading::TwoPiIntegral,
         |_| true,
         |p| p.scored.value(&objective),
     )
@@ -354,14 +354,11 @@ pub fn point_config(base: &Config, study: &Study, p: &Point) -> Config {
 ///
 /// # Errors
 ///
-/// [`SearchError::Invalid`] for a base configuration that is invalid or
-/// shorter than Table I's 60 s, or no points; [`SearchError::Pool`] when
+/// [`SearchError::Invalid`] for a base configuration shorter than Table
+/// I's 60 s, or no points; [`SearchError::Pool`] when
 /// the workers cannot start. Runs that fail score infinity.
 pub fn study(opts: &Options) -> Result<Study, SearchError> {
     check_reaches_table1(&opts.base, "the study")?;
-    opts.base
-        .validate()
-        .map_err(|e| SearchError::Invalid(format!("the base configuration: {e}")))?;
     let joints = opts.base.arm.segments.len();
     for (name, seed) in &opts.seeds {
         let c = &seed.controller;

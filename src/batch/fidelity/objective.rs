@@ -13,10 +13,10 @@
 use serde::Serialize;
 
 use crate::analysis::claims::Verdict;
-use crate::analysis::evaluation::{EnergyReading, Evaluation};
 use crate::analysis::margins::Margins;
 use crate::paper::DISPLACEMENT_RATIO;
 use crate::sim::control::IntegralMode;
+use crate::study::evaluation::{EnergyReading, Evaluation};
 
 /// The weight of a claim's squared negative margin: a claim missed by its
 /// whole margin (-1) costs as much as a 10 % RMS error over Table I.
@@ -222,7 +222,7 @@ impl Scored {
 
     /// The RMS of Table I's 14 cell residuals.
     pub fn table_rms(&self) -> f64 {
-        crate::analysis::evaluation::rms(&self.residuals[..RATIO])
+        crate::analysis::stats::rms_of_residuals(&self.residuals[..RATIO])
     }
 
     /// Whether every Table I cell is within `tol` (relative).

@@ -12,17 +12,18 @@ use super::objective::{self, Objective, Reading, Scored};
 use super::{
     point_config, regime_config, Candidate, Fold, Options, Phase, Point, Study, INTERIOR_MARGIN_DEG,
 };
-use crate::analysis::assess::{assess, gain_moves, grid_variants};
-use crate::analysis::evaluation::{judge, record, EnergyReading};
-use crate::batch::calibrate::optimiser::nelder_mead;
-use crate::batch::calibrate::space::{base_point, config_at, params, Param, Space};
-use crate::batch::calibrate::SEARCH_LIMITS;
 use crate::batch::rng::{fnv1a64, SplitMix64};
-use crate::batch::SearchError;
+use crate::batch::search::optimiser::nelder_mead;
+use crate::batch::search::space::{base_point, candidate_at, params, Param, Space};
+use crate::batch::search::SearchError;
+use crate::batch::search::{CandidateConfig, SEARCH_LIMITS};
 use crate::config::Config;
+use crate::experiment::RunError;
 use crate::sim::control::{ControllerKind, IntegralMode};
 use crate::sim::engine::EngineKind;
 use crate::sim::metrics::CycleLimits;
+use crate::study::assess::{assess, gain_moves, grid_variants};
+use crate::study::evaluation::{judge, record, EnergyReading};
 
 struct Progress {
     runs: AtomicUsize,
@@ -58,18 +59,24 @@ fn evaluate_point(
     engine: EngineKind,
     limits: Option<CycleLimits>,
 ) -> Vec<(usize, Scored)> {
-    let fb = config_at(base, ps, x, IntegralMode::Feedback);
-    let pd = record(&fb, ControllerKind::Pd, engine, limits);
+    let run = |c: &CandidateConfig, kind| match c {
+        Ok(c) => record(c, kind, engine, limits),
+        Err(e) => Err(RunError::from(e.clone())),
+    };
+    let pd = run(
+        &candidate_at(base, ps, x, IntegralMode::Feedback),
+        ControllerKind::Pd,
+    );
     let mut out = Vec::new();
     for &mode in integrals {
-        let c = config_at(base, ps, x, mode);
-        let tacit = record(&c, ControllerKind::Tacit, engine, limits);
+        let c = candidate_at(base, ps, x, mode);
+        let tacit = run(&c, ControllerKind::Tacit);
         for (i, r) in Reading::ALL.iter().enumerate() {
             if r.integral != mode {
                 continue;
             }
-            let s = match (&pd, &tacit) {
-                (Ok(p), Ok(t)) => Scored::of(&judge(&c, p, t), r.energy),
+            let s = match (&pd, &tacit, &c) {
+                (Ok(p), Ok(t), Ok(c)) => Scored::of(&judge(c, p, t), r.energy),
                 _ => Scored::failed(),
             };
             out.push((i, s));
@@ -282,7 +289,12 @@ pub(super) fn run_study(opts: &Options) -> Result<Study, SearchError> {
                 c
             };
             let energy = config.metrics.energy;
-            let assessment = assess(&config, opts.confirm, energy).map_err(|e| e.to_string());
+            let assessment = config
+                .clone()
+                .validated()
+                .map_err(RunError::from)
+                .and_then(|c| assess(&c, opts.confirm, energy))
+                .map_err(|e| e.to_string());
             progress.add(
                 2 * (2 + grid_variants(&config).len() + gain_moves(&config).len()) + 4,
                 "confirmation",

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use super::spec::{adapt, axis_domain, parse_controllers, value_text, Domain, SweepSpec};
 use super::{in_context, SweepError};
 use crate::batch::rng::{fnv1a64, round_sig, SplitMix64};
-use crate::config::{self, Config};
+use crate::config::{self, Config, ValidConfig};
 use crate::sim::control::ControllerKind;
 use crate::sim::engine::EngineKind;
 use crate::sim::metrics::CycleLimits;
@@ -84,7 +84,7 @@ impl Recipe {
         point: usize,
         controller: Option<ControllerKind>,
         engine: Option<EngineKind>,
-    ) -> Result<Config, config::ConfigError> {
+    ) -> Result<ValidConfig, config::ConfigError> {
         let mut t = self.tree.clone();
         for (key, v) in self.keys.iter().zip(&self.points[point]) {
             let slot = config::key_slot(&mut t, key)?.clone();
@@ -97,11 +97,11 @@ impl Recipe {
                 toml::Value::String(c.name().into()),
             )?;
         }
-        let mut config = Config::from_tree(t)?;
-        if let Some(e) = engine {
-            config.sim.engine = e;
-        }
-        Ok(config)
+        let config = Config::from_tree(t)?;
+        Ok(match engine {
+            Some(e) => config.with_engine(e),
+            None => config,
+        })
     }
 }
 
@@ -369,7 +369,7 @@ impl Plan {
     /// [`SweepError::Records`] for a plan read back from a folder (which
     /// keeps no configurations), or when the configuration built is not the
     /// one planned (its id differs).
-    pub fn config(&self, run: &PlannedRun) -> Result<Config, SweepError> {
+    pub fn config(&self, run: &PlannedRun) -> Result<ValidConfig, SweepError> {
         let missing = || {
             SweepError::Records(format!(
                 "run {} has no configuration in this plan",
@@ -407,11 +407,11 @@ impl Plan {
         for r in &self.runs {
             let mut config = self.config(r)?;
             if let Some(e) = engine {
-                config.sim.engine = e;
+                config = config.with_engine(e);
             }
             let twin = confirm.filter(|&c| c != config.sim.engine);
             for e in std::iter::once(config.sim.engine).chain(twin) {
-                config.sim.engine = e;
+                let config = config.with_engine(e);
                 runs.push(PlannedRun {
                     index: runs.len(),
                     id: run_id(&config),

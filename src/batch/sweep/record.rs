@@ -11,8 +11,8 @@ use serde::{Deserialize, Serialize};
 use super::plan::{id_of, Plan, PlannedRun};
 use super::shard::Shard;
 use super::SweepError;
-use crate::config::Config;
-use crate::experiment;
+use crate::config::{Config, ValidConfig};
+use crate::experiment::{self, RunOptions};
 use crate::io::{AtomicFile, OutputError};
 use crate::sim::control::ControllerKind;
 use crate::sim::driver::DriverError;
@@ -120,7 +120,7 @@ pub fn read_record(out: &Path, id: &str) -> Option<RunRecord> {
 /// [`SweepError::Output`] when the run's series could not be written.
 pub(super) fn run_one(
     run: &PlannedRun,
-    config: &Config,
+    config: &ValidConfig,
     out: &Path,
     series: bool,
     limits: Option<CycleLimits>,
@@ -128,7 +128,11 @@ pub(super) fn run_one(
     let start = Instant::now();
     let csv = series.then(|| out.join("series").join(format!("{}.csv", run.id)));
     let result = std::panic::catch_unwind(AssertUnwindSafe(|| {
-        experiment::run_limited(config, run.controller, run.engine, csv.as_deref(), limits)
+        // The configuration is the run's: its controller and engine.
+        let options = RunOptions::new()
+            .limits(limits)
+            .write_series(csv.as_deref());
+        experiment::run(config, options)
     }));
     let (status, cycles) = match result {
         Ok(Ok(r)) => match &r.abandoned {

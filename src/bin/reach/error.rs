@@ -6,17 +6,17 @@
 
 use std::fmt;
 
-use tacit_reach::analysis::xval::XvalError;
+use tacit_reach::batch::search::SearchError;
 use tacit_reach::batch::sweep::SweepError;
-use tacit_reach::batch::SearchError;
 use tacit_reach::config::ConfigError;
 use tacit_reach::experiment::RunError;
 use tacit_reach::io::{OutputError, SeriesError};
-use tacit_reach::replication::extended::ExtendedError;
 use tacit_reach::replication::ReplicateError;
 use tacit_reach::report::figures::FigureError;
 use tacit_reach::report::{ReportError, WriteError};
 use tacit_reach::sim::ParameterError;
+use tacit_reach::study::extended::ExtendedError;
+use tacit_reach::study::xval::XvalError;
 
 /// A command's failure, with its class.
 pub enum CliError {
@@ -92,9 +92,9 @@ impl From<RunError> for CliError {
     fn from(e: RunError) -> CliError {
         match e {
             RunError::Invalid(_) => CliError::Input(e.into()),
-            RunError::Engine(_) | RunError::Simulation(_) | RunError::Output(_) => {
-                CliError::Failure(e.into())
-            }
+            // A series that cannot be created is bad input as any output.
+            RunError::Output(o) => CliError::from(o),
+            RunError::Engine(_) | RunError::Simulation(_) => CliError::Failure(e.into()),
         }
     }
 }

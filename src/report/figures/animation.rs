@@ -11,8 +11,9 @@ use plotters::prelude::*;
 
 use super::panel::{font, DESC_PX, LABEL_PX};
 use super::{init_font, FigureError};
-use crate::io::{AtomicFile, OutputError, Series};
+use crate::io::{AtomicFile, OutputError};
 use crate::sim::model::Arm;
+use crate::sim::series::Series;
 
 /// The largest number of frames one animation may have.
 pub const MAX_FRAMES: usize = 3000;

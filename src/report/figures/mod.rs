@@ -32,7 +32,8 @@ pub use energy::EnergyCurve;
 pub use font::{init_font, FONT_PATHS};
 pub use lines::{Line, LinePanel, LinesFigure};
 
-use crate::io::{write_atomic, OutputError, Series};
+use crate::io::{write_atomic, OutputError};
+use crate::sim::series::Series;
 use compatibility::CompatibilityFigure;
 use energy::EnergyFigure;
 use panel::{check_runs, Area};

@@ -10,7 +10,7 @@ use super::colormap::Colormap;
 use super::font::FONT;
 use super::{Detail, FigureError, PlotRun};
 use crate::analysis::measures::decimate;
-use crate::io::Series;
+use crate::sim::series::Series;
 
 /// A drawing area of any backend.
 pub(super) type Area<DB> = DrawingArea<DB, Shift>;

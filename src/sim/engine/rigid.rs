@@ -8,7 +8,7 @@
 //! Against ODE: semi-implicit Euler at 1 ms follows ODE's `dWorldStep` on the
 //! paper's 60-s runs to about 1e-5 m of endpoint; RK4 differs from both by
 //! about 4e-4 m, the first-order error of the two Euler-type steppers
-//! (`reach xval`, [`crate::analysis::xval`]). Semi-implicit Euler on (q, qd)
+//! (`reach xval`, [`crate::study::xval`]). Semi-implicit Euler on (q, qd)
 //! is not symplectic when M depends on q: without torque its energy error is
 //! first order in h and creeps over long runs (0.7 % at 10 s, 1.5 % at 20 s
 //! on a free triple-pendulum swing at 1 ms), where ODE's stayed within 0.3 %.

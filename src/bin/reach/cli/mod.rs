@@ -224,7 +224,7 @@ pub enum ReadingArg {
     TwoPiMeanPower,
 }
 
-impl From<ReadingArg> for tacit_reach::analysis::evaluation::EnergyReading {
+impl From<ReadingArg> for tacit_reach::study::evaluation::EnergyReading {
     fn from(r: ReadingArg) -> Self {
         match r {
             ReadingArg::TwoPiIntegral => Self::TwoPiIntegral,

@@ -1,7 +1,7 @@
 //! `reach animate`: a time series as an animated GIF.
 
-use tacit_reach::io::Series;
 use tacit_reach::report::figures::animation::{write_animation, AnimatedRun, AnimationSpec};
+use tacit_reach::sim::series::Series;
 
 use super::Session;
 use crate::cli::AnimateArgs;

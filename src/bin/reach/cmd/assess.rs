@@ -1,8 +1,8 @@
 //! `reach assess`: whether a configuration's result can be trusted.
 
-use tacit_reach::analysis::assess;
 use tacit_reach::io::{write_atomic, FileSet};
 use tacit_reach::report::assessment_md::assessment_markdown;
+use tacit_reach::study::assess;
 
 use super::Session;
 use crate::cli::AssessArgs;

@@ -2,7 +2,8 @@
 
 use std::time::Instant;
 
-use tacit_reach::batch::calibrate::{self, Options, Space, SEARCH_LIMITS};
+use tacit_reach::batch::calibrate::{self, Options};
+use tacit_reach::batch::search::{Space, SEARCH_LIMITS};
 
 use super::Session;
 use crate::cli::CalibrateArgs;

@@ -3,7 +3,8 @@
 
 use std::time::Instant;
 
-use tacit_reach::replication::extended::{self, write, ExtendedOptions};
+use tacit_reach::report::extended as write;
+use tacit_reach::study::extended::{self, ExtendedOptions};
 
 use super::Session;
 use crate::cli::ExtendedArgs;

@@ -4,6 +4,7 @@
 use std::time::Instant;
 
 use tacit_reach::batch::fidelity::{self, Options};
+use tacit_reach::report;
 
 use super::Session;
 use crate::cli::FidelityArgs;
@@ -30,7 +31,7 @@ pub fn main(args: FidelityArgs, session: &mut Session) -> Result<(), CliError> {
     // The folder's files are swapped in as one set (wholly old or new).
     let owned = fidelity::OUTPUT_NAMES.map(String::from).to_vec();
     let staged = tacit_reach::io::StagedFolder::create(&args.out, owned)?;
-    fidelity::write(staged.path(), &study, &base)?;
+    report::fidelity::write(staged.path(), &study, &base)?;
     staged.commit()?;
     let wall = start.elapsed().as_secs_f64();
     match study.chosen {

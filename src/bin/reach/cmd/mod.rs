@@ -18,7 +18,7 @@ pub mod xval;
 
 use std::path::{Path, PathBuf};
 
-use tacit_reach::config::Config;
+use tacit_reach::config::{Config, ValidConfig};
 use tacit_reach::io;
 
 use crate::cli::ConfigArgs;
@@ -63,8 +63,8 @@ impl Session {
 }
 
 /// The configuration of `args`, with `adjust` (the command's typed flags)
-/// applied before validation.
-pub fn load(args: &ConfigArgs, adjust: impl FnOnce(&mut Config)) -> Result<Config, CliError> {
+/// applied before validation: the command's one validation.
+pub fn load(args: &ConfigArgs, adjust: impl FnOnce(&mut Config)) -> Result<ValidConfig, CliError> {
     let layers = match &args.model {
         Some(path) => vec![model::read_matode(path)?.to_tree()],
         None => Vec::new(),

@@ -2,8 +2,9 @@
 
 use std::path::PathBuf;
 
-use tacit_reach::io::{FileSet, Series};
+use tacit_reach::io::FileSet;
 use tacit_reach::report;
+use tacit_reach::sim::series::Series;
 
 use super::Session;
 use crate::cli::PlotArgs;

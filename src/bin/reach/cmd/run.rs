@@ -3,8 +3,7 @@
 
 use std::io::IsTerminal;
 
-use tacit_reach::experiment::{self, text};
-use tacit_reach::io::SeriesWriter;
+use tacit_reach::experiment::{self, text, RunOptions};
 use tacit_reach::sim::driver::{Observer, ObserverError, Sample};
 
 use super::Session;
@@ -22,9 +21,14 @@ pub fn main(args: RunArgs, session: &mut Session) -> Result<(), CliError> {
         if let Some(i) = args.integrator {
             c.sim.integrator = i.into();
         }
+        if let Some(k) = args.controller {
+            c.controller.kind = k.into();
+        }
+        if let Some(e) = args.engine {
+            c.sim.engine = e.into();
+        }
     })?;
-    let controller = args.controller.map_or(config.controller.kind, Into::into);
-    let engine = args.engine.map_or(config.sim.engine, Into::into);
+    let (controller, engine) = (config.controller.kind, config.sim.engine);
     if let Some(out) = &args.out {
         session.check_output(out)?;
     }
@@ -37,20 +41,10 @@ pub fn main(args: RunArgs, session: &mut Session) -> Result<(), CliError> {
         session.prepare_dir(dir)?;
     }
     let mut alive = Alive::new(config.timing().samples(), config.sim.duration);
-    let r = match &args.out {
-        Some(path) => {
-            let mut series = SeriesWriter::create(path, config.arm.segments.len())?;
-            let r = experiment::run_observed(
-                &config,
-                controller,
-                engine,
-                &mut (&mut series, &mut alive),
-            )?;
-            series.finish()?;
-            r
-        }
-        None => experiment::run_observed(&config, controller, engine, &mut alive)?,
-    };
+    let options = RunOptions::new()
+        .observe(&mut alive)
+        .write_series(args.out.as_deref());
+    let r = experiment::run(&config, options)?;
     alive.done();
     println!(
         "{} on {}: {} s at {} s control period",

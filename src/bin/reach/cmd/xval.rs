@@ -1,8 +1,8 @@
 //! `reach xval`: ODE against the rigid engine, with tolerances.
 
-use tacit_reach::analysis::xval::{self, Tolerances};
 use tacit_reach::experiment::text;
 use tacit_reach::sim::engine::EngineKind;
+use tacit_reach::study::xval::{self, Tolerances};
 
 use crate::cli::XvalArgs;
 use crate::error::CliError;

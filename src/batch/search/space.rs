@@ -1,9 +1,11 @@
-//! The space the calibration searches: k, A, B and C (shared by the joints
-//! or per joint), optionally the inertia scale and the control period, each
-//! bounded in its logarithm.
+//! The space the searches explore: k, A, B and C (shared by the joints or
+//! per joint), optionally the inertia scale and the control period, each
+//! bounded in its logarithm; and the configuration at a point of it.
 
 use serde::Serialize;
 
+use super::CandidateConfig;
+use crate::analysis::stats::mean;
 use crate::batch::rng::round_sig;
 use crate::config::Config;
 use crate::sim::control::IntegralMode;
@@ -64,7 +66,6 @@ pub(crate) fn base_point(base: &Config, ps: &[Param]) -> Vec<f64> {
     ps.iter()
         .map(|p| {
             let c = &base.controller;
-            let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
             let joint = |v: &[f64], name: &str| -> f64 {
                 match name.split_once('[') {
                     Some((_, i)) => v[i.trim_end_matches(']').parse::<usize>().unwrap_or(0)],
@@ -113,6 +114,16 @@ pub(crate) fn config_at(base: &Config, ps: &[Param], x: &[f64], integral: Integr
         }
     }
     c
+}
+
+/// [`config_at`], validated: the candidate a search runs.
+pub(crate) fn candidate_at(
+    base: &Config,
+    ps: &[Param],
+    x: &[f64],
+    integral: IntegralMode,
+) -> CandidateConfig {
+    config_at(base, ps, x, integral).validated()
 }
 
 #[cfg(test)]

@@ -13,19 +13,18 @@
 
 use std::path::Path;
 
-pub mod extended;
-
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::analysis::{self, assess::Assessment, claims::Claim};
-use crate::config::Config;
+use crate::analysis::claims::Claim;
+use crate::config::{Config, ValidConfig};
 use crate::experiment::text::engine_label;
-use crate::experiment::{self, RunError, RunResult, TableRow};
-use crate::io::{write_atomic, OutputError, PendingFile, StagedFolder};
+use crate::experiment::{self, RunError, RunOptions, RunResult, TableRow};
+use crate::io::{write_atomic, OutputError, PendingFile, SeriesWriter, StagedFolder};
 use crate::report::{self, ReportError};
 use crate::sim::control::ControllerKind;
 use crate::sim::engine::EngineKind;
+use crate::study::{self, assess::Assessment};
 
 /// Why a replication did not complete.
 #[derive(Debug, Error)]
@@ -174,7 +173,7 @@ struct Summary<'a> {
 /// `summary{suffix}.json` per engine ([`suffix`]), then claims.json,
 /// claims.md, the figures and report.md from the first engine's series.
 /// With `assess`, the configuration is also assessed on the first engine
-/// ([`crate::analysis::assess`]) into its summary, assessment.md,
+/// ([`crate::study::assess`]) into its summary, assessment.md,
 /// assessment.json and report.md.
 ///
 /// # Errors
@@ -185,18 +184,13 @@ struct Summary<'a> {
 ///
 /// If `engines` is empty.
 pub fn replicate(
-    config: &Config,
+    config: &ValidConfig,
     engines: &[EngineKind],
     out: &Path,
     assess: bool,
     starting: &mut dyn FnMut(ControllerKind, EngineKind),
 ) -> Result<Replication, ReplicateError> {
     assert!(!engines.is_empty(), "a replication needs an engine");
-    config.validate().map_err(|e| ReplicateError::Run {
-        controller: ControllerKind::Pd,
-        engine: engine_label(engines[0], config),
-        source: RunError::Invalid(e),
-    })?;
     check_outputs(config, engines, out, assess)?;
     // The whole set is built in a staging folder beside `out` and swapped
     // in at the end: `out` is wholly old or wholly new after any failure.
@@ -208,7 +202,7 @@ pub fn replicate(
 
 /// [`replicate`] into the staging folder `out`.
 fn build(
-    config: &Config,
+    config: &ValidConfig,
     engines: &[EngineKind],
     out: &Path,
     assess: bool,
@@ -232,7 +226,7 @@ fn build(
     let assessment = if assess {
         let engine = engines[0];
         Some(
-            analysis::assess::assess(config, engine, config.metrics.energy).map_err(|source| {
+            study::assess::assess(config, engine, config.metrics.energy).map_err(|source| {
                 ReplicateError::Run {
                     controller: ControllerKind::Tacit,
                     engine: format!("{} (the assessment)", engine_label(engine, config)),
@@ -289,7 +283,7 @@ fn build(
 /// Runs PD and tacit on `engine`, each time series complete but pending
 /// (recorded in `pending`, renamed into place by the caller).
 fn simulate(
-    config: &Config,
+    config: &ValidConfig,
     engine: EngineKind,
     out: &Path,
     pending: &mut Vec<PendingFile>,
@@ -299,14 +293,18 @@ fn simulate(
     let mut run = |kind: ControllerKind| -> Result<RunResult, ReplicateError> {
         starting(kind, engine);
         let done = out.join(format!("{}{sfx}.csv", kind.name()));
-        let (r, file) = experiment::run_pending(config, kind, engine, &done).map_err(|source| {
-            ReplicateError::Run {
-                controller: kind,
-                engine: engine_label(engine, config),
-                source,
-            }
-        })?;
-        pending.push(file);
+        let failed = |source: RunError| ReplicateError::Run {
+            controller: kind,
+            engine: engine_label(engine, config),
+            source,
+        };
+        // The series is left under its temporary name until the whole set
+        // is complete: dropped on a failure, which removes it.
+        let mut series =
+            SeriesWriter::create(&done, config.arm.segments.len()).map_err(|e| failed(e.into()))?;
+        let options = RunOptions::new().observe(&mut series);
+        let r = experiment::run(&config.for_run(kind, engine), options).map_err(failed)?;
+        pending.push(series.finish_pending().map_err(|e| failed(e.into()))?);
         Ok(r)
     };
     let pd = run(ControllerKind::Pd)?;

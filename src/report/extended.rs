@@ -6,12 +6,12 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use super::{CycleRow, Extended, MeasuredRun, PresetResult};
+use super::figures::{write_lines_figure, Line, LinePanel, LinesFigure};
+use super::WriteError;
 use crate::analysis::compensation::{C8_JOINTS, C8_MARGIN};
 use crate::io::write_atomic;
 use crate::paper;
-use crate::report::figures::{write_lines_figure, Line, LinePanel, LinesFigure};
-pub use crate::report::WriteError;
+use crate::study::extended::{CycleRow, Extended, MeasuredRun, PresetResult};
 
 /// The file names the study writes for `presets` (for a staged folder).
 pub fn output_names(presets: &[String]) -> Vec<String> {

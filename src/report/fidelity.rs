@@ -7,18 +7,18 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
-use super::map::{self, Map, PROPERTIES};
-use super::objective::{residual_name, RATIO};
-use super::{point_config, Fold, Reading, Scored, Study};
-use crate::analysis::assess::Assessment;
+use super::assessment_md::assessment_markdown;
+use super::figures::{write_compatibility_figure, CompatibilityPoint};
+use super::format::{format_change as pct, format_percent as rms_pct};
+use super::WriteError;
+use crate::batch::fidelity::map::{self, Map, PROPERTIES};
+use crate::batch::fidelity::objective::{residual_name, RATIO};
+use crate::batch::fidelity::{self, point_config, Fold, Reading, Scored, Study};
 use crate::config::Config;
 use crate::io::{write_atomic, write_csv};
 use crate::paper;
 use crate::paper::JOURNAL_FEEDBACK_SHARE as JOURNAL_SHARE;
-use crate::report::assessment_md::assessment_markdown;
-use crate::report::figures::{write_compatibility_figure, CompatibilityPoint};
-use crate::report::format::{format_change as pct, format_percent as rms_pct};
-pub use crate::report::WriteError;
+use crate::study::assess::Assessment;
 
 fn claims_of(s: &Scored) -> String {
     let r: Vec<String> = s
@@ -57,11 +57,11 @@ struct StudyFile<'a> {
     seed: u64,
     engine: String,
     confirm: String,
-    regimes: &'a [super::Regime],
+    regimes: &'a [fidelity::Regime],
     parameters: &'a [Vec<String>],
     points: usize,
     runs: usize,
-    candidates: &'a [super::Candidate],
+    candidates: &'a [fidelity::Candidate],
     chosen: Option<usize>,
     folds: &'a [Fold],
     map: &'a Map,
@@ -96,7 +96,9 @@ fn fold_rows(s: &mut String, folds: &[Fold], full: Option<&Scored>) {
 }
 
 fn held_rms(s: &Scored, idx: &[usize]) -> f64 {
-    crate::analysis::evaluation::rms(&idx.iter().map(|&i| s.residuals[i]).collect::<Vec<_>>())
+    crate::analysis::stats::rms_of_residuals(
+        &idx.iter().map(|&i| s.residuals[i]).collect::<Vec<_>>(),
+    )
 }
 
 /// fidelity.md.
@@ -117,7 +119,7 @@ fn markdown(study: &Study, base: &Config, m: &Map, figure: &str) -> String {
         study.points.iter().filter(|p| !p.scored.failed).count(),
         study.runs,
         study.confirm,
-        super::objective::CLAIM_WEIGHT
+        fidelity::objective::CLAIM_WEIGHT
     );
     let confirmed_rms = |i: usize| {
         study
@@ -136,7 +138,7 @@ fn markdown(study: &Study, base: &Config, m: &Map, figure: &str) -> String {
         "| regime | reading | objective | Table I RMS | ratio | claims replicated | plausible | Table I RMS on {} |\n|---|---|---:|---:|---:|---|---|---:|",
         study.confirm
     );
-    for (ri, k, i) in super::regime_bests(study) {
+    for (ri, k, i) in fidelity::regime_bests(study) {
         let p = &study.points[i];
         let _ = writeln!(
             s,
@@ -163,7 +165,7 @@ fn markdown(study: &Study, base: &Config, m: &Map, figure: &str) -> String {
         "| regime | integral | Table I RMS | ratio | claims replicated | plausible | worst joint beyond its range (deg) | PD last-cycle RMS error (m) | Table I RMS on {} |\n|---|---|---:|---:|---|---|---:|---:|---:|",
         study.confirm
     );
-    for (ri, k, i) in super::table_only_bests(study) {
+    for (ri, k, i) in fidelity::table_only_bests(study) {
         let p = &study.points[i];
         let _ = writeln!(
             s,
@@ -285,10 +287,10 @@ fn markdown(study: &Study, base: &Config, m: &Map, figure: &str) -> String {
             s,
             "Leave-one-out RMS of the predicted residuals (confirmed): {}; of the in-sample \
              residuals: {}.\n",
-            rms_pct(crate::analysis::evaluation::rms(&preds)),
-            full.map_or("-".into(), |f| rms_pct(crate::analysis::evaluation::rms(
-                &f.residuals
-            ))),
+            rms_pct(crate::analysis::stats::rms_of_residuals(&preds)),
+            full.map_or("-".into(), |f| rms_pct(
+                crate::analysis::stats::rms_of_residuals(&f.residuals)
+            )),
         );
         if let Some(f) = full {
             let _ = writeln!(

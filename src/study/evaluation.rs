@@ -7,18 +7,21 @@
 
 use serde::Serialize;
 
-use super::claims::{evaluate as evaluate_claims, ratio, Verdict};
-use super::margins::{margins, Margins};
-use super::measures::RunMeasures;
-use super::motion::{feedback_share, joint_ranges, shoulder_torque, JointRange, ShoulderTorque};
-use crate::config::Config;
-use crate::experiment::{self, run_observed_limited, RunError, RunResult, TableRow};
-use crate::io::Series;
+use crate::analysis::claims::{evaluate as evaluate_claims, ratio, Verdict};
+use crate::analysis::margins::{margins, Margins};
+use crate::analysis::measures::RunMeasures;
+use crate::analysis::motion::{
+    feedback_share, joint_ranges, shoulder_torque, JointRange, ShoulderTorque,
+};
+use crate::analysis::stats::rms_of_residuals;
+use crate::config::{Config, ValidConfig};
+use crate::experiment::{self, RunError, RunOptions, RunResult, TableRow};
 use crate::paper;
 use crate::sim::control::ControllerKind;
 use crate::sim::engine::EngineKind;
 use crate::sim::metrics::CycleLimits;
 pub use crate::sim::metrics::EnergyReading;
+use crate::sim::series::Series;
 
 /// One run, recorded and measured (the series itself is not kept).
 #[derive(Debug, Clone, Serialize)]
@@ -43,14 +46,15 @@ pub struct RunRecord {
 ///
 /// As [`experiment::run`].
 pub fn record(
-    config: &Config,
+    config: &ValidConfig,
     kind: ControllerKind,
     engine: EngineKind,
     limits: Option<CycleLimits>,
 ) -> Result<RunRecord, RunError> {
     let joints = config.arm.segments.len();
     let mut s = Series::with_capacity(joints, config.timing().samples());
-    let result = run_observed_limited(config, kind, engine, &mut s, limits)?;
+    let options = RunOptions::new().limits(limits).observe(&mut s);
+    let result = experiment::run(&config.for_run(kind, engine), options)?;
     let steps = config.window_steps();
     Ok(RunRecord {
         measures: RunMeasures::new(&s, steps, config.sample_period()),
@@ -174,21 +178,13 @@ impl Evaluation {
 
     /// The RMS of Table I's residuals (infinite when a cell is missing).
     pub fn table_rms(&self, reading: EnergyReading) -> f64 {
-        rms(&self.residuals(reading))
+        rms_of_residuals(&self.residuals(reading))
     }
 
     /// The feedback share of tacit learning's last complete cycle.
     pub fn settled_share(&self) -> Option<f64> {
         self.feedback_share.last().copied()
     }
-}
-
-/// The RMS of `r` (infinite when one is missing or not finite).
-pub fn rms(r: &[Option<f64>]) -> f64 {
-    if r.is_empty() || !r.iter().all(|x| x.is_some_and(f64::is_finite)) {
-        return f64::INFINITY;
-    }
-    (r.iter().map(|x| x.unwrap().powi(2)).sum::<f64>() / r.len() as f64).sqrt()
 }
 
 /// Judges a PD record and a tacit record of `config` together.
@@ -305,7 +301,7 @@ pub fn judge(config: &Config, pd: &RunRecord, tacit: &RunRecord) -> Evaluation {
 /// # Errors
 ///
 /// As [`experiment::run`].
-pub fn evaluate(config: &Config, engine: EngineKind) -> Result<Evaluation, RunError> {
+pub fn evaluate(config: &ValidConfig, engine: EngineKind) -> Result<Evaluation, RunError> {
     let pd = record(config, ControllerKind::Pd, engine, None)?;
     let tacit = record(config, ControllerKind::Tacit, engine, None)?;
     Ok(judge(config, &pd, &tacit))
@@ -319,7 +315,7 @@ mod tests {
     fn the_paper_preset_evaluated() {
         let mut config = Config::paper();
         config.sim.duration = 12.0;
-        let e = evaluate(&config, EngineKind::Rigid).unwrap();
+        let e = evaluate(&config.validated().unwrap(), EngineKind::Rigid).unwrap();
         assert_eq!(e.verdicts.len(), 7);
         assert_eq!(e.pd_rms_m.len(), 6);
         assert_eq!(e.feedback_share.len(), 6);
@@ -345,20 +341,13 @@ mod tests {
         let mut config = Config::paper();
         config.sim.duration = 4.0;
         config.plausibility.range_of_motion_deg = vec![[-1.0, 1.0], [0.0, 150.0], [-80.0, 80.0]];
-        let e = evaluate(&config, EngineKind::Rigid).unwrap();
+        let e = evaluate(&config.clone().validated().unwrap(), EngineKind::Rigid).unwrap();
         let p = &e.plausibility;
         assert!(!p.within_range && !p.plausible);
         assert!(p.joints[0].excess_deg > 1.0 && p.violation > 0.0);
         // A tight tracking bound fails tracking too.
         config.plausibility.max_rms_error_fraction = 1e-6;
-        let e = evaluate(&config, EngineKind::Rigid).unwrap();
+        let e = evaluate(&config.validated().unwrap(), EngineKind::Rigid).unwrap();
         assert!(!e.plausibility.tracks);
-    }
-
-    #[test]
-    fn rms_of_residuals() {
-        assert_eq!(rms(&[Some(3.0), Some(-4.0)]), (12.5f64).sqrt());
-        assert!(rms(&[Some(1.0), None]).is_infinite());
-        assert!(rms(&[]).is_infinite());
     }
 }

@@ -19,13 +19,14 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::claims::{ratio, Verdict};
 use super::evaluation::{evaluate, EnergyReading, Evaluation};
 use super::xval::{compare, Tolerances};
-use crate::config::Config;
+use crate::analysis::claims::{ratio, Verdict};
+use crate::config::{Config, ValidConfig};
 use crate::experiment::RunError;
 use crate::sim::driver::Sampling;
 use crate::sim::engine::EngineKind;
+use crate::sim::ParameterError;
 
 /// The fixed rules of the assessment (docs/fidelity.md).
 pub mod rules {
@@ -245,14 +246,13 @@ pub fn holds_under_move(v: &Variant, base_rms: f64, base_plausible: bool) -> boo
 ///
 /// # Errors
 ///
-/// A [`RunError`] when the configuration is invalid or its own runs fail
-/// (a failing variant is reported in its place instead).
+/// A [`RunError`] when the configuration's own runs fail (a failing or
+/// invalid variant is reported in its place instead).
 pub fn assess(
-    config: &Config,
+    config: &ValidConfig,
     engine: EngineKind,
     reading: EnergyReading,
 ) -> Result<Assessment, RunError> {
-    config.validate()?;
     let base = evaluate(config, engine)?;
     let other = match engine {
         EngineKind::Ode => EngineKind::Rigid,
@@ -261,19 +261,33 @@ pub fn assess(
     let grid = grid_variants(config);
     let n_grid = grid.len();
     let moves = gain_moves(config);
-    // Every variant run, in parallel, in a fixed order.
-    let jobs: Vec<(String, bool, Config, EngineKind)> = grid
+    // Every variant run, in parallel, in a fixed order; a variant out of
+    // range is reported as its error.
+    type Job = (
+        String,
+        bool,
+        Result<ValidConfig, ParameterError>,
+        EngineKind,
+    );
+    let jobs: Vec<Job> = grid
         .into_iter()
-        .map(|(n, j, c)| (n, j, c, engine))
-        .chain(moves.into_iter().map(|(n, c)| (n, false, c, engine)))
-        .chain([(format!("{other} engine"), false, config.clone(), other)])
+        .map(|(n, j, c)| (n, j, c.validated(), engine))
+        .chain(
+            moves
+                .into_iter()
+                .map(|(n, c)| (n, false, c.validated(), engine)),
+        )
+        .chain([(format!("{other} engine"), false, Ok(config.clone()), other)])
         .collect();
     let mut variants: Vec<Variant> = jobs
         .par_iter()
         .map(|(name, judged, c, e)| Variant {
             name: name.clone(),
             judged: *judged,
-            outcome: evaluate(c, *e)
+            outcome: c
+                .clone()
+                .map_err(RunError::from)
+                .and_then(|c| evaluate(&c, *e))
                 .map(|v| outcome(&base, &v, reading))
                 .map_err(|err| err.to_string()),
         })
@@ -399,6 +413,7 @@ mod tests {
         let mut config = Config::paper();
         config.sim.duration = 4.0;
         config.metrics.table_times = vec![2.0, 4.0];
+        let config = config.validated().unwrap();
         let a = assess(&config, EngineKind::Rigid, EnergyReading::TwoPiIntegral).unwrap();
         assert_eq!(a.convergence.len(), 3);
         assert_eq!(a.robustness.len(), 8);

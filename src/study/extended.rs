@@ -20,8 +20,6 @@
 //! named keys changed ([`Config::load`], [`Config::lesion`],
 //! `target.frequency`, `sim.duration`); nothing is fitted.
 
-pub mod write;
-
 use serde::Serialize;
 
 use crate::analysis::claims::{self, Verdict};
@@ -29,11 +27,11 @@ use crate::analysis::compensation::{self, CycleCompensation, C8};
 use crate::analysis::measures::RunMeasures;
 use crate::analysis::motion::feedback_share;
 use crate::analysis::torques::{decompose, DecompositionError};
-use crate::config::{Config, ConfigError};
-use crate::experiment::{self, RunError};
-use crate::io::Series;
+use crate::config::{Config, ConfigError, ValidConfig};
+use crate::experiment::{self, RunError, RunOptions};
 use crate::sim::control::{ControllerKind, Lesion};
 use crate::sim::engine::EngineKind;
+use crate::sim::series::Series;
 
 /// What the extended experiments run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -211,7 +209,7 @@ const FIGURE_POINTS: usize = 500;
 
 /// Runs `config` with `controller` and measures it.
 fn measure(
-    config: &Config,
+    config: &ValidConfig,
     controller: ControllerKind,
     engine: EngineKind,
     label: String,
@@ -221,19 +219,19 @@ fn measure(
 
 /// [`measure`], returning the run's series too.
 fn measure_series(
-    config: &Config,
+    config: &ValidConfig,
     controller: ControllerKind,
     engine: EngineKind,
     label: String,
 ) -> Result<(MeasuredRun, Series), ExtendedError> {
     let mut s = Series::with_capacity(config.arm.segments.len(), config.timing().samples());
-    let result =
-        experiment::run_observed(config, controller, engine, &mut s).map_err(|source| {
-            ExtendedError::Run {
-                what: label.clone(),
-                source,
-            }
-        })?;
+    let run = config.for_run(controller, engine);
+    let result = experiment::run(&run, RunOptions::new().observe(&mut s)).map_err(|source| {
+        ExtendedError::Run {
+            what: label.clone(),
+            source,
+        }
+    })?;
     let window = config.window_steps();
     let d = decompose(&s, config)?;
     let comp: Vec<CycleCompensation> = compensation::per_cycle(&d, &s, config);
@@ -285,7 +283,7 @@ fn cancellations(run: &MeasuredRun) -> Vec<[f64; 2]> {
 /// An [`ExtendedError`] naming the run that failed.
 pub fn run_preset(name: &str, opts: &ExtendedOptions) -> Result<PresetResult, ExtendedError> {
     let e = opts.engine;
-    let with = |sets: &[String]| -> Result<Config, ExtendedError> {
+    let with = |sets: &[String]| -> Result<ValidConfig, ExtendedError> {
         let mut tree = crate::config::preset_tree(name)?;
         for s in opts.set.iter().chain(sets) {
             crate::config::apply_override(&mut tree, s)?;

@@ -13,11 +13,11 @@
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::config::Config;
-use crate::experiment::{run_observed, RunError, RunResult};
-use crate::io::Series;
+use crate::config::ValidConfig;
+use crate::experiment::{self, RunError, RunOptions, RunResult};
 use crate::sim::control::ControllerKind;
 use crate::sim::engine::{EngineKind, Integrator};
+use crate::sim::series::Series;
 
 /// Why two runs could not be compared.
 #[derive(Debug, Error)]
@@ -282,19 +282,20 @@ pub fn compare_energy(a: &RunResult, b: &RunResult) -> Result<DiffStat, XvalErro
 
 /// Runs `controller` on `config` with ODE and with the rigid engine (the
 /// integrator of `config.sim.integrator`, semi-implicit Euler by default) and
-/// compares them; `config.sim.engine` is not used.
+/// compares them: the comparison sets both the controller and the engine of
+/// each run, whatever `config` says.
 ///
 /// # Errors
 ///
 /// [`XvalError::Run`] when either run fails.
-pub fn compare(config: &Config, controller: ControllerKind) -> Result<Comparison, XvalError> {
-    config.validate().map_err(RunError::from)?;
+pub fn compare(config: &ValidConfig, controller: ControllerKind) -> Result<Comparison, XvalError> {
     let joints = config.arm.segments.len();
     let steps = config.timing().samples();
     let mut ta = Series::with_capacity(joints, steps);
     let mut tb = Series::with_capacity(joints, steps);
-    let ode = run_observed(config, controller, EngineKind::Ode, &mut ta)?;
-    let rigid = run_observed(config, controller, EngineKind::Rigid, &mut tb)?;
+    let on = |engine| config.for_run(controller, engine);
+    let ode = experiment::run(&on(EngineKind::Ode), RunOptions::new().observe(&mut ta))?;
+    let rigid = experiment::run(&on(EngineKind::Rigid), RunOptions::new().observe(&mut tb))?;
     let (endpoint, angles, torques) = compare_series(&ta, &tb)?;
     let energy = compare_energy(&ode, &rigid)?;
     Ok(Comparison {
