@@ -72,6 +72,7 @@ macro_rules! spec_bail {
 
 mod merge;
 mod plan;
+mod points;
 mod progress;
 mod record;
 mod shard;

@@ -6,9 +6,12 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::spec::{adapt, axis_domain, parse_controllers, value_text, Domain, SweepSpec};
+use super::points::{check_every_axis_has_values, grid_points, sampled_points};
+use super::spec::{
+    adapt, axis_domain, parse_controllers, value_text, AxisSpec, BaseSpec, Domain, SweepSpec,
+};
 use super::{in_context, SweepError};
-use crate::batch::rng::{fnv1a64, round_sig, SplitMix64};
+use crate::batch::rng::fnv1a64;
 use crate::config::{self, Config, ValidConfig};
 use crate::sim::control::ControllerKind;
 use crate::sim::engine::EngineKind;
@@ -103,6 +106,49 @@ impl Recipe {
             None => config,
         })
     }
+
+    /// Every point with every controller, in run order: each run's
+    /// configuration built once, to hash it into the run's id, and dropped.
+    /// A configuration that cannot be built is named by its run and axis
+    /// values; two different configurations with one id are refused.
+    fn runs(&self, controllers: &[Option<ControllerKind>]) -> Result<Vec<PlannedRun>, SweepError> {
+        let mut runs = Vec::with_capacity(self.points.len() * controllers.len());
+        // Each id with a second, independent hash of its configuration's
+        // text: two different configurations with one id are caught without
+        // keeping every text (a kilobyte and more a run).
+        let mut ids: HashMap<u64, u64> = HashMap::new();
+        for (p, point) in self.points.iter().enumerate() {
+            for &c in controllers {
+                let index = runs.len();
+                let params: Vec<String> = point.iter().map(value_text).collect();
+                let config = self.config(p, c, None).map_err(|e| {
+                    let at = self
+                        .keys
+                        .iter()
+                        .zip(&params)
+                        .map(|(k, v)| format!("{k}={v}"))
+                        .collect::<Vec<_>>()
+                        .join(", ");
+                    in_context(&format!("run {index} ({at})"), e)
+                })?;
+                let text = config.to_toml();
+                let hash = fnv1a64(text.as_bytes());
+                let check = second_hash(&text);
+                if *ids.entry(hash).or_insert(check) != check {
+                    spec_bail!("run {index}: two different configurations hash to id {hash:016x}");
+                }
+                runs.push(PlannedRun {
+                    index,
+                    id: format!("{hash:016x}"),
+                    controller: config.controller.kind,
+                    engine: config.sim.engine,
+                    params,
+                    point: Some(p),
+                });
+            }
+        }
+        Ok(runs)
+    }
 }
 
 /// The runs of a sweep, in run order.
@@ -164,175 +210,22 @@ impl Plan {
     /// wrong: an unknown key, a value of the wrong type or out of range, an
     /// empty or too large sweep.
     pub fn from_spec(spec: &SweepSpec, dir: &Path) -> Result<Plan, SweepError> {
-        let b = &spec.base;
-        let mut tree = config::preset_tree(b.preset.as_deref().unwrap_or("paper"))
-            .map_err(|e| SweepError::Spec(e.to_string()))?;
-        if let Some(file) = &b.file {
-            let path = dir.join(file);
-            let text = std::fs::read_to_string(&path).map_err(|e| {
-                SweepError::Spec(format!(
-                    "base.file: cannot read configuration file {}: {e}",
-                    path.display()
-                ))
-            })?;
-            let user = config::overrides::parse_toml(&text, Some(&path))
-                .map_err(|e| in_context("base.file", e))?;
-            config::merge(&mut tree, user);
-        }
-        if let Some(inline) = &b.config {
-            config::merge(&mut tree, toml::Value::Table(inline.clone()));
-        }
-        for o in &b.set {
-            config::apply_override(&mut tree, o).map_err(|e| in_context("base.set", e))?;
-        }
+        let tree = base_tree(&spec.base, dir)?;
         let base =
             Config::from_tree(tree.clone()).map_err(|e| in_context("the base configuration", e))?;
-
-        let mut domains = Vec::with_capacity(spec.axes.len());
-        let mut seen = HashSet::new();
-        for a in &spec.axes {
-            if !seen.insert(a.key.as_str()) {
-                spec_bail!("axis {}: the key appears twice", a.key);
-            }
-            // Check the key and the values' types now, with a clear message.
-            let domain = axis_domain(a)?;
-            let axis = format!("axis {}", a.key);
-            let slot = config::key_slot(&mut tree.clone(), &a.key)
-                .map(|s| s.clone())
-                .map_err(|e| in_context(&axis, e))?;
-            if let Domain::Discrete(values) = &domain {
-                for v in values {
-                    let mut t = tree.clone();
-                    config::set_key(&mut t, &a.key, adapt(v, &slot))
-                        .map_err(|e| in_context(&axis, e))?;
-                }
-            }
-            domains.push(domain);
-        }
-        let kind_axis = spec.axes.iter().any(|a| a.key == "controller.kind");
-        let controllers = if kind_axis {
-            if spec.controllers.is_some() {
-                spec_bail!("give either `controllers` or an axis over controller.kind, not both");
-            }
-            vec![None]
-        } else {
-            parse_controllers(spec.controllers.as_ref())?
-                .into_iter()
-                .map(Some)
-                .collect()
+        let domains = axis_domains(&spec.axes, &tree)?;
+        let controllers = controllers(spec)?;
+        let points = match &spec.sample {
+            None => grid_points(&spec.axes, &domains, controllers.len())?,
+            Some(s) => sampled_points(s, &domains, controllers.len())?,
         };
-
-        // The points: one value index (or sampled value) per axis.
-        let points: Vec<Vec<toml::Value>> = match &spec.sample {
-            None => {
-                for (a, d) in spec.axes.iter().zip(&domains) {
-                    if let Domain::Uniform { .. } = d {
-                        spec_bail!("axis {}: `min` and `max` need a [sample] section", a.key);
-                    }
-                }
-                let lists: Vec<&Vec<toml::Value>> = domains
-                    .iter()
-                    .map(|d| match d {
-                        Domain::Discrete(v) => v,
-                        Domain::Uniform { .. } => unreachable!("checked above"),
-                    })
-                    .collect();
-                let mut total: usize = 1;
-                for l in &lists {
-                    total = total
-                        .checked_mul(l.len())
-                        .filter(|&t| t.saturating_mul(controllers.len()) <= MAX_RUNS)
-                        .ok_or_else(|| {
-                            SweepError::Spec(format!("the sweep has more than {MAX_RUNS} runs"))
-                        })?;
-                }
-                (0..total)
-                    .map(|mut p| {
-                        let mut idx = vec![0; lists.len()];
-                        for (i, l) in lists.iter().enumerate().rev() {
-                            idx[i] = p % l.len();
-                            p /= l.len();
-                        }
-                        idx.iter().zip(&lists).map(|(&i, l)| l[i].clone()).collect()
-                    })
-                    .collect()
-            }
-            Some(s) => {
-                if s.count.saturating_mul(controllers.len()) > MAX_RUNS {
-                    spec_bail!("sample.count: the sweep has more than {MAX_RUNS} runs");
-                }
-                let mut rng = SplitMix64::new(s.seed);
-                (0..s.count)
-                    .map(|_| {
-                        domains
-                            .iter()
-                            .map(|d| match d {
-                                Domain::Discrete(v) if v.is_empty() => toml::Value::Float(f64::NAN),
-                                Domain::Discrete(v) => v[rng.below(v.len())].clone(),
-                                Domain::Uniform { min, max, log } => {
-                                    let u = rng.next_f64();
-                                    let x = if *log {
-                                        (min.ln() + u * (max.ln() - min.ln())).exp()
-                                    } else {
-                                        min + u * (max - min)
-                                    };
-                                    toml::Value::Float(round_sig(x, 6).clamp(*min, *max))
-                                }
-                            })
-                            .collect()
-                    })
-                    .collect()
-            }
-        };
-        if let Some(a) = spec
-            .axes
-            .iter()
-            .zip(&domains)
-            .find(|(_, d)| matches!(d, Domain::Discrete(v) if v.is_empty()))
-        {
-            spec_bail!("the sweep has no runs: axis {} has no values", a.0.key);
-        }
-
+        check_every_axis_has_values(&spec.axes, &domains)?;
         let recipe = Recipe {
             tree,
             keys: spec.axes.iter().map(|a| a.key.clone()).collect(),
             points,
         };
-        let mut runs = Vec::with_capacity(recipe.points.len() * controllers.len());
-        // Each id with a second, independent hash of its configuration's
-        // text: two different configurations with one id are caught without
-        // keeping every text (a kilobyte and more a run).
-        let mut ids: HashMap<u64, u64> = HashMap::new();
-        for (p, point) in recipe.points.iter().enumerate() {
-            for &c in &controllers {
-                let index = runs.len();
-                let params: Vec<String> = point.iter().map(value_text).collect();
-                let config = recipe.config(p, c, None).map_err(|e| {
-                    let at = recipe
-                        .keys
-                        .iter()
-                        .zip(&params)
-                        .map(|(k, v)| format!("{k}={v}"))
-                        .collect::<Vec<_>>()
-                        .join(", ");
-                    in_context(&format!("run {index} ({at})"), e)
-                })?;
-                let text = config.to_toml();
-                let hash = fnv1a64(text.as_bytes());
-                let check = second_hash(&text);
-                if *ids.entry(hash).or_insert(check) != check {
-                    spec_bail!("run {index}: two different configurations hash to id {hash:016x}");
-                }
-                runs.push(PlannedRun {
-                    index,
-                    id: format!("{hash:016x}"),
-                    controller: config.controller.kind,
-                    engine: config.sim.engine,
-                    params,
-                    point: Some(p),
-                });
-            }
-        }
+        let runs = recipe.runs(&controllers)?;
         if runs.is_empty() {
             spec_bail!(
                 "the sweep has no runs{}",
@@ -343,15 +236,7 @@ impl Plan {
                 }
             );
         }
-        if let Some(l) = &spec.limits {
-            if !(l.max_energy_j > 0.0 && l.max_angle_rad > 0.0) {
-                spec_bail!(
-                    "limits: max_energy_j = {} and max_angle_rad = {} must both be > 0",
-                    l.max_energy_j,
-                    l.max_angle_rad
-                );
-            }
-        }
+        check_limits(spec.limits.as_ref())?;
         Ok(Plan {
             params: spec.axes.iter().map(|a| a.key.clone()).collect(),
             table_times: base.metrics.table_times.clone(),
@@ -424,6 +309,95 @@ impl Plan {
         }
         Ok(Plan { runs, ..self })
     }
+}
+
+/// The base configuration's tree: the preset (`paper` unless named), then
+/// `base.file` (relative to `dir`), then the inline `base.config`, then each
+/// `base.set` override, each later one over the earlier. Errors name the
+/// part of `[base]` they come from.
+fn base_tree(b: &BaseSpec, dir: &Path) -> Result<toml::Value, SweepError> {
+    let mut tree = config::preset_tree(b.preset.as_deref().unwrap_or("paper"))
+        .map_err(|e| SweepError::Spec(e.to_string()))?;
+    if let Some(file) = &b.file {
+        let path = dir.join(file);
+        let text = std::fs::read_to_string(&path).map_err(|e| {
+            SweepError::Spec(format!(
+                "base.file: cannot read configuration file {}: {e}",
+                path.display()
+            ))
+        })?;
+        let user = config::overrides::parse_toml(&text, Some(&path))
+            .map_err(|e| in_context("base.file", e))?;
+        config::merge(&mut tree, user);
+    }
+    if let Some(inline) = &b.config {
+        config::merge(&mut tree, toml::Value::Table(inline.clone()));
+    }
+    for o in &b.set {
+        config::apply_override(&mut tree, o).map_err(|e| in_context("base.set", e))?;
+    }
+    Ok(tree)
+}
+
+/// Each axis' domain, in axis order, checked against the base `tree` before
+/// any run is built, so that a mistake is named by its axis: a key given
+/// twice, a key the configuration does not have, or a listed value of the
+/// wrong type for its key.
+fn axis_domains(axes: &[AxisSpec], tree: &toml::Value) -> Result<Vec<Domain>, SweepError> {
+    let mut domains = Vec::with_capacity(axes.len());
+    let mut seen = HashSet::new();
+    for a in axes {
+        if !seen.insert(a.key.as_str()) {
+            spec_bail!("axis {}: the key appears twice", a.key);
+        }
+        // Check the key and the values' types now, with a clear message.
+        let domain = axis_domain(a)?;
+        let axis = format!("axis {}", a.key);
+        let slot = config::key_slot(&mut tree.clone(), &a.key)
+            .map(|s| s.clone())
+            .map_err(|e| in_context(&axis, e))?;
+        if let Domain::Discrete(values) = &domain {
+            for v in values {
+                let mut t = tree.clone();
+                config::set_key(&mut t, &a.key, adapt(v, &slot))
+                    .map_err(|e| in_context(&axis, e))?;
+            }
+        }
+        domains.push(domain);
+    }
+    Ok(domains)
+}
+
+/// The controllers each point is run with: `None` (the point's own
+/// controller.kind) when an axis sweeps controller.kind, which cannot be
+/// combined with `controllers`; otherwise those `controllers` names.
+fn controllers(spec: &SweepSpec) -> Result<Vec<Option<ControllerKind>>, SweepError> {
+    let kind_axis = spec.axes.iter().any(|a| a.key == "controller.kind");
+    Ok(if kind_axis {
+        if spec.controllers.is_some() {
+            spec_bail!("give either `controllers` or an axis over controller.kind, not both");
+        }
+        vec![None]
+    } else {
+        parse_controllers(spec.controllers.as_ref())?
+            .into_iter()
+            .map(Some)
+            .collect()
+    })
+}
+
+/// Refuses `limits` unless both bounds are positive (NaN included).
+fn check_limits(limits: Option<&CycleLimits>) -> Result<(), SweepError> {
+    if let Some(l) = limits {
+        if !(l.max_energy_j > 0.0 && l.max_angle_rad > 0.0) {
+            spec_bail!(
+                "limits: max_energy_j = {} and max_angle_rad = {} must both be > 0",
+                l.max_energy_j,
+                l.max_angle_rad
+            );
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]
