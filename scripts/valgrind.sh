@@ -2,7 +2,9 @@
 # Memory safety check: runs the safe ODE wrapper's tests (the `ode` crate's
 # unit and integration tests, and the root crate's tests/ode_arm.rs, which
 # checks the wrapper against the C reference) and a short `reach run` under
-# valgrind memcheck, all debug builds. Fails on any memcheck error
+# valgrind memcheck, all debug builds. Of ode/tests/no_abort.rs only the
+# regression tests run under memcheck: its property tests run their cases in
+# forked children, which valgrind does not follow. Fails on any memcheck error
 # (invalid read or write, use of uninitialised memory, invalid free) and on
 # any definite leak. Usage: scripts/valgrind.sh   (or: make valgrind)
 set -euo pipefail
@@ -33,8 +35,8 @@ while IFS= read -r line; do
 done < <($CARGO test --no-run -p ode --lib --tests --message-format=json;
          $CARGO test --no-run -p tacit-reach --test ode_arm --message-format=json)
 $CARGO build --bin reach
-if [ ${#tests[@]} -lt 4 ]; then
-    echo "expected at least 4 test executables (ode lib, ode physics, ode handlers, ode_arm), found: ${tests[*]:-none}" >&2
+if [ ${#tests[@]} -lt 5 ]; then
+    echo "expected at least 5 test executables (ode lib, ode physics, ode handlers, ode no_abort, ode_arm), found: ${tests[*]:-none}" >&2
     exit 2
 fi
 

@@ -78,7 +78,7 @@
 //! here in Rust first and rejected with an [`OdeError`] naming the quantity
 //! and its allowed range; the hinges must form a tree, and a step is refused
 //! when the hinged bodies' mobilities spread beyond [`MAX_MOBILITY_RATIO`].
-//! The project's `tests/no_abort.rs` drives all of it with arbitrary values.
+//! This crate's `tests/no_abort.rs` drives all of it with arbitrary values.
 //!
 //! # The C reference
 //! With the `reference` feature, [`reference`] builds and steps the same
