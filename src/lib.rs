@@ -10,7 +10,9 @@
 //!
 //! - the configuration: [`Config`] (every parameter, as TOML; presets,
 //!   files and `--set` overrides) and [`ValidConfig`], the checked
-//!   configuration that everything which runs takes;
+//!   configuration that everything which runs takes; their errors,
+//!   [`ConfigError`] and [`ParameterError`] (a value out of range, naming
+//!   its key);
 //! - one run: [`run`] with [`RunOptions`] (limits, an observer, a series
 //!   file), giving a [`RunResult`] (per-cycle metrics); the run's
 //!   controller and engine are the configuration's ([`ControllerKind`],
@@ -114,5 +116,6 @@ pub use experiment::{run, table1, RunError, RunOptions, RunResult, TableRow};
 pub use replication::{replicate, ReplicateError, Replication};
 pub use sim::control::ControllerKind;
 pub use sim::engine::EngineKind;
+pub use sim::param::ParameterError;
 pub use sim::series::Series;
 pub use study::assess::{assess, Assessment};

@@ -17,13 +17,15 @@ use serde::Serialize;
 use thiserror::Error;
 
 use crate::analysis::claims::Claim;
+use crate::analysis::JudgedRuns;
 use crate::config::{Config, ValidConfig};
 use crate::experiment::text::engine_label;
-use crate::experiment::{self, RunError, RunOptions, RunResult, TableRow};
-use crate::io::{write_atomic, OutputError, PendingFile, SeriesWriter, StagedFolder};
+use crate::experiment::{self, RunError, RunResult, TableRow};
+use crate::io::{write_atomic, OutputError, PendingFile, SeriesError, StagedFolder};
 use crate::report::{self, ReportError};
 use crate::sim::control::ControllerKind;
 use crate::sim::engine::EngineKind;
+use crate::sim::series::Series;
 use crate::study::{self, assess::Assessment};
 
 /// Why a replication did not complete.
@@ -45,7 +47,10 @@ pub enum ReplicateError {
     /// A file could not be written.
     #[error(transparent)]
     Output(#[from] OutputError),
-    /// The claims, figures or report could not be made.
+    /// A time series written could not be read back.
+    #[error(transparent)]
+    Series(#[from] SeriesError),
+    /// The figures or the report could not be made.
     #[error(transparent)]
     Report(#[from] ReportError),
 }
@@ -264,18 +269,24 @@ fn build(
             table,
         });
     }
-    // The report is drawn from the first engine's runs (ODE when it ran).
+    // The report is drawn from the first engine's runs (ODE when it ran),
+    // measured and judged from the series as they were written.
     let first = &done[0];
-    let rep = report::write_replication(
+    let sfx = suffix(first.engine);
+    let pd = Series::read(&out.join(format!("pd{sfx}.csv")))?;
+    let tacit = Series::read(&out.join(format!("tacit{sfx}.csv")))?;
+    let judged = JudgedRuns::of(&pd, &tacit, config);
+    report::write_replication(
         out,
-        suffix(first.engine),
         config,
         &first.table,
+        [&pd, &tacit],
+        &judged,
         assessment.as_ref(),
     )?;
     Ok(Replication {
         engines: done,
-        claims: rep.claims,
+        claims: judged.claims,
         assessment,
     })
 }
@@ -293,18 +304,17 @@ fn simulate(
     let mut run = |kind: ControllerKind| -> Result<RunResult, ReplicateError> {
         starting(kind, engine);
         let done = out.join(format!("{}{sfx}.csv", kind.name()));
-        let failed = |source: RunError| ReplicateError::Run {
-            controller: kind,
-            engine: engine_label(engine, config),
-            source,
-        };
         // The series is left under its temporary name until the whole set
         // is complete: dropped on a failure, which removes it.
-        let mut series =
-            SeriesWriter::create(&done, config.arm.segments.len()).map_err(|e| failed(e.into()))?;
-        let options = RunOptions::new().observe(&mut series);
-        let r = experiment::run(&config.for_run(kind, engine), options).map_err(failed)?;
-        pending.push(series.finish_pending().map_err(|e| failed(e.into()))?);
+        let (r, file) =
+            study::pending::run_pending(config, kind, engine, &done).map_err(|source| {
+                ReplicateError::Run {
+                    controller: kind,
+                    engine: engine_label(engine, config),
+                    source,
+                }
+            })?;
+        pending.push(file);
         Ok(r)
     };
     let pd = run(ControllerKind::Pd)?;

@@ -1,5 +1,7 @@
 //! The architecture, checked: every dependency between the library's modules
-//! points down the pipeline that `src/lib.rs` lists; the simulation core
+//! points down the pipeline that `src/lib.rs` lists; no two modules of one
+//! folder use each other (no circle); only the experiment, the study layer
+//! and batch run simulations; the report judges nothing; the simulation core
 //! imports no command line, plotting, file system or `anyhow`; `unsafe` code
 //! lives in the `ode` crate only, each block with its `// SAFETY:` reason;
 //! the binary's `main.rs` only dispatches; no file refers to a description
@@ -9,16 +11,17 @@ use std::path::{Path, PathBuf};
 
 /// The library's top-level modules in pipeline order: each may use only
 /// those before it (and itself).
-const PIPELINE: [&str; 9] = [
+const PIPELINE: [&str; 10] = [
     "paper",
     "sim",
     "config",
+    "analysis",
     "io",
     "experiment",
-    "analysis",
+    "study",
+    "batch",
     "report",
     "replication",
-    "batch",
 ];
 
 fn root() -> PathBuf {
@@ -120,6 +123,210 @@ fn every_dependency_points_down_the_pipeline() {
         }
     }
     assert!(violations.is_empty(), "{}", violations.join("\n"));
+}
+
+/// The lines of a library file that are code outside its `#[cfg(test)]`
+/// module (which, as a test, may run what it checks).
+fn library_lines(path: &Path) -> Vec<(usize, String)> {
+    let lines = code_lines(path);
+    let end = lines
+        .iter()
+        .position(|(_, l)| l.trim() == "#[cfg(test)]")
+        .unwrap_or(lines.len());
+    lines[..end].to_vec()
+}
+
+/// The names of `crate::...` or `super::...` paths in `line`, resolved
+/// against the module path `at` (`["batch", "sweep", "plan"]`).
+fn module_refs(line: &str, at: &[String]) -> Vec<Vec<String>> {
+    let mut out = Vec::new();
+    let words = |s: &str| -> Vec<String> {
+        s.split("::")
+            .map(|w| {
+                w.chars()
+                    .take_while(|c| c.is_alphanumeric() || *c == '_')
+                    .collect::<String>()
+            })
+            .take_while(|w| !w.is_empty() && w.chars().next().unwrap().is_lowercase())
+            .collect()
+    };
+    for (k, _) in line.match_indices("crate::") {
+        if k > 0 && line.as_bytes()[k - 1] == b'$' {
+            continue;
+        }
+        out.push(words(&line[k + "crate::".len()..]));
+    }
+    let mut rest = line;
+    while let Some(k) = rest.find("super::") {
+        let preceded = k > 0 && rest.as_bytes()[k - 1] == b':';
+        let mut tail = &rest[k..];
+        let mut ups = 0;
+        while let Some(t) = tail.strip_prefix("super::") {
+            ups += 1;
+            tail = t;
+        }
+        if !preceded && ups <= at.len() {
+            let mut p = at[..at.len() - ups].to_vec();
+            p.extend(words(tail));
+            out.push(p);
+        }
+        rest = tail;
+    }
+    out
+}
+
+#[test]
+fn no_two_modules_of_a_folder_use_each_other() {
+    // Every library module's path and the sibling modules it uses.
+    let src = root().join("src");
+    let mut modules: Vec<(Vec<String>, PathBuf)> = Vec::new();
+    for file in rust_files(&src) {
+        let rel = file.strip_prefix(&src).unwrap();
+        let mut path: Vec<String> = rel
+            .components()
+            .map(|c| {
+                c.as_os_str()
+                    .to_string_lossy()
+                    .trim_end_matches(".rs")
+                    .to_string()
+            })
+            .collect();
+        if path[0] == "bin" || path == ["lib"] {
+            continue;
+        }
+        if path.last().is_some_and(|l| l == "mod") {
+            path.pop();
+        }
+        modules.push((path, file));
+    }
+    let known: std::collections::BTreeSet<Vec<String>> =
+        modules.iter().map(|(p, _)| p.clone()).collect();
+    let mut edges: std::collections::BTreeSet<(Vec<String>, Vec<String>)> = Default::default();
+    for (path, file) in &modules {
+        // `super::` in a mod.rs is relative to the folder's own module.
+        let at: Vec<String> = if file.ends_with("mod.rs") {
+            let mut p = path.clone();
+            p.push("mod".into());
+            p
+        } else {
+            path.clone()
+        };
+        for (_, line) in library_lines(file) {
+            for r in module_refs(&line, &at) {
+                let Some(target) = (1..=r.len())
+                    .rev()
+                    .map(|n| r[..n].to_vec())
+                    .find(|p| known.contains(p))
+                else {
+                    continue;
+                };
+                // The siblings under the deepest common folder.
+                let common = path.iter().zip(&target).take_while(|(a, b)| a == b).count();
+                if common < path.len() && common < target.len() {
+                    edges.insert((path[..=common].to_vec(), target[..=common].to_vec()));
+                }
+            }
+        }
+    }
+    let reaches = |from: &Vec<String>, to: &Vec<String>| {
+        let mut stack = vec![from.clone()];
+        let mut seen = std::collections::BTreeSet::new();
+        while let Some(m) = stack.pop() {
+            if &m == to {
+                return true;
+            }
+            if seen.insert(m.clone()) {
+                stack.extend(
+                    edges
+                        .iter()
+                        .filter(|(a, _)| *a == m)
+                        .map(|(_, b)| b.clone()),
+                );
+            }
+        }
+        false
+    };
+    let circles: Vec<String> = edges
+        .iter()
+        .filter(|(a, b)| reaches(b, a))
+        .map(|(a, b)| format!("{} uses {}, which leads back", a.join("::"), b.join("::")))
+        .collect();
+    assert!(circles.is_empty(), "circles: {circles:#?}");
+    // Not vacuous: the folders' modules do use their siblings.
+    assert!(edges.len() > 20, "{edges:?}");
+}
+
+/// Whether `line` names `name` as a whole (not `write_record(` for
+/// `record(`).
+fn names(line: &str, name: &str) -> bool {
+    line.match_indices(name).any(|(k, _)| {
+        let before = line[..k].chars().next_back();
+        !before.is_some_and(|c| c.is_alphanumeric() || c == '_')
+    })
+}
+
+/// Every line of the library modules `dirs` (outside their tests) that
+/// names one of `names`.
+fn uses_of(dirs: &[&str], wanted: &[&str]) -> Vec<String> {
+    let mut found = Vec::new();
+    for dir in dirs {
+        let path = root().join("src").join(dir);
+        let files = if path.is_dir() {
+            rust_files(&path)
+        } else {
+            vec![path.with_extension("rs")]
+        };
+        for file in files {
+            for (n, line) in library_lines(&file) {
+                if let Some(name) = wanted.iter().find(|x| names(&line, x)) {
+                    found.push(format!("{}:{n}: `{name}`", file.display()));
+                }
+            }
+        }
+    }
+    found
+}
+
+#[test]
+fn only_the_experiment_the_studies_and_batch_run_simulations() {
+    // The ways into a simulation: the driver and the experiment's entry point.
+    let runs = [
+        "driver::run",
+        "run_with(",
+        "experiment::run(",
+        "RunOptions",
+        "crate::run(",
+    ];
+    let found = uses_of(
+        &["paper", "config", "analysis", "io", "report", "replication"],
+        &runs,
+    );
+    assert!(
+        found.is_empty(),
+        "simulations run outside their layers: {found:#?}"
+    );
+    // Not vacuous: the study layer and batch do run them.
+    assert!(uses_of(&["study"], &runs).len() >= 4);
+    assert!(uses_of(&["batch"], &runs).len() >= 2);
+}
+
+#[test]
+fn the_report_judges_nothing() {
+    let judging = [
+        "claims::evaluate",
+        "evaluate(",
+        "JudgedRuns::of",
+        "judge(",
+        "margins(",
+        "assess(",
+        "compare(",
+        "record(",
+        "decompose(",
+        "compensation::per_cycle(",
+    ];
+    let found = uses_of(&["report"], &judging);
+    assert!(found.is_empty(), "the report judges: {found:#?}");
+    assert!(!uses_of(&["replication", "study", "batch"], &judging).is_empty());
 }
 
 #[test]

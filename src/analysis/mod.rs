@@ -1,12 +1,14 @@
 //! What a recorded run shows, as pure functions of its data (this module
 //! runs no simulation: the [`crate::study`] layer does): the claim measures
 //! ([`measures`]), the claims C1-C7 judged from them by written rules
-//! ([`claims`]) and their margins ([`margins`]), the motion's readings
+//! ([`claims`]) and their margins ([`margins`]), a replication's two runs
+//! judged ([`judged`]), the motion's readings
 //! ([`motion`]), the torque decomposition ([`torques`]) and claim C8 on it
 //! ([`compensation`]), and the statistics they share ([`stats`]).
 
 pub mod claims;
 pub mod compensation;
+pub mod judged;
 pub mod margins;
 pub mod measures;
 pub mod motion;
@@ -14,4 +16,5 @@ pub mod stats;
 pub mod torques;
 
 pub use claims::{evaluate, Claim, Verdict};
+pub use judged::JudgedRuns;
 pub use measures::RunMeasures;

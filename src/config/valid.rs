@@ -21,7 +21,7 @@ use crate::sim::ParameterError;
 /// ([`ValidConfig::with_controller`], [`ValidConfig::with_engine`]).
 ///
 /// ```
-/// use tacit_reach::config::Config;
+/// use tacit_reach::Config;
 ///
 /// let mut c = Config::paper();
 /// c.controller.k = -1.0;
@@ -29,7 +29,7 @@ use crate::sim::ParameterError;
 /// assert_eq!(e.field, "controller.k");
 /// let valid = Config::paper().validated()?;
 /// assert_eq!(valid.controller.k, 100.0);
-/// # Ok::<(), tacit_reach::sim::ParameterError>(())
+/// # Ok::<(), tacit_reach::ParameterError>(())
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(transparent)]

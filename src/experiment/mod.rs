@@ -69,12 +69,14 @@ impl RunResult {
 /// every sample to an observer, write the time series. The default does none
 /// of these.
 ///
-/// ```no_run
-/// # use tacit_reach::experiment::{self, RunOptions};
-/// # use tacit_reach::sim::series::Series;
-/// # let config = tacit_reach::config::Config::preset("paper")?;
-/// let mut series = Series::with_capacity(3, 60_000);
-/// let r = experiment::run(&config, RunOptions::new().observe(&mut series))?;
+/// ```
+/// use tacit_reach::{Config, RunOptions, Series};
+///
+/// let config = Config::load_preset("paper", None, &["sim.duration=2".into()])?;
+/// let mut series = Series::with_capacity(3, config.timing().samples());
+/// let r = tacit_reach::run(&config, RunOptions::new().observe(&mut series))?;
+/// assert_eq!(series.len(), config.timing().samples());
+/// assert_eq!(r.cycles.len(), 1);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Default)]
@@ -133,18 +135,17 @@ pub fn run(config: &ValidConfig, options: RunOptions<'_>) -> Result<RunResult, R
         observer,
         series,
     } = options;
-    let mut none = ();
-    let observer: &mut dyn Observer = match observer {
-        Some(o) => o,
-        None => &mut none,
-    };
     let joints = config.arm.segments.len();
     let mut writer = series
         .map(|p| SeriesWriter::create(p, joints))
         .transpose()?;
-    let result = match writer.as_mut() {
-        Some(w) => observed(config, &mut (w, observer), limits)?,
-        None => observed(config, observer, limits)?,
+    // Each combination its own instance, so that a run without observers
+    // (a search's) pays no call per sample.
+    let result = match (writer.as_mut(), observer) {
+        (Some(w), Some(o)) => observed(config, &mut (w, o), limits)?,
+        (Some(w), None) => observed(config, w, limits)?,
+        (None, Some(o)) => observed(config, o, limits)?,
+        (None, None) => observed(config, &mut (), limits)?,
     };
     if let (Some(w), None) = (writer, &result.abandoned) {
         w.finish()?;

@@ -75,8 +75,7 @@ pub enum OutputError {
     },
 }
 
-/// The suffix of every temporary output file.
-pub const TEMP_SUFFIX: &str = ".reach-tmp";
+pub use super::cleanup::TEMP_SUFFIX;
 
 /// Checks that `path`, if it exists, is a regular file (not followed if it
 /// is a symbolic link).

@@ -10,7 +10,9 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::sync::{Mutex, Once};
 
-use super::atomic::TEMP_SUFFIX;
+/// The suffix of every temporary output file: how this module knows the
+/// temporaries it may remove (made by [`super::atomic`]).
+pub const TEMP_SUFFIX: &str = ".reach-tmp";
 
 static LIVE: Mutex<BTreeSet<PathBuf>> = Mutex::new(BTreeSet::new());
 static LIVE_DIRS: Mutex<BTreeSet<PathBuf>> = Mutex::new(BTreeSet::new());

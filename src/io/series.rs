@@ -8,7 +8,7 @@
 //!
 //! ```
 //! use tacit_reach::io::series::csv_header;
-//! use tacit_reach::sim::series::Series;
+//! use tacit_reach::Series;
 //!
 //! let text = format!("{}\n0,0.37,-0.31,0.3,-0.3,0,1.5708,0,0,0,0,0.1,0.2,0.3\n", csv_header(3));
 //! let s = Series::parse(text.as_bytes(), "run.csv")?;

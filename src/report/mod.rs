@@ -1,8 +1,11 @@
-//! The replication's results beyond the raw runs: the claims (claims.json,
-//! [`claims_md`]), the [`figures`] and report.md ([`markdown`]), all made
-//! from the time series that `reach replicate` wrote, read back with
-//! [`crate::io::series`]; and `reach plot`'s single-run figures. Numbers are
-//! printed by [`mod@format`].
+//! Every report, rendered and written; none judged here (judging is
+//! [`crate::analysis`]'s): the replication's claims (claims.json,
+//! [`claims_md`]), figures ([`figures`]) and report.md ([`markdown`]), made
+//! from the time series that `reach replicate` wrote and the claims judged
+//! from them; the assessment ([`assessment_md`]); the fidelity study's files
+//! ([`mod@fidelity`]); the extended experiments' files ([`mod@extended`]);
+//! and `reach plot`'s single-run figures. Numbers are printed by
+//! [`mod@format`].
 
 pub mod assessment_md;
 pub mod claims_md;
@@ -14,14 +17,13 @@ pub mod markdown;
 
 use std::path::{Path, PathBuf};
 
-use serde::Serialize;
 use thiserror::Error;
 
-use crate::analysis::claims::{self, Claim};
 use crate::analysis::measures::RunMeasures;
+use crate::analysis::JudgedRuns;
 use crate::config::Config;
 use crate::experiment::TableRow;
-use crate::io::{write_atomic, OutputError, SeriesError};
+use crate::io::{write_atomic, OutputError};
 use crate::paper;
 use crate::sim::series::Series;
 use crate::study::assess::Assessment;
@@ -30,9 +32,6 @@ use figures::{Colormap, EnergyCurve, FigureError, PlotRun};
 /// Why a report could not be made.
 #[derive(Debug, Error)]
 pub enum ReportError {
-    /// A time series could not be read back.
-    #[error(transparent)]
-    Series(#[from] SeriesError),
     /// A figure could not be drawn.
     #[error(transparent)]
     Figure(#[from] FigureError),
@@ -53,83 +52,50 @@ pub enum WriteError {
     Figure(#[from] FigureError),
 }
 
-/// The claims file's content.
-#[derive(Serialize)]
-struct ClaimsFile<'a> {
-    /// The task cycle the measures are cut into (s).
-    period_s: f64,
-    /// C1-C7.
-    claims: &'a [Claim],
-    /// The measures of the PD run.
-    pd: &'a RunMeasures,
-    /// The measures of the tacit run.
-    tacit: &'a RunMeasures,
-}
-
-/// What [`write_replication`] made.
-pub struct ReportFiles {
-    /// C1-C7 with their verdicts.
-    pub claims: Vec<Claim>,
-    /// Every file written.
-    pub files: Vec<PathBuf>,
-}
-
 /// Writes claims.json, claims.md, the figures and report.md into `dir`,
-/// from `dir/pd{suffix}.csv` and `dir/tacit{suffix}.csv` (as `reach replicate`
-/// leaves them: `suffix` is "" for ODE, "_rigid" for the rigid engine)
-/// and Table I's `rows`; with an `assessment`, also assessment.md and
-/// assessment.json, and its section in report.md.
+/// from the PD and tacit series `runs` of `config`, their claims as judged
+/// (`judged`) and Table I's `rows`; with an `assessment`, also
+/// assessment.md and assessment.json, and its section in report.md. It
+/// renders what was measured and judged; it judges nothing.
 ///
 /// # Errors
 ///
-/// A [`ReportError`] when a series cannot be read back, a figure cannot be
-/// drawn or a file cannot be written.
+/// A [`ReportError`] when a figure cannot be drawn or a file cannot be
+/// written.
 pub fn write_replication(
     dir: &Path,
-    suffix: &str,
     config: &Config,
     rows: &[TableRow],
+    runs: [&Series; 2],
+    judged: &JudgedRuns,
     assessment: Option<&Assessment>,
-) -> Result<ReportFiles, ReportError> {
-    let pd = Series::read(&dir.join(format!("pd{suffix}.csv")))?;
-    let tacit = Series::read(&dir.join(format!("tacit{suffix}.csv")))?;
-    let period = 1.0 / config.target.frequency;
-    let steps = config.window_steps();
-    let dt = config.sample_period();
-    let pd_m = RunMeasures::new(&pd, steps, dt);
-    let tacit_m = RunMeasures::new(&tacit, steps, dt);
-    let claims = claims::evaluate(&pd_m, &tacit_m);
+) -> Result<Vec<PathBuf>, ReportError> {
+    let [pd, tacit] = runs;
     let mut files = Vec::new();
 
-    let mut json = serde_json::to_vec_pretty(&ClaimsFile {
-        period_s: period,
-        claims: &claims,
-        pd: &pd_m,
-        tacit: &tacit_m,
-    })
-    .expect("the claims serialise");
+    let mut json = serde_json::to_vec_pretty(judged).expect("the claims serialise");
     json.push(b'\n');
     let p = dir.join("claims.json");
     write_atomic(&p, &json)?;
     files.push(p);
     let p = dir.join("claims.md");
-    write_atomic(&p, claims_md::markdown(&claims).as_bytes())?;
+    write_atomic(&p, claims_md::markdown(&judged.claims).as_bytes())?;
     files.push(p);
 
-    let runs = PlotRun::pd_and_tacit(&pd, &tacit);
-    files.extend(figures::write_run_figures(&runs, period, dir, "")?);
+    let runs = PlotRun::pd_and_tacit(pd, tacit);
+    files.extend(figures::write_run_figures(&runs, judged.period_s, dir, "")?);
     let energy = |m: &RunMeasures| m.cycles.iter().map(|c| (c.t_end, c.energy_j)).collect();
     let curves = [
         EnergyCurve {
             label: "PD",
             cmap: Colormap::Cool,
-            points: energy(&pd_m),
+            points: energy(&judged.pd),
             paper: paper::TABLE1.iter().map(|r| (r.0, r.1)).collect(),
         },
         EnergyCurve {
             label: "tacit",
             cmap: Colormap::Jet,
-            points: energy(&tacit_m),
+            points: energy(&judged.tacit),
             paper: paper::TABLE1.iter().map(|r| (r.0, r.2)).collect(),
         },
     ];
@@ -148,10 +114,10 @@ pub fn write_replication(
     let p = dir.join("report.md");
     write_atomic(
         &p,
-        markdown::report_markdown(config, rows, &claims, assessment).as_bytes(),
+        markdown::report_markdown(config, rows, &judged.claims, assessment).as_bytes(),
     )?;
     files.push(p);
-    Ok(ReportFiles { claims, files })
+    Ok(files)
 }
 
 /// The name a run's figures take after its CSV: the file stem.
@@ -210,10 +176,13 @@ mod tests {
             results.push(experiment::run(&run, options).unwrap());
         }
         let rows = experiment::table1(&config, &results[0], &results[1]);
-        let rep = write_replication(dir.path(), "", &config, &rows, None).unwrap();
-        assert_eq!(rep.claims.len(), 7);
+        let pd = Series::read(&dir.path().join("pd.csv")).unwrap();
+        let tacit = Series::read(&dir.path().join("tacit.csv")).unwrap();
+        let judged = JudgedRuns::of(&pd, &tacit, &config);
+        assert_eq!(judged.claims.len(), 7);
         // The window ending at 10 s is past the run: C6 is not measured.
-        assert_eq!(rep.claims[5].verdict, Verdict::NotMeasured);
+        assert_eq!(judged.claims[5].verdict, Verdict::NotMeasured);
+        write_replication(dir.path(), &config, &rows, [&pd, &tacit], &judged, None).unwrap();
         for name in [
             "claims.json",
             "claims.md",

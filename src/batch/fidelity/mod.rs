@@ -49,7 +49,7 @@ pub const CONTROL_PERIODS: [f64; 5] = [0.001, 0.002, 0.005, 0.010, 0.020];
 /// PHYSICS_STEP sub-steps.
 pub const PHYSICS_STEP: f64 = 0.001;
 
-/// Every file the study writes in its folder ([`write()`]).
+/// Every file the study writes in its folder ([`crate::report::fidelity::write`]).
 pub const OUTPUT_NAMES: [&str; 7] = [
     "points.csv",
     "compatibility.png",

@@ -1,6 +1,6 @@
 //! What the two searches (the calibration and the fidelity study) share:
 //! the space of gains they search and the configuration at a point of it
-//! ([`space`]), the Nelder-Mead optimiser ([`optimiser`]), the limits past
+//! ([`space`]), the Nelder-Mead optimiser (`optimiser`), the limits past
 //! which a candidate is abandoned ([`SEARCH_LIMITS`]), a candidate checked
 //! once ([`CandidateConfig`]), their error type ([`SearchError`]) and their
 //! checks.
@@ -27,7 +27,7 @@ pub const SEARCH_LIMITS: CycleLimits = CycleLimits {
 };
 
 /// A candidate configuration of a search, validated once where it is made
-/// ([`space::candidate_at`]): a candidate out of range is a failed run that
+/// (`space::candidate_at`): a candidate out of range is a failed run that
 /// scores infinity, not an error of the search.
 pub type CandidateConfig = Result<ValidConfig, ParameterError>;
 

@@ -88,10 +88,11 @@ use rayon::prelude::*;
 use thiserror::Error;
 
 pub use merge::{merge, MergeReport};
-pub use plan::{id_of, run_id, Plan, PlannedRun, MAX_RUNS};
+pub use plan::{id_of, run_id, Plan, PlannedRun};
 pub use progress::Progress;
 pub use record::{read_plan, read_record, PlanFile, RunRecord};
 pub use shard::{Shard, ShardError};
+pub use spec::MAX_RUNS;
 pub use spec::{AxisSpec, BaseSpec, SampleSpec, SweepSpec};
 pub use summary::summary_header;
 

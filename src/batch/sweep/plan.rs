@@ -17,13 +17,6 @@ use crate::sim::control::ControllerKind;
 use crate::sim::engine::EngineKind;
 use crate::sim::metrics::CycleLimits;
 
-/// The most runs one sweep may expand to. Planning builds each run's
-/// configuration once, to hash it, and keeps only its description (about
-/// 200 bytes a run); the configuration is built again when the run starts.
-/// This bounds a plan at about 200 MB and half a minute; a larger study is
-/// several sweeps.
-pub const MAX_RUNS: usize = 1_000_000;
-
 /// A run's identity: [`fnv1a64`] of the configuration's canonical TOML text
 /// ([`Config::to_toml`]), as 16 lowercase hex digits.
 pub fn run_id(config: &Config) -> String {

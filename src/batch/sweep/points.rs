@@ -4,8 +4,7 @@
 //! number of controllers bounds how many points a sweep may have
 //! ([`MAX_RUNS`]).
 
-use super::plan::MAX_RUNS;
-use super::spec::{AxisSpec, Domain, SampleSpec};
+use super::spec::{AxisSpec, Domain, SampleSpec, MAX_RUNS};
 use super::SweepError;
 use crate::batch::rng::{round_sig, SplitMix64};
 

@@ -6,8 +6,14 @@ use std::path::PathBuf;
 
 use serde::Deserialize;
 
-use super::plan::MAX_RUNS;
 use super::SweepError;
+
+/// The most runs one sweep may expand to. Planning builds each run's
+/// configuration once, to hash it, and keeps only its description (about
+/// 200 bytes a run); the configuration is built again when the run starts.
+/// This bounds a plan at about 200 MB and half a minute; a larger study is
+/// several sweeps.
+pub const MAX_RUNS: usize = 1_000_000;
 use crate::batch::rng::round_sig;
 use crate::sim::control::ControllerKind;
 use crate::sim::metrics::CycleLimits;

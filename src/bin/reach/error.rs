@@ -111,9 +111,10 @@ impl From<ReplicateError> for CliError {
                 CliError::Input(e.into())
             }
             ReplicateError::Output(e) => e.into(),
-            ReplicateError::Run { .. } | ReplicateError::Ode(_) | ReplicateError::Report(_) => {
-                CliError::Failure(e.into())
-            }
+            ReplicateError::Run { .. }
+            | ReplicateError::Ode(_)
+            | ReplicateError::Series(_)
+            | ReplicateError::Report(_) => CliError::Failure(e.into()),
         }
     }
 }
