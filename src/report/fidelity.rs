@@ -101,10 +101,30 @@ fn held_rms(s: &Scored, idx: &[usize]) -> f64 {
     )
 }
 
-/// fidelity.md.
+/// fidelity.md: its sections in order.
 fn markdown(study: &Study, base: &Config, m: &Map, figure: &str) -> String {
     let mut s = String::new();
-    s += "# Fidelity study\n\n";
+    intro(&mut s, study);
+    regime_bests_table(&mut s, study);
+    table_only_table(&mut s, study);
+    shortlist_table(&mut s, study);
+    let reported = study.chosen.or((!study.candidates.is_empty()).then_some(0));
+    reported_point(&mut s, study, reported);
+    if !study.folds.is_empty() {
+        let full = reported.map(|i| &study.candidates[i].confirmed);
+        out_of_sample(&mut s, study, full);
+        leave_one_out(&mut s, study, full);
+    }
+    compatibility_map(&mut s, m, figure);
+    map_pairs(&mut s, m);
+    let _ = base;
+    s
+}
+
+/// The title and what was searched: how many points, on which engines,
+/// with which seed, and the objective (fixed before the search).
+fn intro(s: &mut String, study: &Study) {
+    *s += "# Fidelity study\n\n";
     let _ = writeln!(
         s,
         "A search for a credible regime of the paper's experiment (docs/fidelity.md): {} points \
@@ -121,12 +141,35 @@ fn markdown(study: &Study, base: &Config, m: &Map, figure: &str) -> String {
         study.confirm,
         fidelity::objective::CLAIM_WEIGHT
     );
-    let confirmed_rms = |i: usize| {
+}
+
+/// One row of the per-regime tables for point `i` in regime `ri`: the
+/// regime's name, the `lead` cells, the point's Table I RMS, ratio, claims
+/// replicated and plausibility, the `tail` cells, and its Table I RMS on
+/// the confirmation engine ([`Study::reported`]).
+fn best_row(study: &Study, ri: usize, i: usize, lead: &[String], tail: &[String]) -> String {
+    let p = &study.points[i].scored;
+    let mut cells = vec![study.regimes[ri].name()];
+    cells.extend_from_slice(lead);
+    cells.extend([
+        rms_pct(p.table_rms()),
+        p.residuals[RATIO].map_or("-".into(), |x| format!("{:.3}", (1.0 + x) * 1.25)),
+        claims_of(p),
+        (if p.plausible { "yes" } else { "no" }).to_string(),
+    ]);
+    cells.extend_from_slice(tail);
+    cells.push(
         study
             .reported
             .get(&i)
-            .map_or("-".into(), |c| rms_pct(c.table_rms()))
-    };
+            .map_or("-".into(), |c| rms_pct(c.table_rms())),
+    );
+    format!("| {} |", cells.join(" | "))
+}
+
+/// The best point of each regime and reading for the full objective
+/// ([`fidelity::regime_bests`]), found on the search engine.
+fn regime_bests_table(s: &mut String, study: &Study) {
     let _ = writeln!(
         s,
         "## Best point per regime and reading\n\nFound on the {} engine; each point run \
@@ -139,20 +182,18 @@ fn markdown(study: &Study, base: &Config, m: &Map, figure: &str) -> String {
         study.confirm
     );
     for (ri, k, i) in fidelity::regime_bests(study) {
-        let p = &study.points[i];
-        let _ = writeln!(
-            s,
-            "| {} | {} | {:.4} | {} | {} | {} | {} | {} |",
-            study.regimes[ri].name(),
+        let lead = [
             Reading::ALL[k].name(),
-            p.value,
-            rms_pct(p.scored.table_rms()),
-            p.scored.residuals[RATIO].map_or("-".into(), |x| format!("{:.3}", (1.0 + x) * 1.25)),
-            claims_of(&p.scored),
-            if p.scored.plausible { "yes" } else { "no" },
-            confirmed_rms(i),
-        );
+            format!("{:.4}", study.points[i].value),
+        ];
+        let _ = writeln!(s, "{}", best_row(study, ri, i, &lead, &[]));
     }
+}
+
+/// The best point of each regime and integral mode for Table I alone
+/// ([`fidelity::table_only_bests`]: what `reach calibrate` fits), and what
+/// else holds there.
+fn table_only_table(s: &mut String, study: &Study) {
     let _ = writeln!(
         s,
         "\n## Table I alone\n\nThe best point of each regime for Table I and the ratio alone \
@@ -166,28 +207,24 @@ fn markdown(study: &Study, base: &Config, m: &Map, figure: &str) -> String {
         study.confirm
     );
     for (ri, k, i) in fidelity::table_only_bests(study) {
-        let p = &study.points[i];
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {} | {} | {} | {:.1} | {} | {} |",
-            study.regimes[ri].name(),
-            match Reading::ALL[k].integral {
-                crate::sim::control::IntegralMode::Feedback => "feedback",
-                crate::sim::control::IntegralMode::Output => "output",
-            },
-            rms_pct(p.scored.table_rms()),
-            p.scored.residuals[RATIO].map_or("-".into(), |x| format!("{:.3}", (1.0 + x) * 1.25)),
-            claims_of(&p.scored),
-            if p.scored.plausible { "yes" } else { "no" },
-            (-p.scored.range_margin_deg).max(0.0),
-            p.scored
-                .pd_last_rms_m
-                .map_or("-".into(), |x| format!("{x:.3}")),
-            confirmed_rms(i),
-        );
+        let p = &study.points[i].scored;
+        let integral = match Reading::ALL[k].integral {
+            crate::sim::control::IntegralMode::Feedback => "feedback",
+            crate::sim::control::IntegralMode::Output => "output",
+        };
+        let tail = [
+            format!("{:.1}", (-p.range_margin_deg).max(0.0)),
+            p.pd_last_rms_m.map_or("-".into(), |x| format!("{x:.3}")),
+        ];
+        let _ = writeln!(s, "{}", best_row(study, ri, i, &[integral.into()], &tail));
     }
-    s += "\n## Shortlist, assessed on the confirmation engine\n\n";
-    s += "| # | regime | reading | objective | Table I RMS | claims replicated | plausible | converged | engines agree | robust | feedback share |\n|---:|---|---|---:|---:|---|---|---|---|---|---:|\n";
+}
+
+/// The shortlist as the confirmation engine assessed it, best confirmed
+/// objective first, with each test it passes or fails.
+fn shortlist_table(s: &mut String, study: &Study) {
+    *s += "\n## Shortlist, assessed on the confirmation engine\n\n";
+    *s += "| # | regime | reading | objective | Table I RMS | claims replicated | plausible | converged | engines agree | robust | feedback share |\n|---:|---|---|---:|---:|---|---|---|---|---|---:|\n";
     let yes = |b: bool| if b { "yes" } else { "**no**" };
     for (i, c) in study.candidates.iter().enumerate() {
         let p = &study.points[c.point];
@@ -216,7 +253,11 @@ fn markdown(study: &Study, base: &Config, m: &Map, figure: &str) -> String {
         );
     }
     s.push('\n');
-    let reported = study.chosen.or((!study.candidates.is_empty()).then_some(0));
+}
+
+/// The chosen point, or that none is credible; then the `reported` point's
+/// gains (where not chosen) and its full assessment.
+fn reported_point(s: &mut String, study: &Study, reported: Option<usize>) {
     match study.chosen {
         Some(i) => {
             let c = &study.candidates[i];
@@ -233,7 +274,7 @@ fn markdown(study: &Study, base: &Config, m: &Map, figure: &str) -> String {
             );
         }
         None => {
-            s += "## No credible point\n\nNo shortlisted point is plausible, converged, agrees \
+            *s += "## No credible point\n\nNo shortlisted point is plausible, converged, agrees \
                   between the engines and is robust at once. The best shortlisted point is \
                   reported below as it is (best.toml), with what it fails.\n\n";
         }
@@ -250,60 +291,72 @@ fn markdown(study: &Study, base: &Config, m: &Map, figure: &str) -> String {
             );
         }
         if let Ok(a) = &c.assessment {
-            s += &assessment_markdown(a, 3);
+            *s += &assessment_markdown(a, 3);
         }
     }
-    if !study.folds.is_empty() {
-        let full = reported.map(|i| &study.candidates[i].confirmed);
-        s +=
-            "## Out of sample\n\nEach fit below is a search of its own (Nelder-Mead from the best \
-              random-phase point of the same regime and reading for its objective: no point a \
-              search fitted to the held-out numbers), on the search engine; its point is then \
-              run on the confirmation engine. The in-sample column is the full \
-              fit's residual for the same cell, which saw it.\n\n";
-        let f0 = &study.folds[0];
-        let tacit: Vec<usize> = (7..14).collect();
-        let fitted: Vec<usize> = f0.objective.residuals.clone();
+}
+
+/// How the out-of-sample fits were made, and the first of them: PD's
+/// column and the ratio fitted, tacit's column predicted, against the
+/// `full` fit (the reported point's confirmed scores), which saw it.
+fn out_of_sample(s: &mut String, study: &Study, full: Option<&Scored>) {
+    *s += "## Out of sample\n\nEach fit below is a search of its own (Nelder-Mead from the best \
+          random-phase point of the same regime and reading for its objective: no point a \
+          search fitted to the held-out numbers), on the search engine; its point is then \
+          run on the confirmation engine. The in-sample column is the full \
+          fit's residual for the same cell, which saw it.\n\n";
+    let f0 = &study.folds[0];
+    let tacit: Vec<usize> = (7..14).collect();
+    let fitted: Vec<usize> = f0.objective.residuals.clone();
+    let _ = writeln!(
+        s,
+        "**PD's column and the ratio fitted, tacit's column predicted.** Fitted residuals: \
+         RMS {} (confirmed {}). Predicted tacit column: RMS {} (confirmed {}); the full fit, \
+         which saw it, has {}.\n",
+        rms_pct(held_rms(&f0.search, &fitted)),
+        rms_pct(held_rms(&f0.confirmed, &fitted)),
+        rms_pct(held_rms(&f0.search, &tacit)),
+        rms_pct(held_rms(&f0.confirmed, &tacit)),
+        full.map_or("-".into(), |f| rms_pct(held_rms(f, &tacit))),
+    );
+}
+
+/// The leave-one-out fits, each against the `full` fit's residual for the
+/// cell it predicts, their RMS, and the feedback share, which no fit saw.
+fn leave_one_out(s: &mut String, study: &Study, full: Option<&Scored>) {
+    *s += "**Leave one out.**\n\n";
+    fold_rows(s, &study.folds, full);
+    let preds: Vec<Option<f64>> = study
+        .folds
+        .iter()
+        .skip(1)
+        .map(|f| f.confirmed.residuals[f.held_out[0]])
+        .collect();
+    let _ = writeln!(
+        s,
+        "Leave-one-out RMS of the predicted residuals (confirmed): {}; of the in-sample \
+         residuals: {}.\n",
+        rms_pct(crate::analysis::stats::rms_of_residuals(&preds)),
+        full.map_or("-".into(), |f| rms_pct(
+            crate::analysis::stats::rms_of_residuals(&f.residuals)
+        )),
+    );
+    if let Some(f) = full {
         let _ = writeln!(
             s,
-            "**PD's column and the ratio fitted, tacit's column predicted.** Fitted residuals: \
-             RMS {} (confirmed {}). Predicted tacit column: RMS {} (confirmed {}); the full fit, \
-             which saw it, has {}.\n",
-            rms_pct(held_rms(&f0.search, &fitted)),
-            rms_pct(held_rms(&f0.confirmed, &fitted)),
-            rms_pct(held_rms(&f0.search, &tacit)),
-            rms_pct(held_rms(&f0.confirmed, &tacit)),
-            full.map_or("-".into(), |f| rms_pct(held_rms(f, &tacit))),
+            "**Feedback share**, fitted by nobody: {} in the last cycle, against the \
+             journal follow-up's {:.0} % with no load at the hand.\n",
+            f.share
+                .map_or("-".into(), |x| format!("{:.1} %", 100.0 * x)),
+            100.0 * JOURNAL_SHARE
         );
-        s += "**Leave one out.**\n\n";
-        fold_rows(&mut s, &study.folds, full);
-        let preds: Vec<Option<f64>> = study
-            .folds
-            .iter()
-            .skip(1)
-            .map(|f| f.confirmed.residuals[f.held_out[0]])
-            .collect();
-        let _ = writeln!(
-            s,
-            "Leave-one-out RMS of the predicted residuals (confirmed): {}; of the in-sample \
-             residuals: {}.\n",
-            rms_pct(crate::analysis::stats::rms_of_residuals(&preds)),
-            full.map_or("-".into(), |f| rms_pct(
-                crate::analysis::stats::rms_of_residuals(&f.residuals)
-            )),
-        );
-        if let Some(f) = full {
-            let _ = writeln!(
-                s,
-                "**Feedback share**, fitted by nobody: {} in the last cycle, against the \
-                 journal follow-up's {:.0} % with no load at the hand.\n",
-                f.share
-                    .map_or("-".into(), |x| format!("{:.1} %", 100.0 * x)),
-                100.0 * JOURNAL_SHARE
-            );
-        }
     }
-    s += "## Compatibility map\n\n";
+}
+
+/// The compatibility map ([`map`]): the figure, how many points satisfy
+/// each property, and the combinations of properties found together.
+fn compatibility_map(s: &mut String, m: &Map, figure: &str) {
+    *s += "## Compatibility map\n\n";
     let _ = writeln!(
         s,
         "Over the {} evaluated points whose runs completed, read with the default energy \
@@ -314,12 +367,12 @@ fn markdown(study: &Study, base: &Config, m: &Map, figure: &str) -> String {
         m.points,
         100.0 * map::TABLE_TOLERANCE
     );
-    s += "| property | points |\n|---|---:|\n";
+    *s += "| property | points |\n|---|---:|\n";
     for (n, c) in PROPERTIES.iter().zip(&m.counts) {
         let _ = writeln!(s, "| {n} | {c} |");
     }
-    s += "\nThe combinations found, most properties first (maximal: no found combination contains it):\n\n";
-    s += "| properties | points | best Table I RMS | maximal |\n|---|---:|---:|---|\n";
+    *s += "\nThe combinations found, most properties first (maximal: no found combination contains it):\n\n";
+    *s += "| properties | points | best Table I RMS | maximal |\n|---|---:|---:|---|\n";
     for c in m.combinations.iter().take(25) {
         let _ = writeln!(
             s,
@@ -334,12 +387,17 @@ fn markdown(study: &Study, base: &Config, m: &Map, figure: &str) -> String {
             if c.maximal { "yes" } else { "" }
         );
     }
-    s += "\nPoints satisfying both of each pair:\n\n| |";
+}
+
+/// The map's pairs: how many points satisfy each pair of properties, and
+/// the pairs never satisfied together.
+fn map_pairs(s: &mut String, m: &Map) {
+    *s += "\nPoints satisfying both of each pair:\n\n| |";
     for n in PROPERTIES {
         let _ = write!(s, " {n} |");
     }
-    s += "\n|---|";
-    s += &"---:|".repeat(PROPERTIES.len());
+    *s += "\n|---|";
+    *s += &"---:|".repeat(PROPERTIES.len());
     s.push('\n');
     for (i, n) in PROPERTIES.iter().enumerate() {
         let _ = write!(s, "| {n} |");
@@ -349,19 +407,17 @@ fn markdown(study: &Study, base: &Config, m: &Map, figure: &str) -> String {
         s.push('\n');
     }
     if m.never_together.is_empty() {
-        s += "\nEvery pair of properties that some point satisfies is satisfied together by some point.\n";
+        *s += "\nEvery pair of properties that some point satisfies is satisfied together by some point.\n";
     } else {
-        s += "\nNever satisfied together (each by some point, never both): ";
-        s += &m
+        *s += "\nNever satisfied together (each by some point, never both): ";
+        *s += &m
             .never_together
             .iter()
             .map(|(a, b)| format!("{a} & {b}"))
             .collect::<Vec<_>>()
             .join("; ");
-        s += ".\n";
+        *s += ".\n";
     }
-    let _ = base;
-    s
 }
 
 /// Writes the study's files into `dir` (which must exist); returns them.

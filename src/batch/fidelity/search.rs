@@ -1,6 +1,13 @@
 //! The study's search: the random phase, the local searches, the
 //! shortlist and its confirmation, and the out-of-sample fits (the steps of
 //! [`super`]'s documentation).
+//!
+//! [`run_study`] reads as those steps in order, each a function of its own
+//! here or in [`confirm`] (the shortlist and everything run on the
+//! confirmation engine); they share the regimes' spaces and base
+//! configurations and the progress counter through a [`Context`].
+
+mod confirm;
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
@@ -8,10 +15,8 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use super::objective::{self, Objective, Reading, Scored};
-use super::{
-    point_config, regime_config, Candidate, Fold, Options, Phase, Point, Study, INTERIOR_MARGIN_DEG,
-};
+use super::objective::{Objective, Reading, Scored};
+use super::{regime_config, Options, Phase, Point, Study};
 use crate::batch::rng::{fnv1a64, SplitMix64};
 use crate::batch::search::optimiser::nelder_mead;
 use crate::batch::search::space::{base_point, candidate_at, params, Param, Space};
@@ -22,9 +27,10 @@ use crate::experiment::RunError;
 use crate::sim::control::{ControllerKind, IntegralMode};
 use crate::sim::engine::EngineKind;
 use crate::sim::metrics::CycleLimits;
-use crate::study::assess::{assess, gain_moves, grid_variants};
 use crate::study::evaluation::{judge, record, EnergyReading};
 
+/// The runs started so far, counted by every phase from every thread, and
+/// (with `show`) a line on stderr at most every 5 s naming the phase.
 struct Progress {
     runs: AtomicUsize,
     show: bool,
@@ -46,6 +52,91 @@ impl Progress {
                 self.start.elapsed().as_secs_f64()
             );
         }
+    }
+}
+
+/// What every phase reads: the options, each regime's searched parameters
+/// and base configuration (by index into `opts.regimes`), every (regime,
+/// reading) pair searched, and the runs counted so far.
+struct Context<'a> {
+    opts: &'a Options,
+    spaces: Vec<Vec<Param>>,
+    bases: Vec<Config>,
+    /// Every (regime, reading) pair, regime-major: the local phase searches
+    /// each, and the shortlist draws from each.
+    searches: Vec<(usize, usize)>,
+    progress: Progress,
+}
+
+impl<'a> Context<'a> {
+    /// The regimes' parameters and base configurations, each base
+    /// validated so that a regime that cannot run is refused before any run
+    /// starts; the progress clock starts here.
+    fn new(opts: &'a Options) -> Result<Context<'a>, SearchError> {
+        let joints = opts.base.arm.segments.len();
+        let regimes = &opts.regimes;
+        if regimes.is_empty() {
+            return Err(SearchError::Invalid("no regime to search".into()));
+        }
+        let spaces: Vec<Vec<Param>> = regimes
+            .iter()
+            .map(|r| {
+                let space = Space {
+                    per_joint: r.per_joint,
+                    ..Space::default()
+                };
+                params(space, joints)
+            })
+            .collect();
+        let bases: Vec<Config> = regimes
+            .iter()
+            .map(|r| regime_config(&opts.base, r))
+            .collect();
+        for (b, r) in bases.iter().zip(regimes) {
+            b.validate()
+                .map_err(|e| SearchError::Invalid(format!("the regime {}: {e}", r.name())))?;
+        }
+        let progress = Progress {
+            runs: AtomicUsize::new(0),
+            show: opts.progress,
+            start: Instant::now(),
+            last: Mutex::new(Instant::now()),
+        };
+        let searches = (0..regimes.len())
+            .flat_map(|ri| (0..Reading::ALL.len()).map(move |k| (ri, k)))
+            .collect();
+        Ok(Context {
+            opts,
+            spaces,
+            bases,
+            searches,
+            progress,
+        })
+    }
+
+    /// Runs PD and tacit at `x` in regime `ri` and scores them under
+    /// reading `k` alone ([`evaluate_point`] in that reading's integral
+    /// mode); a failed run scores as failed.
+    fn score(
+        &self,
+        ri: usize,
+        x: &[f64],
+        k: usize,
+        engine: EngineKind,
+        limits: Option<CycleLimits>,
+    ) -> Scored {
+        let integral = Reading::ALL[k].integral;
+        evaluate_point(
+            &self.bases[ri],
+            &self.spaces[ri],
+            x,
+            &[integral],
+            engine,
+            limits,
+        )
+        .into_iter()
+        .find(|(i, _)| *i == k)
+        .map_or_else(Scored::failed, |(_, s)| s)
     }
 }
 
@@ -85,51 +176,58 @@ fn evaluate_point(
     out
 }
 
+/// The study ([`super::study`] without the checks it makes first): the
+/// regimes set up, the random phase, the local phase, the shortlist and
+/// its confirmation, the out-of-sample fits, and the tables' points
+/// confirmed, in that order, each step reading what the ones before found.
 pub(super) fn run_study(opts: &Options) -> Result<Study, SearchError> {
-    let joints = opts.base.arm.segments.len();
-    let regimes = opts.regimes.clone();
-    if regimes.is_empty() {
-        return Err(SearchError::Invalid("no regime to search".into()));
-    }
-    let spaces: Vec<Vec<Param>> = regimes
-        .iter()
-        .map(|r| {
-            let space = Space {
-                per_joint: r.per_joint,
-                ..Space::default()
-            };
-            params(space, joints)
-        })
-        .collect();
-    let bases: Vec<Config> = regimes
-        .iter()
-        .map(|r| regime_config(&opts.base, r))
-        .collect();
-    for (b, r) in bases.iter().zip(&regimes) {
-        b.validate()
-            .map_err(|e| SearchError::Invalid(format!("the regime {}: {e}", r.name())))?;
-    }
-    let progress = Progress {
-        runs: AtomicUsize::new(0),
-        show: opts.progress,
-        start: Instant::now(),
-        last: Mutex::new(Instant::now()),
+    let ctx = Context::new(opts)?;
+    let mut points = random_phase(&ctx);
+    let local = local_phase(&ctx, &points);
+    points.extend(local);
+    let best = confirm::shortlist(&ctx, &points);
+    let mut study = Study {
+        seed: opts.seed,
+        engine: opts.engine,
+        confirm: opts.confirm,
+        parameters: ctx
+            .spaces
+            .iter()
+            .map(|ps| ps.iter().map(|p| p.name.clone()).collect())
+            .collect(),
+        regimes: opts.regimes.clone(),
+        points,
+        candidates: Vec::new(),
+        chosen: None,
+        folds: Vec::new(),
+        runs: 0,
+        reported: Default::default(),
     };
-    let limits = Some(SEARCH_LIMITS);
-    let both = [IntegralMode::Feedback, IntegralMode::Output];
-    let full = Objective::full();
+    let candidates = confirm::confirm_shortlist(&ctx, &study, &best);
+    study.chosen = candidates.iter().position(|c| c.credible);
+    study.candidates = candidates;
+    confirm::out_of_sample(&ctx, &mut study);
+    study.reported = confirm::confirm_tables(&ctx, &study);
+    study.runs = ctx.progress.runs.load(Ordering::Relaxed);
+    Ok(study)
+}
 
-    // Random phase: the base's own point first, then seeded draws, in each
-    // regime.
-    let draws: Vec<(usize, Phase, Vec<f64>)> = regimes
+/// The random phase's points, in order: in each regime, the base's own
+/// point, each seed configuration's, then `opts.points` draws uniform in
+/// the parameters' (logarithmic) bounds. Each regime has a generator of
+/// its own, seeded by the study's seed and the regime's name, so that a
+/// regime's draws do not depend on the other regimes.
+fn random_draws(ctx: &Context) -> Vec<(usize, Phase, Vec<f64>)> {
+    let opts = ctx.opts;
+    opts.regimes
         .iter()
         .enumerate()
         .flat_map(|(ri, r)| {
-            let ps = &spaces[ri];
+            let ps = &ctx.spaces[ri];
             let mut rng = SplitMix64::new(opts.seed ^ fnv1a64(r.name().as_bytes()));
-            let mut xs = vec![(ri, Phase::Random, base_point(&bases[ri], ps))];
+            let mut xs = vec![(ri, Phase::Random, base_point(&ctx.bases[ri], ps))];
             for (_, seed) in &opts.seeds {
-                let mut c = bases[ri].clone();
+                let mut c = ctx.bases[ri].clone();
                 c.controller = seed.controller.clone();
                 xs.push((ri, Phase::Seed, base_point(&c, ps)));
             }
@@ -144,13 +242,23 @@ pub(super) fn run_study(opts: &Options) -> Result<Study, SearchError> {
             }
             xs
         })
-        .collect();
-    let mut points: Vec<Point> = draws
+        .collect()
+}
+
+/// The random phase: every point of [`random_draws`] run (PD and tacit in
+/// both integral modes, on the search engine within the search's limits)
+/// and scored under every reading, one [`Point`] per reading, in the
+/// draws' order whatever the thread count.
+fn random_phase(ctx: &Context) -> Vec<Point> {
+    let both = [IntegralMode::Feedback, IntegralMode::Output];
+    let draws = random_draws(ctx);
+    draws
         .par_iter()
         .with_max_len(1)
         .flat_map_iter(|(ri, phase, x)| {
-            let scored = evaluate_point(&bases[*ri], &spaces[*ri], x, &both, opts.engine, limits);
-            progress.add(3, "random phase");
+            let (base, ps) = (&ctx.bases[*ri], &ctx.spaces[*ri]);
+            let scored = evaluate_point(base, ps, x, &both, ctx.opts.engine, Some(SEARCH_LIMITS));
+            ctx.progress.add(3, "random phase");
             scored.into_iter().map(move |(reading, s)| Point {
                 regime: *ri,
                 reading,
@@ -160,267 +268,57 @@ pub(super) fn run_study(opts: &Options) -> Result<Study, SearchError> {
                 scored: s,
             })
         })
-        .collect();
+        .collect()
+}
 
-    // Local phase: one search per regime and reading from its best point;
-    // and, under the default energy reading, one on Table I alone.
-    let searches: Vec<(usize, usize)> = (0..regimes.len())
-        .flat_map(|ri| (0..Reading::ALL.len()).map(move |k| (ri, k)))
-        .collect();
-    let table_only = Objective::table_only();
-    let jobs: Vec<(usize, usize, Phase)> = searches
+/// The local phase: one Nelder-Mead search per regime and reading on the
+/// full objective from its best point so far; and, under the default
+/// energy reading, one on Table I alone ([`Phase::TableFit`]), so that the
+/// map shows what a fit to Table I alone implies. Returns every point the
+/// searches evaluated, in the searches' order.
+fn local_phase(ctx: &Context, points: &[Point]) -> Vec<Point> {
+    let (full, table_only) = (Objective::full(), Objective::table_only());
+    let jobs: Vec<(usize, usize, Phase)> = ctx
+        .searches
         .iter()
         .map(|&(ri, k)| (ri, k, Phase::Local))
         .chain(
-            searches
+            ctx.searches
                 .iter()
                 .filter(|&&(_, k)| Reading::ALL[k].energy == EnergyReading::TwoPiIntegral)
                 .map(|&(ri, k)| (ri, k, Phase::TableFit)),
         )
         .collect();
-    let local: Vec<Point> = jobs
-        .par_iter()
+    jobs.par_iter()
         .with_max_len(1)
         .flat_map_iter(|&(ri, k, phase)| {
-            let evals = if regimes[ri].per_joint {
-                opts.local_evals_per_joint
+            let evals = if ctx.opts.regimes[ri].per_joint {
+                ctx.opts.local_evals_per_joint
             } else {
-                opts.local_evals
+                ctx.opts.local_evals
             };
             let objective = if phase == Phase::TableFit {
                 &table_only
             } else {
                 &full
             };
-            let found = local_search(
-                &points,
-                (ri, k),
-                objective,
-                phase,
-                &bases[ri],
-                &spaces[ri],
-                evals,
-                opts.engine,
-                &progress,
-                false,
-            );
+            let found = local_search(ctx, points, (ri, k), objective, phase, evals, false);
             found.0.into_iter()
         })
-        .collect();
-    points.extend(local);
-
-    // The shortlist: half from each regime and reading's best plausible
-    // point, half from its best interior point (every joint at least
-    // INTERIOR_MARGIN_DEG inside its range), best objective first in each
-    // half: an optimum pressed against a range's end is rarely robust.
-    let best_of = |interior: bool| -> Vec<usize> {
-        let mut v: Vec<usize> = searches
-            .iter()
-            .filter_map(|&(ri, k)| {
-                points
-                    .iter()
-                    .enumerate()
-                    .filter(|(_, p)| p.regime == ri && p.reading == k && p.scored.plausible)
-                    .filter(|(_, p)| {
-                        p.value.is_finite()
-                            && (!interior || p.scored.range_margin_deg >= INTERIOR_MARGIN_DEG)
-                    })
-                    .min_by(|a, b| a.1.value.total_cmp(&b.1.value))
-                    .map(|(i, _)| i)
-            })
-            .collect();
-        v.sort_by(|&a, &b| points[a].value.total_cmp(&points[b].value).then(a.cmp(&b)));
-        v
-    };
-    // And per regime and integral mode, the best plausible point for Table
-    // I alone, under the default energy reading.
-    let mut table_best: Vec<usize> = searches
-        .iter()
-        .filter(|&&(_, k)| Reading::ALL[k].energy == EnergyReading::TwoPiIntegral)
-        .filter_map(|&(ri, k)| {
-            points
-                .iter()
-                .enumerate()
-                .filter(|(_, p)| p.regime == ri && p.reading == k && p.scored.plausible)
-                .map(|(i, p)| (i, p.scored.value(&table_only)))
-                .filter(|(_, v)| v.is_finite())
-                .min_by(|a, b| a.1.total_cmp(&b.1))
-                .map(|(i, _)| i)
-        })
-        .collect();
-    let table_value = |i: usize| points[i].scored.value(&table_only);
-    table_best.sort_by(|&a, &b| table_value(a).total_cmp(&table_value(b)).then(a.cmp(&b)));
-    let mut best: Vec<usize> = Vec::new();
-    let (plain, interior) = (best_of(false), best_of(true));
-    let quarter = opts.shortlist.div_ceil(4);
-    let half = opts.shortlist.div_ceil(2);
-    let picks = table_best
-        .iter()
-        .take(quarter)
-        .chain(interior.iter().take(half))
-        .chain(plain.iter());
-    for i in picks {
-        if best.len() < opts.shortlist && !best.contains(i) {
-            best.push(*i);
-        }
-    }
-    let mut study = Study {
-        seed: opts.seed,
-        engine: opts.engine,
-        confirm: opts.confirm,
-        parameters: spaces
-            .iter()
-            .map(|ps| ps.iter().map(|p| p.name.clone()).collect())
-            .collect(),
-        regimes,
-        points,
-        candidates: Vec::new(),
-        chosen: None,
-        folds: Vec::new(),
-        runs: 0,
-        reported: Default::default(),
-    };
-    let mut candidates: Vec<Candidate> = best
-        .iter()
-        .map(|&i| {
-            let config = {
-                let mut c = point_config(&opts.base, &study, &study.points[i]);
-                c.sim.engine = opts.confirm;
-                c
-            };
-            let energy = config.metrics.energy;
-            let assessment = config
-                .clone()
-                .validated()
-                .map_err(RunError::from)
-                .and_then(|c| assess(&c, opts.confirm, energy))
-                .map_err(|e| e.to_string());
-            progress.add(
-                2 * (2 + grid_variants(&config).len() + gain_moves(&config).len()) + 4,
-                "confirmation",
-            );
-            let confirmed = assessment
-                .as_ref()
-                .map_or_else(|_| Scored::failed(), |a| Scored::of(&a.base, energy));
-            let credible = assessment
-                .as_ref()
-                .is_ok_and(|a| a.plausible && a.converged && a.agrees && a.robust);
-            Candidate {
-                point: i,
-                config,
-                value: confirmed.value(&full),
-                confirmed,
-                assessment,
-                credible,
-            }
-        })
-        .collect();
-    candidates.sort_by(|a, b| a.value.total_cmp(&b.value).then(a.point.cmp(&b.point)));
-    study.chosen = candidates.iter().position(|c| c.credible);
-    study.candidates = candidates;
-
-    // Out of sample, in the chosen (or best shortlisted) regime and reading.
-    if let Some(c) = study
-        .chosen
-        .or((!study.candidates.is_empty()).then_some(0))
-        .map(|i| &study.candidates[i])
-    {
-        let p = &study.points[c.point];
-        let (ri, k) = (p.regime, p.reading);
-        let mut objectives = vec![Objective::pd_and_ratio()];
-        objectives.extend((0..objective::RESIDUALS).map(Objective::leave_out));
-        let folds: Vec<(Fold, Vec<Point>)> = objectives
-            .par_iter()
-            .with_max_len(1)
-            .map(|obj| {
-                let (found, best) = local_search(
-                    &study.points,
-                    (ri, k),
-                    obj,
-                    Phase::Fold,
-                    &bases[ri],
-                    &spaces[ri],
-                    opts.fold_evals,
-                    opts.engine,
-                    &progress,
-                    true,
-                );
-                let best = best.expect("the regime and reading have points");
-                let mut config = point_config(&opts.base, &study, &best);
-                config.sim.engine = opts.confirm;
-                let reading = Reading::ALL[k];
-                let confirmed = evaluate_point(
-                    &bases[ri],
-                    &spaces[ri],
-                    &best.x,
-                    &[reading.integral],
-                    opts.confirm,
-                    None,
-                )
-                .into_iter()
-                .find(|(i, _)| *i == k)
-                .map_or_else(Scored::failed, |(_, s)| s);
-                progress.add(2, "out of sample");
-                let held_out = (0..objective::RESIDUALS)
-                    .filter(|i| !obj.residuals.contains(i))
-                    .collect();
-                let fold = Fold {
-                    objective: obj.clone(),
-                    held_out,
-                    search: best.scored.clone(),
-                    confirmed,
-                    config,
-                };
-                (fold, found)
-            })
-            .collect();
-        for (fold, found) in folds {
-            study.points.extend(found);
-            study.folds.push(fold);
-        }
-    }
-    // Every point the per-regime tables report, confirmed too.
-    let mut reported: Vec<usize> = super::regime_bests(&study)
-        .into_iter()
-        .chain(super::table_only_bests(&study))
-        .map(|(_, _, i)| i)
-        .collect();
-    reported.sort_unstable();
-    reported.dedup();
-    let confirmed: Vec<(usize, Scored)> = reported
-        .par_iter()
-        .with_max_len(1)
-        .map(|&i| {
-            let p = &study.points[i];
-            let integral = Reading::ALL[p.reading].integral;
-            let (base, ps) = (&bases[p.regime], &spaces[p.regime]);
-            let s = evaluate_point(base, ps, &p.x, &[integral], opts.confirm, None)
-                .into_iter()
-                .find(|(k, _)| *k == p.reading)
-                .map_or_else(Scored::failed, |(_, s)| s);
-            progress.add(2, "confirming the tables");
-            (i, s)
-        })
-        .collect();
-    study.reported = confirmed.into_iter().collect();
-    study.runs = progress.runs.load(Ordering::Relaxed);
-    Ok(study)
+        .collect()
 }
 
 /// Nelder-Mead on `objective` in regime `ri` and reading `k`, from the best
-/// of `points` there; returns every point it evaluated, and the best point
-/// for `objective` among them and the start.
-#[allow(clippy::too_many_arguments)]
+/// of `points` there (of the random phase's only, with
+/// `random_starts_only`); returns every point it evaluated, and the best
+/// point for `objective` among them and the start.
 fn local_search(
+    ctx: &Context,
     points: &[Point],
     (ri, k): (usize, usize),
     objective: &Objective,
     phase: Phase,
-    base: &Config,
-    ps: &[Param],
     evals: usize,
-    engine: EngineKind,
-    progress: &Progress,
     random_starts_only: bool,
 ) -> (Vec<Point>, Option<Point>) {
     let start = points
@@ -435,14 +333,10 @@ fn local_search(
     let Some(start) = start else {
         return (Vec::new(), None);
     };
-    let integral = Reading::ALL[k].integral;
     let mut found = Vec::new();
     let mut f = |x: &[f64]| -> f64 {
-        let s = evaluate_point(base, ps, x, &[integral], engine, Some(SEARCH_LIMITS))
-            .into_iter()
-            .find(|(i, _)| *i == k)
-            .map_or_else(Scored::failed, |(_, s)| s);
-        progress.add(2, "local search");
+        let s = ctx.score(ri, x, k, ctx.opts.engine, Some(SEARCH_LIMITS));
+        ctx.progress.add(2, "local search");
         let v = s.value(objective);
         found.push(Point {
             regime: ri,

@@ -1,0 +1,231 @@
+//! The study's steps on the confirmation engine: the shortlist and its
+//! assessment, the out-of-sample fits, and the tables' points run again.
+
+use std::collections::BTreeMap;
+
+use rayon::prelude::*;
+
+use super::super::objective::{self, Objective, Reading, Scored};
+use super::super::{point_config, Candidate, Fold, Phase, Point, Study, INTERIOR_MARGIN_DEG};
+use super::{local_search, Context};
+use crate::experiment::RunError;
+use crate::study::assess::{assess, gain_moves, grid_variants};
+use crate::study::evaluation::EnergyReading;
+
+/// The shortlist, by index into `points`: a quarter from the best
+/// plausible points for Table I alone ([`table_bests`]), then half from
+/// each regime and reading's best interior point (every joint at least
+/// [`INTERIOR_MARGIN_DEG`] inside its range), then the rest from its best
+/// plausible point ([`search_bests`]); no point twice, at most
+/// `opts.shortlist`. An optimum pressed against a range's end is rarely
+/// robust, hence the interior half.
+pub(super) fn shortlist(ctx: &Context, points: &[Point]) -> Vec<usize> {
+    let table_best = table_bests(ctx, points);
+    let (plain, interior) = (
+        search_bests(ctx, points, false),
+        search_bests(ctx, points, true),
+    );
+    let shortlist = ctx.opts.shortlist;
+    let quarter = shortlist.div_ceil(4);
+    let half = shortlist.div_ceil(2);
+    let picks = table_best
+        .iter()
+        .take(quarter)
+        .chain(interior.iter().take(half))
+        .chain(plain.iter());
+    let mut best: Vec<usize> = Vec::new();
+    for i in picks {
+        if best.len() < shortlist && !best.contains(i) {
+            best.push(*i);
+        }
+    }
+    best
+}
+
+/// Per regime and reading, the best plausible point of `points` with a
+/// finite full objective (an interior one, with `interior`), best
+/// objective first (then by index).
+fn search_bests(ctx: &Context, points: &[Point], interior: bool) -> Vec<usize> {
+    let mut v: Vec<usize> = ctx
+        .searches
+        .iter()
+        .filter_map(|&(ri, k)| {
+            points
+                .iter()
+                .enumerate()
+                .filter(|(_, p)| p.regime == ri && p.reading == k && p.scored.plausible)
+                .filter(|(_, p)| {
+                    p.value.is_finite()
+                        && (!interior || p.scored.range_margin_deg >= INTERIOR_MARGIN_DEG)
+                })
+                .min_by(|a, b| a.1.value.total_cmp(&b.1.value))
+                .map(|(i, _)| i)
+        })
+        .collect();
+    v.sort_by(|&a, &b| points[a].value.total_cmp(&points[b].value).then(a.cmp(&b)));
+    v
+}
+
+/// Per regime and integral mode, under the default energy reading, the
+/// best plausible point of `points` for Table I alone, where finite; best
+/// first (then by index).
+fn table_bests(ctx: &Context, points: &[Point]) -> Vec<usize> {
+    let table_only = Objective::table_only();
+    let mut table_best: Vec<usize> = ctx
+        .searches
+        .iter()
+        .filter(|&&(_, k)| Reading::ALL[k].energy == EnergyReading::TwoPiIntegral)
+        .filter_map(|&(ri, k)| {
+            points
+                .iter()
+                .enumerate()
+                .filter(|(_, p)| p.regime == ri && p.reading == k && p.scored.plausible)
+                .map(|(i, p)| (i, p.scored.value(&table_only)))
+                .filter(|(_, v)| v.is_finite())
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .map(|(i, _)| i)
+        })
+        .collect();
+    let table_value = |i: usize| points[i].scored.value(&table_only);
+    table_best.sort_by(|&a, &b| table_value(a).total_cmp(&table_value(b)).then(a.cmp(&b)));
+    table_best
+}
+
+/// The shortlist (`best`, indices into `study.points`) assessed in full
+/// on the confirmation engine, one after the other (each assessment runs
+/// its own variants in parallel), best confirmed objective first (then by
+/// point).
+pub(super) fn confirm_shortlist(ctx: &Context, study: &Study, best: &[usize]) -> Vec<Candidate> {
+    let mut candidates: Vec<Candidate> = best.iter().map(|&i| candidate(ctx, study, i)).collect();
+    candidates.sort_by(|a, b| a.value.total_cmp(&b.value).then(a.point.cmp(&b.point)));
+    candidates
+}
+
+/// Point `i` of `study` assessed on the confirmation engine
+/// ([`assess`]): credible when plausible, converged, agreeing between the
+/// engines and robust there.
+fn candidate(ctx: &Context, study: &Study, i: usize) -> Candidate {
+    let opts = ctx.opts;
+    let config = {
+        let mut c = point_config(&opts.base, study, &study.points[i]);
+        c.sim.engine = opts.confirm;
+        c
+    };
+    let energy = config.metrics.energy;
+    let assessment = config
+        .clone()
+        .validated()
+        .map_err(RunError::from)
+        .and_then(|c| assess(&c, opts.confirm, energy))
+        .map_err(|e| e.to_string());
+    ctx.progress.add(
+        2 * (2 + grid_variants(&config).len() + gain_moves(&config).len()) + 4,
+        "confirmation",
+    );
+    let confirmed = assessment
+        .as_ref()
+        .map_or_else(|_| Scored::failed(), |a| Scored::of(&a.base, energy));
+    let credible = assessment
+        .as_ref()
+        .is_ok_and(|a| a.plausible && a.converged && a.agrees && a.robust);
+    Candidate {
+        point: i,
+        config,
+        value: confirmed.value(&Objective::full()),
+        confirmed,
+        assessment,
+        credible,
+    }
+}
+
+/// The out-of-sample fits, in the chosen (or else the best shortlisted)
+/// point's regime and reading: the fit to PD's column and the ratio, then
+/// one leave-one-out fit per residual, run in parallel; each fit's points
+/// join `study.points` and its [`Fold`] `study.folds`, in that order. No
+/// shortlist, no fits.
+pub(super) fn out_of_sample(ctx: &Context, study: &mut Study) {
+    let Some(c) = study
+        .chosen
+        .or((!study.candidates.is_empty()).then_some(0))
+        .map(|i| &study.candidates[i])
+    else {
+        return;
+    };
+    let p = &study.points[c.point];
+    let (ri, k) = (p.regime, p.reading);
+    let mut objectives = vec![Objective::pd_and_ratio()];
+    objectives.extend((0..objective::RESIDUALS).map(Objective::leave_out));
+    let shared: &Study = study;
+    let folds: Vec<(Fold, Vec<Point>)> = objectives
+        .par_iter()
+        .with_max_len(1)
+        .map(|obj| fold(ctx, shared, (ri, k), obj))
+        .collect();
+    for (fold, found) in folds {
+        study.points.extend(found);
+        study.folds.push(fold);
+    }
+}
+
+/// One out-of-sample fit: Nelder-Mead on `obj` in regime `ri` and reading
+/// `k` from the best random-phase point there (no point a search fitted
+/// to the held-out residuals), its best point then run on the confirmation
+/// engine; returns the fit and every point the search evaluated.
+fn fold(
+    ctx: &Context,
+    study: &Study,
+    (ri, k): (usize, usize),
+    obj: &Objective,
+) -> (Fold, Vec<Point>) {
+    let opts = ctx.opts;
+    let (found, best) = local_search(
+        ctx,
+        &study.points,
+        (ri, k),
+        obj,
+        Phase::Fold,
+        opts.fold_evals,
+        true,
+    );
+    let best = best.expect("the regime and reading have points");
+    let mut config = point_config(&opts.base, study, &best);
+    config.sim.engine = opts.confirm;
+    let confirmed = ctx.score(ri, &best.x, k, opts.confirm, None);
+    ctx.progress.add(2, "out of sample");
+    let held_out = (0..objective::RESIDUALS)
+        .filter(|i| !obj.residuals.contains(i))
+        .collect();
+    let fold = Fold {
+        objective: obj.clone(),
+        held_out,
+        search: best.scored.clone(),
+        confirmed,
+        config,
+    };
+    (fold, found)
+}
+
+/// Every point the per-regime tables report ([`super::super::regime_bests`],
+/// [`super::super::table_only_bests`]) run again on the confirmation
+/// engine, without the search's limits, so that the report can say how
+/// each holds there.
+pub(super) fn confirm_tables(ctx: &Context, study: &Study) -> BTreeMap<usize, Scored> {
+    let mut reported: Vec<usize> = super::super::regime_bests(study)
+        .into_iter()
+        .chain(super::super::table_only_bests(study))
+        .map(|(_, _, i)| i)
+        .collect();
+    reported.sort_unstable();
+    reported.dedup();
+    let confirmed: Vec<(usize, Scored)> = reported
+        .par_iter()
+        .with_max_len(1)
+        .map(|&i| {
+            let p = &study.points[i];
+            let s = ctx.score(p.regime, &p.x, p.reading, ctx.opts.confirm, None);
+            ctx.progress.add(2, "confirming the tables");
+            (i, s)
+        })
+        .collect();
+    confirmed.into_iter().collect()
+}
