@@ -72,7 +72,6 @@ fn fold_rows(s: &mut String, folds: &[Fold], full: Option<&Scored>) {
         "| fit | predicts | paper | in-sample fit's residual | predicted residual (search) | predicted residual (confirmed) |\n\
          |---|---|---:|---:|---:|---:|\n",
     );
-    let times = paper::table1_times();
     for f in folds.iter().skip(1) {
         let i = f.held_out[0];
         let paper_value = match i {
@@ -80,7 +79,6 @@ fn fold_rows(s: &mut String, folds: &[Fold], full: Option<&Scored>) {
             i if i < 7 => paper::TABLE1[i].1,
             i => paper::TABLE1[i - 7].2,
         };
-        let _ = times;
         let _ = writeln!(
             s,
             "| {} | {} | {} | {} | {} | {} |",
@@ -102,7 +100,7 @@ fn held_rms(s: &Scored, idx: &[usize]) -> f64 {
 }
 
 /// fidelity.md: its sections in order.
-fn markdown(study: &Study, base: &Config, m: &Map, figure: &str) -> String {
+fn markdown(study: &Study, m: &Map, figure: &str) -> String {
     let mut s = String::new();
     intro(&mut s, study);
     regime_bests_table(&mut s, study);
@@ -117,7 +115,6 @@ fn markdown(study: &Study, base: &Config, m: &Map, figure: &str) -> String {
     }
     compatibility_map(&mut s, m, figure);
     map_pairs(&mut s, m);
-    let _ = base;
     s
 }
 
@@ -153,7 +150,9 @@ fn best_row(study: &Study, ri: usize, i: usize, lead: &[String], tail: &[String]
     cells.extend_from_slice(lead);
     cells.extend([
         rms_pct(p.table_rms()),
-        p.residuals[RATIO].map_or("-".into(), |x| format!("{:.3}", (1.0 + x) * 1.25)),
+        p.residuals[RATIO].map_or("-".into(), |x| {
+            format!("{:.3}", (1.0 + x) * paper::DISPLACEMENT_RATIO)
+        }),
         claims_of(p),
         (if p.plausible { "yes" } else { "no" }).to_string(),
     ]);
@@ -427,7 +426,19 @@ fn map_pairs(s: &mut String, m: &Map) {
 /// A [`WriteError`] naming the file.
 pub fn write(dir: &Path, study: &Study, base: &Config) -> Result<Vec<PathBuf>, WriteError> {
     let m = map::map(&study.points);
-    let mut files = Vec::new();
+    let mut files = vec![points_csv(dir, study, base)?];
+    files.extend(compatibility_figure(dir, study)?);
+    files.extend(reported_toml(dir, study)?);
+    files.push(study_json(dir, study, &m)?);
+    let md = markdown(study, &m, "compatibility.png");
+    let path = dir.join("fidelity.md");
+    write_atomic(&path, md.as_bytes())?;
+    files.push(path);
+    Ok(files)
+}
+
+/// points.csv: every evaluated point, its gains, scores and margins.
+fn points_csv(dir: &Path, study: &Study, base: &Config) -> Result<PathBuf, WriteError> {
     let points_csv = dir.join("points.csv");
     write_csv(&points_csv, |w| {
         let mut header = vec![
@@ -496,7 +507,12 @@ pub fn write(dir: &Path, study: &Study, base: &Config) -> Result<Vec<PathBuf>, W
         }
         Ok(())
     })?;
-    files.push(points_csv);
+    Ok(points_csv)
+}
+
+/// The compatibility figure (PNG and SVG): the points on the map, the
+/// chosen one marked.
+fn compatibility_figure(dir: &Path, study: &Study) -> Result<Vec<PathBuf>, WriteError> {
     let pts: Vec<CompatibilityPoint> = study
         .points
         .iter()
@@ -515,11 +531,16 @@ pub fn write(dir: &Path, study: &Study, base: &Config) -> Result<Vec<PathBuf>, W
             plausible: s.plausible,
         }
     });
-    files.extend(write_compatibility_figure(
+    Ok(write_compatibility_figure(
         &pts,
         chosen,
         &dir.join("compatibility"),
-    )?);
+    )?)
+}
+
+/// chosen.toml (the chosen point) or, when none is credible, best.toml (the
+/// best shortlisted one); nothing without a shortlist.
+fn reported_toml(dir: &Path, study: &Study) -> Result<Option<PathBuf>, WriteError> {
     let reported = study.chosen.or((!study.candidates.is_empty()).then_some(0));
     if let Some(i) = reported {
         let name = if study.chosen.is_some() {
@@ -529,8 +550,13 @@ pub fn write(dir: &Path, study: &Study, base: &Config) -> Result<Vec<PathBuf>, W
         };
         let path = dir.join(name);
         write_atomic(&path, study.candidates[i].config.to_toml().as_bytes())?;
-        files.push(path);
+        return Ok(Some(path));
     }
+    Ok(None)
+}
+
+/// study.json: every number of the study.
+fn study_json(dir: &Path, study: &Study, m: &Map) -> Result<PathBuf, WriteError> {
     let file = StudyFile {
         seed: study.seed,
         engine: study.engine.to_string(),
@@ -542,18 +568,13 @@ pub fn write(dir: &Path, study: &Study, base: &Config) -> Result<Vec<PathBuf>, W
         candidates: &study.candidates,
         chosen: study.chosen,
         folds: &study.folds,
-        map: &m,
+        map: m,
     };
     let mut json = serde_json::to_vec_pretty(&file).expect("the study serialises");
     json.push(b'\n');
     let path = dir.join("study.json");
     write_atomic(&path, &json)?;
-    files.push(path);
-    let md = markdown(study, base, &m, "compatibility.png");
-    let path = dir.join("fidelity.md");
-    write_atomic(&path, md.as_bytes())?;
-    files.push(path);
-    Ok(files)
+    Ok(path)
 }
 
 /// The assessment of the chosen point, if any.

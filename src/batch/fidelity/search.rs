@@ -154,19 +154,26 @@ fn evaluate_point(
         Ok(c) => record(c, kind, engine, limits),
         Err(e) => Err(RunError::from(e.clone())),
     };
-    let pd = run(
-        &candidate_at(base, ps, x, IntegralMode::Feedback),
-        ControllerKind::Pd,
-    );
+    // Each candidate made and checked once: the feedback-mode one serves
+    // PD and feedback-mode tacit learning.
+    let feedback = candidate_at(base, ps, x, IntegralMode::Feedback);
+    let pd = run(&feedback, ControllerKind::Pd);
     let mut out = Vec::new();
     for &mode in integrals {
-        let c = candidate_at(base, ps, x, mode);
-        let tacit = run(&c, ControllerKind::Tacit);
+        let other;
+        let c = match mode {
+            IntegralMode::Feedback => &feedback,
+            IntegralMode::Output => {
+                other = candidate_at(base, ps, x, mode);
+                &other
+            }
+        };
+        let tacit = run(c, ControllerKind::Tacit);
         for (i, r) in Reading::ALL.iter().enumerate() {
             if r.integral != mode {
                 continue;
             }
-            let s = match (&pd, &tacit, &c) {
+            let s = match (&pd, &tacit, c) {
                 (Ok(p), Ok(t), Ok(c)) => Scored::of(&judge(c, p, t), r.energy),
                 _ => Scored::failed(),
             };
