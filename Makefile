@@ -13,7 +13,10 @@ DEB_PACKAGES := libode-dev libclang-dev pkg-config gcc fonts-dejavu-core python3
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all deps build release test man replicate extended animate slurm-check parallel-check assess fidelity xval sweep calibrate bench valgrind fuzz fmt clippy doc clean
+PREFIX ?= /usr/local
+DESTDIR ?=
+
+.PHONY: all deps build release install uninstall test man replicate extended animate slurm-check parallel-check assess fidelity xval sweep calibrate bench valgrind fuzz fmt clippy doc clean
 
 all: build
 
@@ -35,6 +38,21 @@ build: deps
 
 release: deps
 	$(CARGO) build --release --bin reach
+
+# The release binary, its man pages and its bash, zsh and fish completions
+# under $(DESTDIR)$(PREFIX) (default /usr/local: bin/reach,
+# share/man/man1/, share/bash-completion/completions/reach,
+# share/zsh/site-functions/_reach, share/fish/vendor_completions.d/).
+# `make install PREFIX=$$HOME/.local` installs for one user.
+install: release
+	bash scripts/install.sh target/release/reach "$(DESTDIR)" "$(PREFIX)"
+
+uninstall:
+	rm -f "$(DESTDIR)$(PREFIX)/bin/reach" "$(DESTDIR)$(PREFIX)"/share/man/man1/reach.1 \
+	  "$(DESTDIR)$(PREFIX)"/share/man/man1/reach-*.1 \
+	  "$(DESTDIR)$(PREFIX)/share/bash-completion/completions/reach" \
+	  "$(DESTDIR)$(PREFIX)/share/zsh/site-functions/_reach" \
+	  "$(DESTDIR)$(PREFIX)/share/fish/vendor_completions.d/reach.fish"
 
 test: deps
 	$(CARGO) fmt --all -- --check

@@ -1,7 +1,9 @@
 //! Records the identity of the build for `reach --version` and for sweep
 //! records: the libode that `ode-sys` found (its `links = "ode"` metadata,
 //! `DEP_ODE_VERSION`; the only pkg-config probe of the workspace is
-//! ode-sys's own), the build profile, and a hash of the source that computes
+//! ode-sys's own), the build profile, the git commit it was built from
+//! (`unknown` outside a git checkout, `-dirty` when tracked files differ
+//! from it), and a hash of the source that computes
 //! results (`src/`, `ode/src/`, `ode/csrc/`, `presets/`), so that `reach
 //! sweep --resume` can tell records made by other code. The C code of the
 //! project is compiled by the `ode` crate's build script.
@@ -32,6 +34,35 @@ fn fnv(hash: &mut u64, bytes: &[u8]) {
     }
 }
 
+/// The commit the build is made from, as 12 hex digits, with `-dirty` when
+/// tracked files differ from it; `unknown` without git or a checkout.
+fn git_commit() -> String {
+    // Rebuilt when the checkout moves to another commit or its index
+    // changes; a path that does not exist is not named (cargo would then
+    // run this script on every build).
+    for p in [".git/HEAD", ".git/index", ".git/refs", ".git/packed-refs"] {
+        if Path::new(p).exists() {
+            println!("cargo:rerun-if-changed={p}");
+        }
+    }
+    let git = |args: &[&str]| {
+        std::process::Command::new("git")
+            .args(args)
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+    };
+    match git(&["rev-parse", "--short=12", "HEAD"]) {
+        Some(commit) if !commit.is_empty() => {
+            let dirty = git(&["status", "--porcelain", "--untracked-files=no"])
+                .is_some_and(|s| !s.is_empty());
+            format!("{commit}{}", if dirty { "-dirty" } else { "" })
+        }
+        _ => "unknown".into(),
+    }
+}
+
 fn main() {
     println!("cargo:rerun-if-changed=build.rs");
     let libode = std::env::var("DEP_ODE_VERSION")
@@ -39,6 +70,7 @@ fn main() {
     let profile = std::env::var("PROFILE").unwrap_or_else(|_| "unknown".into());
     println!("cargo:rustc-env=REACH_LIBODE_VERSION={libode}");
     println!("cargo:rustc-env=REACH_BUILD_PROFILE={profile}");
+    println!("cargo:rustc-env=REACH_GIT_COMMIT={}", git_commit());
     let mut all = Vec::new();
     for dir in ["src", "ode/src", "ode/csrc", "presets"] {
         println!("cargo:rerun-if-changed={dir}");

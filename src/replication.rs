@@ -22,6 +22,7 @@ use crate::config::{Config, ValidConfig};
 use crate::experiment::text::engine_label;
 use crate::experiment::{self, RunError, RunResult, TableRow};
 use crate::io::{write_atomic, OutputError, PendingFile, SeriesError, StagedFolder};
+use crate::report::provenance::Provenance;
 use crate::report::{self, ReportError};
 use crate::sim::control::ControllerKind;
 use crate::sim::engine::EngineKind;
@@ -153,17 +154,12 @@ pub struct Replication {
     pub assessment: Option<Assessment>,
 }
 
-/// The versions recorded in summary.json.
-#[derive(Serialize)]
-struct Versions {
-    crate_version: &'static str,
-    ode_configuration: String,
-}
-
 /// summary.json.
 #[derive(Serialize)]
 struct Summary<'a> {
-    versions: Versions,
+    /// Where the results came from (the program's version and commit,
+    /// libode's version and ODE's configuration).
+    versions: &'a Provenance,
     config: &'a Config,
     table1: &'a [TableRow],
     pd: &'a RunResult,
@@ -242,7 +238,7 @@ fn build(
     } else {
         None
     };
-    let ode_configuration = ode::configuration()?;
+    let provenance = Provenance::current()?;
     let mut done = Vec::new();
     for (i, (engine, results)) in runs.into_iter().enumerate() {
         let sfx = suffix(engine);
@@ -250,10 +246,7 @@ fn build(
         let table = experiment::table1(config, &pd, &tacit);
         experiment::write_table1(&out.join(format!("table1{sfx}.csv")), &table)?;
         let summary = Summary {
-            versions: Versions {
-                crate_version: env!("CARGO_PKG_VERSION"),
-                ode_configuration: ode_configuration.clone(),
-            },
+            versions: &provenance,
             config,
             table1: &table,
             pd: &pd,
@@ -283,6 +276,7 @@ fn build(
         [&pd, &tacit],
         &judged,
         assessment.as_ref(),
+        &provenance,
     )?;
     Ok(Replication {
         engines: done,

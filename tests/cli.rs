@@ -255,6 +255,18 @@ fn replicate_writes_four_files_deterministically() {
         .as_str()
         .unwrap()
         .contains("ODE_double_precision"));
+    // Provenance: the commit built from and libode's version, in the
+    // summary and at the end of the report.
+    let commit = summary["versions"]["commit"].as_str().unwrap();
+    let libode = summary["versions"]["libode_version"].as_str().unwrap();
+    assert!(libode.starts_with("0.16"), "{libode}");
+    assert!(commit.len() >= 12, "{commit}");
+    let report = std::fs::read_to_string(dir.path().join("r1/report.md")).unwrap();
+    assert!(
+        report.contains(&format!("(commit {commit}) on libode {libode}")),
+        "{}",
+        report.lines().last().unwrap_or_default()
+    );
     assert_eq!(summary["config"]["controller"]["k"].as_f64(), Some(100.0));
     assert_eq!(summary["tacit"]["cycles"].as_array().unwrap().len(), 30);
     // The assessment is in the summary and the report.

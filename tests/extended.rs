@@ -118,6 +118,7 @@ fn one_command_writes_every_table_and_figure_the_same_on_any_thread_count() {
     }
     let md = std::fs::read_to_string(a.join("extended.md")).unwrap();
     for needle in [
+        "on libode 0.16",
         "C8 (",
         "Load: 0.5 kg",
         "Lesion",

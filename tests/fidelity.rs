@@ -181,6 +181,7 @@ fn a_tiny_study_is_deterministic_and_writes_its_map() {
     assert_eq!(csv.lines().count(), a.points.len() + 1);
     let md = std::fs::read_to_string(dir.path().join("fidelity.md")).unwrap();
     for part in [
+        "on libode 0.16",
         "## Table I alone",
         "## Shortlist, assessed on the confirmation engine",
         "## Compatibility map",

@@ -7,6 +7,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use super::figures::{write_lines_figure, Line, LinePanel, LinesFigure};
+use super::provenance::Provenance;
 use super::WriteError;
 use crate::analysis::compensation::{C8_JOINTS, C8_MARGIN};
 use crate::io::write_atomic;
@@ -26,7 +27,8 @@ pub fn output_names(presets: &[String]) -> Vec<String> {
     names
 }
 
-/// Writes every file into `dir`; returns the paths.
+/// Writes every file into `dir`; returns the paths. extended.md ends with
+/// the results' [`Provenance`].
 ///
 /// # Errors
 ///
@@ -39,7 +41,8 @@ pub fn write(dir: &Path, study: &Extended) -> Result<Vec<PathBuf>, WriteError> {
     write_atomic(&path, &json)?;
     files.push(path);
     let path = dir.join("extended.md");
-    write_atomic(&path, markdown(study).as_bytes())?;
+    let md = markdown(study) + &Provenance::current()?.markdown_line();
+    write_atomic(&path, md.as_bytes())?;
     files.push(path);
     for p in &study.presets {
         files.extend(write_lines_figure(

@@ -10,6 +10,7 @@ use serde::Serialize;
 use super::assessment_md::assessment_markdown;
 use super::figures::{write_compatibility_figure, CompatibilityPoint};
 use super::format::{format_change as pct, format_percent as rms_pct};
+use super::provenance::Provenance;
 use super::WriteError;
 use crate::batch::fidelity::map::{self, Map, PROPERTIES};
 use crate::batch::fidelity::objective::{residual_name, RATIO};
@@ -420,6 +421,7 @@ fn map_pairs(s: &mut String, m: &Map) {
 }
 
 /// Writes the study's files into `dir` (which must exist); returns them.
+/// fidelity.md ends with the results' [`Provenance`].
 ///
 /// # Errors
 ///
@@ -430,7 +432,7 @@ pub fn write(dir: &Path, study: &Study, base: &Config) -> Result<Vec<PathBuf>, W
     files.extend(compatibility_figure(dir, study)?);
     files.extend(reported_toml(dir, study)?);
     files.push(study_json(dir, study, &m)?);
-    let md = markdown(study, &m, "compatibility.png");
+    let md = markdown(study, &m, "compatibility.png") + &Provenance::current()?.markdown_line();
     let path = dir.join("fidelity.md");
     write_atomic(&path, md.as_bytes())?;
     files.push(path);

@@ -14,6 +14,7 @@ pub mod fidelity;
 pub mod figures;
 pub mod format;
 pub mod markdown;
+pub mod provenance;
 
 use std::path::{Path, PathBuf};
 
@@ -28,6 +29,7 @@ use crate::paper;
 use crate::sim::series::Series;
 use crate::study::assess::Assessment;
 use figures::{Colormap, EnergyCurve, FigureError, PlotRun};
+use provenance::Provenance;
 
 /// Why a report could not be made.
 #[derive(Debug, Error)]
@@ -50,13 +52,17 @@ pub enum WriteError {
     /// A figure.
     #[error(transparent)]
     Figure(#[from] FigureError),
+    /// ODE's configuration, stated in the report, is unavailable.
+    #[error(transparent)]
+    Ode(#[from] ode::OdeError),
 }
 
 /// Writes claims.json, claims.md, the figures and report.md into `dir`,
 /// from the PD and tacit series `runs` of `config`, their claims as judged
 /// (`judged`) and Table I's `rows`; with an `assessment`, also
-/// assessment.md and assessment.json, and its section in report.md. It
-/// renders what was measured and judged; it judges nothing.
+/// assessment.md and assessment.json, and its section in report.md;
+/// report.md ends with the `provenance`. It renders what was measured and
+/// judged; it judges nothing.
 ///
 /// # Errors
 ///
@@ -69,6 +75,7 @@ pub fn write_replication(
     runs: [&Series; 2],
     judged: &JudgedRuns,
     assessment: Option<&Assessment>,
+    provenance: &Provenance,
 ) -> Result<Vec<PathBuf>, ReportError> {
     let [pd, tacit] = runs;
     let mut files = Vec::new();
@@ -114,7 +121,9 @@ pub fn write_replication(
     let p = dir.join("report.md");
     write_atomic(
         &p,
-        markdown::report_markdown(config, rows, &judged.claims, assessment).as_bytes(),
+        (markdown::report_markdown(config, rows, &judged.claims, assessment)
+            + &provenance.markdown_line())
+            .as_bytes(),
     )?;
     files.push(p);
     Ok(files)
@@ -182,7 +191,17 @@ mod tests {
         assert_eq!(judged.claims.len(), 7);
         // The window ending at 10 s is past the run: C6 is not measured.
         assert_eq!(judged.claims[5].verdict, Verdict::NotMeasured);
-        write_replication(dir.path(), &config, &rows, [&pd, &tacit], &judged, None).unwrap();
+        let provenance = Provenance::current().unwrap();
+        write_replication(
+            dir.path(),
+            &config,
+            &rows,
+            [&pd, &tacit],
+            &judged,
+            None,
+            &provenance,
+        )
+        .unwrap();
         for name in [
             "claims.json",
             "claims.md",

@@ -167,6 +167,7 @@ impl From<WriteError> for CliError {
         match e {
             WriteError::Output(e) => e.into(),
             WriteError::Figure(e) => e.into(),
+            WriteError::Ode(_) => CliError::Failure(e.into()),
         }
     }
 }

@@ -21,7 +21,9 @@ use tacit_reach::sim::engine::{EngineKind, Integrator};
     version,
     long_version = concat!(
         env!("CARGO_PKG_VERSION"),
-        " (libode ",
+        " (commit ",
+        env!("REACH_GIT_COMMIT"),
+        ", libode ",
         env!("REACH_LIBODE_VERSION"),
         ", ",
         env!("REACH_BUILD_PROFILE"),
