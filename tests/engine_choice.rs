@@ -23,6 +23,38 @@ fn run_takes_the_rigid_engine_and_its_integrator() {
     }
 }
 
+/// An option that cannot apply is refused, not ignored: ODE steps with
+/// its own step function. A control period given in milliseconds by
+/// mistake is named in seconds.
+#[test]
+fn the_integrator_is_refused_where_no_rigid_engine_runs() {
+    for args in [
+        &["run", "--integrator", "rk4", "--duration", "1"][..],
+        &[
+            "run",
+            "--engine",
+            "ode",
+            "--integrator",
+            "sie",
+            "--duration",
+            "1",
+        ],
+        &["replicate", "--integrator", "rk4", "--out", "never-made"],
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        let o = common::reach_in(args, dir.path());
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o));
+        assert!(text(&o).contains("add --engine rigid"), "{}", text(&o));
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    }
+    let o = reach(&["run", "--dt", "0.5", "--duration", "2"]);
+    assert!(
+        text(&o).contains("--dt is in seconds: 0.5 s is a control period of 500 ms"),
+        "{}",
+        text(&o)
+    );
+}
+
 #[test]
 fn the_integrator_is_a_configuration_key() {
     let o = reach(&["config", "--set", "sim.integrator=rk4"]);

@@ -13,6 +13,7 @@ pub mod mjcf;
 pub mod overrides;
 pub mod plausibility;
 pub mod preset;
+mod scale;
 mod valid;
 
 use std::path::Path;
@@ -21,9 +22,10 @@ use serde::{Deserialize, Serialize};
 
 pub use error::ConfigError;
 pub use intervention::{LesionConfig, LoadConfig};
-pub use overrides::{apply_override, key_slot, merge, set_key};
+pub use overrides::{adapt, apply_override, key_slot, merge, set_key};
 pub use plausibility::PlausibilityConfig;
 pub use preset::{preset_tree, PRESETS};
+pub use scale::HUMAN_SEGMENT_MAX_M;
 pub use valid::ValidConfig;
 
 use crate::paper;

@@ -72,6 +72,14 @@ pub fn apply_override(tree: &mut toml::Value, text: &str) -> Result<(), ConfigEr
             )))
         }
     };
+    let slot = key_slot(tree, key).map_err(|e| bad(e.to_string()))?;
+    if slot.as_array().is_some_and(|a| a.is_empty()) && !parsed.is_array() {
+        return Err(bad(format!(
+            "{key}: holds no elements for a single value to set; give an array, one \
+             value per joint"
+        )));
+    }
+    let parsed = adapt(&parsed, slot);
     set_key(tree, key, parsed).map_err(|e| bad(e.to_string()))
 }
 
@@ -97,9 +105,10 @@ pub fn key_slot<'a>(
         let table = slot
             .as_table_mut()
             .ok_or_else(|| err(format!("{} is not a table", parts[..depth].join("."))))?;
-        slot = table
-            .get_mut(name)
-            .ok_or_else(|| err(format!("unknown key {name:?}")))?;
+        if !table.contains_key(name) {
+            return Err(err(unknown_key(name, table)));
+        }
+        slot = table.get_mut(name).expect("the key was just found");
         if let Some(i) = index {
             let arr = slot
                 .as_array_mut()
@@ -111,6 +120,37 @@ pub fn key_slot<'a>(
         }
     }
     Ok(slot)
+}
+
+/// What an unknown key is told: the closest known key at its level when
+/// one is near (at most 2 edits, or a third of the name), and every key
+/// there.
+fn unknown_key(name: &str, table: &toml::Table) -> String {
+    let near = table
+        .keys()
+        .map(|k| (strsim::levenshtein(k, name), k))
+        .filter(|(d, _)| *d <= 2.max(name.chars().count() / 3))
+        .min();
+    let keys: Vec<&str> = table.keys().map(String::as_str).collect();
+    match near {
+        Some((_, k)) => format!(
+            "unknown key {name:?} (did you mean {k:?}?); the keys here are {}",
+            keys.join(", ")
+        ),
+        None => format!(
+            "unknown key {name:?}; the keys here are {}",
+            keys.join(", ")
+        ),
+    }
+}
+
+/// "a" or "an", as `word` (a TOML type's name) takes it.
+fn article(word: &str) -> &'static str {
+    if word.starts_with(['a', 'e', 'i', 'o', 'u']) {
+        "an"
+    } else {
+        "a"
+    }
 }
 
 /// Sets the existing `dotted.key` of `tree` to `value`, which must be of the
@@ -125,14 +165,37 @@ pub fn set_key(tree: &mut toml::Value, key: &str, value: toml::Value) -> Result<
         return Err(ConfigError::Key {
             key: key.to_string(),
             problem: format!(
-                "value {value} is a {}, but {key} takes a {}",
+                "value {value} is {} {}, but {key} takes {} {}",
+                article(value.type_str()),
                 value.type_str(),
+                article(slot.type_str()),
                 slot.type_str()
             ),
         });
     }
     *slot = coerce(slot, value);
     Ok(())
+}
+
+/// Adapts a value to the slot it replaces, as a sweep's axes and `--set`
+/// take it: a number on an array of numbers sets every element (a
+/// per-joint gain shared by the joints), an integral float on an integer
+/// becomes the integer.
+pub fn adapt(value: &toml::Value, slot: &toml::Value) -> toml::Value {
+    let number = match value {
+        toml::Value::Float(x) => Some(*x),
+        toml::Value::Integer(i) => Some(*i as f64),
+        _ => None,
+    };
+    match (slot, number) {
+        (toml::Value::Array(arr), Some(_)) => {
+            toml::Value::Array(arr.iter().map(|e| adapt(value, e)).collect::<Vec<_>>())
+        }
+        (toml::Value::Integer(_), Some(x)) if x.fract() == 0.0 && x.abs() < 9e15 => {
+            toml::Value::Integer(x as i64)
+        }
+        _ => value.clone(),
+    }
 }
 
 /// `name` or `name[i]`.
@@ -165,5 +228,40 @@ fn coerce(old: &toml::Value, new: toml::Value) -> toml::Value {
     match (old, new) {
         (toml::Value::Float(_), toml::Value::Integer(i)) => toml::Value::Float(i as f64),
         (_, v) => v,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::config::Config;
+
+    #[test]
+    fn overrides_suggest_keys_and_share_scalars_across_the_joints() {
+        let e = Config::load(None, &["controler.k=1".into()]).unwrap_err();
+        assert!(
+            e.to_string().contains("did you mean \"controller\"?"),
+            "{e}"
+        );
+        let e = Config::load(None, &["controller.kk=1".into()]).unwrap_err();
+        let m = e.to_string();
+        assert!(
+            m.contains("did you mean \"k\"?") && m.contains("neutral_deg"),
+            "{m}"
+        );
+        // Nothing near: the keys are listed, no guess is made.
+        let e = Config::load(None, &["controller.zzzzzz=1".into()]).unwrap_err();
+        assert!(!e.to_string().contains("did you mean"), "{e}");
+        // A scalar sets every joint's gain, as a sweep axis does.
+        let c = Config::load(None, &["controller.c=2".into()]).unwrap();
+        assert_eq!(c.controller.c, vec![2.0; 3]);
+        let e = Config::load(None, &["controller.neutral_deg=10".into()]).unwrap_err();
+        assert!(e.to_string().contains("one value per joint"), "{e}");
+        // Articles as English has them.
+        let e = Config::load(None, &["sim.substeps=[1]".into()]).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("is an array, but sim.substeps takes an integer"),
+            "{e}"
+        );
     }
 }

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::points::{check_every_axis_has_values, grid_points, sampled_points};
 use super::spec::{
-    adapt, axis_domain, parse_controllers, value_text, AxisSpec, BaseSpec, Domain, SweepSpec,
+    axis_domain, parse_controllers, value_text, AxisSpec, BaseSpec, Domain, SweepSpec,
 };
 use super::{in_context, SweepError};
 use crate::batch::rng::fnv1a64;
@@ -84,7 +84,7 @@ impl Recipe {
         let mut t = self.tree.clone();
         for (key, v) in self.keys.iter().zip(&self.points[point]) {
             let slot = config::key_slot(&mut t, key)?.clone();
-            config::set_key(&mut t, key, adapt(v, &slot))?;
+            config::set_key(&mut t, key, config::adapt(v, &slot))?;
         }
         if let Some(c) = controller {
             config::set_key(
@@ -352,7 +352,7 @@ fn axis_domains(axes: &[AxisSpec], tree: &toml::Value) -> Result<Vec<Domain>, Sw
         if let Domain::Discrete(values) = &domain {
             for v in values {
                 let mut t = tree.clone();
-                config::set_key(&mut t, &a.key, adapt(v, &slot))
+                config::set_key(&mut t, &a.key, config::adapt(v, &slot))
                     .map_err(|e| in_context(&axis, e))?;
             }
         }

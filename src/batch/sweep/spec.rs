@@ -215,25 +215,6 @@ pub(super) fn value_text(v: &toml::Value) -> String {
     }
 }
 
-/// Adapts an axis value to the slot it replaces: a number on an array sets
-/// every element, an integral float on an integer becomes the integer.
-pub(super) fn adapt(value: &toml::Value, slot: &toml::Value) -> toml::Value {
-    let number = match value {
-        toml::Value::Float(x) => Some(*x),
-        toml::Value::Integer(i) => Some(*i as f64),
-        _ => None,
-    };
-    match (slot, number) {
-        (toml::Value::Array(arr), Some(_)) => {
-            toml::Value::Array(arr.iter().map(|e| adapt(value, e)).collect::<Vec<_>>())
-        }
-        (toml::Value::Integer(_), Some(x)) if x.fract() == 0.0 && x.abs() < 9e15 => {
-            toml::Value::Integer(x as i64)
-        }
-        _ => value.clone(),
-    }
-}
-
 pub(super) fn parse_controllers(
     v: Option<&toml::Value>,
 ) -> Result<Vec<ControllerKind>, SweepError> {

@@ -69,13 +69,27 @@ pub fn load(args: &ConfigArgs, adjust: impl FnOnce(&mut Config)) -> Result<Valid
         Some(path) => vec![model::read_matode(path)?.to_tree()],
         None => Vec::new(),
     };
-    Ok(Config::load_adjusted(
+    let config = Config::load_adjusted(
         &args.preset,
         &layers,
         args.config.as_deref(),
         &args.set,
         adjust,
-    )?)
+    )?;
+    for w in config.scale_warnings() {
+        eprintln!("warning: {w}");
+    }
+    Ok(config)
+}
+
+/// `--integrator` where no rigid engine runs: ODE integrates with its own
+/// step function, so the flag could only be ignored.
+pub fn integrator_without_rigid() -> CliError {
+    CliError::input(
+        "--integrator chooses the rigid engine's integrator, and no rigid engine runs here \
+         (ODE steps with its own dWorldStep): add --engine rigid, or leave --integrator out"
+            .to_string(),
+    )
 }
 
 /// Worker threads: `n`, or the number of CPUs; at most 4 per CPU (more

@@ -19,6 +19,9 @@ pub fn main(args: ReplicateArgs, session: &mut Session) -> Result<(), CliError> 
         None => vec![config.sim.engine],
         Some(choice) => choice.kinds().to_vec(),
     };
+    if args.integrator.is_some() && !engines.contains(&EngineKind::Rigid) {
+        return Err(super::integrator_without_rigid());
+    }
     // Refused before any folder is made or anything runs.
     replication::check_outputs(&config, &engines, &args.out, !args.no_assess)?;
     session.prepare_dir(&args.out)?;

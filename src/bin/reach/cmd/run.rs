@@ -5,6 +5,7 @@ use std::io::IsTerminal;
 
 use tacit_reach::experiment::{self, text, RunOptions};
 use tacit_reach::sim::driver::{Observer, ObserverError, Sample};
+use tacit_reach::sim::engine::EngineKind;
 
 use super::Session;
 use crate::cli::RunArgs;
@@ -29,6 +30,16 @@ pub fn main(args: RunArgs, session: &mut Session) -> Result<(), CliError> {
         }
     })?;
     let (controller, engine) = (config.controller.kind, config.sim.engine);
+    if args.integrator.is_some() && engine != EngineKind::Rigid {
+        return Err(super::integrator_without_rigid());
+    }
+    if let Some(dt) = args.dt.filter(|&dt| dt >= 0.05) {
+        eprintln!(
+            "note: --dt is in seconds: {dt} s is a control period of {} ms (the paper's is 1 ms, \
+             --dt 0.001)",
+            dt * 1e3
+        );
+    }
     if let Some(out) = &args.out {
         session.check_output(out)?;
     }
