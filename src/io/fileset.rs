@@ -12,7 +12,7 @@
 use std::path::{Path, PathBuf};
 
 use super::atomic::{check_destination, OutputError};
-use super::staging::{discard, stale_folders, STAGING_SUFFIX};
+use super::staging::{stale_folders, HiddenFolder};
 
 /// The prefix of every file set's hidden folder.
 const PREFIX: &str = ".reach-set.";
@@ -21,7 +21,7 @@ const PREFIX: &str = ".reach-set.";
 /// a folder.
 pub struct FileSet {
     dir: PathBuf,
-    staging: Option<PathBuf>,
+    staging: HiddenFolder,
 }
 
 /// Removes the hidden folders of file sets in `dir` whose process no longer
@@ -42,20 +42,9 @@ impl FileSet {
     /// [`OutputError::CreateDir`] when the hidden folder cannot be made.
     pub fn create(dir: &Path) -> Result<FileSet, OutputError> {
         remove_stale_sets(dir);
-        let staging = tempfile::Builder::new()
-            .prefix(&format!("{PREFIX}{}.", std::process::id()))
-            .suffix(STAGING_SUFFIX)
-            .rand_bytes(8)
-            .tempdir_in(dir)
-            .map_err(|source| OutputError::CreateDir {
-                dir: dir.to_path_buf(),
-                source,
-            })?
-            .keep();
-        super::cleanup::register_dir(&staging);
         Ok(FileSet {
             dir: dir.to_path_buf(),
-            staging: Some(staging),
+            staging: HiddenFolder::create(dir, PREFIX)?,
         })
     }
 
@@ -65,9 +54,7 @@ impl FileSet {
     ///
     /// Never: the folder is there until [`FileSet::commit`].
     pub fn path(&self) -> &Path {
-        self.staging
-            .as_deref()
-            .expect("staging folder present until commit")
+        self.staging.path()
     }
 
     /// Renames every file of the set into the target folder, in name order,
@@ -104,26 +91,10 @@ impl FileSet {
     }
 }
 
-impl Drop for FileSet {
-    fn drop(&mut self) {
-        if let Some(dir) = self.staging.take() {
-            discard(&dir);
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn names(dir: &Path) -> Vec<String> {
-        let mut v: Vec<String> = std::fs::read_dir(dir)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .collect();
-        v.sort();
-        v
-    }
+    use crate::io::testing::names;
 
     #[test]
     fn a_set_replaces_its_namesakes_only_when_committed() {

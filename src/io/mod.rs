@@ -19,3 +19,17 @@ pub use atomic::{
 pub use fileset::FileSet;
 pub use series::{SeriesError, SeriesWriter};
 pub use staging::StagedFolder;
+
+#[cfg(test)]
+mod testing {
+    /// The names in `dir`, sorted: what the tests of staged folders and file
+    /// sets compare.
+    pub(super) fn names(dir: &std::path::Path) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
+}

@@ -21,7 +21,7 @@ pub const STAGING_SUFFIX: &str = ".reach-new";
 /// A folder being built to replace `target` as a whole.
 pub struct StagedFolder {
     target: PathBuf,
-    staging: Option<PathBuf>,
+    staging: HiddenFolder,
     /// The names the command writes: the old folder's entries of these
     /// names are replaced, every other entry is kept.
     owned: Vec<String>,
@@ -113,11 +113,59 @@ pub(super) fn stale_folders(parent: &Path, prefix: &str) -> Vec<PathBuf> {
         .collect()
 }
 
-/// Removes a staging folder that will not be committed (and forgets it for
-/// the signal handlers).
-pub(super) fn discard(dir: &Path) {
-    super::cleanup::unregister_dir(dir);
-    let _ = std::fs::remove_dir_all(dir);
+/// A hidden folder that a set of files is completed in (a staging folder,
+/// a file set's): registered for the signal handlers from its creation, and
+/// removed when dropped unless [`HiddenFolder::release`]d.
+pub(super) struct HiddenFolder(Option<PathBuf>);
+
+impl HiddenFolder {
+    /// Makes `parent/PREFIX` + `PID.XXXXXXXX` + [`STAGING_SUFFIX`], the
+    /// name [`stale_folders`] recognises.
+    ///
+    /// # Errors
+    ///
+    /// [`OutputError::CreateDir`] naming `parent`.
+    pub(super) fn create(parent: &Path, prefix: &str) -> Result<HiddenFolder, OutputError> {
+        let dir = tempfile::Builder::new()
+            .prefix(&format!("{prefix}{}.", std::process::id()))
+            .suffix(STAGING_SUFFIX)
+            .rand_bytes(8)
+            .tempdir_in(parent)
+            .map_err(|e| err(parent, e))?
+            .keep();
+        super::cleanup::register_dir(&dir);
+        Ok(HiddenFolder(Some(dir)))
+    }
+
+    /// The folder.
+    ///
+    /// # Panics
+    ///
+    /// Never: the folder is there until [`HiddenFolder::release`].
+    pub(super) fn path(&self) -> &Path {
+        self.0
+            .as_deref()
+            .expect("staging folder present until commit")
+    }
+
+    /// The folder, from now on neither removed on drop nor by the signal
+    /// handlers.
+    pub(super) fn release(mut self) -> PathBuf {
+        let dir = self.0.take().expect("staging folder present until commit");
+        super::cleanup::unregister_dir(&dir);
+        dir
+    }
+}
+
+impl Drop for HiddenFolder {
+    /// Removes a folder that will not be committed (and forgets it for the
+    /// signal handlers).
+    fn drop(&mut self) {
+        if let Some(dir) = self.0.take() {
+            super::cleanup::unregister_dir(&dir);
+            let _ = std::fs::remove_dir_all(&dir);
+        }
+    }
 }
 
 impl StagedFolder {
@@ -144,18 +192,10 @@ impl StagedFolder {
                 });
             }
         }
-        let parent = parent_of(target);
-        let dir = tempfile::Builder::new()
-            .prefix(&format!("{}{}.", prefix_of(target)?, std::process::id()))
-            .suffix(STAGING_SUFFIX)
-            .rand_bytes(8)
-            .tempdir_in(&parent)
-            .map_err(|e| err(&parent, e))?
-            .keep();
-        super::cleanup::register_dir(&dir);
+        let staging = HiddenFolder::create(&parent_of(target), &prefix_of(target)?)?;
         Ok(StagedFolder {
             target: target.to_path_buf(),
-            staging: Some(dir),
+            staging,
             owned,
         })
     }
@@ -166,9 +206,7 @@ impl StagedFolder {
     ///
     /// Never: the folder is there until [`StagedFolder::commit`].
     pub fn path(&self) -> &Path {
-        self.staging
-            .as_deref()
-            .expect("staging folder present until commit")
+        self.staging.path()
     }
 
     /// Swaps the new set in; entries of the old folder that are not among
@@ -178,14 +216,10 @@ impl StagedFolder {
     ///
     /// [`OutputError::Rename`] when the swap fails (the target is then as
     /// it was) or an entry cannot be moved across.
-    pub fn commit(mut self) -> Result<(), OutputError> {
-        let staging = self
-            .staging
-            .take()
-            .expect("staging folder present until commit");
+    pub fn commit(self) -> Result<(), OutputError> {
         // From here a signal must not remove the staging path: after the
         // exchange it holds the old folder and what it kept.
-        super::cleanup::unregister_dir(&staging);
+        let staging = self.staging.release();
         let rename_err = |source| OutputError::Rename {
             path: self.target.clone(),
             source,
@@ -230,26 +264,10 @@ fn exchange(_: &Path, _: &Path) -> std::io::Result<()> {
     Err(std::io::Error::from(std::io::ErrorKind::Unsupported))
 }
 
-impl Drop for StagedFolder {
-    fn drop(&mut self) {
-        if let Some(dir) = self.staging.take() {
-            discard(&dir);
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn names(dir: &Path) -> Vec<String> {
-        let mut v: Vec<String> = std::fs::read_dir(dir)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .collect();
-        v.sort();
-        v
-    }
+    use crate::io::testing::names;
 
     #[test]
     fn a_new_set_replaces_the_old_and_keeps_what_is_not_its_own() {
