@@ -113,13 +113,7 @@ impl Figure for CompatibilityFigure<'_> {
             ))?
             .label("5 % RMS")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], BLACK.mix(0.4)));
-        chart
-            .configure_series_labels()
-            .label_font(font(DESC_PX))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()?;
+        legend(&mut chart, DESC_PX)?;
         Ok(())
     }
 }

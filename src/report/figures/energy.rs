@@ -85,13 +85,7 @@ impl EnergyFigure<'_> {
                     .legend(move |(x, y)| TriangleMarker::new((x + 12, y), 7, col.stroke_width(2)));
             }
         }
-        chart
-            .configure_series_labels()
-            .label_font(font(DESC_PX))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()?;
+        legend(&mut chart, DESC_PX)?;
         Ok(())
     }
 }

@@ -3,7 +3,7 @@
 //! split of a figure into one column per run.
 
 use plotters::coord::types::RangedCoordf64;
-use plotters::coord::Shift;
+use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
 
 use super::colormap::Colormap;
@@ -27,6 +27,44 @@ where
 {
     root.fill(&WHITE)?;
     Ok(root.titled(title, font(TITLE_PX))?)
+}
+
+/// The page of a figure of runs (figs. 3-6) under `title`, and the runs'
+/// time span: where those figures start. With `fit_from_s` the title says
+/// that the axes fit the data from that time (s) on.
+pub(super) fn run_page<DB: DrawingBackend>(
+    root: &Area<DB>,
+    title: &str,
+    runs: &[PlotRun<'_>],
+    fit_from_s: Option<f64>,
+) -> Result<(Area<DB>, (f64, f64)), FigureError>
+where
+    DB::ErrorType: 'static,
+{
+    let title = match fit_from_s {
+        Some(t) => format!("{title} (axes fit t >= {t} s)"),
+        None => title.to_string(),
+    };
+    Ok((page(root, &title)?, time_span(runs)))
+}
+
+/// Draws the chart's legend in its upper right corner, in text of `size`
+/// px.
+pub(super) fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    size: f64,
+) -> Result<(), FigureError>
+where
+    DB::ErrorType: 'static,
+{
+    chart
+        .configure_series_labels()
+        .label_font(font(size))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()?;
+    Ok(())
 }
 
 pub(super) fn font(size: f64) -> FontDesc<'static> {

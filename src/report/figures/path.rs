@@ -22,11 +22,12 @@ impl Figure for PathFigure<'_> {
     where
         DB::ErrorType: 'static,
     {
-        let root = page(
+        let (root, span) = run_page(
             root,
             "Fig. 3: endpoint path (x, y), coloured by time; black: the target's path",
+            self.runs,
+            None,
         )?;
-        let span = time_span(self.runs);
         let (mut x0, mut x1) = padded_range(
             self.runs
                 .iter()

@@ -22,14 +22,12 @@ impl Figure for PhaseFigure<'_> {
     where
         DB::ErrorType: 'static,
     {
-        let root = page(
+        let (root, span) = run_page(
             root,
-            &format!(
-                "Fig. 4: joint phase portraits, coloured by time (axes fit t >= {} s)",
-                self.range_from_s
-            ),
+            "Fig. 4: joint phase portraits, coloured by time",
+            self.runs,
+            Some(self.range_from_s),
         )?;
-        let span = time_span(self.runs);
         let cols = columns(&root, self.runs.len());
         let ranges: Vec<((f64, f64), (f64, f64))> = (0..3)
             .map(|j| {

@@ -22,14 +22,12 @@ impl Figure for ShoulderTorqueFigure<'_> {
     where
         DB::ErrorType: 'static,
     {
-        let root = page(
+        let (root, span) = run_page(
             root,
-            &format!(
-                "Fig. 6: shoulder torque τ1 over time (axes fit t >= {} s)",
-                self.range_from_s
-            ),
+            "Fig. 6: shoulder torque τ1 over time",
+            self.runs,
+            Some(self.range_from_s),
         )?;
-        let span = time_span(self.runs);
         let (y0, y1) = shared_range(self.runs, self.range_from_s, |s| &s.tau[0]);
         let (top, bottom) = root.split_vertically(410);
         let names: Vec<String> = self
@@ -78,13 +76,7 @@ impl Figure for ShoulderTorqueFigure<'_> {
                     PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3))
                 });
         }
-        chart
-            .configure_series_labels()
-            .label_font(font(DESC_PX))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()?;
+        legend(&mut chart, DESC_PX)?;
         Ok(())
     }
 }

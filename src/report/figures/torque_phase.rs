@@ -26,14 +26,12 @@ impl Figure for TorquePhaseFigure<'_> {
     where
         DB::ErrorType: 'static,
     {
-        let root = page(
+        let (root, span) = run_page(
             root,
-            &format!(
-                "Fig. 5: torque phase portraits, coloured by time (axes fit t >= {} s)",
-                self.range_from_s
-            ),
+            "Fig. 5: torque phase portraits, coloured by time",
+            self.runs,
+            Some(self.range_from_s),
         )?;
-        let span = time_span(self.runs);
         let cols = columns(&root, self.runs.len());
         // (x joint, y joint): shoulder-elbow, wrist-elbow.
         let pairs = [(0usize, 1usize), (2, 1)];
