@@ -309,6 +309,27 @@ fn first_out_of_range(name: &str, v: &[f64], limit: f64) -> Option<String> {
     }
 }
 
+/// Reads the engine's state into `theta` and `omega` and checks it, as at
+/// every sample: the angles finite, the rates within [`MAX_JOINT_RATE`]. A
+/// state out of range is [`DriverError::Diverged`] at `step` and time `t`.
+#[inline]
+fn read_state<E: Engine + ?Sized>(
+    engine: &E,
+    theta: &mut [f64],
+    omega: &mut [f64],
+    step: usize,
+    t: f64,
+) -> Result<(), DriverError> {
+    engine.angles(theta);
+    engine.rates(omega);
+    match first_out_of_range("theta", theta, f64::MAX)
+        .or_else(|| first_out_of_range("omega", omega, MAX_JOINT_RATE))
+    {
+        None => Ok(()),
+        Some(what) => Err(DriverError::Diverged { step, t, what }),
+    }
+}
+
 #[cold]
 #[inline(never)]
 fn describe_out_of_range(name: &str, v: &[f64], limit: f64) -> Option<String> {
@@ -437,13 +458,7 @@ where
                 .before_step(k, t, engine, controller)
                 .map_err(|source| DriverError::Engine { step: k, t, source })?;
         }
-        engine.angles(&mut theta);
-        engine.rates(&mut omega);
-        if let Some(what) = first_out_of_range("theta", &theta, f64::MAX)
-            .or_else(|| first_out_of_range("omega", &omega, MAX_JOINT_RATE))
-        {
-            return Err(DriverError::Diverged { step: k, t, what });
-        }
+        read_state(engine, &mut theta, &mut omega, k, t)?;
         if k == steps {
             // The final state is checked, not controlled.
             break;
@@ -478,17 +493,7 @@ where
                 let per = timing.substeps as usize;
                 let i = k * per + j as usize;
                 let ts = i as f64 * h;
-                engine.angles(&mut theta);
-                engine.rates(&mut omega);
-                if let Some(what) = first_out_of_range("theta", &theta, f64::MAX)
-                    .or_else(|| first_out_of_range("omega", &omega, MAX_JOINT_RATE))
-                {
-                    return Err(DriverError::Diverged {
-                        step: k,
-                        t: ts,
-                        what,
-                    });
-                }
+                read_state(engine, &mut theta, &mut omega, k, ts)?;
                 engine.pose(kin, &theta, &mut pose);
                 let sample = Sample {
                     step: i,
