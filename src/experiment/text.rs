@@ -32,15 +32,9 @@ pub fn format_cycles(result: &RunResult) -> String {
         "t (s)", "E (J)", "W_abs (J)", "W_pos (J)", "RMS (m)", "dy p2p (m)", "tau1 p2p"
     );
     for c in &result.cycles {
+        let [t, e, w_abs, w_pos, rms, dy, tau1] = c.reported();
         s += &format!(
-            "{:>6} {:>10.3} {:>10.4} {:>10.4} {:>10.5} {:>10.4} {:>10.4}\n",
-            c.t_end,
-            c.energy_j,
-            c.work_abs_j,
-            c.work_pos_j,
-            c.rms_error_m,
-            c.vertical_displacement_m,
-            c.shoulder_torque_p2p_nm
+            "{t:>6} {e:>10.3} {w_abs:>10.4} {w_pos:>10.4} {rms:>10.5} {dy:>10.4} {tau1:>10.4}\n"
         );
     }
     s

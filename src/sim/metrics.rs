@@ -83,6 +83,27 @@ pub struct CycleMetrics {
     pub shoulder_torque_p2p_nm: f64,
 }
 
+impl CycleMetrics {
+    /// How many measures [`CycleMetrics::reported`] gives.
+    pub const REPORTED: usize = 7;
+
+    /// The measures a cycle is reported by, in the order of the terminal's
+    /// table and of a sweep summary's columns: the window's end, E, W_abs,
+    /// W_pos, the RMS error, the vertical displacement and the shoulder
+    /// torque's peak-to-peak.
+    pub fn reported(&self) -> [f64; Self::REPORTED] {
+        [
+            self.t_end,
+            self.energy_j,
+            self.work_abs_j,
+            self.work_pos_j,
+            self.rms_error_m,
+            self.vertical_displacement_m,
+            self.shoulder_torque_p2p_nm,
+        ]
+    }
+}
+
 /// The smallest and largest of a stream of values: the one peak-to-peak
 /// implementation, used while running and on recorded series alike.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -104,19 +104,8 @@ pub(super) fn write_summary(
                 rec.cycles.len().to_string(),
             ]);
             match rec.cycles.last() {
-                Some(c) => row.extend(
-                    [
-                        c.t_end,
-                        c.energy_j,
-                        c.work_abs_j,
-                        c.work_pos_j,
-                        c.rms_error_m,
-                        c.vertical_displacement_m,
-                        c.shoulder_torque_p2p_nm,
-                    ]
-                    .map(num),
-                ),
-                None => row.extend(std::iter::repeat(String::new()).take(7)),
+                Some(c) => row.extend(c.reported().map(num)),
+                None => row.extend(std::iter::repeat(String::new()).take(CycleMetrics::REPORTED)),
             }
             let cells: Vec<Option<&CycleMetrics>> = plan
                 .table_times
