@@ -160,6 +160,20 @@ impl Series {
     ///
     /// As [`Series::read`].
     pub fn parse(reader: impl Read, source_name: &str) -> Result<Series, SeriesError> {
+        // Parsed by hand, not with the csv crate (a dependency, for writing
+        // the tables): csv 1.4's Reader (no quoting, `\n` as terminator,
+        // flexible, behind a Read adapter for the line bound), giving the
+        // same results and errors on 300,000 mutated files, read the paper's
+        // 60-s run (15 MB, benches/series_parse.rs) in 49.6 ms against this
+        // parser's 41.9 ms (criterion, release, 2 cores shared with other
+        // work; 5-29 % slower over four runs) and in 551 million
+        // instructions against 481 million (cachegrind): its tokenizer alone
+        // took 191 million where the splits here take 97. Nor does it keep
+        // this reader's guarantees by itself: it strips a leading UTF-8 byte
+        // order mark (which the header check refuses), skips blank lines so
+        // that a record's position names the first of them rather than its
+        // own line, and grows a record without bound; each needed a
+        // workaround.
         let src = || excerpt(source_name);
         let mut reader = BufReader::with_capacity(1 << 16, reader);
         let mut line_no = 0;
