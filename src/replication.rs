@@ -196,66 +196,40 @@ pub fn replicate(
     // The whole set is built in a staging folder beside `out` and swapped
     // in at the end: `out` is wholly old or wholly new after any failure.
     let staged = StagedFolder::create(out, output_names(&EngineKind::ALL, true))?;
-    let set = build(config, engines, staged.path(), assess, starting)?;
+    let set = build(config, engines, assess, staged.path(), starting)?;
     staged.commit()?;
     Ok(set)
 }
 
-/// [`replicate`] into the staging folder `out`.
+/// [`replicate`] into the staging folder `out`: every simulation first,
+/// each series complete under an exclusive temporary name; then every
+/// series renamed into place, the assessment, the tables and summaries,
+/// and the report. A failure drops the pending files, which removes them.
 fn build(
     config: &ValidConfig,
     engines: &[EngineKind],
-    out: &Path,
     assess: bool,
+    out: &Path,
     starting: &mut dyn FnMut(ControllerKind, EngineKind),
 ) -> Result<Replication, ReplicateError> {
-    // Every simulation first, each series complete under an exclusive
-    // temporary name; then every series is renamed into place, then the
-    // tables, summaries and report. A failure drops the pending files,
-    // which removes them.
     let mut pending: Vec<PendingFile> = Vec::new();
     let mut runs = Vec::new();
     for &engine in engines {
-        runs.push((
-            engine,
-            simulate(config, engine, out, &mut pending, starting)?,
-        ));
+        let results = simulate(config, engine, out, &mut pending, starting)?;
+        runs.push((engine, results));
     }
     for p in pending {
         p.commit()?;
     }
-    let assessment = if assess {
-        let engine = engines[0];
-        Some(
-            study::assess::assess(config, engine, config.metrics.energy).map_err(|source| {
-                ReplicateError::Run {
-                    controller: ControllerKind::Tacit,
-                    engine: format!("{} (the assessment)", engine_label(engine, config)),
-                    source,
-                }
-            })?,
-        )
-    } else {
-        None
-    };
+    let assessment = assess
+        .then(|| assessment_of(config, engines[0]))
+        .transpose()?;
     let provenance = Provenance::current()?;
     let mut done = Vec::new();
-    for (i, (engine, results)) in runs.into_iter().enumerate() {
-        let sfx = suffix(engine);
-        let [pd, tacit] = results;
-        let table = experiment::table1(config, &pd, &tacit);
-        experiment::write_table1(&out.join(format!("table1{sfx}.csv")), &table)?;
-        let summary = Summary {
-            versions: &provenance,
-            config,
-            table1: &table,
-            pd: &pd,
-            tacit: &tacit,
-            assessment: if i == 0 { assessment.as_ref() } else { None },
-        };
-        let mut json = serde_json::to_vec_pretty(&summary).expect("the summary serialises");
-        json.push(b'\n');
-        write_atomic(&out.join(format!("summary{sfx}.json")), &json)?;
+    for (i, (engine, [pd, tacit])) in runs.into_iter().enumerate() {
+        // The assessment is the first engine's, in its summary.
+        let assessed = if i == 0 { assessment.as_ref() } else { None };
+        let table = write_tables(config, engine, [&pd, &tacit], assessed, &provenance, out)?;
         done.push(EngineRuns {
             engine,
             results: [pd, tacit],
@@ -283,6 +257,45 @@ fn build(
         claims: judged.claims,
         assessment,
     })
+}
+
+/// The assessment of `config` on `engine` (`reach assess`'s).
+fn assessment_of(config: &ValidConfig, engine: EngineKind) -> Result<Assessment, ReplicateError> {
+    study::assess::assess(config, engine, config.metrics.energy).map_err(|source| {
+        ReplicateError::Run {
+            controller: ControllerKind::Tacit,
+            engine: format!("{} (the assessment)", engine_label(engine, config)),
+            source,
+        }
+    })
+}
+
+/// Table I of one engine's PD and tacit `runs` (table1{sfx}.csv) and its
+/// summary (summary{sfx}.json) in `out`; returns the table.
+fn write_tables(
+    config: &ValidConfig,
+    engine: EngineKind,
+    runs: [&RunResult; 2],
+    assessment: Option<&Assessment>,
+    provenance: &Provenance,
+    out: &Path,
+) -> Result<Vec<TableRow>, ReplicateError> {
+    let sfx = suffix(engine);
+    let [pd, tacit] = runs;
+    let table = experiment::table1(config, pd, tacit);
+    experiment::write_table1(&out.join(format!("table1{sfx}.csv")), &table)?;
+    let summary = Summary {
+        versions: provenance,
+        config,
+        table1: &table,
+        pd,
+        tacit,
+        assessment,
+    };
+    let mut json = serde_json::to_vec_pretty(&summary).expect("the summary serialises");
+    json.push(b'\n');
+    write_atomic(&out.join(format!("summary{sfx}.json")), &json)?;
+    Ok(table)
 }
 
 /// Runs PD and tacit on `engine`, each time series complete but pending

@@ -74,6 +74,17 @@ fn one_run_or_two_side_by_side() {
         "not deterministic"
     );
 
+    // `--to` the run's end (4 s; its last row is at 3.999 s) is its last
+    // row; past that is refused.
+    let o = reach_in(
+        &[
+            "animate", "r/pd.csv", "--from", "3.5", "--to", "4", "--fps", "10", "--out", "end.gif",
+        ],
+        d,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(decode(&d.join("end.gif")).2, 5);
+
     // Bad spans and grids are input errors, and leave no file.
     std::fs::write(d.join("short.csv"), {
         let text = std::fs::read_to_string(d.join("r/pd.csv")).unwrap();
@@ -105,6 +116,10 @@ fn one_run_or_two_side_by_side() {
         (
             &["animate", "r/pd.csv", "--fps", "0", "--out", "bad.gif"],
             "fps",
+        ),
+        (
+            &["animate", "r/pd.csv", "--to", "4.01", "--out", "bad.gif"],
+            "--to must be within the run's 0 .. 4",
         ),
     ] {
         let o = reach_in(args, d);

@@ -40,19 +40,24 @@ pub fn main(args: AnimateArgs, session: &mut Session) -> Result<(), CliError> {
             )))
         }
     };
-    let spec = AnimationSpec {
-        from_s: args.from.unwrap_or((end - 4.0).max(start)),
-        to_s: args.to.unwrap_or(end),
-        fps: args.fps,
-        trail_s: 1.0 / config.target.frequency,
-    };
-    for (flag, v) in [("--from", spec.from_s), ("--to", spec.to_s)] {
-        if !(v.is_finite() && v >= start - 1e-9 && v <= end + 1e-9) {
+    // The run lasts one sample past its last row (a 60-s run's last row
+    // is at 59.999 s): `--to 60` means its end, the last row.
+    let run_end = end + series.dt();
+    for (flag, v) in [("--from", args.from), ("--to", args.to)] {
+        if let Some(v) =
+            v.filter(|v| !(v.is_finite() && *v >= start - 1e-9 && *v <= run_end + 1e-9))
+        {
             return Err(CliError::input(format!(
-                "{flag} must be within the series' {start} .. {end} s, got {v}"
+                "{flag} must be within the run's {start} .. {run_end} s, got {v}"
             )));
         }
     }
+    let spec = AnimationSpec {
+        from_s: args.from.map_or((end - 4.0).max(start), |v| v.min(end)),
+        to_s: args.to.map_or(end, |v| v.min(end)),
+        fps: args.fps,
+        trail_s: 1.0 / config.target.frequency,
+    };
     if spec.from_s > spec.to_s {
         return Err(CliError::input(format!(
             "--from ({} s) must not be after --to ({} s)",
