@@ -2,7 +2,9 @@
 by `reach model export --format mjcf`, starts from the series' first
 state, applies each row's torques for one step, and prints the largest
 difference (rad) between MuJoCo's joint angles and the series' over the
-run. Used by tests/model_files.rs; run as
+run. The model's joints are its only degrees of freedom and actuators (its
+target is a mocap body, which has none), so qpos, qvel and ctrl are the
+series' theta, omega and tau in order. Used by tests/model_files.rs; run as
     python mujoco_replay.py MODEL.xml SERIES.csv
 """
 import csv

@@ -220,10 +220,16 @@ fn export_refuses_what_a_file_cannot_say() {
 }
 
 /// A Python with the `mujoco` package: a virtual environment under
-/// `target/`, made and filled with pip when missing. `None` (the test is
-/// then skipped, saying so) where Python's venv or the package index is not
-/// available.
+/// `target/`, made and filled with pip when missing. `None`, and the test
+/// is then skipped, saying so here, where Python's venv or the package index
+/// is not available.
 fn mujoco_python() -> Option<std::path::PathBuf> {
+    // Made once for the tests that run side by side in this process.
+    static PYTHON: std::sync::OnceLock<Option<std::path::PathBuf>> = std::sync::OnceLock::new();
+    PYTHON.get_or_init(make_mujoco_python).clone()
+}
+
+fn make_mujoco_python() -> Option<std::path::PathBuf> {
     use std::process::{Command, Stdio};
     let venv = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("mujoco-venv");
     let python = venv.join("bin/python");
@@ -243,7 +249,25 @@ fn mujoco_python() -> Option<std::path::PathBuf> {
     let installed = made
         && quiet(Command::new(&python).args(["-m", "pip", "install", "-q", "mujoco"]))
             .is_ok_and(|s| s.success());
-    (installed && has_mujoco(&python)).then_some(python)
+    let found = (installed && has_mujoco(&python)).then_some(python);
+    if found.is_none() {
+        eprintln!("skipped: no Python venv with the mujoco package could be made here");
+    }
+    found
+}
+
+/// What `python` with `args` prints, once it has succeeded.
+fn python_stdout(python: &std::path::Path, args: &[&std::ffi::OsStr]) -> String {
+    let out = std::process::Command::new(python)
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
 /// The exported MJCF, loaded in MuJoCo itself, replays a rigid-engine
@@ -253,7 +277,6 @@ fn mujoco_python() -> Option<std::path::PathBuf> {
 #[test]
 fn the_mjcf_replays_a_rigid_engine_run_in_mujoco() {
     let Some(python) = mujoco_python() else {
-        eprintln!("skipped: no Python venv with the mujoco package could be made here");
         return;
     };
     let dir = tempfile::tempdir().unwrap();
@@ -266,19 +289,59 @@ fn the_mjcf_replays_a_rigid_engine_run_in_mujoco() {
         common::run_to(&c, ControllerKind::Tacit, EngineKind::Rigid, Some(&csv)).unwrap();
         let script =
             std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/mujoco_replay.py");
-        let out = std::process::Command::new(&python)
-            .arg(script)
-            .arg(&model)
-            .arg(&csv)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
+        let out = python_stdout(
+            &python,
+            &[script.as_os_str(), model.as_os_str(), csv.as_os_str()],
         );
-        let worst: f64 = String::from_utf8_lossy(&out.stdout).trim().parse().unwrap();
+        let worst: f64 = out.trim().parse().unwrap();
         assert!(worst < 1e-9, "{preset}: MuJoCo differs by {worst} rad");
+    }
+}
+
+/// The exported MJCF can be seen: MuJoCo counts the three capsules and the
+/// target's sphere, and the fingertip site; at the keyframe `initial` the
+/// site is where the kinematics puts the fingertip, and the mocap target
+/// where the task's target is at t = 0, to 1e-12 m.
+#[test]
+fn the_mjcf_draws_the_arm_its_fingertip_and_the_target() {
+    let Some(python) = mujoco_python() else {
+        return;
+    };
+    let script = "import sys, mujoco\n\
+        m = mujoco.MjModel.from_xml_path(sys.argv[1])\n\
+        d = mujoco.MjData(m)\n\
+        mujoco.mj_resetDataKeyframe(m, d, m.key('initial').id)\n\
+        mujoco.mj_forward(m, d)\n\
+        tip, target = d.site('fingertip').xpos, d.body('target').xpos\n\
+        print(m.ngeom, m.nsite, m.nq, m.nu, m.nmocap, *(repr(float(x)) for x in [*tip, *target]))\n";
+    let dir = tempfile::tempdir().unwrap();
+    for preset in ["paper", "paper-calibrated"] {
+        let c = Config::preset(preset).unwrap().into_inner();
+        let model = dir.path().join("arm.xml");
+        std::fs::write(&model, tacit_reach::config::mjcf::export(&c).unwrap()).unwrap();
+        let stdout = python_stdout(
+            &python,
+            &["-c".as_ref(), script.as_ref(), model.as_os_str()],
+        );
+        let v: Vec<f64> = stdout
+            .split_whitespace()
+            .map(|s| s.parse().unwrap())
+            .collect();
+        let [ngeom, nsite, nq, nu, nmocap, ref positions @ ..] = v[..] else {
+            panic!("{preset}: {stdout}");
+        };
+        assert!(ngeom >= 4.0 && nsite >= 1.0, "{preset}: {stdout}");
+        // The mocap body adds no degree of freedom.
+        assert_eq!((nq, nu, nmocap), (3.0, 3.0, 1.0), "{preset}");
+        let arm = c.arm().unwrap();
+        let want = tacit_reach::sim::kinematics::Kinematics::new(arm.lengths())
+            .fingertip(arm.initial_angles());
+        let target = tacit_reach::sim::target::Target::position(&c.target, 0.0);
+        let expect = [want[0], want[1], 0.0, target[0], target[1], 0.0];
+        assert_eq!(positions.len(), expect.len(), "{preset}: {stdout}");
+        for (got, e) in positions.iter().zip(expect) {
+            assert!((got - e).abs() <= 1e-12, "{preset}: {got} vs {e}: {stdout}");
+        }
     }
 }
 
