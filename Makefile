@@ -148,7 +148,7 @@ bench: release
 	$(CARGO) bench --bench paper_run --bench sweep
 	$(CARGO) run --release -q --example bench_report
 	@mkdir -p $(OUT)/bench
-	@echo "reach replicate as a whole process (both controllers, figures included):"
+	@echo "reach replicate as a whole process (both controllers, figures and the assessment):"
 	@/usr/bin/time -f "  %e s wall, %M KB peak resident" \
 	  ./target/release/reach replicate --out $(OUT)/bench/replicate > /dev/null
 	@echo "make calibrate's search (budget 1500, seed 1, rigid engine, confirmed on ODE; target < 60 s):"
