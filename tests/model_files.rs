@@ -222,7 +222,7 @@ fn export_refuses_what_a_file_cannot_say() {
 /// A Python with the `mujoco` package: a virtual environment under
 /// `target/`, made and filled with pip when missing. `None`, and the test
 /// is then skipped, saying so here, where Python's venv or the package index
-/// is not available.
+/// is not available; on CI (`CI` set, as `.ci/run` runs) that is a failure.
 fn mujoco_python() -> Option<std::path::PathBuf> {
     // Made once for the tests that run side by side in this process.
     static PYTHON: std::sync::OnceLock<Option<std::path::PathBuf>> = std::sync::OnceLock::new();
@@ -251,6 +251,10 @@ fn make_mujoco_python() -> Option<std::path::PathBuf> {
             .is_ok_and(|s| s.success());
     let found = (installed && has_mujoco(&python)).then_some(python);
     if found.is_none() {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "no Python venv with the mujoco package could be made, and CI must run the MuJoCo tests"
+        );
         eprintln!("skipped: no Python venv with the mujoco package could be made here");
     }
     found
