@@ -19,7 +19,8 @@
 //!   [`EngineKind`], chosen with [`ValidConfig::for_run`]);
 //! - its time series, [`Series`], recorded in memory or read from a CSV;
 //! - Table I of a PD run and a tacit run, [`table1()`];
-//! - the paper end to end, [`replicate()`] into a folder;
+//! - the paper end to end, [`replicate()`] into a folder, telling its
+//!   caller what it starts ([`replication::Progress`]);
 //! - the claims judged from two recorded runs, [`judge_claims`] of their
 //!   [`RunMeasures`], giving [`Claim`]s and their [`Verdict`]s;
 //! - the assessment of a configuration, [`assess()`], giving an

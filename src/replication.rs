@@ -154,6 +154,27 @@ pub struct Replication {
     pub assessment: Option<Assessment>,
 }
 
+/// What a replication is about to do, for its caller to show: each
+/// simulation, then the assessment.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Progress {
+    /// One controller's run on one engine starts.
+    Run {
+        /// The controller.
+        controller: ControllerKind,
+        /// The engine.
+        engine: EngineKind,
+    },
+    /// The assessment starts, after every simulation: `runs` simulations
+    /// ([`study::assess::run_count`]) on `engine` and the other engine.
+    Assessing {
+        /// The engine assessed (the first engine asked for).
+        engine: EngineKind,
+        /// How many simulations the assessment runs.
+        runs: usize,
+    },
+}
+
 /// summary.json.
 #[derive(Serialize)]
 struct Summary<'a> {
@@ -169,7 +190,8 @@ struct Summary<'a> {
 }
 
 /// Runs the replication of `config` on `engines` into `out` (which must
-/// exist), calling `starting(controller, engine)` before each simulation.
+/// exist), calling `progress` before each simulation ([`Progress::Run`])
+/// and before the assessment ([`Progress::Assessing`]).
 /// Writes `pd{suffix}.csv`, `tacit{suffix}.csv`, `table1{suffix}.csv` and
 /// `summary{suffix}.json` per engine ([`suffix`]), then claims.json,
 /// claims.md, the figures and report.md from the first engine's series.
@@ -189,14 +211,14 @@ pub fn replicate(
     engines: &[EngineKind],
     out: &Path,
     assess: bool,
-    starting: &mut dyn FnMut(ControllerKind, EngineKind),
+    progress: &mut dyn FnMut(Progress),
 ) -> Result<Replication, ReplicateError> {
     assert!(!engines.is_empty(), "a replication needs an engine");
     check_outputs(config, engines, out, assess)?;
     // The whole set is built in a staging folder beside `out` and swapped
     // in at the end: `out` is wholly old or wholly new after any failure.
     let staged = StagedFolder::create(out, output_names(&EngineKind::ALL, true))?;
-    let set = build(config, engines, assess, staged.path(), starting)?;
+    let set = build(config, engines, assess, staged.path(), progress)?;
     staged.commit()?;
     Ok(set)
 }
@@ -210,20 +232,26 @@ fn build(
     engines: &[EngineKind],
     assess: bool,
     out: &Path,
-    starting: &mut dyn FnMut(ControllerKind, EngineKind),
+    progress: &mut dyn FnMut(Progress),
 ) -> Result<Replication, ReplicateError> {
     let mut pending: Vec<PendingFile> = Vec::new();
     let mut runs = Vec::new();
     for &engine in engines {
-        let results = simulate(config, engine, out, &mut pending, starting)?;
+        let results = simulate(config, engine, out, &mut pending, progress)?;
         runs.push((engine, results));
     }
     for p in pending {
         p.commit()?;
     }
-    let assessment = assess
-        .then(|| assessment_of(config, engines[0]))
-        .transpose()?;
+    let assessment = if assess {
+        progress(Progress::Assessing {
+            engine: engines[0],
+            runs: study::assess::run_count(config),
+        });
+        Some(assessment_of(config, engines[0])?)
+    } else {
+        None
+    };
     let provenance = Provenance::current()?;
     let mut done = Vec::new();
     for (i, (engine, [pd, tacit])) in runs.into_iter().enumerate() {
@@ -305,11 +333,14 @@ fn simulate(
     engine: EngineKind,
     out: &Path,
     pending: &mut Vec<PendingFile>,
-    starting: &mut dyn FnMut(ControllerKind, EngineKind),
+    progress: &mut dyn FnMut(Progress),
 ) -> Result<[RunResult; 2], ReplicateError> {
     let sfx = suffix(engine);
     let mut run = |kind: ControllerKind| -> Result<RunResult, ReplicateError> {
-        starting(kind, engine);
+        progress(Progress::Run {
+            controller: kind,
+            engine,
+        });
         let done = out.join(format!("{}{sfx}.csv", kind.name()));
         // The series is left under its temporary name until the whole set
         // is complete: dropped on a failure, which removes it.

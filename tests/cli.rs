@@ -168,6 +168,52 @@ fn config_prints_the_effective_configuration() {
     let o = reach_in(&["config", "--config", "c.toml"], dir.path());
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(String::from_utf8(o.stdout).unwrap(), text);
+    // --annotate adds a comment above each table and key, and nothing else;
+    // the annotated text loads back as the same configuration.
+    let o = reach_in(
+        &["config", "--set", "controller.k=150", "--annotate"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let annotated = String::from_utf8(o.stdout).unwrap();
+    assert!(
+        annotated.contains("# Attractive-field stiffness k (N/m)\nk = 150.0\n"),
+        "{annotated}"
+    );
+    let stripped: String = annotated
+        .split_inclusive('\n')
+        .filter(|l| !l.starts_with("# "))
+        .collect();
+    assert_eq!(stripped, text);
+    std::fs::write(dir.path().join("a.toml"), &annotated).unwrap();
+    let o = reach_in(&["config", "--config", "a.toml"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(String::from_utf8(o.stdout).unwrap(), text);
+}
+
+#[test]
+fn replicate_says_when_the_assessment_starts_and_how_many_runs_it_has() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |extra: &str, out: &str| {
+        let line = format!(
+            "replicate --set sim.duration=2 --set metrics.table_times=[2.0] {extra} --out {out}"
+        );
+        let args: Vec<&str> = line.split_whitespace().collect();
+        let o = reach_in(&args, dir.path());
+        assert!(o.status.success(), "{}", stderr(&o));
+        stderr(&o)
+    };
+    // The paper preset's: two runs each of the configuration, 3 grid
+    // variants, 8 gain moves and the other engine, and xval's 4.
+    let msg = run("", "assessed");
+    let line = "assessing on ode: 30 runs (physics step halved, time grid halved and doubled, \
+                the other engine, every gain +-10 %)...\n";
+    assert!(msg.contains(line), "{msg}");
+    // After both simulations.
+    assert!(msg.find("running tacit on ode").unwrap() < msg.find(line).unwrap());
+    let msg = run("--no-assess", "unassessed");
+    assert!(!msg.contains("assessing"), "{msg}");
+    assert!(msg.contains("running tacit on ode (2 s)..."), "{msg}");
 }
 
 #[test]

@@ -51,14 +51,8 @@ fn replicate_hashes(preset: &str, engine: EngineKind) -> [String; 3] {
 fn reach_replicate_on_the_paper_preset() {
     let dir = tempfile::tempdir().unwrap();
     let config = Config::preset("paper").unwrap();
-    let rep = replication::replicate(
-        &config,
-        &[EngineKind::Ode],
-        dir.path(),
-        false,
-        &mut |_, _| {},
-    )
-    .unwrap();
+    let rep = replication::replicate(&config, &[EngineKind::Ode], dir.path(), false, &mut |_| {})
+        .unwrap();
     let hashes = ["pd.csv", "tacit.csv", "table1.csv"].map(|f| hash_of(&dir.path().join(f)));
     assert_eq!(
         hashes,

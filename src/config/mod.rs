@@ -6,6 +6,7 @@
 //! loader returns a [`ValidConfig`], the type that says so, and what runs a
 //! configuration takes that type, so that the check runs once.
 
+pub mod annotate;
 mod error;
 pub mod intervention;
 pub mod matode;

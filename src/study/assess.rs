@@ -233,6 +233,14 @@ pub fn grid_variants(config: &Config) -> Vec<(String, bool, Config)> {
     out
 }
 
+/// The simulations [`assess`] runs for `config`: PD and tacit learning of
+/// the configuration itself, of each [`grid_variants`] and [`gain_moves`]
+/// variant (fewer when a variant is out of range) and on the other engine,
+/// and both engines of each controller's cross-validation.
+pub fn run_count(config: &Config) -> usize {
+    2 * (1 + grid_variants(config).len() + gain_moves(config).len() + 1) + 2 * 2
+}
+
 /// Whether a robustness move keeps what the base has ([`rules::ROBUST_RMS_GROWTH`]).
 pub fn holds_under_move(v: &Variant, base_rms: f64, base_plausible: bool) -> bool {
     v.outcome.as_ref().is_ok_and(|o| {
@@ -374,6 +382,10 @@ mod tests {
         assert_eq!(g.len(), 4);
         assert_eq!(g[1].0, "measured at every physics step");
         assert!(g[1].1 && g[1].2.sim.sampling == Sampling::Physics);
+        // Two runs each: the base, 3 grid variants, 8 moves, the other
+        // engine, and the cross-validation's two engines per controller.
+        assert_eq!(run_count(&config), 2 * (1 + 3 + 8 + 1) + 4);
+        assert_eq!(run_count(&coarse), run_count(&config) + 2);
     }
 
     #[test]

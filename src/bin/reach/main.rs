@@ -21,7 +21,7 @@ fn main() -> ExitCode {
         Command::Replicate(args) => cmd::replicate::main(args, &mut session),
         Command::Xval(args) => cmd::xval::main(args),
         Command::Plot(args) => cmd::plot::main(args, &mut session),
-        Command::Config { cfg } => cmd::config::main(cfg),
+        Command::Config { cfg, annotate } => cmd::config::main(cfg, annotate),
         Command::Sweep(args) => cmd::sweep::main(args, &mut session),
         Command::Merge(args) => cmd::merge::main(args),
         Command::Calibrate(args) => cmd::calibrate::main(args, &mut session),

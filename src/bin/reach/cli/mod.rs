@@ -87,6 +87,9 @@ pub enum Command {
     Config {
         #[command(flatten)]
         cfg: ConfigArgs,
+        /// Write a comment above each table and key: its meaning and unit.
+        #[arg(long)]
+        annotate: bool,
     },
     /// Run a sweep: every run of a specification (a base configuration and axes
     /// over configuration keys), in parallel, into DIR/summary.csv (see docs/sweeps.md).

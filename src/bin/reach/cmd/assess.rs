@@ -28,7 +28,7 @@ pub fn main(args: AssessArgs, session: &mut Session) -> Result<(), CliError> {
     eprintln!(
         "assessing on {engine} ({} s runs, about {} of them)...",
         config.sim.duration,
-        2 * (1 + assess::grid_variants(&config).len() + 1 + 2 + assess::gain_moves(&config).len())
+        assess::run_count(&config)
     );
     let a = pool.install(|| assess::assess(&config, engine, args.reading.into()))?;
     let md = assessment_markdown(&a, 2);

@@ -1,10 +1,18 @@
-//! `reach config`: the effective configuration as TOML.
+//! `reach config`: the effective configuration as TOML, with `--annotate`
+//! a comment above each table and key giving its meaning and unit.
+
+use tacit_reach::config::annotate::annotate;
 
 use crate::cli::ConfigArgs;
 use crate::error::CliError;
 
-pub fn main(cfg: ConfigArgs) -> Result<(), CliError> {
+pub fn main(cfg: ConfigArgs, annotated: bool) -> Result<(), CliError> {
     let config = super::load(&cfg, |_| {})?;
-    print!("{}", config.to_toml());
+    let text = config.to_toml();
+    if annotated {
+        print!("{}", annotate(&text));
+    } else {
+        print!("{text}");
+    }
     Ok(())
 }

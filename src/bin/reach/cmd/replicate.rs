@@ -2,7 +2,7 @@
 //! `tacit_reach::replication`), and what it prints.
 
 use tacit_reach::experiment::text;
-use tacit_reach::replication;
+use tacit_reach::replication::{self, Progress};
 use tacit_reach::sim::engine::EngineKind;
 
 use super::Session;
@@ -33,13 +33,18 @@ pub fn main(args: ReplicateArgs, session: &mut Session) -> Result<(), CliError> 
         &engines,
         &args.out,
         !args.no_assess,
-        &mut |kind, engine| {
-            eprintln!(
+        &mut |progress| match progress {
+            Progress::Run { controller, engine } => eprintln!(
                 "running {} on {} ({} s)...",
-                kind.name(),
+                controller.name(),
                 text::engine_label(engine, &config),
                 config.sim.duration
-            );
+            ),
+            Progress::Assessing { engine, runs } => eprintln!(
+                "assessing on {}: {runs} runs (physics step halved, time grid halved and \
+                 doubled, the other engine, every gain +-10 %)...",
+                text::engine_label(engine, &config)
+            ),
         },
     )?;
     for e in &rep.engines {
