@@ -109,7 +109,8 @@ pub fn check_outputs(
     if joints != 3 {
         return Err(ReplicateError::Report(ReportError::Figure(
             report::figures::FigureError::Runs(format!(
-                "the figures need the paper's 3 joints; arm.segments has {joints}                  (use `reach run` for other arms)"
+                "the figures need the paper's 3 joints; arm.segments has {joints} (use \
+                 `reach run` for other arms)"
             )),
         )));
     }
