@@ -43,8 +43,10 @@ release: deps
 # under $(DESTDIR)$(PREFIX) (default /usr/local: bin/reach,
 # share/man/man1/, share/bash-completion/completions/reach,
 # share/zsh/site-functions/_reach, share/fish/vendor_completions.d/).
-# `make install PREFIX=$$HOME/.local` installs for one user.
-install: release
+# `make install PREFIX=$$HOME/.local` installs for one user. It builds
+# nothing, so that `make release && sudo make install` builds as the user
+# and only copies as root.
+install:
 	bash scripts/install.sh target/release/reach "$(DESTDIR)" "$(PREFIX)"
 
 uninstall:

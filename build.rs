@@ -35,24 +35,42 @@ fn fnv(hash: &mut u64, bytes: &[u8]) {
 }
 
 /// The commit the build is made from, as 12 hex digits, with `-dirty` when
-/// tracked files differ from it; `unknown` without git or a checkout.
+/// tracked files differed from it when this script last ran; `unknown`
+/// without git, or when this crate is not the top of a git checkout (a
+/// copy inside another repository must not take that one's commit).
 fn git_commit() -> String {
-    // Rebuilt when the checkout moves to another commit or its index
-    // changes; a path that does not exist is not named (cargo would then
-    // run this script on every build).
-    for p in [".git/HEAD", ".git/index", ".git/refs", ".git/packed-refs"] {
-        if Path::new(p).exists() {
-            println!("cargo:rerun-if-changed={p}");
-        }
-    }
     let git = |args: &[&str]| {
         std::process::Command::new("git")
+            // Reading only: `status` may otherwise rewrite the index, which
+            // would run this script again on the next build.
+            .arg("--no-optional-locks")
             .args(args)
             .output()
             .ok()
             .filter(|o| o.status.success())
             .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
     };
+    let here = std::env::var("CARGO_MANIFEST_DIR").unwrap_or_default();
+    let top = git(&["rev-parse", "--show-toplevel"]);
+    let same = |a: &str, b: &str| {
+        std::fs::canonicalize(a)
+            .ok()
+            .is_some_and(|a| std::fs::canonicalize(b).ok() == Some(a))
+    };
+    if !top.as_deref().is_some_and(|t| same(t, &here)) {
+        return "unknown".into();
+    }
+    // Run again when the checkout moves to another commit or its index
+    // changes (a worktree's paths too: `--git-path` resolves them); a path
+    // that does not exist is not named, or cargo would run this script on
+    // every build.
+    for p in ["HEAD", "index", "packed-refs", "refs/heads"] {
+        if let Some(path) = git(&["rev-parse", "--git-path", p]) {
+            if Path::new(&path).exists() {
+                println!("cargo:rerun-if-changed={path}");
+            }
+        }
+    }
     match git(&["rev-parse", "--short=12", "HEAD"]) {
         Some(commit) if !commit.is_empty() => {
             let dirty = git(&["status", "--porcelain", "--untracked-files=no"])

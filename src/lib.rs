@@ -61,14 +61,15 @@
 //!    are its own types.
 //! 3. [`config`]: every parameter as TOML, the presets, `--set` overrides
 //!    and validation, once, into a [`ValidConfig`].
-//! 4. [`io`]: output files that are complete or absent, and the time
+//! 4. [`analysis`]: pure functions of recorded data: the claim measures,
+//!    the claims C1-C7 judged by written rules, the torque decomposition and
+//!    C8, the statistics they share. It runs no simulation and touches no
+//!    file.
+//! 5. [`io`]: output files that are complete or absent, and the time
 //!    series written and read.
-//! 5. [`experiment`]: one run end to end (a validated configuration in,
+//! 6. [`experiment`]: one run end to end (a validated configuration in,
 //!    per-cycle metrics and optionally the series out): the one entry point
 //!    [`experiment::run`]; and Table I.
-//! 6. [`analysis`]: pure functions of recorded data: the claim measures,
-//!    the claims C1-C7 judged by written rules, the torque decomposition and
-//!    C8, the statistics they share. It runs no simulation.
 //! 7. [`study`]: what runs simulations to answer a question about a
 //!    configuration: its evaluation, its assessment, the engines'
 //!    cross-validation and the experiments beyond the paper.

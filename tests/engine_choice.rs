@@ -39,7 +39,14 @@ fn the_integrator_is_refused_where_no_rigid_engine_runs() {
             "--duration",
             "1",
         ],
-        &["replicate", "--integrator", "rk4", "--out", "never-made"],
+        &[
+            "replicate",
+            "--integrator",
+            "rk4",
+            "--no-assess",
+            "--out",
+            "never-made",
+        ],
     ] {
         let dir = tempfile::tempdir().unwrap();
         let o = common::reach_in(args, dir.path());
@@ -47,6 +54,24 @@ fn the_integrator_is_refused_where_no_rigid_engine_runs() {
         assert!(text(&o).contains("add --engine rigid"), "{}", text(&o));
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
     }
+    // With its assessment, replicate runs the rigid engine (its engine
+    // agreement and cross-validation): the flag applies there.
+    let dir = tempfile::tempdir().unwrap();
+    let o = common::reach_in(
+        &[
+            "replicate",
+            "--integrator",
+            "rk4",
+            "--set",
+            "sim.duration=2",
+            "--set",
+            "metrics.table_times=[2.0]",
+            "--out",
+            "r",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", text(&o));
     let o = reach(&["run", "--dt", "0.5", "--duration", "2"]);
     assert!(
         text(&o).contains("--dt is in seconds: 0.5 s is a control period of 500 ms"),

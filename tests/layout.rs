@@ -63,6 +63,71 @@ fn code_lines(path: &Path) -> Vec<(usize, String)> {
         .collect()
 }
 
+/// A file's code as statements: [`code_lines`] with each `use` that spans
+/// lines joined into one, so that a grouped import is read whole.
+fn statements(path: &Path) -> Vec<(usize, String)> {
+    let mut out: Vec<(usize, String)> = Vec::new();
+    let mut open: Option<(usize, String)> = None;
+    for (n, line) in code_lines(path) {
+        if let Some((start, mut text)) = open.take() {
+            text.push(' ');
+            text.push_str(line.trim());
+            if line.contains(';') {
+                out.push((start, text));
+            } else {
+                open = Some((start, text));
+            }
+            continue;
+        }
+        let t = line.trim_start();
+        let is_use = t.starts_with("use ") || (t.starts_with("pub") && t.contains(" use "));
+        if is_use && !line.contains(';') {
+            open = Some((n, line.trim().to_string()));
+        } else {
+            out.push((n, line));
+        }
+    }
+    out.extend(open);
+    out
+}
+
+/// The paths a statement names: each path of a `use` tree expanded
+/// (`use crate::{a::X, b::{Y, Z}};` names `crate::a::X`, `crate::b::Y` and
+/// `crate::b::Z`), or the statement itself.
+fn paths_in(statement: &str) -> Vec<String> {
+    let t = statement.trim();
+    let Some(k) = t.find("use ").filter(|_| t.ends_with(';')) else {
+        return vec![statement.to_string()];
+    };
+    fn expand(tree: &str) -> Vec<String> {
+        let tree = tree.trim();
+        let Some(open) = tree.find('{') else {
+            return vec![tree.to_string()];
+        };
+        let prefix = &tree[..open];
+        let inner = &tree[open + 1..tree.rfind('}').unwrap_or(tree.len())];
+        let (mut parts, mut depth, mut start) = (Vec::new(), 0, 0);
+        for (i, c) in inner.char_indices() {
+            match c {
+                '{' => depth += 1,
+                '}' => depth -= 1,
+                ',' if depth == 0 => {
+                    parts.push(&inner[start..i]);
+                    start = i + 1;
+                }
+                _ => {}
+            }
+        }
+        parts.push(&inner[start..]);
+        parts
+            .into_iter()
+            .filter(|p| !p.trim().is_empty())
+            .flat_map(|p| expand(p).into_iter().map(|e| format!("{prefix}{e}")))
+            .collect()
+    }
+    expand(&t[k + "use ".len()..t.len() - 1])
+}
+
 /// The top-level module a library file belongs to (`src/sim/engine/rigid.rs`
 /// belongs to `sim`); `None` for `lib.rs` and the binary.
 fn module_of(path: &Path) -> Option<String> {
@@ -106,7 +171,10 @@ fn every_dependency_points_down_the_pipeline() {
             ));
             continue;
         };
-        for (n, line) in code_lines(&file) {
+        for (n, line) in statements(&file)
+            .iter()
+            .flat_map(|(n, s)| paths_in(s).into_iter().map(move |p| (*n, p)))
+        {
             for used in crate_refs(&line) {
                 match PIPELINE.iter().position(|m| *m == used) {
                     Some(l) if l <= level => {}
@@ -125,15 +193,19 @@ fn every_dependency_points_down_the_pipeline() {
     assert!(violations.is_empty(), "{}", violations.join("\n"));
 }
 
-/// The lines of a library file that are code outside its `#[cfg(test)]`
-/// module (which, as a test, may run what it checks).
+/// The paths and lines of a library file that are code outside its
+/// `#[cfg(test)] mod` (which, as a test, may run what it checks); a
+/// `#[cfg(test)]` on anything else hides nothing.
 fn library_lines(path: &Path) -> Vec<(usize, String)> {
-    let lines = code_lines(path);
+    let lines = statements(path);
     let end = lines
-        .iter()
-        .position(|(_, l)| l.trim() == "#[cfg(test)]")
+        .windows(2)
+        .position(|w| w[0].1.trim() == "#[cfg(test)]" && w[1].1.trim_start().starts_with("mod "))
         .unwrap_or(lines.len());
-    lines[..end].to_vec()
+    lines[..end]
+        .iter()
+        .flat_map(|(n, s)| paths_in(s).into_iter().map(move |p| (*n, p)))
+        .collect()
 }
 
 /// The names of `crate::...` or `super::...` paths in `line`, resolved
@@ -176,6 +248,30 @@ fn module_refs(line: &str, at: &[String]) -> Vec<Vec<String>> {
 }
 
 #[test]
+fn grouped_imports_are_read_whole() {
+    assert_eq!(
+        paths_in("use crate::{a::X, b::{Y, Z}};"),
+        ["crate::a::X", "crate::b::Y", "crate::b::Z"]
+    );
+    assert_eq!(
+        paths_in("pub(crate) use super::{plan::MAX, spec};"),
+        ["super::plan::MAX", "super::spec"]
+    );
+    assert_eq!(
+        paths_in("let x = crate::a::f();"),
+        ["let x = crate::a::f();"]
+    );
+    // The pipeline's own files, read as statements: a multi-line import of
+    // this crate is one statement naming each of its paths.
+    let lines = statements(&root().join("src/batch/sweep/plan.rs"));
+    let spec_import = lines
+        .iter()
+        .find(|(_, s)| s.starts_with("use super::spec::{"))
+        .expect("plan.rs imports from spec");
+    assert!(paths_in(&spec_import.1).len() >= 5, "{spec_import:?}");
+}
+
+#[test]
 fn no_two_modules_of_a_folder_use_each_other() {
     // Every library module's path and the sibling modules it uses.
     let src = root().join("src");
@@ -203,14 +299,8 @@ fn no_two_modules_of_a_folder_use_each_other() {
         modules.iter().map(|(p, _)| p.clone()).collect();
     let mut edges: std::collections::BTreeSet<(Vec<String>, Vec<String>)> = Default::default();
     for (path, file) in &modules {
-        // `super::` in a mod.rs is relative to the folder's own module.
-        let at: Vec<String> = if file.ends_with("mod.rs") {
-            let mut p = path.clone();
-            p.push("mod".into());
-            p
-        } else {
-            path.clone()
-        };
+        // `super::` is the module's parent, in a mod.rs as elsewhere.
+        let at = path.clone();
         for (_, line) in library_lines(file) {
             for r in module_refs(&line, &at) {
                 let Some(target) = (1..=r.len())
@@ -290,10 +380,11 @@ fn uses_of(dirs: &[&str], wanted: &[&str]) -> Vec<String> {
 #[test]
 fn only_the_experiment_the_studies_and_batch_run_simulations() {
     // The ways into a simulation: the driver and the experiment's entry point.
+    // (`experiment::run` also catches its import, `use crate::experiment::run`.)
     let runs = [
         "driver::run",
         "run_with(",
-        "experiment::run(",
+        "experiment::run",
         "RunOptions",
         "crate::run(",
     ];
@@ -323,6 +414,7 @@ fn the_report_judges_nothing() {
         "record(",
         "decompose(",
         "compensation::per_cycle(",
+        "holds_under_move(",
     ];
     let found = uses_of(&["report"], &judging);
     assert!(found.is_empty(), "the report judges: {found:#?}");

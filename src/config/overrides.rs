@@ -72,16 +72,33 @@ pub fn apply_override(tree: &mut toml::Value, text: &str) -> Result<(), ConfigEr
             )))
         }
     };
-    let slot = key_slot(tree, key).map_err(|e| bad(e.to_string()))?;
-    if slot.as_array().is_some_and(|a| a.is_empty()) && !parsed.is_array() {
-        return Err(bad(format!(
-            "{key}: holds no elements for a single value to set; give an array, one \
-             value per joint"
-        )));
-    }
-    let parsed = adapt(&parsed, slot);
+    // A per-joint key takes one number for every joint, as a sweep axis
+    // does; any other array (gravity, Table I's times, the target's centre)
+    // must be given whole.
+    let parsed = if PER_JOINT_KEYS.contains(&key) && !parsed.is_array() {
+        let slot = key_slot(tree, key).map_err(|e| bad(e.to_string()))?;
+        if slot.as_array().is_some_and(|a| a.is_empty()) {
+            return Err(bad(format!(
+                "{key}: holds no elements for a single value to set; give an array, one \
+                 value per joint"
+            )));
+        }
+        adapt(&parsed, slot)
+    } else {
+        parsed
+    };
     set_key(tree, key, parsed).map_err(|e| bad(e.to_string()))
 }
+
+/// The keys that hold one number per joint, which `--set` also takes as
+/// one number for every joint.
+pub const PER_JOINT_KEYS: [&str; 5] = [
+    "controller.a",
+    "controller.b",
+    "controller.c",
+    "controller.neutral_deg",
+    "arm.initial_angles_deg",
+];
 
 /// The slot of a `dotted.key` (with `name[i]` for array elements) in `tree`.
 ///
@@ -256,6 +273,11 @@ mod tests {
         assert_eq!(c.controller.c, vec![2.0; 3]);
         let e = Config::load(None, &["controller.neutral_deg=10".into()]).unwrap_err();
         assert!(e.to_string().contains("one value per joint"), "{e}");
+        // Other arrays are given whole: a scalar there is a type error.
+        for key in ["world.gravity", "metrics.table_times", "target.center"] {
+            let e = Config::load(None, &[format!("{key}=2")]).unwrap_err();
+            assert!(e.to_string().contains("takes an array"), "{key}: {e}");
+        }
         // Articles as English has them.
         let e = Config::load(None, &["sim.substeps=[1]".into()]).unwrap_err();
         assert!(

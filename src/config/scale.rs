@@ -2,8 +2,11 @@
 //! valid configuration may still describe a task the arm cannot do (a
 //! target beyond its reach) or an arm no person has (a segment metres
 //! long). Such a run is not refused, since a study may explore it on
-//! purpose; `reach` prints these warnings before it runs (README, "Bad
-//! input").
+//! purpose; every command that loads one configuration from its
+//! `--config`/`--preset`/`--set` (run, replicate, assess, xval, calibrate,
+//! fidelity, config, model, animate) prints these warnings before it runs
+//! (README, "Bad input"); sweeps and `reach extended`, which build many,
+//! do not.
 
 use super::Config;
 

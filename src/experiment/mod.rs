@@ -28,7 +28,10 @@ use crate::sim::ParameterError;
 /// Why a run did not complete.
 #[derive(Debug, Error)]
 pub enum RunError {
-    /// The configuration is not valid (checked before anything runs).
+    /// A value is out of range: not from [`run`], whose configuration is
+    /// checked already, but from callers that validate a configuration
+    /// they made (a search's candidate, an assessment's variant) and report
+    /// the failure as a run's.
     #[error(transparent)]
     Invalid(#[from] ParameterError),
     /// The engine could not be built.

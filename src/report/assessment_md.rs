@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 
 use super::format::format_ratio;
 use crate::analysis::claims::Verdict;
-use crate::study::assess::{holds_under_move, rules, Assessment, Variant};
+use crate::study::assess::{rules, Assessment, Variant};
 
 use super::format::{format_change as pct, format_percent as abs_pct};
 
@@ -124,10 +124,7 @@ pub fn assessment_markdown(a: &Assessment, h: usize) -> String {
         }),
         100.0 * rules::AGREE_CELL_CHANGE,
         yes(a.robust),
-        a.robustness
-            .iter()
-            .filter(|v| holds_under_move(v, a.table_rms, a.plausible))
-            .count(),
+        a.moves_holding(),
         a.robustness.len(),
         100.0 * rules::ROBUST_RMS_GROWTH,
         abs_pct(a.table_rms),

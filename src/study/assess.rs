@@ -235,10 +235,23 @@ pub fn grid_variants(config: &Config) -> Vec<(String, bool, Config)> {
 
 /// The simulations [`assess`] runs for `config`: PD and tacit learning of
 /// the configuration itself, of each [`grid_variants`] and [`gain_moves`]
-/// variant (fewer when a variant is out of range) and on the other engine,
-/// and both engines of each controller's cross-validation.
+/// variant and on the other engine, and both engines of each controller's
+/// cross-validation. A variant out of range is counted though it fails in
+/// place without running, so this is an upper bound.
 pub fn run_count(config: &Config) -> usize {
     2 * (1 + grid_variants(config).len() + gain_moves(config).len() + 1) + 2 * 2
+}
+
+impl Assessment {
+    /// How many of the robustness moves keep what the base has
+    /// ([`holds_under_move`]): the count the report shows beside
+    /// [`Assessment::robust`].
+    pub fn moves_holding(&self) -> usize {
+        self.robustness
+            .iter()
+            .filter(|v| holds_under_move(v, self.table_rms, self.plausible))
+            .count()
+    }
 }
 
 /// Whether a robustness move keeps what the base has ([`rules::ROBUST_RMS_GROWTH`]).

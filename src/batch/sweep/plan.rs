@@ -334,8 +334,9 @@ fn base_tree(b: &BaseSpec, dir: &Path) -> Result<toml::Value, SweepError> {
 
 /// Each axis' domain, in axis order, checked against the base `tree` before
 /// any run is built, so that a mistake is named by its axis: a key given
-/// twice, a key the configuration does not have, or a listed value of the
-/// wrong type for its key.
+/// twice, a key the configuration does not have, a listed value of the
+/// wrong type for its key, or numbers for an empty array (which a number
+/// cannot fill: every run would be the same).
 fn axis_domains(axes: &[AxisSpec], tree: &toml::Value) -> Result<Vec<Domain>, SweepError> {
     let mut domains = Vec::with_capacity(axes.len());
     let mut seen = HashSet::new();
@@ -349,6 +350,15 @@ fn axis_domains(axes: &[AxisSpec], tree: &toml::Value) -> Result<Vec<Domain>, Sw
         let slot = config::key_slot(&mut tree.clone(), &a.key)
             .map(|s| s.clone())
             .map_err(|e| in_context(&axis, e))?;
+        let numeric =
+            !matches!(&domain, Domain::Discrete(v) if v.iter().any(toml::Value::is_array));
+        if slot.as_array().is_some_and(|s| s.is_empty()) && numeric {
+            spec_bail!(
+                "axis {}: the key holds an empty array here, which a number cannot fill \
+                 (every run would be the same); list arrays, one value per joint",
+                a.key
+            );
+        }
         if let Domain::Discrete(values) = &domain {
             for v in values {
                 let mut t = tree.clone();
@@ -430,6 +440,20 @@ mod tests {
             )
             .unwrap()
         );
+    }
+
+    #[test]
+    fn numbers_for_an_empty_array_are_refused_arrays_taken() {
+        let e =
+            plan("[[axis]]\nkey = \"controller.neutral_deg\"\nvalues = [10, 20]\n").unwrap_err();
+        assert!(e.to_string().contains("empty array"), "{e}");
+        let p = plan(
+            "[base]\nset = [\"sim.duration=2\"]\n[[axis]]\nkey = \"controller.neutral_deg\"\n\
+             values = [[0, 90, 0], [0, 80, 0]]\n",
+        )
+        .unwrap();
+        let ids: HashSet<_> = p.runs.iter().map(|r| &r.id).collect();
+        assert_eq!(ids.len(), p.runs.len());
     }
 
     #[test]

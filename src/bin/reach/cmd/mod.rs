@@ -87,7 +87,7 @@ pub fn load(args: &ConfigArgs, adjust: impl FnOnce(&mut Config)) -> Result<Valid
 pub fn integrator_without_rigid() -> CliError {
     CliError::input(
         "--integrator chooses the rigid engine's integrator, and no rigid engine runs here \
-         (ODE steps with its own dWorldStep): add --engine rigid, or leave --integrator out"
+         (ODE steps with its own step function): add --engine rigid, or leave --integrator out"
             .to_string(),
     )
 }

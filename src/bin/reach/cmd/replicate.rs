@@ -19,7 +19,9 @@ pub fn main(args: ReplicateArgs, session: &mut Session) -> Result<(), CliError> 
         None => vec![config.sim.engine],
         Some(choice) => choice.kinds().to_vec(),
     };
-    if args.integrator.is_some() && !engines.contains(&EngineKind::Rigid) {
+    // The rigid engine runs for a rigid replication, and for the
+    // assessment's engine agreement and cross-validation.
+    if args.integrator.is_some() && !engines.contains(&EngineKind::Rigid) && args.no_assess {
         return Err(super::integrator_without_rigid());
     }
     // Refused before any folder is made or anything runs.
