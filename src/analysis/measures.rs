@@ -7,6 +7,7 @@
 
 use serde::Serialize;
 
+use super::stats::mean;
 use crate::sim::metrics::{peak_to_peak, windows, MetricsRecorder};
 use crate::sim::series::Series;
 
@@ -19,8 +20,7 @@ pub fn principal_variances(a: &[f64], b: &[f64]) -> (f64, f64) {
         return (f64::NAN, f64::NAN);
     }
     let nf = n as f64;
-    let ma = a[..n].iter().sum::<f64>() / nf;
-    let mb = b[..n].iter().sum::<f64>() / nf;
+    let (ma, mb) = (mean(&a[..n]), mean(&b[..n]));
     let (mut saa, mut sbb, mut sab) = (0.0, 0.0, 0.0);
     for k in 0..n {
         let (da, db) = (a[k] - ma, b[k] - mb);

@@ -18,7 +18,7 @@ use crate::sim::ParameterError;
 /// [`Clone`] and [`ValidConfig::to_config`]), change it and validate again.
 /// Only the controller and the engine, which every value of their types
 /// suits, can be chosen on a valid configuration directly
-/// ([`ValidConfig::with_controller`], [`ValidConfig::with_engine`]).
+/// ([`ValidConfig::for_run`], [`ValidConfig::with_engine`]).
 ///
 /// ```
 /// use tacit_reach::Config;
@@ -56,13 +56,6 @@ impl ValidConfig {
     /// A copy of the configuration, to change and validate again.
     pub fn to_config(&self) -> Config {
         self.0.clone()
-    }
-
-    /// This configuration with `controller.kind` set to `kind`.
-    pub fn with_controller(&self, kind: ControllerKind) -> ValidConfig {
-        let mut c = self.0.clone();
-        c.controller.kind = kind;
-        ValidConfig(c)
     }
 
     /// This configuration with `sim.engine` set to `engine`.

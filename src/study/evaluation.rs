@@ -15,13 +15,12 @@ use crate::analysis::motion::{
 };
 use crate::analysis::stats::rms_of_residuals;
 use crate::config::{Config, ValidConfig};
-use crate::experiment::{self, RunError, RunOptions, RunResult, TableRow};
+use crate::experiment::{self, RunError, RunResult, TableRow};
 use crate::paper;
 use crate::sim::control::ControllerKind;
 use crate::sim::engine::EngineKind;
 use crate::sim::metrics::CycleLimits;
 pub use crate::sim::metrics::EnergyReading;
-use crate::sim::series::Series;
 
 /// One run, recorded and measured (the series itself is not kept).
 #[derive(Debug, Clone, Serialize)]
@@ -51,10 +50,7 @@ pub fn record(
     engine: EngineKind,
     limits: Option<CycleLimits>,
 ) -> Result<RunRecord, RunError> {
-    let joints = config.arm.segments.len();
-    let mut s = Series::with_capacity(joints, config.timing().samples());
-    let options = RunOptions::new().limits(limits).observe(&mut s);
-    let result = experiment::run(&config.for_run(kind, engine), options)?;
+    let (result, s) = super::recorded(config, kind, engine, limits)?;
     let steps = config.window_steps();
     Ok(RunRecord {
         measures: RunMeasures::new(&s, steps, config.sample_period()),

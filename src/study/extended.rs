@@ -28,7 +28,7 @@ use crate::analysis::measures::RunMeasures;
 use crate::analysis::motion::feedback_share;
 use crate::analysis::torques::{decompose, DecompositionError};
 use crate::config::{Config, ConfigError, ValidConfig};
-use crate::experiment::{self, RunError, RunOptions};
+use crate::experiment::RunError;
 use crate::sim::control::{ControllerKind, Lesion};
 use crate::sim::engine::EngineKind;
 use crate::sim::series::Series;
@@ -224,14 +224,11 @@ fn measure_series(
     engine: EngineKind,
     label: String,
 ) -> Result<(MeasuredRun, Series), ExtendedError> {
-    let mut s = Series::with_capacity(config.arm.segments.len(), config.timing().samples());
-    let run = config.for_run(controller, engine);
-    let result = experiment::run(&run, RunOptions::new().observe(&mut s)).map_err(|source| {
-        ExtendedError::Run {
+    let (result, s) =
+        super::recorded(config, controller, engine, None).map_err(|source| ExtendedError::Run {
             what: label.clone(),
             source,
-        }
-    })?;
+        })?;
     let window = config.window_steps();
     let d = decompose(&s, config)?;
     let comp: Vec<CycleCompensation> = compensation::per_cycle(&d, &s, config);

@@ -14,7 +14,7 @@ use serde::Serialize;
 use thiserror::Error;
 
 use crate::config::ValidConfig;
-use crate::experiment::{self, RunError, RunOptions, RunResult};
+use crate::experiment::{RunError, RunResult};
 use crate::sim::control::ControllerKind;
 use crate::sim::engine::{EngineKind, Integrator};
 use crate::sim::series::Series;
@@ -289,13 +289,8 @@ pub fn compare_energy(a: &RunResult, b: &RunResult) -> Result<DiffStat, XvalErro
 ///
 /// [`XvalError::Run`] when either run fails.
 pub fn compare(config: &ValidConfig, controller: ControllerKind) -> Result<Comparison, XvalError> {
-    let joints = config.arm.segments.len();
-    let steps = config.timing().samples();
-    let mut ta = Series::with_capacity(joints, steps);
-    let mut tb = Series::with_capacity(joints, steps);
-    let on = |engine| config.for_run(controller, engine);
-    let ode = experiment::run(&on(EngineKind::Ode), RunOptions::new().observe(&mut ta))?;
-    let rigid = experiment::run(&on(EngineKind::Rigid), RunOptions::new().observe(&mut tb))?;
+    let (ode, ta) = super::recorded(config, controller, EngineKind::Ode, None)?;
+    let (rigid, tb) = super::recorded(config, controller, EngineKind::Rigid, None)?;
     let (endpoint, angles, torques) = compare_series(&ta, &tb)?;
     let energy = compare_energy(&ode, &rigid)?;
     Ok(Comparison {

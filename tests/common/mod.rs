@@ -101,8 +101,12 @@ pub fn run_observed(
     engine: tacit_reach::EngineKind,
     observer: &mut dyn tacit_reach::sim::driver::Observer,
 ) -> Result<tacit_reach::RunResult, tacit_reach::RunError> {
-    let valid = config.clone().validated()?.for_run(kind, engine);
-    tacit_reach::run(&valid, tacit_reach::RunOptions::new().observe(observer))
+    checked_run(
+        config,
+        kind,
+        engine,
+        tacit_reach::RunOptions::new().observe(observer),
+    )
 }
 
 /// `config`, checked here, run with `kind` on `engine`, its series written
@@ -113,6 +117,21 @@ pub fn run_to(
     engine: tacit_reach::EngineKind,
     csv: Option<&Path>,
 ) -> Result<tacit_reach::RunResult, tacit_reach::RunError> {
+    checked_run(
+        config,
+        kind,
+        engine,
+        tacit_reach::RunOptions::new().write_series(csv),
+    )
+}
+
+/// `config`, checked here, run with `kind` on `engine` with `options`.
+fn checked_run(
+    config: &tacit_reach::Config,
+    kind: tacit_reach::ControllerKind,
+    engine: tacit_reach::EngineKind,
+    options: tacit_reach::RunOptions<'_>,
+) -> Result<tacit_reach::RunResult, tacit_reach::RunError> {
     let valid = config.clone().validated()?.for_run(kind, engine);
-    tacit_reach::run(&valid, tacit_reach::RunOptions::new().write_series(csv))
+    tacit_reach::run(&valid, options)
 }
