@@ -22,7 +22,7 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 pub enum OutputError {
     /// The path names no file (it ends in `..` or is empty).
-    #[error("{} is not a file path", .0.display())]
+    #[error("{} is not a file path (it ends in /, . or ..): give a file name, e.g. {}", .0.display(), .0.join("out.csv").display())]
     NotAFilePath(PathBuf),
     /// The destination exists and is not a regular file (nothing was
     /// written).
@@ -65,6 +65,30 @@ pub enum OutputError {
         /// Why.
         source: std::io::Error,
     },
+    /// An output folder exists as something else (a link among them:
+    /// every command refuses a link as its output folder, or inside it).
+    #[error("{} is {kind}, not a folder: refusing to write in it", path.display())]
+    NotAFolder {
+        /// The path.
+        path: PathBuf,
+        /// What it is.
+        kind: &'static str,
+    },
+    /// An output folder to be replaced whole is named by `.` or `..`,
+    /// which name no entry of a parent that could be swapped.
+    #[error("{} names no folder by its name (it ends in . or ..): give the folder's name, e.g. {}", .0.display(), suggest_name(.0))]
+    NoFolderName(PathBuf),
+    /// Another process is writing the output folder (its lock is held).
+    #[error("{} is being written by another command ({holder}): wait for it to end, or write elsewhere", folder.display())]
+    Busy {
+        /// The folder.
+        folder: PathBuf,
+        /// The holder, as its lock file names it.
+        holder: String,
+    },
+    /// The output folder is a mount point, which cannot be replaced whole.
+    #[error("{} is a mount point: a folder of results is swapped in whole, which a mount point cannot be; write to a folder inside it (e.g. {})", .0.display(), .0.join("results").display())]
+    MountPoint(PathBuf),
     /// An output folder exists but cannot be written in.
     #[error("output folder {} is not writable: {source}", dir.display())]
     NotWritable {
@@ -77,6 +101,15 @@ pub enum OutputError {
 
 pub use super::cleanup::TEMP_SUFFIX;
 
+/// `path` spelled through its parent (`../results` for `.` in
+/// `results/`), for [`OutputError::NoFolderName`].
+fn suggest_name(path: &Path) -> String {
+    std::fs::canonicalize(path)
+        .ok()
+        .and_then(|p| p.file_name().map(|n| format!("../{}", n.to_string_lossy())))
+        .unwrap_or_else(|| "results".to_string())
+}
+
 /// Checks that `path`, if it exists, is a regular file (not followed if it
 /// is a symbolic link).
 ///
@@ -84,6 +117,12 @@ pub use super::cleanup::TEMP_SUFFIX;
 ///
 /// [`OutputError::NotRegular`] naming what it is.
 pub fn check_destination(path: &Path) -> Result<(), OutputError> {
+    use std::os::unix::ffi::OsStrExt;
+    // `newdir/` names a folder, never a file (the rename would fail only
+    // after the work).
+    if path.as_os_str().as_bytes().ends_with(b"/") {
+        return Err(OutputError::NotAFilePath(path.to_path_buf()));
+    }
     let Ok(meta) = std::fs::symlink_metadata(path) else {
         return Ok(());
     };
@@ -136,7 +175,6 @@ impl AtomicFile {
         check_destination(path)?;
         crate::io::cleanup::remove_stale_once(&dir);
         let (file, temp_path) = temp_in(&dir, &name.to_string_lossy())?.into_parts();
-        crate::io::cleanup::register(&temp_path);
         Ok(AtomicFile {
             final_path: path.to_path_buf(),
             temp_path: Some(temp_path),
@@ -196,10 +234,11 @@ impl AtomicFile {
         // On every error below, dropping `self` removes the temporary.
         let file = writer.into_inner().map_err(|e| write_err(e.into_error()))?;
         file.sync_all().map_err(write_err)?;
-        drop(file);
+        // The file stays open, and so locked (live), until it is renamed.
         Ok(PendingFile {
             final_path: self.final_path.clone(),
             temp: self.temp_path.take(),
+            _held: file,
         })
     }
 }
@@ -209,6 +248,9 @@ impl AtomicFile {
 pub struct PendingFile {
     final_path: PathBuf,
     temp: Option<tempfile::TempPath>,
+    /// The open temporary: its lock tells other processes it is live
+    /// ([`crate::io::cleanup::hold`]).
+    _held: File,
 }
 
 impl PendingFile {
@@ -225,24 +267,30 @@ impl PendingFile {
     /// other than a regular file, or [`OutputError::Rename`]; the temporary
     /// is removed either way.
     pub fn commit(mut self) -> Result<(), OutputError> {
-        // The destination is checked again: it may have become a device or
-        // a link since the file was begun.
-        check_destination(&self.final_path)?;
-        let temp = self.temp.take().expect("temporary present until commit");
-        crate::io::cleanup::unregister(&temp);
-        temp.persist(&self.final_path)
-            .map_err(|e| OutputError::Rename {
-                path: self.final_path.clone(),
-                source: e.error,
-            })?;
-        Ok(())
+        crate::io::cleanup::guarded(|| {
+            // The destination is checked again: it may have become a device
+            // or a link since the file was begun.
+            check_destination(&self.final_path)?;
+            let temp = self.temp.take().expect("temporary present until commit");
+            crate::io::cleanup::unregister(&temp);
+            temp.persist(&self.final_path)
+                .map_err(|e| OutputError::Rename {
+                    path: self.final_path.clone(),
+                    source: e.error,
+                })?;
+            Ok(())
+        })
     }
 }
 
 impl Drop for PendingFile {
     fn drop(&mut self) {
         if let Some(t) = self.temp.take() {
-            crate::io::cleanup::unregister(&t);
+            // Dropping the TempPath removes the file.
+            crate::io::cleanup::guarded(|| {
+                crate::io::cleanup::unregister(&t);
+                drop(t);
+            });
         }
     }
 }
@@ -250,28 +298,40 @@ impl Drop for PendingFile {
 impl Drop for AtomicFile {
     fn drop(&mut self) {
         self.writer = None;
-        // Dropping the TempPath removes the file.
         if let Some(t) = self.temp_path.take() {
-            crate::io::cleanup::unregister(&t);
+            crate::io::cleanup::guarded(|| {
+                crate::io::cleanup::unregister(&t);
+                drop(t);
+            });
         }
     }
 }
 
 /// A new temporary file in `dir` for the output `name`, created
 /// exclusively under an unpredictable name, readable like any output
-/// (mode 0644 before the umask).
+/// (mode 0644 before the umask), locked as live
+/// ([`crate::io::cleanup::hold`]) and registered for the signal handlers,
+/// all before any signal's clean-up can run.
 fn temp_in(dir: &Path, name: &str) -> Result<tempfile::NamedTempFile, OutputError> {
     use std::os::unix::fs::PermissionsExt;
-    tempfile::Builder::new()
-        .prefix(&format!(".{name}.{}.", std::process::id()))
-        .suffix(TEMP_SUFFIX)
-        .rand_bytes(8)
-        .permissions(std::fs::Permissions::from_mode(0o644))
-        .tempfile_in(dir)
-        .map_err(|source| OutputError::Create {
-            dir: dir.to_path_buf(),
-            source,
-        })
+    crate::io::cleanup::guarded(|| loop {
+        let temp = tempfile::Builder::new()
+            .prefix(&format!(".{name}.{}.", std::process::id()))
+            .suffix(TEMP_SUFFIX)
+            .rand_bytes(8)
+            .permissions(std::fs::Permissions::from_mode(0o644))
+            .tempfile_in(dir)
+            .map_err(|source| OutputError::Create {
+                dir: dir.to_path_buf(),
+                source,
+            })?;
+        // Another command's clean-up may have taken it for abandoned in
+        // the instant before the lock: then it is made again.
+        if crate::io::cleanup::hold(temp.as_file()) {
+            crate::io::cleanup::register(temp.path());
+            return Ok(temp);
+        }
+    })
 }
 
 /// Writes `bytes` to `path` atomically.
@@ -316,6 +376,9 @@ pub fn write_csv(
 ///
 /// [`OutputError::CreateDir`] or [`OutputError::NotWritable`].
 pub fn prepare_dir(dir: &Path) -> Result<Vec<PathBuf>, OutputError> {
+    // One rule for every command: an output folder that is a link is
+    // refused (links among its parents are followed).
+    super::staging::check_folder(dir)?;
     let mut missing = Vec::new();
     let mut d = Some(dir);
     while let Some(p) = d.filter(|p| !p.as_os_str().is_empty() && !p.exists()) {
@@ -326,17 +389,16 @@ pub fn prepare_dir(dir: &Path) -> Result<Vec<PathBuf>, OutputError> {
         dir: dir.to_path_buf(),
         source,
     })?;
-    if !dir.is_dir() {
-        return Err(OutputError::NotRegular {
-            path: dir.to_path_buf(),
-            kind: "not a folder",
-        });
-    }
-    // The probe is an exclusive temporary like any other, removed on drop.
-    temp_in(dir, "probe").map_err(|e| match e {
+    super::staging::check_folder(dir)?;
+    // The probe is an exclusive temporary like any other, removed at once.
+    let probe = temp_in(dir, "probe").map_err(|e| match e {
         OutputError::Create { dir, source } => OutputError::NotWritable { dir, source },
         e => e,
     })?;
+    crate::io::cleanup::guarded(|| {
+        crate::io::cleanup::unregister(probe.path());
+        drop(probe);
+    });
     crate::io::cleanup::remove_stale_once(dir);
     Ok(missing)
 }

@@ -6,9 +6,12 @@
 //! cut) carries that process's id in its name, and the next command that
 //! writes in its folder removes it ([`remove_stale`]).
 
+use std::cell::Cell;
 use std::collections::BTreeSet;
+use std::fs::File;
 use std::path::{Path, PathBuf};
-use std::sync::{Mutex, Once};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, LazyLock, Mutex, Once, RwLock};
 
 /// The suffix of every temporary output file: how this module knows the
 /// temporaries it may remove (made by [`super::atomic`]).
@@ -61,9 +64,78 @@ pub fn remove_registered() {
     }
 }
 
-/// Installs, once per process, a thread that on SIGINT, SIGTERM or SIGHUP
-/// removes the registered temporaries and exits with status 128 + the
-/// signal. Without it the default action (termination) would leave them.
+/// The gate between the signal thread's clean-up and every operation that
+/// makes, registers, renames or removes an output: an operation holds it
+/// shared ([`guarded`]); the clean-up takes it alone, so that no worker
+/// thread can create a temporary after the clean-up removed the others, or
+/// rename a file into a folder the clean-up is removing.
+static GATE: RwLock<()> = RwLock::new(());
+
+/// Whether SIGINT, SIGTERM or SIGHUP has arrived, set by the handler
+/// itself (before the signal thread wakes): what [`hold_if_signalled`]
+/// reads.
+static SIGNALLED: LazyLock<Arc<AtomicBool>> = LazyLock::new(|| Arc::new(AtomicBool::new(false)));
+
+thread_local! {
+    /// How deep this thread is in [`guarded`] sections (the gate is taken
+    /// once, by the outermost).
+    static DEPTH: Cell<u32> = const { Cell::new(0) };
+}
+
+/// Runs `f` holding the gate shared: a signal's clean-up waits for it, and
+/// once the clean-up has begun `f` never starts (the thread waits until the
+/// process exits). Sections nest.
+pub fn guarded<T>(f: impl FnOnce() -> T) -> T {
+    if DEPTH.with(Cell::get) > 0 {
+        return f();
+    }
+    let _gate = GATE.read().unwrap_or_else(|e| e.into_inner());
+    DEPTH.with(|d| d.set(1));
+    struct Reset;
+    impl Drop for Reset {
+        fn drop(&mut self) {
+            DEPTH.with(|d| d.set(0));
+        }
+    }
+    let _reset = Reset;
+    f()
+}
+
+/// Whether SIGINT, SIGTERM or SIGHUP has arrived.
+pub fn signalled() -> bool {
+    SIGNALLED.load(Ordering::SeqCst)
+}
+
+/// Waits for the exit of a process whose signal has arrived, so that a
+/// failure the clean-up caused (a file renamed into a folder just removed)
+/// is never reported, nor its status returned, in place of the signal's.
+/// Returns at once when no signal has arrived.
+pub fn hold_if_signalled() {
+    if signalled() {
+        loop {
+            std::thread::park();
+        }
+    }
+}
+
+/// Ends the process with `code`, unless a signal has arrived: then the
+/// signal thread ends it with the signal's status. The gate is held from
+/// the last check to the exit, so no clean-up can begin in between.
+pub fn exit(code: i32) -> ! {
+    hold_if_signalled();
+    let _gate = GATE.read().unwrap_or_else(|e| e.into_inner());
+    if signalled() {
+        drop(_gate);
+        hold_if_signalled();
+    }
+    std::process::exit(code)
+}
+
+/// Installs, once per process, the handlers of SIGINT, SIGTERM and SIGHUP:
+/// the handler only records the signal; a thread then waits for every
+/// output operation in progress ([`guarded`]), removes the registered
+/// temporaries and hidden folders, and exits with status 128 + the signal.
+/// Without it the default action (termination) would leave them.
 ///
 /// # Errors
 ///
@@ -73,10 +145,19 @@ pub fn install_signal_handlers() -> std::io::Result<()> {
     let mut result = Ok(());
     ONCE.call_once(|| {
         use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+        for sig in [SIGINT, SIGTERM, SIGHUP] {
+            // The flag is set in the handler (an atomic store), so that it
+            // is seen before the thread below has woken.
+            if let Err(e) = signal_hook::flag::register(sig, Arc::clone(&SIGNALLED)) {
+                result = Err(e);
+                return;
+            }
+        }
         match signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]) {
             Ok(mut signals) => {
                 std::thread::spawn(move || {
                     if let Some(sig) = signals.forever().next() {
+                        let _gate = GATE.write().unwrap_or_else(|e| e.into_inner());
                         remove_registered();
                         std::process::exit(128 + sig);
                     }
@@ -88,23 +169,68 @@ pub fn install_signal_handlers() -> std::io::Result<()> {
     result
 }
 
-/// The process id in a temporary's name, `.NAME.PID.RANDOM.reach-tmp`.
+/// The process id in a temporary's name, `.NAME.PID.RANDOM.reach-tmp`
+/// (RANDOM: eight characters, no dot): how a temporary is recognised. The
+/// id only says who made it; whether its maker still runs is told by its
+/// lock ([`abandoned`]), which a process of another PID namespace or host
+/// holds as well.
 fn owner(name: &str) -> Option<u32> {
     let stem = name.strip_prefix('.')?.strip_suffix(TEMP_SUFFIX)?;
     let mut parts = stem.rsplitn(3, '.');
-    let _random = parts.next()?;
-    parts.next()?.parse().ok()
+    let random = parts.next()?;
+    let pid = parts.next()?;
+    parts.next().filter(|n| !n.is_empty())?;
+    let digits = !pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit());
+    if random.len() != 8 || !digits {
+        return None;
+    }
+    pid.parse().ok()
 }
 
-/// Whether a process with this id is running (Linux: /proc/PID exists).
-pub(crate) fn running(pid: u32) -> bool {
-    Path::new("/proc").join(pid.to_string()).exists()
+/// Marks `file` (an output's temporary, a hidden folder opened for
+/// reading) as live for as long as it stays open: an exclusive advisory
+/// lock (`flock`), which the kernel drops when its holder exits, however it
+/// exits. Returns false when another holds it (a clean-up that took the
+/// object for abandoned in the instant between its creation and this lock),
+/// or when the object was removed meanwhile: the maker then makes another.
+pub(crate) fn hold(file: &File) -> bool {
+    use rustix::fs::{flock, fstat, FlockOperation};
+    flock(file, FlockOperation::NonBlockingLockExclusive).is_ok()
+        && fstat(file).is_ok_and(|st| st.st_nlink > 0)
 }
 
-/// Removes the temporaries in `dir` left by processes that no longer run
-/// (killed before they could clean up). Only regular files of this naming
-/// scheme are touched; a temporary of a running process is left alone.
-/// Returns the files removed.
+/// Opens `path` for reading without following a link or blocking on a
+/// FIFO.
+pub(crate) fn open_nofollow(path: &Path) -> std::io::Result<File> {
+    use rustix::fs::OFlags;
+    use std::os::unix::fs::OpenOptionsExt;
+    let flags = (OFlags::NOFOLLOW | OFlags::NONBLOCK | OFlags::CLOEXEC).bits();
+    std::fs::OpenOptions::new()
+        .read(true)
+        .custom_flags(flags as i32)
+        .open(path)
+}
+
+/// The object at `path` (a regular file or a folder, never a link), opened
+/// and locked, when no live process holds it ([`hold`]): it is then
+/// abandoned, and stays locked (so that no one else takes it) until the
+/// returned file is dropped.
+pub(crate) fn abandoned(path: &Path) -> Option<File> {
+    let file = open_nofollow(path).ok()?;
+    let kind = file.metadata().ok()?.file_type();
+    if !(kind.is_file() || kind.is_dir()) {
+        return None;
+    }
+    rustix::fs::flock(&file, rustix::fs::FlockOperation::NonBlockingLockExclusive)
+        .is_ok()
+        .then_some(file)
+}
+
+/// Removes the temporaries in `dir` whose maker no longer runs (killed
+/// before it could clean up): regular files of this naming scheme that no
+/// process holds ([`abandoned`]). A live temporary, of this process or of
+/// any other (in another PID namespace, on another host sharing the
+/// folder), is left alone. Returns the files removed.
 pub fn remove_stale(dir: &Path) -> Vec<PathBuf> {
     let Ok(entries) = std::fs::read_dir(dir) else {
         return Vec::new();
@@ -112,13 +238,15 @@ pub fn remove_stale(dir: &Path) -> Vec<PathBuf> {
     let mut removed = Vec::new();
     for e in entries.flatten() {
         let name = e.file_name();
-        let Some(pid) = name.to_str().and_then(owner) else {
+        if name.to_str().and_then(owner).is_none() {
             continue;
-        };
-        let is_file = e.file_type().is_ok_and(|t| t.is_file());
-        if is_file && pid != std::process::id() && !running(pid) {
-            let p = e.path();
-            if std::fs::remove_file(&p).is_ok() {
+        }
+        if !e.file_type().is_ok_and(|t| t.is_file()) {
+            continue;
+        }
+        let p = e.path();
+        if let Some(_locked) = abandoned(&p) {
+            if guarded(|| std::fs::remove_file(&p)).is_ok() {
                 removed.push(p);
             }
         }
@@ -154,21 +282,42 @@ mod tests {
     }
 
     #[test]
-    fn stale_temporaries_of_dead_processes_are_removed() {
+    fn only_temporaries_no_process_holds_are_removed() {
         let dir = tempfile::tempdir().unwrap();
-        // No process has id 4000000000 (above Linux's limit).
-        let dead = dir.path().join(".a.csv.4000000000.abcdefgh.reach-tmp");
-        let mine = dir
+        // Made by a process that is gone: no one holds its lock. Its id is
+        // this process's own, as a process of another PID namespace could
+        // have: the id decides nothing.
+        let dead = dir
             .path()
             .join(format!(".a.csv.{}.abcdefgh.reach-tmp", std::process::id()));
+        // Held (as a live maker holds its temporary), under an id no
+        // process of this namespace has (4000000000 is above Linux's limit).
+        let live = dir.path().join(".a.csv.4000000000.abcdefgh.reach-tmp");
         let other = dir.path().join("a.csv");
-        for p in [&dead, &mine, &other] {
+        // Not of the naming scheme: a target `a` must not claim `a.csv.5`'s.
+        let foreign = dir.path().join(".a.csv.5.4000000000.abcdefgh.x");
+        for p in [&dead, &live, &other, &foreign] {
             std::fs::write(p, b"x").unwrap();
         }
+        let held = File::open(&live).unwrap();
+        assert!(hold(&held));
         // A folder of the same name is not touched.
         let folder = dir.path().join(".b.4000000000.abcdefgh.reach-tmp");
         std::fs::create_dir(&folder).unwrap();
         assert_eq!(remove_stale(dir.path()), vec![dead.clone()]);
-        assert!(!dead.exists() && mine.exists() && other.exists() && folder.exists());
+        assert!(!dead.exists() && live.exists() && other.exists() && folder.exists());
+        assert!(foreign.exists());
+        drop(held);
+        assert_eq!(remove_stale(dir.path()), vec![live.clone()]);
+    }
+
+    #[test]
+    fn a_held_object_removed_before_its_lock_is_not_held() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("x");
+        std::fs::write(&p, b"x").unwrap();
+        let f = File::open(&p).unwrap();
+        std::fs::remove_file(&p).unwrap();
+        assert!(!hold(&f), "an unlinked file must be made again");
     }
 }

@@ -24,12 +24,12 @@ pub struct FileSet {
     staging: HiddenFolder,
 }
 
-/// Removes the hidden folders of file sets in `dir` whose process no longer
-/// runs; returns them.
+/// Removes the hidden folders of file sets in `dir` that no live process
+/// holds; returns them.
 fn remove_stale_sets(dir: &Path) -> Vec<PathBuf> {
     stale_folders(dir, PREFIX)
         .into_iter()
-        .filter(|p| std::fs::remove_dir_all(p).is_ok())
+        .filter(|p| super::cleanup::guarded(|| std::fs::remove_dir_all(p)).is_ok())
         .collect()
 }
 
@@ -66,6 +66,11 @@ impl FileSet {
     /// other than a regular file (checked for every file before any is
     /// renamed), [`OutputError::Rename`] when a rename fails.
     pub fn commit(self) -> Result<Vec<PathBuf>, OutputError> {
+        // No signal's clean-up runs between the renames.
+        super::cleanup::guarded(|| self.rename_in())
+    }
+
+    fn rename_in(self) -> Result<Vec<PathBuf>, OutputError> {
         let staging = self.path().to_path_buf();
         let read_err = |source| OutputError::CreateDir {
             dir: staging.clone(),
@@ -136,6 +141,18 @@ mod tests {
         let stale = dir.path().join(".reach-set.4000000000.abcdefgh.reach-new");
         std::fs::create_dir(&stale).unwrap();
         std::fs::write(stale.join("a.png"), "half").unwrap();
+        // A live set, of a process whose id means nothing here (another
+        // PID namespace): its lock keeps it.
+        let live = dir.path().join(".reach-set.4000000001.abcdefgh.reach-new");
+        std::fs::create_dir(&live).unwrap();
+        let held = std::fs::File::open(&live).unwrap();
+        assert!(crate::io::cleanup::hold(&held));
+        drop(FileSet::create(dir.path()).unwrap());
+        assert_eq!(
+            names(dir.path()),
+            vec![".reach-set.4000000001.abcdefgh.reach-new", "a.png"]
+        );
+        drop(held);
         drop(FileSet::create(dir.path()).unwrap());
         assert_eq!(names(dir.path()), vec!["a.png"]);
     }

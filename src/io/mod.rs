@@ -8,7 +8,9 @@
 
 pub mod atomic;
 pub mod cleanup;
+pub mod console;
 pub mod fileset;
+pub mod lock;
 pub mod series;
 pub mod staging;
 
@@ -17,6 +19,7 @@ pub use atomic::{
     OutputError, PendingFile,
 };
 pub use fileset::FileSet;
+pub use lock::FolderLock;
 pub use series::{SeriesError, SeriesWriter};
 pub use staging::StagedFolder;
 

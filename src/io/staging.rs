@@ -6,25 +6,86 @@
 //! old folder renamed aside, the new one renamed in). What the old folder
 //! held beyond the command's own outputs (other results, such as
 //! `results/calibrated/`, or a user's files) is then moved across; the old
-//! outputs are removed. A failure before the exchange leaves the target as
-//! it was and removes the staging folder; a kill leaves it too, and the next
-//! command staging the same target finishes what the killed one began
-//! ([`recover_stale`]).
+//! outputs are removed.
+//!
+//! The discipline every command follows, before it computes anything
+//! ([`StagedFolder::create`]): the target must be a folder (or absent), not
+//! a symbolic link, not a mount point, writable, and each name it owns
+//! there a regular file (or absent); the target's lock
+//! ([`super::lock::FolderLock`], beside it) is taken, so that a second
+//! writer is refused; and what a killed command left of a swap of this
+//! very target is finished ([`recover_stale`]). A failure before the
+//! exchange leaves the target as it was and removes the staging folder; a
+//! kill leaves it too, and the next command staging the same target
+//! finishes what the killed one began.
 
+use std::fs::File;
 use std::path::{Path, PathBuf};
 
-use super::atomic::OutputError;
+use super::atomic::{check_destination, OutputError};
+use super::lock::{self, FolderLock};
 
 /// The suffix of every staging folder.
 pub const STAGING_SUFFIX: &str = ".reach-new";
+
+/// The file a staging folder holds until it is swapped in: a staging
+/// folder left with it was never swapped (a partial new set, removed
+/// whole); one left without it holds an old folder a kill cut off between
+/// the exchange and the carrying over.
+const UNSWAPPED: &str = ".reach-unswapped";
+
+/// The names a command writes in its folder: the old folder's entries of
+/// these names are replaced, every other entry is kept.
+#[derive(Debug, Clone, Default)]
+pub struct Owned {
+    names: Vec<String>,
+    suffixes: Vec<String>,
+    folders: Vec<String>,
+}
+
+impl Owned {
+    /// Also owns the folders `folders` (a sweep's `runs/`): each must be a
+    /// folder, not a link, where it exists.
+    #[must_use]
+    pub fn with_folders(mut self, folders: &[&str]) -> Owned {
+        self.folders
+            .extend(folders.iter().map(|s| (*s).to_string()));
+        self
+    }
+
+    /// Also owns every name ending in one of `suffixes` (a command whose
+    /// outputs are named after inputs that differ between runs, such as
+    /// `reach extended`'s figures named after the presets).
+    #[must_use]
+    pub fn with_suffixes(mut self, suffixes: &[&str]) -> Owned {
+        self.suffixes
+            .extend(suffixes.iter().map(|s| (*s).to_string()));
+        self
+    }
+
+    /// Whether `name` is one of the command's.
+    pub fn owns(&self, name: &str) -> bool {
+        self.names.iter().any(|n| n == name)
+            || self.folders.iter().any(|n| n == name)
+            || self.suffixes.iter().any(|s| name.ends_with(s))
+    }
+}
+
+impl From<Vec<String>> for Owned {
+    fn from(names: Vec<String>) -> Owned {
+        Owned {
+            names,
+            ..Owned::default()
+        }
+    }
+}
 
 /// A folder being built to replace `target` as a whole.
 pub struct StagedFolder {
     target: PathBuf,
     staging: HiddenFolder,
-    /// The names the command writes: the old folder's entries of these
-    /// names are replaced, every other entry is kept.
-    owned: Vec<String>,
+    owned: Owned,
+    _lock: FolderLock,
 }
 
 fn err(dir: &Path, source: std::io::Error) -> OutputError {
@@ -38,7 +99,7 @@ fn err(dir: &Path, source: std::io::Error) -> OutputError {
 fn prefix_of(target: &Path) -> Result<String, OutputError> {
     let name = target
         .file_name()
-        .ok_or_else(|| OutputError::NotAFilePath(target.to_path_buf()))?;
+        .ok_or_else(|| OutputError::NoFolderName(target.to_path_buf()))?;
     Ok(format!(".{}.", name.to_string_lossy()))
 }
 
@@ -49,14 +110,44 @@ fn parent_of(target: &Path) -> PathBuf {
     }
 }
 
+/// Whether `name` is a temporary, a hidden folder's or a lock's: the
+/// output machinery.
+fn is_machinery(name: &str) -> bool {
+    name.ends_with(super::cleanup::TEMP_SUFFIX)
+        || name.ends_with(STAGING_SUFFIX)
+        || name.ends_with(lock::LOCK_SUFFIX)
+}
+
+/// How [`carry_over`] treats the output machinery it finds.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Machinery {
+    /// Move it like any entry: it may be another command's, live, writing
+    /// inside the folder (`results/calibrated`'s staging folder).
+    Move,
+    /// Leave what no live process holds (a killed run's partial series):
+    /// a recovery never carries a temporary into place.
+    DropAbandoned,
+}
+
 /// Moves every entry of `from` that `to` lacks and that is not one of
-/// `owned` into `to`.
-fn carry_over(from: &Path, to: &Path, owned: &[String]) -> Result<(), OutputError> {
+/// `owned` into `to`; never the unswapped marker.
+fn carry_over(
+    from: &Path,
+    to: &Path,
+    owned: &Owned,
+    machinery: Machinery,
+) -> Result<(), OutputError> {
     let entries = std::fs::read_dir(from).map_err(|e| err(from, e))?;
     for e in entries.flatten() {
         let name = e.file_name();
         let name_s = name.to_string_lossy();
-        if owned.iter().any(|o| *o == name_s) {
+        if owned.owns(&name_s) || name_s == UNSWAPPED {
+            continue;
+        }
+        if machinery == Machinery::DropAbandoned
+            && is_machinery(&name_s)
+            && super::cleanup::abandoned(&e.path()).is_some()
+        {
             continue;
         }
         let dest = to.join(&name);
@@ -70,30 +161,58 @@ fn carry_over(from: &Path, to: &Path, owned: &[String]) -> Result<(), OutputErro
     Ok(())
 }
 
-/// Finishes what a killed command began on `target`: for each staging
-/// folder of `target` whose process no longer runs, the entries `target`
-/// lacks that are not among `owned` (moved there during a swap the kill
-/// interrupted) are moved back, and the folder is removed. Returns the
-/// folders recovered.
-pub fn recover_stale(target: &Path, owned: &[String]) -> Vec<PathBuf> {
+/// Finishes what a killed command began on `target`, to be called holding
+/// the target's lock (so that every staging folder of it is a dead
+/// command's): a staging folder never swapped in is removed; one holding
+/// the old folder after an interrupted swap gives back the entries
+/// `target` lacks that are neither among `owned` nor temporaries (a user's
+/// files, other results), and is removed. Returns the folders recovered.
+pub fn recover_stale(target: &Path, owned: &Owned) -> Vec<PathBuf> {
     let Ok(prefix) = prefix_of(target) else {
         return Vec::new();
     };
     let mut done = Vec::new();
     for path in stale_folders(&parent_of(target), &prefix) {
-        if target.is_dir() && carry_over(&path, target, owned).is_err() {
+        let swapped = std::fs::symlink_metadata(path.join(UNSWAPPED)).is_err();
+        let back = || carry_over(&path, target, owned, Machinery::DropAbandoned);
+        if swapped && target.is_dir() && back().is_err() {
             continue;
         }
-        if std::fs::remove_dir_all(&path).is_ok() {
+        if super::cleanup::guarded(|| std::fs::remove_dir_all(&path)).is_ok() {
             done.push(path);
         }
+    }
+    // A kill between the exchange and the marker's removal leaves the
+    // marker in the new folder.
+    let marker = target.join(UNSWAPPED);
+    if std::fs::symlink_metadata(&marker).is_ok_and(|m| m.is_file()) {
+        let _ = std::fs::remove_file(marker);
     }
     done
 }
 
-/// The folders in `parent` named `PREFIX` + `PID.XXXXXXXX` +
-/// [`STAGING_SUFFIX`] whose process no longer runs (never this one's): what
-/// killed commands left of their staging folders and file sets.
+/// Whether `rest` (a hidden folder's name without its prefix) is exactly
+/// `PID.XXXXXXXX` + [`STAGING_SUFFIX`]: a target `out` never claims
+/// `out.5000`'s folders (`.out.5000.PID.XXXXXXXX.reach-new`).
+fn is_staging_rest(rest: &str) -> bool {
+    let Some(core) = rest.strip_suffix(STAGING_SUFFIX) else {
+        return false;
+    };
+    let Some((pid, random)) = core.split_once('.') else {
+        return false;
+    };
+    !pid.is_empty()
+        && pid.bytes().all(|b| b.is_ascii_digit())
+        && random.len() == 8
+        && !random.contains('.')
+}
+
+/// The folders in `parent` named exactly `PREFIX` + `PID.XXXXXXXX` +
+/// [`STAGING_SUFFIX`] that no live process holds
+/// ([`super::cleanup::abandoned`]; never a link): what killed commands left
+/// of their staging folders and file sets. Whether the process of that id
+/// runs decides nothing: an id may belong to another PID namespace or
+/// host.
 pub(super) fn stale_folders(parent: &Path, prefix: &str) -> Vec<PathBuf> {
     let Ok(entries) = std::fs::read_dir(parent) else {
         return Vec::new();
@@ -102,21 +221,22 @@ pub(super) fn stale_folders(parent: &Path, prefix: &str) -> Vec<PathBuf> {
         .flatten()
         .filter(|e| {
             let name = e.file_name().to_string_lossy().into_owned();
-            let pid = name
-                .strip_prefix(prefix)
-                .and_then(|r| r.strip_suffix(STAGING_SUFFIX))
-                .and_then(|rest| rest.split('.').next()?.parse::<u32>().ok());
-            let dead = pid.is_some_and(|p| p != std::process::id() && !super::cleanup::running(p));
-            dead && e.file_type().is_ok_and(|t| t.is_dir())
+            name.strip_prefix(prefix).is_some_and(is_staging_rest)
+                && e.file_type().is_ok_and(|t| t.is_dir())
+                && super::cleanup::abandoned(&e.path()).is_some()
         })
         .map(|e| e.path())
         .collect()
 }
 
 /// A hidden folder that a set of files is completed in (a staging folder,
-/// a file set's): registered for the signal handlers from its creation, and
-/// removed when dropped unless [`HiddenFolder::release`]d.
-pub(super) struct HiddenFolder(Option<PathBuf>);
+/// a file set's): locked as live ([`super::cleanup::hold`]) and registered
+/// for the signal handlers from its creation, and removed when dropped
+/// unless [`HiddenFolder::release`]d.
+pub(super) struct HiddenFolder {
+    dir: Option<PathBuf>,
+    _held: Option<File>,
+}
 
 impl HiddenFolder {
     /// Makes `parent/PREFIX` + `PID.XXXXXXXX` + [`STAGING_SUFFIX`], the
@@ -126,15 +246,25 @@ impl HiddenFolder {
     ///
     /// [`OutputError::CreateDir`] naming `parent`.
     pub(super) fn create(parent: &Path, prefix: &str) -> Result<HiddenFolder, OutputError> {
-        let dir = tempfile::Builder::new()
-            .prefix(&format!("{prefix}{}.", std::process::id()))
-            .suffix(STAGING_SUFFIX)
-            .rand_bytes(8)
-            .tempdir_in(parent)
-            .map_err(|e| err(parent, e))?
-            .keep();
-        super::cleanup::register_dir(&dir);
-        Ok(HiddenFolder(Some(dir)))
+        super::cleanup::guarded(|| loop {
+            let dir = tempfile::Builder::new()
+                .prefix(&format!("{prefix}{}.", std::process::id()))
+                .suffix(STAGING_SUFFIX)
+                .rand_bytes(8)
+                .tempdir_in(parent)
+                .map_err(|e| err(parent, e))?
+                .keep();
+            let held = super::cleanup::open_nofollow(&dir).map_err(|e| err(parent, e))?;
+            // Another command's clean-up may have taken it for abandoned in
+            // the instant before the lock: then it is made again.
+            if super::cleanup::hold(&held) {
+                super::cleanup::register_dir(&dir);
+                return Ok(HiddenFolder {
+                    dir: Some(dir),
+                    _held: Some(held),
+                });
+            }
+        })
     }
 
     /// The folder.
@@ -143,7 +273,7 @@ impl HiddenFolder {
     ///
     /// Never: the folder is there until [`HiddenFolder::release`].
     pub(super) fn path(&self) -> &Path {
-        self.0
+        self.dir
             .as_deref()
             .expect("staging folder present until commit")
     }
@@ -151,7 +281,10 @@ impl HiddenFolder {
     /// The folder, from now on neither removed on drop nor by the signal
     /// handlers.
     pub(super) fn release(mut self) -> PathBuf {
-        let dir = self.0.take().expect("staging folder present until commit");
+        let dir = self
+            .dir
+            .take()
+            .expect("staging folder present until commit");
         super::cleanup::unregister_dir(&dir);
         dir
     }
@@ -161,42 +294,119 @@ impl Drop for HiddenFolder {
     /// Removes a folder that will not be committed (and forgets it for the
     /// signal handlers).
     fn drop(&mut self) {
-        if let Some(dir) = self.0.take() {
-            super::cleanup::unregister_dir(&dir);
-            let _ = std::fs::remove_dir_all(&dir);
+        if let Some(dir) = self.dir.take() {
+            super::cleanup::guarded(|| {
+                super::cleanup::unregister_dir(&dir);
+                let _ = std::fs::remove_dir_all(&dir);
+            });
         }
+    }
+}
+
+/// Whether `path` (a folder) is the root of a mounted file system, which
+/// cannot be renamed or exchanged (`EBUSY`): Linux's statx attribute where
+/// the kernel gives it, else a device that differs from the parent's.
+fn is_mount_point(path: &Path) -> bool {
+    use rustix::fs::{statx, AtFlags, StatxAttributes, StatxFlags, CWD};
+    use std::os::unix::fs::MetadataExt;
+    if let Ok(st) = statx(
+        CWD,
+        path,
+        AtFlags::SYMLINK_NOFOLLOW | AtFlags::NO_AUTOMOUNT,
+        StatxFlags::empty(),
+    ) {
+        if st.stx_attributes_mask.contains(StatxAttributes::MOUNT_ROOT) {
+            return st.stx_attributes.contains(StatxAttributes::MOUNT_ROOT);
+        }
+    }
+    let parent = parent_of(path);
+    match (std::fs::symlink_metadata(path), std::fs::metadata(parent)) {
+        (Ok(a), Ok(b)) => a.dev() != b.dev(),
+        _ => false,
+    }
+}
+
+/// The checks of [`StagedFolder::create`] that need no lock: the kind of
+/// `target` and of each owned name in it.
+///
+/// # Errors
+///
+/// [`OutputError::NotRegular`], [`OutputError::MountPoint`] or
+/// [`OutputError::NotWritable`].
+pub fn check_target(target: &Path, owned: &Owned) -> Result<(), OutputError> {
+    prefix_of(target)?;
+    if std::fs::symlink_metadata(target).is_err() {
+        return Ok(());
+    }
+    check_folder(target)?;
+    if is_mount_point(target) {
+        return Err(OutputError::MountPoint(target.to_path_buf()));
+    }
+    // Its entries are moved across at the swap: it must be writable.
+    if let Err(e) = rustix::fs::access(target, rustix::fs::Access::WRITE_OK) {
+        return Err(OutputError::NotWritable {
+            dir: target.to_path_buf(),
+            source: e.into(),
+        });
+    }
+    let entries = std::fs::read_dir(target).map_err(|e| err(target, e))?;
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        if owned.folders.contains(&name) {
+            check_folder(&e.path())?;
+        } else if owned.owns(&name) {
+            check_destination(&e.path())?;
+        }
+    }
+    Ok(())
+}
+
+/// Checks that `path`, where it exists, is a folder and not a link (a
+/// planted link would lead the command's files elsewhere).
+///
+/// # Errors
+///
+/// [`OutputError::NotRegular`] naming what it is.
+pub fn check_folder(path: &Path) -> Result<(), OutputError> {
+    match std::fs::symlink_metadata(path) {
+        Ok(m) if !m.file_type().is_dir() => Err(OutputError::NotAFolder {
+            path: path.to_path_buf(),
+            kind: if m.file_type().is_symlink() {
+                "a symbolic link (give the folder it leads to)"
+            } else {
+                "a file"
+            },
+        }),
+        _ => Ok(()),
     }
 }
 
 impl StagedFolder {
     /// Starts a new set of files for `target` (whose parent must exist),
-    /// whose names are among `owned`; first finishes what a killed command
-    /// left of a swap of `target` ([`recover_stale`]).
+    /// whose names are among `owned`, before anything is computed: checks
+    /// `target` ([`check_target`]), takes its lock, finishes what a killed
+    /// command left of a swap of it ([`recover_stale`]) and makes the
+    /// staging folder.
     ///
     /// # Errors
     ///
-    /// [`OutputError::NotRegular`] when `target` exists and is not a folder
-    /// (a link among them), [`OutputError::CreateDir`] when the staging
-    /// folder cannot be made.
-    pub fn create(target: &Path, owned: Vec<String>) -> Result<StagedFolder, OutputError> {
+    /// As [`check_target`]; [`OutputError::Busy`] when another command
+    /// holds the target; [`OutputError::CreateDir`] or
+    /// [`OutputError::Create`] when the parent is not writable.
+    pub fn create(target: &Path, owned: impl Into<Owned>) -> Result<StagedFolder, OutputError> {
+        let owned = owned.into();
+        check_target(target, &owned)?;
+        let lock = FolderLock::acquire(&lock::beside(target)?, target)?;
         recover_stale(target, &owned);
-        if let Ok(meta) = std::fs::symlink_metadata(target) {
-            if !meta.file_type().is_dir() {
-                return Err(OutputError::NotRegular {
-                    path: target.to_path_buf(),
-                    kind: if meta.file_type().is_symlink() {
-                        "a symbolic link"
-                    } else {
-                        "not a folder"
-                    },
-                });
-            }
-        }
+        // Checked again: a kill's recovery may have moved entries in.
+        check_target(target, &owned)?;
         let staging = HiddenFolder::create(&parent_of(target), &prefix_of(target)?)?;
+        File::create(staging.path().join(UNSWAPPED)).map_err(|e| err(staging.path(), e))?;
         Ok(StagedFolder {
             target: target.to_path_buf(),
             staging,
             owned,
+            _lock: lock,
         })
     }
 
@@ -210,32 +420,50 @@ impl StagedFolder {
     }
 
     /// Swaps the new set in; entries of the old folder that are not among
-    /// the owned names and that the new set lacks are kept.
+    /// the owned names and that the new set lacks are kept. No signal's
+    /// clean-up runs during it.
     ///
     /// # Errors
     ///
-    /// [`OutputError::Rename`] when the swap fails (the target is then as
-    /// it was) or an entry cannot be moved across.
+    /// [`OutputError::NotRegular`] when an owned name of the target has
+    /// become other than a regular file, [`OutputError::Rename`] when the
+    /// swap fails (the target is then as it was) or an entry cannot be
+    /// moved across.
     pub fn commit(self) -> Result<(), OutputError> {
-        // From here a signal must not remove the staging path: after the
-        // exchange it holds the old folder and what it kept.
+        super::cleanup::guarded(|| self.swap())
+    }
+
+    fn swap(self) -> Result<(), OutputError> {
+        check_target(&self.target, &self.owned)?;
+        // From here a failure must not remove the staging path blindly:
+        // after the exchange it holds the old folder and what it kept.
         let staging = self.staging.release();
         let rename_err = |source| OutputError::Rename {
             path: self.target.clone(),
             source,
         };
+        let marker = self.target.join(UNSWAPPED);
         if std::fs::symlink_metadata(&self.target).is_err() {
-            return std::fs::rename(&staging, &self.target).map_err(|e| {
-                let _ = std::fs::remove_dir_all(&staging);
-                rename_err(e)
-            });
+            return std::fs::rename(&staging, &self.target)
+                .map_err(|e| {
+                    let _ = std::fs::remove_dir_all(&staging);
+                    rename_err(e)
+                })
+                .and_then(|()| std::fs::remove_file(&marker).map_err(|e| err(&self.target, e)));
         }
         let old = match exchange(&staging, &self.target) {
             Ok(()) => staging,
             Err(_) => {
-                // No atomic exchange here: aside, then in.
-                let aside = staging.with_extension("old");
+                // No atomic exchange here: aside (onto an empty hidden
+                // folder of the staging name's form), then in.
+                let aside =
+                    HiddenFolder::create(&parent_of(&self.target), &prefix_of(&self.target)?)
+                        .inspect_err(|_| {
+                            let _ = std::fs::remove_dir_all(&staging);
+                        })?
+                        .release();
                 std::fs::rename(&self.target, &aside).map_err(|e| {
+                    let _ = std::fs::remove_dir(&aside);
                     let _ = std::fs::remove_dir_all(&staging);
                     rename_err(e)
                 })?;
@@ -247,7 +475,8 @@ impl StagedFolder {
                 aside
             }
         };
-        carry_over(&old, &self.target, &self.owned)?;
+        std::fs::remove_file(&marker).map_err(|e| err(&self.target, e))?;
+        carry_over(&old, &self.target, &self.owned, Machinery::Move)?;
         std::fs::remove_dir_all(&old).map_err(|e| err(&old, e))?;
         Ok(())
     }
@@ -311,7 +540,7 @@ mod tests {
         std::os::unix::fs::symlink(root.path(), &target).unwrap();
         assert!(matches!(
             StagedFolder::create(&target, Vec::new()),
-            Err(OutputError::NotRegular { .. })
+            Err(OutputError::NotAFolder { .. })
         ));
     }
 
@@ -327,12 +556,124 @@ mod tests {
         std::fs::create_dir_all(stale.join("calibrated")).unwrap();
         std::fs::write(stale.join("pd.csv"), "old").unwrap();
         let owned = vec!["pd.csv".to_string()];
-        assert_eq!(recover_stale(&target, &owned), vec![stale.clone()]);
+        assert_eq!(recover_stale(&target, &owned.into()), vec![stale.clone()]);
         assert_eq!(names(&target), vec!["calibrated", "pd.csv"]);
         assert_eq!(
             std::fs::read_to_string(target.join("pd.csv")).unwrap(),
             "new"
         );
         assert!(!stale.exists());
+    }
+
+    #[test]
+    fn a_target_never_claims_the_folders_of_a_longer_name() {
+        let root = tempfile::tempdir().unwrap();
+        let target = root.path().join("out");
+        std::fs::create_dir(&target).unwrap();
+        // out.5000's staging folder, of a process no one holds any more.
+        let other = root.path().join(".out.5000.4000000000.abcdefgh.reach-new");
+        std::fs::create_dir_all(other.join("calibrated")).unwrap();
+        std::fs::write(other.join("notes.txt"), "mine").unwrap();
+        assert!(recover_stale(&target, &Owned::default()).is_empty());
+        assert!(names(&target).is_empty());
+        assert!(other.join("notes.txt").exists());
+        drop(StagedFolder::create(&target, Vec::new()).unwrap());
+        assert!(other.join("calibrated").is_dir());
+    }
+
+    #[test]
+    fn recovery_never_moves_a_temporary_into_place() {
+        let root = tempfile::tempdir().unwrap();
+        let target = root.path().join("results");
+        std::fs::create_dir(&target).unwrap();
+        std::fs::write(target.join("pd.csv"), "old").unwrap();
+        // A new set a kill cut off before the exchange: marked unswapped,
+        // with a partial series under its temporary name.
+        let partial = root.path().join(".results.4000000000.abcdefgh.reach-new");
+        std::fs::create_dir(&partial).unwrap();
+        std::fs::write(partial.join(UNSWAPPED), "").unwrap();
+        std::fs::write(
+            partial.join(".pd.csv.4000000000.abcdefgh.reach-tmp"),
+            "half",
+        )
+        .unwrap();
+        std::fs::write(partial.join("table1.csv"), "new").unwrap();
+        // An old folder a kill cut off after the exchange, holding a
+        // temporary too.
+        let old = root.path().join(".results.4000000001.abcdefgh.reach-new");
+        std::fs::create_dir(&old).unwrap();
+        std::fs::write(old.join(".tacit.csv.4000000001.abcdefgh.reach-tmp"), "half").unwrap();
+        std::fs::write(old.join("notes.txt"), "user's").unwrap();
+        let owned: Owned = vec!["pd.csv".to_string(), "table1.csv".to_string()].into();
+        let mut done = recover_stale(&target, &owned);
+        done.sort();
+        assert_eq!(done, vec![partial, old]);
+        assert_eq!(names(&target), vec!["notes.txt", "pd.csv"]);
+        assert_eq!(names(root.path()), vec!["results"]);
+    }
+
+    #[test]
+    fn a_second_writer_of_a_folder_is_refused() {
+        let root = tempfile::tempdir().unwrap();
+        let target = root.path().join("results");
+        let first = StagedFolder::create(&target, Vec::new()).unwrap();
+        assert!(matches!(
+            StagedFolder::create(&target, Vec::new()),
+            Err(OutputError::Busy { .. })
+        ));
+        std::fs::write(first.path().join("a"), "x").unwrap();
+        first.commit().unwrap();
+        assert_eq!(names(&target), vec!["a"]);
+        assert_eq!(names(root.path()), vec!["results"], "no lock file left");
+        drop(StagedFolder::create(&target, Vec::new()).unwrap());
+    }
+
+    #[test]
+    fn an_owned_name_that_is_not_a_regular_file_is_refused_before_any_work() {
+        let root = tempfile::tempdir().unwrap();
+        let target = root.path().join("results");
+        std::fs::create_dir(&target).unwrap();
+        std::os::unix::fs::symlink("/etc/passwd", target.join("pd.csv")).unwrap();
+        assert!(matches!(
+            StagedFolder::create(&target, vec!["pd.csv".to_string()]),
+            Err(OutputError::NotRegular { .. })
+        ));
+        // Not owned: kept as it is.
+        assert!(StagedFolder::create(&target, vec!["other".to_string()]).is_ok());
+        assert!(matches!(
+            StagedFolder::create(Path::new("."), Vec::<String>::new()),
+            Err(OutputError::NoFolderName(_))
+        ));
+    }
+
+    #[test]
+    fn owned_suffixes_replace_figures_named_after_other_inputs() {
+        let root = tempfile::tempdir().unwrap();
+        let target = root.path().join("ext");
+        std::fs::create_dir(&target).unwrap();
+        std::fs::write(target.join("b_load.png"), "stale").unwrap();
+        let owned = Owned::from(vec!["a_load.png".to_string()]).with_suffixes(&["_load.png"]);
+        let staged = StagedFolder::create(&target, owned).unwrap();
+        std::fs::write(staged.path().join("a_load.png"), "new").unwrap();
+        staged.commit().unwrap();
+        assert_eq!(names(&target), vec!["a_load.png"]);
+    }
+
+    #[test]
+    fn a_swap_keeps_another_commands_live_work_inside_the_folder() {
+        let root = tempfile::tempdir().unwrap();
+        let target = root.path().join("results");
+        // `reach calibrate --out results/calibrated` at work inside.
+        let nested = target.join(".calibrated.4000000000.abcdefgh.reach-new");
+        std::fs::create_dir_all(&nested).unwrap();
+        let held = File::open(&nested).unwrap();
+        assert!(crate::io::cleanup::hold(&held));
+        let staged = StagedFolder::create(&target, vec!["pd.csv".to_string()]).unwrap();
+        std::fs::write(staged.path().join("pd.csv"), "new").unwrap();
+        staged.commit().unwrap();
+        assert!(
+            nested.is_dir(),
+            "the live staging folder went with the old folder"
+        );
     }
 }

@@ -27,6 +27,23 @@ pub fn output_names(presets: &[String]) -> Vec<String> {
     names
 }
 
+/// What `reach extended` owns in its folder: [`output_names`], and the
+/// figures of any other preset (a folder of an earlier run over more
+/// presets keeps no stale figure beside the new ones).
+pub fn owned(presets: &[String]) -> crate::io::staging::Owned {
+    crate::io::staging::Owned::from(output_names(presets)).with_suffixes(&FIGURE_SUFFIXES)
+}
+
+/// The endings of every preset's figures.
+const FIGURE_SUFFIXES: [&str; 6] = [
+    "_torques.png",
+    "_torques.svg",
+    "_load.png",
+    "_load.svg",
+    "_lesion.png",
+    "_lesion.svg",
+];
+
 /// Writes every file into `dir`; returns the paths. extended.md ends with
 /// the results' [`Provenance`].
 ///

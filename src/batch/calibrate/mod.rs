@@ -147,9 +147,12 @@ impl Counter {
             self.last = Instant::now();
             let el = self.start.elapsed().as_secs_f64();
             let left = el / self.runs as f64 * self.budget.saturating_sub(self.runs) as f64;
-            eprintln!(
+            crate::note!(
                 "calibrate: {}/{} runs, {:.0} s elapsed, about {:.0} s left",
-                self.runs, self.budget, el, left
+                self.runs,
+                self.budget,
+                el,
+                left
             );
         }
     }

@@ -1,7 +1,7 @@
 //! Joining the folders of a sweep's shards into one folder whose summary is
 //! the one a single-machine sweep writes.
 
-use std::collections::HashSet;
+use std::collections::{BTreeMap, HashSet};
 use std::path::{Path, PathBuf};
 
 use super::plan::Plan;
@@ -9,7 +9,8 @@ use super::record::{read_plan, read_record, record_path, write_plan};
 use super::shard::Shard;
 use super::summary::write_summary;
 use super::SweepError;
-use crate::io::{write_atomic, OutputError};
+use crate::io::staging::Owned;
+use crate::io::{write_atomic, OutputError, StagedFolder};
 
 /// What a merge did.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -34,6 +35,11 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<MergeReport, SweepError> 
     if inputs.is_empty() {
         return Err(SweepError::Records("merge: no input folders".into()));
     }
+    // The merged folder is swapped in whole (wholly old or new after any
+    // failure): taken, checked and locked before anything is read.
+    let owned = Owned::from(vec!["sweep.json".to_string(), "summary.csv".to_string()])
+        .with_folders(&["runs"]);
+    let staged = StagedFolder::create(out, owned)?;
     let mut plan: Option<Plan> = None;
     for dir in inputs {
         let file = read_plan(dir)?;
@@ -54,16 +60,34 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<MergeReport, SweepError> 
     // Check first, so that a missing shard writes nothing.
     let mut copied = HashSet::new();
     let mut records = Vec::new();
+    // The code each record was made by: shards of different code are not
+    // one sweep.
+    let mut versions: BTreeMap<String, &Path> = BTreeMap::new();
     for r in &plan.runs {
         if !copied.insert(r.id.as_str()) {
             continue;
         }
-        if let Some((src, _)) = sources
+        if let Some((src, rec)) = sources
             .iter()
             .find_map(|s| read_record(s, &r.id).map(|rec| (*s, rec)))
         {
+            versions.entry(rec.code_version).or_insert(src);
             records.push((src, r.id.as_str()));
         }
+    }
+    if versions.len() > 1 {
+        let listed: Vec<String> = versions
+            .iter()
+            .take(3)
+            .map(|(v, dir)| format!("{v} (in {})", dir.display()))
+            .collect();
+        return Err(SweepError::Records(format!(
+            "merge: the records were made by {} versions of the code: {}; rerun the older \
+             shards with this build (`reach sweep --resume` reruns records of other code); \
+             nothing was written",
+            versions.len(),
+            listed.join(", ")
+        )));
     }
     if records.len() < copied.len() {
         let missing: Vec<&str> = copied
@@ -86,22 +110,22 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<MergeReport, SweepError> 
                 .join(", ")
         )));
     }
-    // Every record was read back whole before this: only now is `out` made.
-    std::fs::create_dir_all(out.join("runs")).map_err(|source| OutputError::CreateDir {
-        dir: out.to_path_buf(),
+    // Every record was read back whole before this: only now is the new
+    // set made, in the staging folder.
+    let new = staged.path();
+    std::fs::create_dir_all(new.join("runs")).map_err(|source| OutputError::CreateDir {
+        dir: new.to_path_buf(),
         source,
     })?;
     for (src, id) in records {
         let from = record_path(src, id);
-        let to = record_path(out, id);
-        if from != to {
-            let bytes = std::fs::read(&from)
-                .map_err(|e| SweepError::Records(format!("cannot read {}: {e}", from.display())))?;
-            write_atomic(&to, &bytes)?;
-        }
+        let bytes = std::fs::read(&from)
+            .map_err(|e| SweepError::Records(format!("cannot read {}: {e}", from.display())))?;
+        write_atomic(&record_path(new, id), &bytes)?;
     }
-    write_plan(out, &plan, Shard::ALL)?;
-    let failed = write_summary(out, &plan, Shard::ALL, &[out])?;
+    write_plan(new, &plan, Shard::ALL)?;
+    let failed = write_summary(new, &plan, Shard::ALL, &[new])?;
+    staged.commit()?;
     Ok(MergeReport {
         runs: plan.runs.len(),
         failed,

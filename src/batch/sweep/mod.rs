@@ -80,7 +80,7 @@ mod spec;
 mod summary;
 
 use std::collections::HashSet;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
@@ -96,7 +96,9 @@ pub use spec::MAX_RUNS;
 pub use spec::{AxisSpec, BaseSpec, SampleSpec, SweepSpec};
 pub use summary::summary_header;
 
-use crate::io::{write_atomic, OutputError};
+use crate::io::lock::{self, FolderLock};
+use crate::io::staging::check_folder;
+use crate::io::{check_destination, write_atomic, OutputError};
 use progress::Reporter;
 use record::{record_path, run_one, write_plan};
 use summary::write_summary;
@@ -166,6 +168,39 @@ pub struct Report {
     pub stopped: bool,
 }
 
+/// Takes `out` for a sweep before any run, and leaves it consistent: the
+/// folder's lock ([`FolderLock`], `out/.reach-lock`: a second sweep of the
+/// same folder is refused); `runs/` and `series/` real folders (a planted
+/// link would send the records elsewhere); `sweep.json` and `summary.csv`
+/// regular files where they exist; a summary of another plan or shard
+/// removed before the new plan is written, so that the two never disagree
+/// (a killed sweep leaves the new plan, its records, and no summary).
+fn claim_folder(out: &Path, plan: &Plan, opts: &Options) -> Result<FolderLock, SweepError> {
+    let mkdir = |dir: PathBuf| {
+        check_folder(&dir)?;
+        std::fs::create_dir_all(&dir).map_err(|source| OutputError::CreateDir { dir, source })
+    };
+    mkdir(out.to_path_buf())?;
+    let lock = FolderLock::acquire(&lock::inside(out), out)?;
+    for name in ["sweep.json", "summary.csv"] {
+        check_destination(&out.join(name))?;
+    }
+    mkdir(out.join("runs"))?;
+    if opts.series {
+        mkdir(out.join("series"))?;
+    }
+    let same_plan = read_plan(out).is_ok_and(|f| f.plan == *plan && f.shard == opts.shard);
+    let summary = out.join("summary.csv");
+    if !same_plan && summary.is_file() {
+        std::fs::remove_file(&summary).map_err(|source| OutputError::Write {
+            path: summary.clone(),
+            source,
+        })?;
+    }
+    write_plan(out, plan, opts.shard)?;
+    Ok(lock)
+}
+
 /// Runs a sweep's share into `opts.out`, then writes `summary.csv`.
 ///
 /// # Errors
@@ -175,14 +210,7 @@ pub struct Report {
 /// fails is not an error: its record holds the failure.
 pub fn run(plan: &Plan, opts: &Options) -> Result<Report, SweepError> {
     let out = &opts.out;
-    let mkdir = |dir: PathBuf| {
-        std::fs::create_dir_all(&dir).map_err(|source| OutputError::CreateDir { dir, source })
-    };
-    mkdir(out.join("runs"))?;
-    if opts.series {
-        mkdir(out.join("series"))?;
-    }
-    write_plan(out, plan, opts.shard)?;
+    let _lock = claim_folder(out, plan, opts)?;
 
     let mine: Vec<&PlannedRun> = plan
         .runs

@@ -82,6 +82,10 @@ impl From<OutputError> for CliError {
             OutputError::CreateDir { .. }
             | OutputError::NotWritable { .. }
             | OutputError::NotRegular { .. }
+            | OutputError::Busy { .. }
+            | OutputError::MountPoint(_)
+            | OutputError::NotAFolder { .. }
+            | OutputError::NoFolderName(_)
             | OutputError::NotAFilePath(_) => CliError::Input(e.into()),
             _ => CliError::Failure(e.into()),
         }

@@ -87,6 +87,6 @@ pub fn main(args: AnimateArgs, session: &mut Session) -> Result<(), CliError> {
         });
     }
     let n = write_animation(&runs, &arm, &spec, &out)?;
-    println!("wrote {} ({n} frames)", out.display());
+    outln!("wrote {} ({n} frames)", out.display());
     Ok(())
 }

@@ -25,7 +25,7 @@ pub fn main(args: AssessArgs, session: &mut Session) -> Result<(), CliError> {
         .num_threads(super::jobs(args.jobs))
         .build()
         .map_err(|e| CliError::failure(format!("cannot start the worker threads: {e}")))?;
-    eprintln!(
+    errln!(
         "assessing on {engine} ({} s runs, about {} of them)...",
         config.sim.duration,
         assess::run_count(&config)
@@ -41,6 +41,6 @@ pub fn main(args: AssessArgs, session: &mut Session) -> Result<(), CliError> {
         write_atomic(&set.path().join("assessment.md"), md.as_bytes())?;
         set.commit()?;
     }
-    print!("{md}");
+    out!("{md}");
     Ok(())
 }

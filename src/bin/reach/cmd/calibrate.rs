@@ -12,6 +12,9 @@ use crate::error::CliError;
 pub fn main(args: CalibrateArgs, session: &mut Session) -> Result<(), CliError> {
     let base = super::load(&args.cfg, |_| {})?;
     session.prepare_dir(&args.out)?;
+    // Taken (checked, locked) before the search runs; its files are
+    // swapped in as one set at the end (wholly old or new).
+    let staged = tacit_reach::io::StagedFolder::create(&args.out, calibrate::output_names())?;
     let opts = Options {
         engine: args.engine.map_or(base.sim.engine, Into::into),
         base,
@@ -30,14 +33,12 @@ pub fn main(args: CalibrateArgs, session: &mut Session) -> Result<(), CliError> 
     let start = Instant::now();
     let cal = calibrate::calibrate(&opts)?;
     let wall = start.elapsed().as_secs_f64();
-    // The folder's files are swapped in as one set (wholly old or new).
-    let staged = tacit_reach::io::StagedFolder::create(&args.out, calibrate::output_names())?;
     calibrate::write(staged.path(), &cal)?;
     staged.commit()?;
     for r in &cal.readings {
-        println!("{}", calibrate::format_fit(r, &cal));
+        outln!("{}", calibrate::format_fit(r, &cal));
     }
-    println!(
+    outln!(
         "{} runs on {} ({} abandoned at the limits){} in {wall:.1} s; wrote {}",
         cal.runs,
         cal.engine,

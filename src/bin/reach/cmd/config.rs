@@ -10,9 +10,9 @@ pub fn main(cfg: ConfigArgs, annotated: bool) -> Result<(), CliError> {
     let config = super::load(&cfg, |_| {})?;
     let text = config.to_toml();
     if annotated {
-        print!("{}", annotate(&text));
+        out!("{}", annotate(&text));
     } else {
-        print!("{text}");
+        out!("{text}");
     }
     Ok(())
 }

@@ -34,6 +34,10 @@ pub fn main(args: ExtendedArgs, session: &mut Session) -> Result<(), CliError> {
         tacit_reach::config::Config::load_preset(p, None, &args.set)?;
     }
     session.prepare_dir(&args.out)?;
+    // Taken (checked, locked) before the runs; its files are swapped in as
+    // one set at the end (wholly old or new), figures of presets not run
+    // this time included.
+    let staged = tacit_reach::io::StagedFolder::create(&args.out, write::owned(&args.presets))?;
     let opts = ExtendedOptions {
         presets: args.presets,
         engine: args.engine.into(),
@@ -48,21 +52,18 @@ pub fn main(args: ExtendedArgs, session: &mut Session) -> Result<(), CliError> {
         .build()
         .map_err(|e| CliError::failure(format!("cannot start the worker threads: {e}")))?;
     let start = Instant::now();
-    eprintln!(
+    errln!(
         "extended experiments on {} for {} ...",
         opts.engine,
         opts.presets.join(", ")
     );
     let study = pool.install(|| extended::run(&opts))?;
-    // The folder's files are swapped in as one set (wholly old or new).
-    let staged =
-        tacit_reach::io::StagedFolder::create(&args.out, write::output_names(&opts.presets))?;
     write::write(staged.path(), &study)?;
     staged.commit()?;
     for p in &study.presets {
-        println!("{}: C8 {}", p.preset, p.mechanism.c8.verdict);
+        outln!("{}: C8 {}", p.preset, p.mechanism.c8.verdict);
     }
-    println!(
+    outln!(
         "wrote {} in {:.1} s",
         args.out.join("extended.md").display(),
         start.elapsed().as_secs_f64()

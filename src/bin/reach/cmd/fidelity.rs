@@ -13,6 +13,10 @@ use crate::error::CliError;
 pub fn main(args: FidelityArgs, session: &mut Session) -> Result<(), CliError> {
     let base = super::load(&args.cfg, |_| {})?;
     session.prepare_dir(&args.out)?;
+    // Taken (checked, locked) before the study runs; its files are swapped
+    // in as one set at the end (wholly old or new).
+    let owned = fidelity::OUTPUT_NAMES.map(String::from).to_vec();
+    let staged = tacit_reach::io::StagedFolder::create(&args.out, owned)?;
     let opts = Options {
         engine: args.engine.into(),
         confirm: args.confirm.into(),
@@ -28,16 +32,13 @@ pub fn main(args: FidelityArgs, session: &mut Session) -> Result<(), CliError> {
     };
     let start = Instant::now();
     let study = fidelity::study(&opts)?;
-    // The folder's files are swapped in as one set (wholly old or new).
-    let owned = fidelity::OUTPUT_NAMES.map(String::from).to_vec();
-    let staged = tacit_reach::io::StagedFolder::create(&args.out, owned)?;
     report::fidelity::write(staged.path(), &study, &base)?;
     staged.commit()?;
     let wall = start.elapsed().as_secs_f64();
     match study.chosen {
         Some(i) => {
             let c = &study.candidates[i];
-            println!(
+            outln!(
                 "chosen: shortlist #{} (objective {:.4} on {}), written to {}",
                 i + 1,
                 c.value,
@@ -45,17 +46,17 @@ pub fn main(args: FidelityArgs, session: &mut Session) -> Result<(), CliError> {
                 args.out.join("chosen.toml").display()
             );
         }
-        None if study.candidates.is_empty() => println!(
+        None if study.candidates.is_empty() => outln!(
             "no point was plausible and complete: nothing was shortlisted (see {})",
             args.out.join("fidelity.md").display()
         ),
-        None => println!(
+        None => outln!(
             "no shortlisted point is plausible, converged, agreeing and robust at once; \
              the best is in {}",
             args.out.join("best.toml").display()
         ),
     }
-    println!(
+    outln!(
         "{} points, {} runs in {wall:.0} s; wrote {}",
         study.points.len(),
         study.runs,

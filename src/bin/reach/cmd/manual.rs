@@ -4,7 +4,7 @@
 
 use clap::CommandFactory;
 
-use tacit_reach::io::write_atomic;
+use tacit_reach::io::{write_atomic, FileSet};
 
 use super::Session;
 use crate::cli::{Cli, CompletionsArgs, ManArgs};
@@ -12,7 +12,11 @@ use crate::error::CliError;
 
 pub fn completions(args: CompletionsArgs) -> Result<(), CliError> {
     let mut cmd = Cli::command();
-    clap_complete::generate(args.shell, &mut cmd, "reach", &mut std::io::stdout());
+    // Generated whole first: standard output is written once, and never
+    // panics when it fails.
+    let mut text = Vec::new();
+    clap_complete::generate(args.shell, &mut cmd, "reach", &mut text);
+    tacit_reach::io::console::out_bytes(&text);
     Ok(())
 }
 
@@ -26,14 +30,21 @@ pub fn man(args: ManArgs, session: &mut Session) -> Result<(), CliError> {
         // A page titled by the full name, as man(1) looks it up.
         pages.push((name.clone(), sub.clone().name(name)));
     }
+    // Every page's name checked before any is written.
+    for (name, _) in &pages {
+        session.check_output(&args.out.join(format!("{name}.1")))?;
+    }
+    // The pages replace their namesakes together, once all are rendered.
+    let set = FileSet::create(&args.out)?;
     for (name, cmd) in pages {
         let mut roff = Vec::new();
         clap_mangen::Man::new(cmd)
             .render(&mut roff)
             .map_err(|e| CliError::failure(format!("rendering the man page {name}: {e}")))?;
-        let path = args.out.join(format!("{name}.1"));
-        write_atomic(&path, &roff)?;
-        println!("wrote {}", path.display());
+        write_atomic(&set.path().join(format!("{name}.1")), &roff)?;
+    }
+    for path in set.commit()? {
+        outln!("wrote {}", path.display());
     }
     Ok(())
 }

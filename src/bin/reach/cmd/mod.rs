@@ -34,7 +34,7 @@ pub struct Session {
 impl Default for Session {
     fn default() -> Self {
         if let Err(e) = io::cleanup::install_signal_handlers() {
-            eprintln!("warning: signals will not clean up temporaries: {e}");
+            errln!("warning: signals will not clean up temporaries: {e}");
         }
         Session {
             created: Vec::new(),
@@ -77,7 +77,7 @@ pub fn load(args: &ConfigArgs, adjust: impl FnOnce(&mut Config)) -> Result<Valid
         adjust,
     )?;
     for w in config.scale_warnings() {
-        eprintln!("warning: {w}");
+        errln!("warning: {w}");
     }
     Ok(config)
 }
@@ -102,7 +102,7 @@ pub fn jobs(n: Option<u16>) -> usize {
     match n.map(usize::from) {
         None => cpus,
         Some(n) if n > cap => {
-            eprintln!("note: --jobs {n} is more than 4 per CPU; using {cap}");
+            errln!("note: --jobs {n} is more than 4 per CPU; using {cap}");
             cap
         }
         Some(n) => n,

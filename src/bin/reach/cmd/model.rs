@@ -20,14 +20,14 @@ pub fn read_matode(path: &Path) -> Result<MatodeModel, CliError> {
 
 fn emit(text: &str, out: Option<&Path>, session: &mut Session) -> Result<(), CliError> {
     match out {
-        None => print!("{text}"),
+        None => out!("{text}"),
         Some(path) => {
             session.check_output(path)?;
             if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
                 session.prepare_dir(dir)?;
             }
             write_atomic(path, text.as_bytes())?;
-            eprintln!("wrote {}", path.display());
+            errln!("wrote {}", path.display());
         }
     }
     Ok(())

@@ -34,7 +34,7 @@ pub fn main(args: PlotArgs, session: &mut Session) -> Result<(), CliError> {
     let set = FileSet::create(&dir)?;
     report::plot_series(&series, &stem, set.path(), period, args.colormap.into())?;
     for f in set.commit()? {
-        println!("wrote {}", f.display());
+        outln!("wrote {}", f.display());
     }
     Ok(())
 }

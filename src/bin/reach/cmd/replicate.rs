@@ -28,7 +28,7 @@ pub fn main(args: ReplicateArgs, session: &mut Session) -> Result<(), CliError> 
     replication::check_outputs(&config, &engines, &args.out, !args.no_assess)?;
     session.prepare_dir(&args.out)?;
     if !args.no_assess {
-        eprintln!("the assessment runs after the simulations (--no-assess skips it)");
+        errln!("the assessment runs after the simulations (--no-assess skips it)");
     }
     let rep = replication::replicate(
         &config,
@@ -36,13 +36,13 @@ pub fn main(args: ReplicateArgs, session: &mut Session) -> Result<(), CliError> 
         &args.out,
         !args.no_assess,
         &mut |progress| match progress {
-            Progress::Run { controller, engine } => eprintln!(
+            Progress::Run { controller, engine } => errln!(
                 "running {} on {} ({} s)...",
                 controller.name(),
                 text::engine_label(engine, &config),
                 config.sim.duration
             ),
-            Progress::Assessing { engine, runs } => eprintln!(
+            Progress::Assessing { engine, runs } => errln!(
                 "assessing on {}: {runs} runs (physics step halved, time grid halved and \
                  doubled, the other engine, every gain +-10 %)...",
                 text::engine_label(engine, &config)
@@ -52,27 +52,27 @@ pub fn main(args: ReplicateArgs, session: &mut Session) -> Result<(), CliError> 
     for e in &rep.engines {
         match e.engine {
             EngineKind::Ode => {
-                println!("Table I: energy per cycle (J), the 2-s window ending at each time")
+                outln!("Table I: energy per cycle (J), the 2-s window ending at each time")
             }
-            EngineKind::Rigid => println!(
+            EngineKind::Rigid => outln!(
                 "Table I on {}: energy per cycle (J), the 2-s window ending at each time",
                 text::engine_label(e.engine, &config)
             ),
         }
-        print!("{}", text::format_table1(&e.table));
+        out!("{}", text::format_table1(&e.table));
         for r in &e.results {
-            print!("{}: ", r.controller.name());
+            out!("{}: ", r.controller.name());
             if let Some(line) = text::last_cycle_line(r) {
-                println!("{line}");
+                outln!("{line}");
             }
         }
     }
     for c in &rep.claims {
-        println!("{}: {} ({})", c.id, c.verdict, c.reason);
+        outln!("{}: {} ({})", c.id, c.verdict, c.reason);
     }
     if let Some(a) = &rep.assessment {
         let yes = |b: bool| if b { "yes" } else { "no" };
-        println!(
+        outln!(
             "assessment on {}: plausible {}, converged {}, engines agree {}, robust {}; \
              Table I RMS residual {:.1} %; tacit feedback share in the last cycle {}",
             a.engine,
@@ -86,6 +86,6 @@ pub fn main(args: ReplicateArgs, session: &mut Session) -> Result<(), CliError> 
                 .map_or("-".into(), |s| format!("{:.1} %", 100.0 * s))
         );
     }
-    println!("wrote {}", args.out.display());
+    outln!("wrote {}", args.out.display());
     Ok(())
 }

@@ -34,7 +34,7 @@ pub fn main(args: RunArgs, session: &mut Session) -> Result<(), CliError> {
         return Err(super::integrator_without_rigid());
     }
     if let Some(dt) = args.dt.filter(|&dt| dt >= 0.05) {
-        eprintln!(
+        errln!(
             "note: --dt is in seconds: {dt} s is a control period of {} ms (the paper's is 1 ms, \
              --dt 0.001)",
             dt * 1e3
@@ -57,23 +57,23 @@ pub fn main(args: RunArgs, session: &mut Session) -> Result<(), CliError> {
         .write_series(args.out.as_deref());
     let r = experiment::run(&config, options)?;
     alive.done();
-    println!(
+    outln!(
         "{} on {}: {} s at {} s control period",
         controller.name(),
         text::engine_label(engine, &config),
         config.sim.duration,
         config.sim.control_period
     );
-    print!("{}", text::format_cycles(&r));
+    out!("{}", text::format_cycles(&r));
     if r.cycles.is_empty() {
-        eprintln!(
+        errln!(
             "note: the run is shorter than one task cycle ({} s), so there are no \
              per-cycle metrics",
             1.0 / config.target.frequency
         );
     }
     if let Some(line) = text::last_cycle_line(&r) {
-        println!("{line}");
+        outln!("{line}");
     }
     Ok(())
 }

@@ -40,7 +40,7 @@ pub fn main(args: SweepArgs, session: &mut Session) -> Result<(), CliError> {
             r.ran
         )));
     }
-    println!(
+    outln!(
         "{} runs ({} distinct; {} kept, {} run now), {} failed: {}",
         r.runs,
         r.distinct,

@@ -16,14 +16,14 @@ pub fn main(args: XvalArgs) -> Result<(), CliError> {
     let tol = Tolerances::default();
     let mut exceeded = Vec::new();
     for &kind in args.controller.kinds() {
-        eprintln!(
+        errln!(
             "cross-validating {} on ode and {} ({} s)...",
             kind.name(),
             text::engine_label(EngineKind::Rigid, &config),
             config.sim.duration
         );
         let c = xval::compare(&config, kind)?;
-        print!("{}", c.format(&tol));
+        out!("{}", c.format(&tol));
         exceeded.extend(c.exceeded(&tol));
     }
     if !exceeded.is_empty() {
@@ -33,6 +33,6 @@ pub fn main(args: XvalArgs) -> Result<(), CliError> {
             list.join("; ")
         )));
     }
-    println!("cross-validation passed");
+    outln!("cross-validation passed");
     Ok(())
 }

@@ -1,0 +1,192 @@
+//! One writer per output folder: an advisory lock (`flock`) on a small file
+//! that names its holder. A second command writing the same folder is
+//! refused at once (exit status 2, naming the process that holds it)
+//! instead of mixing its files with the first's. The kernel drops the lock
+//! when its holder exits, however it exits, so a killed command never
+//! leaves a folder locked; the file it leaves is taken over by the next.
+//!
+//! Where the lock lives: beside a folder that is swapped in whole
+//! ([`super::StagedFolder`]: `PARENT/.NAME.reach-lock`, since the folder
+//! itself is replaced), inside a folder written in place (a sweep's:
+//! `DIR/.reach-lock`).
+
+use std::fs::File;
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+
+use super::atomic::OutputError;
+
+/// The suffix of every lock file.
+pub const LOCK_SUFFIX: &str = ".reach-lock";
+
+/// How much of a holder's description is read back (it is a short line).
+const HOLDER_BYTES: u64 = 200;
+
+/// An output folder held by this process until dropped.
+#[derive(Debug)]
+pub struct FolderLock {
+    path: PathBuf,
+    _file: File,
+}
+
+/// The lock file of a folder swapped in whole: `PARENT/.NAME.reach-lock`.
+pub fn beside(target: &Path) -> Result<PathBuf, OutputError> {
+    let name = target
+        .file_name()
+        .ok_or_else(|| OutputError::NotAFilePath(target.to_path_buf()))?;
+    let parent = match target.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    Ok(parent.join(format!(".{}{LOCK_SUFFIX}", name.to_string_lossy())))
+}
+
+/// The lock file of a folder written in place: `DIR/.reach-lock`.
+pub fn inside(dir: &Path) -> PathBuf {
+    dir.join(LOCK_SUFFIX)
+}
+
+/// This process, as the lock file describes its holder.
+fn describe_self() -> String {
+    let host = std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .map(|h| h.trim().to_string())
+        .unwrap_or_default();
+    let host = if host.is_empty() { "?".into() } else { host };
+    format!("reach process {} on host {host}", std::process::id())
+}
+
+/// What the lock file says of its holder, short and printable.
+fn holder_of(file: &mut File) -> String {
+    let mut text = String::new();
+    let _ = file.take(HOLDER_BYTES).read_to_string(&mut text);
+    let line: String = text
+        .lines()
+        .next()
+        .unwrap_or("")
+        .chars()
+        .filter(|c| !c.is_control())
+        .take(120)
+        .collect();
+    if line.is_empty() {
+        "another reach process".into()
+    } else {
+        line
+    }
+}
+
+impl FolderLock {
+    /// Takes the lock `lock_path` for `folder`, without waiting.
+    ///
+    /// # Errors
+    ///
+    /// [`OutputError::Busy`] when another process holds it;
+    /// [`OutputError::NotRegular`] when the lock file's name is taken by
+    /// something other than a regular file; [`OutputError::Create`] when it
+    /// cannot be made (the folder is not writable).
+    pub fn acquire(lock_path: &Path, folder: &Path) -> Result<FolderLock, OutputError> {
+        use rustix::fs::{flock, fstat, FlockOperation, OFlags};
+        use std::os::unix::fs::{MetadataExt, OpenOptionsExt};
+        let dir = lock_path.parent().unwrap_or(Path::new("."));
+        loop {
+            super::atomic::check_destination(lock_path)?;
+            let mut file = std::fs::OpenOptions::new()
+                .read(true)
+                .write(true)
+                .create(true)
+                .truncate(false)
+                .mode(0o644)
+                .custom_flags((OFlags::NOFOLLOW | OFlags::CLOEXEC).bits() as i32)
+                .open(lock_path)
+                .map_err(|source| OutputError::Create {
+                    dir: dir.to_path_buf(),
+                    source,
+                })?;
+            if flock(&file, FlockOperation::NonBlockingLockExclusive).is_err() {
+                return Err(OutputError::Busy {
+                    folder: folder.to_path_buf(),
+                    holder: holder_of(&mut file),
+                });
+            }
+            // The holder before us removes the file as it lets go: the lock
+            // is ours only if the name still leads to the file we locked.
+            let ours = fstat(&file).ok();
+            let named = std::fs::symlink_metadata(lock_path).ok();
+            let same = match (ours, named) {
+                (Some(a), Some(b)) => a.st_ino == b.ino() && a.st_dev == b.dev(),
+                _ => false,
+            };
+            if !same {
+                continue;
+            }
+            let text = format!("{}\n", describe_self());
+            let written = file
+                .set_len(0)
+                .and_then(|()| file.write_all(text.as_bytes()));
+            written.map_err(|source| OutputError::Write {
+                path: lock_path.to_path_buf(),
+                source,
+            })?;
+            super::cleanup::guarded(|| super::cleanup::register(lock_path));
+            return Ok(FolderLock {
+                path: lock_path.to_path_buf(),
+                _file: file,
+            });
+        }
+    }
+}
+
+impl Drop for FolderLock {
+    /// Removes the lock file while still holding it (a process that opened
+    /// it meanwhile sees that its name leads elsewhere, and tries again).
+    fn drop(&mut self) {
+        super::cleanup::guarded(|| {
+            super::cleanup::unregister(&self.path);
+            let _ = std::fs::remove_file(&self.path);
+        });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_second_holder_is_refused_naming_the_first() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = beside(&dir.path().join("results")).unwrap();
+        assert!(path.ends_with(".results.reach-lock"));
+        let first = FolderLock::acquire(&path, dir.path()).unwrap();
+        match FolderLock::acquire(&path, dir.path()) {
+            Err(OutputError::Busy { holder, .. }) => {
+                assert!(holder.contains(&std::process::id().to_string()), "{holder}")
+            }
+            other => panic!("expected Busy, got {other:?}"),
+        }
+        drop(first);
+        assert!(!path.exists(), "the lock file goes with its holder");
+        let again = FolderLock::acquire(&path, dir.path()).unwrap();
+        drop(again);
+    }
+
+    #[test]
+    fn a_lock_file_left_by_a_killed_holder_is_taken_over() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = inside(dir.path());
+        std::fs::write(&path, "reach process 1 on host gone\n").unwrap();
+        let lock = FolderLock::acquire(&path, dir.path()).unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(text.contains(&std::process::id().to_string()), "{text}");
+        drop(lock);
+    }
+
+    #[test]
+    fn a_link_at_the_lock_name_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = inside(dir.path());
+        std::os::unix::fs::symlink("/etc/passwd", &path).unwrap();
+        assert!(matches!(
+            FolderLock::acquire(&path, dir.path()),
+            Err(OutputError::NotRegular { .. })
+        ));
+    }
+}
