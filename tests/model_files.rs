@@ -173,6 +173,144 @@ fn what_cannot_be_simulated_is_refused_naming_the_element() {
     }
 }
 
+/// Issue 25, item 6: a value split by a comment or a processing
+/// instruction was read as its first part (`0.5<!--x-->79` as 0.5), a
+/// second `<tip>`, anchor, motor or initial-condition joint was ignored, and
+/// an initial angle of 1e308 was read as 0; each is refused naming the
+/// element.
+#[test]
+fn values_split_given_twice_or_out_of_range_are_refused() {
+    let good = export(&Config::paper()).unwrap();
+    let tip = "<tip><body>hand</body><x>0.0</x><y>-0.1</y><z>0.0</z></tip>";
+    assert!(good.contains(tip));
+    let wrist_ic = "<joint><name>wrist</name><angle>-0.0</angle></joint>";
+    assert!(good.contains(wrist_ic));
+    let cases: [(String, &str, &str); 8] = [
+        (
+            good.replacen("<mass>0.579</mass>", "<mass>0.5<!--x-->79</mass>", 1),
+            "body[upper_arm]/mass",
+            "comment",
+        ),
+        (
+            good.replacen("<mass>0.579</mass>", "<mass>0.5<?pi x?>79</mass>", 1),
+            "body[upper_arm]/mass",
+            "processing instruction",
+        ),
+        (
+            good.replacen("<mass>0.579</mass>", "<mass>0.579<b/></mass>", 1),
+            "body[upper_arm]/mass",
+            "element",
+        ),
+        (
+            good.replace(tip, &format!("{tip}{}", tip.replace("-0.1", "-0.2"))),
+            "ode/object/tip",
+            "given twice",
+        ),
+        (
+            good.replace(
+                wrist_ic,
+                &format!("{wrist_ic}{}", wrist_ic.replace("-0.0", "1.0")),
+            ),
+            "ode/initialcondition/joint[wrist]",
+            "given twice",
+        ),
+        (
+            good.replacen(
+                "</anchor2>",
+                "</anchor2><anchor2><body>hand</body></anchor2>",
+                1,
+            ),
+            "joint[shoulder]/anchor2",
+            "given twice",
+        ),
+        (
+            good.replacen(
+                "<angle>-1.5707963267948966</angle>",
+                "<angle>1e308</angle>",
+                1,
+            ),
+            "ode/initialcondition/joint[elbow]/angle",
+            "1e308 must be in -1000 ..= 1000 (rad)",
+        ),
+        (
+            good.replacen(
+                "<angle>-1.5707963267948966</angle>",
+                "<angle>-1000.5</angle>",
+                1,
+            ),
+            "joint[elbow]/angle",
+            "-1000.5 must be in",
+        ),
+    ];
+    for (xml, element, problem) in cases {
+        assert_ne!(xml, good, "{element}: the case changes the file");
+        let e = import(&xml).unwrap_err();
+        assert!(matches!(e, MatodeError::Model { .. }), "{e}");
+        let m = e.to_string();
+        assert!(m.contains(element) && m.contains(problem), "{element}: {m}");
+    }
+    // Comments between elements, and a value's text in CDATA, still read.
+    let commented = good
+        .replacen(
+            "<mass>0.579</mass>",
+            "<!-- kg --><mass><![CDATA[0.579]]></mass>",
+            1,
+        )
+        .replacen("<angle>-0.0</angle>", "<angle>-0.0</angle><!-- rad -->", 1);
+    assert_eq!(import(&commented).unwrap(), import(&good).unwrap());
+}
+
+/// Issue 25, items 4 and 5: elements nested 13,000 deep overflowed the
+/// stack of the recursive XML parser (an abort), and 100,000 bodies were
+/// read in minutes, quadratically, before the arm was refused for its
+/// segment count. The depth is checked on the text before parsing and the
+/// bodies and joints are counted before any is read.
+#[test]
+fn deep_nesting_and_many_bodies_are_refused_before_they_are_read() {
+    let deep = format!(
+        "<ode>{}{}</ode>",
+        "<a>".repeat(13_000),
+        "</a>".repeat(13_000)
+    );
+    assert!(matches!(import(&deep), Err(MatodeError::TooDeep)));
+    // Unclosed, or hidden among comments, CDATA and quoted attributes.
+    assert!(matches!(
+        import(&format!(
+            "<ode>{}",
+            "<a x='>' y=\"/>\"><!-- <b/> -->".repeat(13_000)
+        )),
+        Err(MatodeError::TooDeep)
+    ));
+    // What does not nest is not counted.
+    let flat = format!(
+        "<ode>{}</ode>",
+        "<a/><!-- <b> --><![CDATA[<c>]]><?p <d>?>".repeat(100)
+    );
+    assert!(matches!(import(&flat), Err(MatodeError::Model { .. })));
+    let nested_64 = format!("{}{}", "<a>".repeat(63), "</a>".repeat(63));
+    let good = export(&Config::paper()).unwrap();
+    let within = good.replacen("</object>", &format!("</object>{nested_64}"), 1);
+    assert!(import(&within).is_ok());
+    let beyond = good.replacen("</object>", &format!("</object><a>{nested_64}</a>"), 1);
+    assert!(matches!(import(&beyond), Err(MatodeError::TooDeep)));
+
+    let body = "<body name=\"b\"><mass>1</mass><IZZ>1</IZZ></body>";
+    let many = good.replacen(
+        "<object name=\"arm\">",
+        &format!("<object name=\"arm\">{}", body.repeat(100_000)),
+        1,
+    );
+    let e = import(&many).unwrap_err().to_string();
+    assert!(
+        e.contains("100003 <body> elements") && e.contains("at most 16"),
+        "{e}"
+    );
+    let joint = "<joint name=\"j\"/>";
+    let many = good.replacen("</object>", &format!("{}</object>", joint.repeat(14)), 1);
+    let e = import(&many).unwrap_err().to_string();
+    assert!(e.contains("17 <joint> elements"), "{e}");
+}
+
 /// A posture whose angles, taken segment by segment, pass a half turn is
 /// read into the configuration's -180 ..= 180 degrees.
 #[test]

@@ -6,8 +6,9 @@
 
 use roxmltree::Node;
 
-use super::{child, children, model_err, number, required, text_of, MatodeError};
-use crate::sim::model::Segment;
+use super::{child, children, model_err, number, required, single, text_of, MatodeError};
+use crate::sim::model::{Segment, MAX_SEGMENTS};
+use crate::sim::param::{float, quote, quoted};
 
 /// The elements a file may not contain: what this project cannot simulate.
 const REFUSED: [(&str, &str); 4] = [
@@ -22,7 +23,7 @@ const REFUSED: [(&str, &str); 4] = [
 pub(super) fn check_simulable(ode: Node<'_, '_>) -> Result<(), MatodeError> {
     if ode.tag_name().name() != "ode" {
         return Err(model_err(
-            ode.tag_name().name(),
+            quote(ode.tag_name().name()),
             "the root element must be <ode> (odesim's world block)",
         ));
     }
@@ -42,7 +43,7 @@ pub(super) fn time_grid(ode: Node<'_, '_>) -> Result<(f64, u32), MatodeError> {
     if !((1.0..=10_000.0).contains(&sub) && sub.fract() == 0.0) {
         return Err(model_err(
             "ode/subsamplingfactor",
-            format!("{sub} must be a whole number in 1 ..= 10000"),
+            format!("{} must be a whole number in 1 ..= 10000", float(sub)),
         ));
     }
     Ok((control_period, sub as u32))
@@ -91,7 +92,11 @@ pub(super) fn erp_cfm(ode: Node<'_, '_>, h: f64) -> Result<(f64, f64), MatodeErr
     if !((0.0..=1.0).contains(&erp) && (0.0..=1e6).contains(&cfm)) {
         return Err(model_err(
             "ode/globalERP, globalCFM (or globalK, globalD)",
-            format!("ERP = {erp} must be in 0 ..= 1 and CFM = {cfm} in 0 ..= 1e6"),
+            format!(
+                "ERP = {} must be in 0 ..= 1 and CFM = {} in 0 ..= 1e6",
+                float(erp),
+                float(cfm)
+            ),
         ));
     }
     Ok((erp, cfm))
@@ -110,6 +115,27 @@ pub(super) fn arm_object<'a, 'i>(ode: Node<'a, 'i>) -> Result<Node<'a, 'i>, Mato
         ));
     };
     Ok(object)
+}
+
+/// Refuses an object of more bodies or joints than an arm may have
+/// ([`MAX_SEGMENTS`]), counted before any is read: reading them is
+/// quadratic in their number (each name checked against the earlier ones,
+/// the chain found joint by joint), and 100,000 bodies took minutes before
+/// the arm was refused for its segment count.
+pub(super) fn check_counts(object: Node<'_, '_>) -> Result<(), MatodeError> {
+    for what in ["body", "joint"] {
+        if children(object, what).nth(MAX_SEGMENTS).is_some() {
+            return Err(model_err(
+                format!("ode/object/{what}"),
+                format!(
+                    "{} <{what}> elements; an arm has at most {MAX_SEGMENTS} segments, one \
+                     body and one joint each",
+                    children(object, what).count()
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// A body of the object as the file gives it (its centre of mass relative
@@ -136,7 +162,7 @@ pub(super) fn bodies(object: Node<'_, '_>) -> Result<Vec<Body>, MatodeError> {
 /// (0, 1e6].
 fn body(b: Node<'_, '_>, earlier: &[Body]) -> Result<Body, MatodeError> {
     let name = b.attribute("name").unwrap_or("").trim().to_string();
-    let path = format!("ode/object/body[{name}]");
+    let path = format!("ode/object/body[{}]", quote(&name));
     if name.is_empty() || name == "world" {
         return Err(model_err(
             path,
@@ -160,7 +186,7 @@ fn body(b: Node<'_, '_>, earlier: &[Body]) -> Result<Body, MatodeError> {
         } else {
             Err(model_err(
                 format!("{path}/{key}"),
-                format!("{v} must be in (0, 1e6]"),
+                format!("{} must be in (0, 1e6]", float(v)),
             ))
         }
     };
@@ -182,7 +208,7 @@ fn index_of(bodies: &[Body], name: &str, path: &str) -> Result<Option<usize>, Ma
         .iter()
         .position(|b| b.name == name)
         .map(Some)
-        .ok_or_else(|| model_err(path, format!("no body named {name:?}")))
+        .ok_or_else(|| model_err(path, format!("no body named {}", quoted(name))))
 }
 
 /// A point on a body (an anchor or the tip, at `path`): the body's name and
@@ -225,12 +251,12 @@ pub(super) fn joints(object: Node<'_, '_>, bodies: &[Body]) -> Result<Vec<Joint>
 /// anchors name `bodies` (or the world).
 fn joint(j: Node<'_, '_>, bodies: &[Body]) -> Result<Joint, MatodeError> {
     let name = j.attribute("name").unwrap_or("").trim().to_string();
-    let path = format!("ode/object/joint[{name}]");
+    let path = format!("ode/object/joint[{}]", quote(&name));
     let kind = text_of(j, "type", &path)?.unwrap_or_else(|| "hinge".into());
     if kind != "hinge" {
         return Err(model_err(
             path,
-            format!("type {kind:?}: only hinge joints are simulated"),
+            format!("type {}: only hinge joints are simulated", quoted(&kind)),
         ));
     }
     let axis_sign = axis_sign(j, &path)?;
@@ -243,8 +269,10 @@ fn joint(j: Node<'_, '_>, bodies: &[Body]) -> Result<Joint, MatodeError> {
         }
     }
     check_torque_motor(j, &path)?;
-    let a1 = child(j, "anchor1").ok_or_else(|| model_err(format!("{path}/anchor1"), "missing"))?;
-    let a2 = child(j, "anchor2").ok_or_else(|| model_err(format!("{path}/anchor2"), "missing"))?;
+    let a1 = single(j, "anchor1", &path)?
+        .ok_or_else(|| model_err(format!("{path}/anchor1"), "missing"))?;
+    let a2 = single(j, "anchor2", &path)?
+        .ok_or_else(|| model_err(format!("{path}/anchor2"), "missing"))?;
     let (b1, point1) = point(a1, &format!("{path}/anchor1"))?;
     let (b2, point2) = point(a2, &format!("{path}/anchor2"))?;
     let (body1, body2) = (index_of(bodies, &b1, &path)?, index_of(bodies, &b2, &path)?);
@@ -282,7 +310,7 @@ fn axis_sign(j: Node<'_, '_>, path: &str) -> Result<f64, MatodeError> {
 /// Refuses a joint without a torque `<motor>`, or whose motor damps:
 /// damping belongs to the controller.
 fn check_torque_motor(j: Node<'_, '_>, path: &str) -> Result<(), MatodeError> {
-    let motor = child(j, "motor").ok_or_else(|| {
+    let motor = single(j, "motor", path)?.ok_or_else(|| {
         model_err(
             format!("{path}/motor"),
             "missing: the controllers drive every joint with a torque motor",
@@ -293,7 +321,7 @@ fn check_torque_motor(j: Node<'_, '_>, path: &str) -> Result<(), MatodeError> {
     if mtype != "torque" {
         return Err(model_err(
             format!("{mpath}/type"),
-            format!("{mtype:?}: only torque motors are simulated"),
+            format!("{}: only torque motors are simulated", quoted(&mtype)),
         ));
     }
     if number(motor, "lineardamping", &mpath)?.unwrap_or(0.0) != 0.0 {
@@ -346,7 +374,7 @@ pub(super) fn chain(bodies: &[Body], joints: &[Joint]) -> Result<Vec<Hinge>, Mat
                 "ode/object",
                 format!(
                     "no joint continues the chain from {}: the joints must form one serial chain from the world",
-                    parent.map_or("the world".to_string(), |p| format!("body {:?}", bodies[p].name))
+                    parent.map_or("the world".to_string(), |p| format!("body {}", quoted(&bodies[p].name)))
                 ),
             ));
         };
@@ -383,7 +411,7 @@ pub(super) fn tip(
     bodies: &[Body],
     chain: &[Hinge],
 ) -> Result<[f64; 2], MatodeError> {
-    let tip_node = child(object, "tip").ok_or_else(|| {
+    let tip_node = single(object, "tip", "ode/object")?.ok_or_else(|| {
         model_err(
             "ode/object/tip",
             "missing: the fingertip, a point on the last body",
@@ -395,27 +423,53 @@ pub(super) fn tip(
         return Err(model_err(
             "ode/object/tip/body",
             format!(
-                "{tip_body:?} is not the last body of the chain ({:?})",
-                bodies[last].name
+                "{} is not the last body of the chain ({})",
+                quoted(&tip_body),
+                quoted(&bodies[last].name)
             ),
         ));
     }
     Ok(tip)
 }
 
+/// The largest initial angle a file may give (rad, either sign): 159
+/// turns, far past any posture, and small enough that wrapping it into a
+/// half turn keeps the configuration's 1e-9 degree (1e308 wrapped to 0).
+pub const MAX_INITIAL_ANGLE_RAD: f64 = 1000.0;
+
 /// Each hinge's initial angle (rad) in this project's sign, the child
 /// relative to the parent about +z, from the `<initialcondition>`'s joint
-/// angles in ODE's sign; 0 for a joint it does not name.
+/// angles in ODE's sign; 0 for a joint it does not name. A joint named
+/// twice, and an angle past [`MAX_INITIAL_ANGLE_RAD`], are refused.
 pub(super) fn initial_angles(ode: Node<'_, '_>, chain: &[Hinge]) -> Result<Vec<f64>, MatodeError> {
     let mut initial = vec![0.0; chain.len()];
-    if let Some(ic) = child(ode, "initialcondition") {
+    let mut named = vec![false; chain.len()];
+    if let Some(ic) = single(ode, "initialcondition", "ode")? {
         for j in children(ic, "joint") {
             let path = "ode/initialcondition/joint";
             let name = text_of(j, "name", path)?.unwrap_or_default();
             let k = chain.iter().position(|h| h.name == name).ok_or_else(|| {
-                model_err(format!("{path}/name"), format!("no joint named {name:?}"))
+                model_err(
+                    format!("{path}/name"),
+                    format!("no joint named {}", quoted(&name)),
+                )
             })?;
-            let angle = required(j, "angle", path)?;
+            let path = format!("{path}[{}]", quote(&name));
+            if std::mem::replace(&mut named[k], true) {
+                return Err(model_err(path, "given twice"));
+            }
+            let angle = required(j, "angle", &path)?;
+            if angle.abs() > MAX_INITIAL_ANGLE_RAD {
+                return Err(model_err(
+                    format!("{path}/angle"),
+                    format!(
+                        "{} must be in -{} ..= {} (rad)",
+                        float(angle),
+                        float(MAX_INITIAL_ANGLE_RAD),
+                        float(MAX_INITIAL_ANGLE_RAD)
+                    ),
+                ));
+            }
             // ODE reports body 1 relative to body 2 about the axis; ours is
             // the child relative to the parent about +z.
             let order = if chain[k].anchor1_is_parent {
@@ -467,7 +521,7 @@ pub(super) fn segments(
 /// represent.
 fn segment(b: &Body, proximal: [f64; 2], d: [f64; 2]) -> Result<Segment, MatodeError> {
     let length = d[0].hypot(d[1]);
-    let path = format!("ode/object/body[{}]", b.name);
+    let path = format!("ode/object/body[{}]", quote(&b.name));
     if length.is_nan() || length <= 0.0 {
         return Err(model_err(
             path,
@@ -489,7 +543,10 @@ fn segment(b: &Body, proximal: [f64; 2], d: [f64; 2]) -> Result<Segment, MatodeE
     if !(0.0..=1.0).contains(&fraction) {
         return Err(model_err(
             path,
-            format!("its centre of mass lies outside the segment (at {fraction} of its length from its joint)"),
+            format!(
+                "its centre of mass lies outside the segment (at {} of its length from its joint)",
+                float(fraction)
+            ),
         ));
     }
     Ok(Segment {
