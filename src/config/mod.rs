@@ -8,6 +8,7 @@
 
 pub mod annotate;
 mod error;
+mod input;
 pub mod intervention;
 pub mod matode;
 pub mod mjcf;
@@ -22,6 +23,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 pub use error::ConfigError;
+pub use input::{read_capped, MAX_CONFIG_BYTES};
 pub use intervention::{LesionConfig, LoadConfig};
 pub use overrides::{adapt, apply_override, key_slot, merge, set_key};
 pub use plausibility::PlausibilityConfig;
@@ -36,7 +38,7 @@ use crate::sim::engine::ode_arm::{self, OdeSettings, Stepper};
 use crate::sim::engine::{EngineKind, Integrator};
 use crate::sim::metrics::EnergyReading;
 use crate::sim::model::{Arm, ArmConfig};
-use crate::sim::param::{check_range, ParameterError};
+use crate::sim::param::{check_range, clip_message, float, quote, ParameterError};
 use crate::sim::target::VerticalSine;
 
 /// The world the arm lives in.
@@ -253,10 +255,7 @@ impl Config {
             merge(&mut tree, layer.clone());
         }
         if let Some(path) = file {
-            let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
-                path: path.to_path_buf(),
-                source,
-            })?;
+            let text = input::read_config(path)?;
             merge(&mut tree, overrides::parse_toml(&text, Some(path))?);
         }
         for o in overrides {
@@ -370,9 +369,10 @@ impl Config {
         if !(whole && window_steps.round() >= 1.0 && window_steps <= 1e9) {
             return Err(ParameterError::new(
                 "sim.control_period",
-                self.sim.control_period,
+                float(self.sim.control_period),
                 format!(
-                    "must divide the task period 1/target.frequency = {period} s into whole steps"
+                    "must divide the task period 1/target.frequency = {} s into whole steps",
+                    float(period)
                 ),
             ));
         }
@@ -462,9 +462,10 @@ impl Config {
 }
 
 /// A schema error as the user reads it: the key first (`.` when the error
-/// is at the top), and the integer types spelled as their ranges.
+/// is at the top), and the integer types spelled as their ranges; the key
+/// and the message (quoting an unknown key or variant) cut short, escaped.
 pub(crate) fn schema_message(key: &str, message: &str) -> String {
-    let mut m = message.to_string();
+    let mut m = clip_message(message);
     for (ty, range) in [
         ("u8", "0 ..= 255"),
         ("u16", "0 ..= 65535"),
@@ -480,7 +481,7 @@ pub(crate) fn schema_message(key: &str, message: &str) -> String {
     if key.is_empty() || key == "." {
         m
     } else {
-        format!("{key}: {m}")
+        format!("{}: {m}", quote(key))
     }
 }
 

@@ -66,7 +66,7 @@ impl Session {
 /// applied before validation: the command's one validation.
 pub fn load(args: &ConfigArgs, adjust: impl FnOnce(&mut Config)) -> Result<ValidConfig, CliError> {
     let layers = match &args.model {
-        Some(path) => vec![model::read_matode(path)?.to_tree()],
+        Some(path) => vec![model::read_matode(path, "--model")?.to_tree()],
         None => Vec::new(),
     };
     let config = Config::load_adjusted(
@@ -75,7 +75,12 @@ pub fn load(args: &ConfigArgs, adjust: impl FnOnce(&mut Config)) -> Result<Valid
         args.config.as_deref(),
         &args.set,
         adjust,
-    )?;
+    )
+    .map_err(|e| match e {
+        // The one file load_adjusted reads is --config's.
+        tacit_reach::config::ConfigError::Read { .. } => CliError::input(format!("--config: {e}")),
+        e => e.into(),
+    })?;
     for w in config.scale_warnings() {
         errln!("warning: {w}");
     }

@@ -10,10 +10,17 @@ use super::Session;
 use crate::cli::{ModelCommand, ModelFormat};
 use crate::error::CliError;
 
-/// Reads and imports a MatODE model file.
-pub fn read_matode(path: &Path) -> Result<MatodeModel, CliError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| CliError::input(format!("cannot read model file {}: {e}", path.display())))?;
+/// Reads and imports a MatODE model file, at most
+/// [`matode::MAX_MODEL_BYTES`] long; `flag` (`--model`, or `FILE` for
+/// `reach model import`) names where the path was given in errors.
+pub fn read_matode(path: &Path, flag: &str) -> Result<MatodeModel, CliError> {
+    let text = tacit_reach::config::read_capped(path, matode::MAX_MODEL_BYTES, "a model file")
+        .map_err(|e| {
+            CliError::input(format!(
+                "{flag}: cannot read model file {}: {e}",
+                path.display()
+            ))
+        })?;
     matode::import(&text)
         .map_err(|e| CliError::input(format!("model file {}: {e}", path.display())))
 }
@@ -41,7 +48,7 @@ pub fn main(command: ModelCommand, session: &mut Session) -> Result<(), CliError
             set,
             out,
         } => {
-            let model = read_matode(&file)?;
+            let model = read_matode(&file, "FILE")?;
             let config = Config::load_adjusted(&preset, &[model.to_tree()], None, &set, |_| {})?;
             emit(&config.to_toml(), out.as_deref(), session)
         }
