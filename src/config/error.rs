@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use thiserror::Error;
 
+use crate::sim::param::quote;
 use crate::sim::ParameterError;
 
 use super::PRESETS;
@@ -29,7 +30,7 @@ pub enum ConfigError {
         message: String,
     },
     /// No built-in preset has this name.
-    #[error("unknown preset {name:?}: expected one of {}", PRESETS.join(", "))]
+    #[error("unknown preset {}: expected one of {}", crate::sim::param::quoted(name), PRESETS.join(", "))]
     UnknownPreset {
         /// The name given.
         name: String,
@@ -38,8 +39,9 @@ pub enum ConfigError {
     #[error("--set {0}")]
     Override(String),
     /// A dotted key that names no value of the configuration, or a value of
-    /// the wrong type for it.
-    #[error("{key}: {problem}")]
+    /// the wrong type for it. The key is shown through [`quote`]: it is the
+    /// user's text, and may be huge or hold control characters.
+    #[error("{}: {problem}", quote(key))]
     Key {
         /// The dotted key, such as `controller.a[0]`.
         key: String,

@@ -22,6 +22,8 @@ use std::path::Path;
 
 use super::atomic::{AtomicFile, OutputError, PendingFile};
 use crate::sim::driver::{Observer, ObserverError, Sample};
+use crate::sim::model::MAX_SEGMENTS;
+use crate::sim::param::quote;
 use crate::sim::series::Series;
 
 /// The time-series CSV header for the paper's 3 joints (a contract: see README).
@@ -99,7 +101,7 @@ pub enum SeriesError {
         value: String,
     },
     /// Time does not increase from one row to the next.
-    #[error("{source_name}: line {line}, column 1 (`t`): time {t} s does not increase (previous row {prev} s)")]
+    #[error("{source_name}: line {line}, column 1 (`t`): time {t:?} s does not increase (previous row {prev:?} s)")]
     TimeNotIncreasing {
         /// The file name.
         source_name: String,
@@ -207,8 +209,10 @@ impl Series {
         let header = header.trim_end_matches('\r');
         let names: Vec<&str> = header.split(',').collect();
         let n = names.len().saturating_sub(5) / 3;
-        // The paper's 3-joint header unless the column count fits another arm.
-        let expected = csv_header(if n == 0 { 3 } else { n });
+        // The paper's 3-joint header unless the column count fits another
+        // arm (at most MAX_SEGMENTS joints: the header of a million commas
+        // is not answered with one of a million columns).
+        let expected = csv_header(if n == 0 { 3 } else { n.min(MAX_SEGMENTS) });
         if n == 0 || header != expected {
             return Err(SeriesError::BadHeader {
                 source_name: src(),
@@ -324,15 +328,10 @@ fn read_line_bounded(
 }
 
 /// At most 60 characters of `s`, escaped (control characters and quotes
-/// shown as escapes), with the length when cut: how an error quotes input.
+/// shown as escapes), with the length when cut: how an error quotes input
+/// (the crate's one quoting, [`crate::sim::param::quote`]).
 pub fn excerpt(s: &str) -> String {
-    const KEEP: usize = 60;
-    let mut out: String = s.chars().take(KEEP).flat_map(char::escape_debug).collect();
-    let n = s.chars().count();
-    if n > KEEP {
-        out += &format!("... ({n} characters)");
-    }
-    out
+    quote(s)
 }
 
 /// Streams samples to a CSV file, one row per control step; the file appears

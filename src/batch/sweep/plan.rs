@@ -16,6 +16,7 @@ use crate::config::{self, Config, ValidConfig};
 use crate::sim::control::ControllerKind;
 use crate::sim::engine::EngineKind;
 use crate::sim::metrics::CycleLimits;
+use crate::sim::param::{clip_message, float, quote};
 
 /// A run's identity: [`fnv1a64`] of the configuration's canonical TOML text
 /// ([`Config::to_toml`]), as 16 lowercase hex digits.
@@ -119,7 +120,7 @@ impl Recipe {
                         .keys
                         .iter()
                         .zip(&params)
-                        .map(|(k, v)| format!("{k}={v}"))
+                        .map(|(k, v)| format!("{}={}", quote(k), quote(v)))
                         .collect::<Vec<_>>()
                         .join(", ");
                     in_context(&format!("run {index} ({at})"), e)
@@ -169,12 +170,13 @@ impl Plan {
     ///
     /// [`SweepError::Spec`] naming the file and what is wrong in it.
     pub fn from_file(path: &Path) -> Result<Plan, SweepError> {
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            SweepError::Spec(format!(
-                "cannot read sweep specification {}: {e}",
-                path.display()
-            ))
-        })?;
+        let text = config::read_capped(path, config::MAX_CONFIG_BYTES, "a sweep specification")
+            .map_err(|e| {
+                SweepError::Spec(format!(
+                    "cannot read sweep specification {}: {e}",
+                    path.display()
+                ))
+            })?;
         let bad = |m: String| {
             SweepError::Spec(format!(
                 "invalid sweep specification {}: {m}",
@@ -183,7 +185,8 @@ impl Plan {
         };
         // Parsed as TOML first (syntax errors keep their line), then read as
         // a specification with the key of any error named.
-        let tree: toml::Value = toml::from_str(&text).map_err(|e| bad(e.to_string()))?;
+        let tree: toml::Value =
+            toml::from_str(&text).map_err(|e| bad(clip_message(&e.to_string())))?;
         let spec: SweepSpec = serde_path_to_error::deserialize(tree).map_err(|e| {
             bad(crate::config::schema_message(
                 &e.path().to_string(),
@@ -313,12 +316,13 @@ fn base_tree(b: &BaseSpec, dir: &Path) -> Result<toml::Value, SweepError> {
         .map_err(|e| SweepError::Spec(e.to_string()))?;
     if let Some(file) = &b.file {
         let path = dir.join(file);
-        let text = std::fs::read_to_string(&path).map_err(|e| {
-            SweepError::Spec(format!(
-                "base.file: cannot read configuration file {}: {e}",
-                path.display()
-            ))
-        })?;
+        let text = config::read_capped(&path, config::MAX_CONFIG_BYTES, "a configuration file")
+            .map_err(|e| {
+                SweepError::Spec(format!(
+                    "base.file: cannot read configuration file {}: {e}",
+                    path.display()
+                ))
+            })?;
         let user = config::overrides::parse_toml(&text, Some(&path))
             .map_err(|e| in_context("base.file", e))?;
         config::merge(&mut tree, user);
@@ -342,11 +346,11 @@ fn axis_domains(axes: &[AxisSpec], tree: &toml::Value) -> Result<Vec<Domain>, Sw
     let mut seen = HashSet::new();
     for a in axes {
         if !seen.insert(a.key.as_str()) {
-            spec_bail!("axis {}: the key appears twice", a.key);
+            spec_bail!("axis {}: the key appears twice", quote(&a.key));
         }
         // Check the key and the values' types now, with a clear message.
         let domain = axis_domain(a)?;
-        let axis = format!("axis {}", a.key);
+        let axis = format!("axis {}", quote(&a.key));
         let slot = config::key_slot(&mut tree.clone(), &a.key)
             .map(|s| s.clone())
             .map_err(|e| in_context(&axis, e))?;
@@ -356,7 +360,7 @@ fn axis_domains(axes: &[AxisSpec], tree: &toml::Value) -> Result<Vec<Domain>, Sw
             spec_bail!(
                 "axis {}: the key holds an empty array here, which a number cannot fill \
                  (every run would be the same); list arrays, one value per joint",
-                a.key
+                quote(&a.key)
             );
         }
         if let Domain::Discrete(values) = &domain {
@@ -395,8 +399,8 @@ fn check_limits(limits: Option<&CycleLimits>) -> Result<(), SweepError> {
         if !(l.max_energy_j > 0.0 && l.max_angle_rad > 0.0) {
             spec_bail!(
                 "limits: max_energy_j = {} and max_angle_rad = {} must both be > 0",
-                l.max_energy_j,
-                l.max_angle_rad
+                float(l.max_energy_j),
+                float(l.max_angle_rad)
             );
         }
     }

@@ -19,7 +19,10 @@ pub(super) fn grid_points(
 ) -> Result<Vec<Vec<toml::Value>>, SweepError> {
     for (a, d) in axes.iter().zip(domains) {
         if let Domain::Uniform { .. } = d {
-            spec_bail!("axis {}: `min` and `max` need a [sample] section", a.key);
+            spec_bail!(
+                "axis {}: `min` and `max` need a [sample] section",
+                crate::sim::param::quote(&a.key)
+            );
         }
     }
     let lists: Vec<&Vec<toml::Value>> = domains
@@ -96,7 +99,10 @@ pub(super) fn check_every_axis_has_values(
         .zip(domains)
         .find(|(_, d)| matches!(d, Domain::Discrete(v) if v.is_empty()))
     {
-        spec_bail!("the sweep has no runs: axis {} has no values", a.0.key);
+        spec_bail!(
+            "the sweep has no runs: axis {} has no values",
+            crate::sim::param::quote(&a.0.key)
+        );
     }
     Ok(())
 }

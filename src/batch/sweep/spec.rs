@@ -17,6 +17,7 @@ pub const MAX_RUNS: usize = 1_000_000;
 use crate::batch::rng::round_sig;
 use crate::sim::control::ControllerKind;
 use crate::sim::metrics::CycleLimits;
+use crate::sim::param::{clip_message, float, quote, quoted};
 
 /// The base configuration of a sweep.
 #[derive(Debug, Clone, Default, Deserialize)]
@@ -97,7 +98,8 @@ pub(super) enum Domain {
 }
 
 pub(super) fn axis_domain(a: &AxisSpec) -> Result<Domain, SweepError> {
-    let k = &a.key;
+    // The key and the numbers as errors show them: short, escaped.
+    let k = quote(&a.key);
     let range = a.start.is_some() || a.stop.is_some() || a.step.is_some() || a.count.is_some();
     let bounds = a.min.is_some() || a.max.is_some();
     let forms = usize::from(a.values.is_some()) + usize::from(range) + usize::from(bounds);
@@ -116,7 +118,8 @@ pub(super) fn axis_domain(a: &AxisSpec) -> Result<Domain, SweepError> {
     let finite = |name: &str, v: f64| -> Result<f64, SweepError> {
         if !v.is_finite() || (a.log && v <= 0.0) {
             spec_bail!(
-                "axis {k}: {name} = {v} must be finite{}",
+                "axis {k}: {name} = {} must be finite{}",
+                float(v),
                 if a.log { " and positive (log)" } else { "" }
             );
         }
@@ -128,7 +131,11 @@ pub(super) fn axis_domain(a: &AxisSpec) -> Result<Domain, SweepError> {
         };
         let (min, max) = (finite("min", min)?, finite("max", max)?);
         if min > max {
-            spec_bail!("axis {k}: min = {min} is above max = {max}");
+            spec_bail!(
+                "axis {k}: min = {} is above max = {}",
+                float(min),
+                float(max)
+            );
         }
         return Ok(Domain::Uniform {
             min,
@@ -177,10 +184,20 @@ pub(super) fn axis_domain(a: &AxisSpec) -> Result<Domain, SweepError> {
             };
             let steps = span / unit;
             if !steps.is_finite() || steps + 1.0 > MAX_RUNS as f64 {
-                spec_bail!("axis {k}: more than {MAX_RUNS} values from start = {start} to stop = {stop} by step = {step}");
+                spec_bail!(
+                    "axis {k}: more than {MAX_RUNS} values from start = {} to stop = {} by step = {}",
+                    float(start),
+                    float(stop),
+                    float(step)
+                );
             }
             if steps < -1e-9 {
-                spec_bail!("axis {k}: stop = {stop} cannot be reached from start = {start} by step = {step}");
+                spec_bail!(
+                    "axis {k}: stop = {} cannot be reached from start = {} by step = {}",
+                    float(stop),
+                    float(start),
+                    float(step)
+                );
             }
             let n = (steps + 1e-9).floor() as usize + 1;
             if n > MAX_RUNS {
@@ -224,7 +241,10 @@ pub(super) fn parse_controllers(
             "tacit" => vec![ControllerKind::Tacit],
             "both" => vec![ControllerKind::Pd, ControllerKind::Tacit],
             other => {
-                spec_bail!("controllers: unknown controller {other:?}: expected pd, tacit or both")
+                spec_bail!(
+                    "controllers: unknown controller {}: expected pd, tacit or both",
+                    quoted(other)
+                )
             }
         })
     };
@@ -236,13 +256,19 @@ pub(super) fn parse_controllers(
             for e in a {
                 match e.as_str() {
                     Some(s @ ("pd" | "tacit")) => out.extend(word(s)?),
-                    _ => spec_bail!("controllers: {e} is not \"pd\" or \"tacit\""),
+                    _ => spec_bail!(
+                        "controllers: {} is not \"pd\" or \"tacit\"",
+                        clip_message(&e.to_string())
+                    ),
                 }
             }
             Ok(out)
         }
         Some(other) => {
-            spec_bail!("controllers: {other} is not a controller name or a list of them")
+            spec_bail!(
+                "controllers: {} is not a controller name or a list of them",
+                clip_message(&other.to_string())
+            )
         }
     }
 }
