@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::sim::control::Lesion;
 use crate::sim::model::Arm;
-use crate::sim::param::{check_range, ParameterError};
+use crate::sim::param::{check_range, float, ParameterError};
 
 /// A point mass fixed at the fingertip from time `at` on.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -121,16 +121,22 @@ fn check_time(
         // The last control step starts one period before the end.
         return Err(ParameterError::new(
             key,
-            at,
-            format!("must be before the end of the run (sim.duration = {duration} s)"),
+            float(at),
+            format!(
+                "must be before the end of the run (sim.duration = {} s)",
+                float(duration)
+            ),
         ));
     }
     let steps = at / control_period;
     if (steps - steps.round()).abs() > 1e-6 * steps.max(1.0) {
         return Err(ParameterError::new(
             key,
-            at,
-            format!("must be a whole number of control periods (sim.control_period = {control_period} s)"),
+            float(at),
+            format!(
+                "must be a whole number of control periods (sim.control_period = {} s)",
+                float(control_period)
+            ),
         ));
     }
     Ok(())

@@ -68,7 +68,11 @@ impl PlausibilityConfig {
             if lo >= hi {
                 return Err(ParameterError::new(
                     key,
-                    format!("[{lo}, {hi}]"),
+                    format!(
+                        "[{}, {}]",
+                        crate::sim::param::float(*lo),
+                        crate::sim::param::float(*hi)
+                    ),
                     "must be [lo, hi] with lo < hi (degrees)",
                 ));
             }

@@ -11,7 +11,7 @@ use thiserror::Error;
 use super::control::{Controller, Observation};
 use super::engine::{Engine, EngineError};
 use super::kinematics::Kinematics;
-use super::param::{check_range, ParameterError};
+use super::param::{check_range, float, ParameterError};
 use super::target::Target;
 
 /// Where the observer (the metrics, the time series) samples the run.
@@ -64,8 +64,8 @@ impl Timing {
         if self.control_period > self.duration {
             return Err(ParameterError::new(
                 "sim.control_period",
-                self.control_period,
-                format!("must not exceed sim.duration ({} s)", self.duration),
+                float(self.control_period),
+                format!("must not exceed sim.duration ({} s)", float(self.duration)),
             ));
         }
         if !(1..=10_000).contains(&self.substeps) {
@@ -81,10 +81,10 @@ impl Timing {
         if !whole {
             return Err(ParameterError::new(
                 "sim.duration",
-                self.duration,
+                float(self.duration),
                 format!(
                     "must be a whole number of control periods (sim.control_period = {} s)",
-                    self.control_period
+                    float(self.control_period)
                 ),
             ));
         }
@@ -98,7 +98,7 @@ impl Timing {
         if steps > 1e9 {
             return Err(ParameterError::new(
                 "sim.duration / sim.control_period",
-                steps,
+                float(steps),
                 "at most 1e9 control steps",
             ));
         }

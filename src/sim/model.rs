@@ -241,7 +241,7 @@ impl Arm {
         if total / config.mass_scale > 1e6 || i_new / config.inertia_scale > 1e6 {
             return Err(ParameterError::new(
                 "load.mass",
-                mass,
+                crate::sim::param::float(mass),
                 "too heavy for the arm: the hand and the load, unscaled by arm.mass_scale, \
                  must stay within a segment's 1e6 kg (and 1e6 kg m^2)",
             ));

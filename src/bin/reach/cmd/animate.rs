@@ -1,6 +1,7 @@
 //! `reach animate`: a time series as an animated GIF.
 
 use tacit_reach::report::figures::animation::{write_animation, AnimatedRun, AnimationSpec};
+use tacit_reach::sim::param::float;
 use tacit_reach::sim::series::Series;
 
 use super::Session;
@@ -48,7 +49,10 @@ pub fn main(args: AnimateArgs, session: &mut Session) -> Result<(), CliError> {
             v.filter(|v| !(v.is_finite() && *v >= start - 1e-9 && *v <= run_end + 1e-9))
         {
             return Err(CliError::input(format!(
-                "{flag} must be within the run's {start} .. {run_end} s, got {v}"
+                "{flag} must be within the run's {} .. {} s, got {}",
+                float(start),
+                float(run_end),
+                float(v)
             )));
         }
     }

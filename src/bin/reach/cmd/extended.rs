@@ -4,6 +4,7 @@
 use std::time::Instant;
 
 use tacit_reach::report::extended as write;
+use tacit_reach::sim::param::float;
 use tacit_reach::study::extended::{self, ExtendedOptions};
 
 use super::Session;
@@ -14,20 +15,30 @@ pub fn main(args: ExtendedArgs, session: &mut Session) -> Result<(), CliError> {
     for (flag, v) in [("--learn", args.learn), ("--after", args.after)] {
         if !(v.is_finite() && v > 0.0 && v <= 1e5) {
             return Err(CliError::input(format!(
-                "{flag} must be in (0, 1e5] s, got {v}"
+                "{flag} must be in (0, 1e5] s, got {}",
+                float(v)
             )));
         }
     }
     if !(args.load_kg.is_finite() && args.load_kg > 0.0 && args.load_kg <= 100.0) {
         return Err(CliError::input(format!(
             "--load-kg must be in (0, 100] kg, got {}",
-            args.load_kg
+            float(args.load_kg)
         )));
     }
     if args.presets.is_empty() || args.frequencies.is_empty() {
         return Err(CliError::input(
             "--presets and --frequencies need at least one value each".to_string(),
         ));
+    }
+    // Checked here, where the flag is known: passed on as
+    // `target.frequency=NaN`, a non-finite value would be refused as "a
+    // string".
+    if let Some(f) = args.frequencies.iter().find(|f| !f.is_finite()) {
+        return Err(CliError::input(format!(
+            "--frequencies: {} is not a finite number (give frequencies in Hz, such as 0.25,0.5,1)",
+            float(*f)
+        )));
     }
     for p in &args.presets {
         // Every name and override checked before anything runs.

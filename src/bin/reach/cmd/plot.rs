@@ -14,7 +14,8 @@ pub fn main(args: PlotArgs, session: &mut Session) -> Result<(), CliError> {
     let period = args.period;
     if !(period.is_finite() && period > 0.0) {
         return Err(CliError::input(format!(
-            "--period must be > 0 s, got {period}"
+            "--period must be > 0 s, got {}",
+            tacit_reach::sim::param::float(period)
         )));
     }
     let dir = args.out.unwrap_or_else(|| match args.csv.parent() {
