@@ -124,14 +124,21 @@ impl From<ReplicateError> for CliError {
 }
 
 impl From<FigureError> for CliError {
+    /// Runs the figures cannot draw (another joint count, fewer than 2
+    /// rows: checked before anything is drawn) are bad input, also inside
+    /// a named run's error (`reach plot`'s); what fails while drawing, a
+    /// failure.
     fn from(e: FigureError) -> CliError {
         match e {
             FigureError::Output(e) => e.into(),
-            FigureError::Font(_)
-            | FigureError::Runs(_)
+            FigureError::Runs(_) => CliError::Input(e.into()),
+            FigureError::Of { ref source, .. } if matches!(**source, FigureError::Runs(_)) => {
+                CliError::Input(e.into())
+            }
+            FigureError::Of { .. }
+            | FigureError::Font(_)
             | FigureError::Draw { .. }
-            | FigureError::Encode(_)
-            | FigureError::Of { .. } => CliError::Failure(e.into()),
+            | FigureError::Encode(_) => CliError::Failure(e.into()),
         }
     }
 }

@@ -32,9 +32,20 @@ pub struct AnimationSpec {
 }
 
 impl AnimationSpec {
-    /// The frames' sample indices in `s`.
+    /// The number of frames, floor((to - from) fps) + 1; `None` when that
+    /// is more than [`MAX_FRAMES`] or not a number. Counted in floating
+    /// point before any conversion: a span of 1e308 s once saturated the
+    /// count to `usize::MAX`, whose `+ 1` wrapped to 0 frames and an empty
+    /// GIF.
+    pub fn frame_count(&self) -> Option<usize> {
+        let span = ((self.to_s - self.from_s) * f64::from(self.fps)).floor();
+        (span >= 0.0 && span < MAX_FRAMES as f64).then(|| span as usize + 1)
+    }
+
+    /// The frames' sample indices in `s` (none when
+    /// [`AnimationSpec::frame_count`] refuses).
     fn frames(&self, s: &Series) -> Vec<usize> {
-        let n = ((self.to_s - self.from_s) * f64::from(self.fps)).floor() as usize + 1;
+        let n = self.frame_count().unwrap_or(0);
         (0..n)
             .map(|f| self.from_s + f as f64 / f64::from(self.fps))
             .map(|t| s.t.partition_point(|&x| x < t - 1e-9).min(s.len() - 1))
@@ -154,13 +165,13 @@ pub fn write_animation(
             spec.from_s, spec.to_s, s.t[0]
         )));
     }
-    let frames = spec.frames(s);
-    if frames.len() > MAX_FRAMES {
+    if spec.frame_count().is_none() {
         return Err(bad(format!(
-            "{} frames, more than {MAX_FRAMES}: shorten the span or lower the frame rate",
-            frames.len()
+            "{:.0} frames, more than {MAX_FRAMES}: shorten the span or lower the frame rate",
+            ((spec.to_s - spec.from_s) * f64::from(spec.fps)).floor() + 1.0
         )));
     }
+    let frames = spec.frames(s);
     init_font()?;
     let reach_m: f64 = arm.lengths().iter().sum();
     let mut file = AtomicFile::create(path)?;

@@ -68,11 +68,14 @@ pub fn main(args: AnimateArgs, session: &mut Session) -> Result<(), CliError> {
             spec.from_s, spec.to_s
         )));
     }
-    let frames = ((spec.to_s - spec.from_s) * f64::from(spec.fps)).floor() as usize + 1;
     let max = tacit_reach::report::figures::animation::MAX_FRAMES;
-    if frames > max {
+    if spec.frame_count().is_none() {
         return Err(CliError::input(format!(
-            "{frames} frames, more than {max}: shorten --from .. --to or lower --fps"
+            "--from {} s .. --to {} s at --fps {} makes {:.0} frames; at most {max} are              allowed ((--to - --from) x --fps below {max}): shorten --from .. --to or lower --fps",
+            spec.from_s,
+            spec.to_s,
+            spec.fps,
+            ((spec.to_s - spec.from_s) * f64::from(spec.fps)).floor() + 1.0
         )));
     }
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
