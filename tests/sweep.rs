@@ -378,10 +378,13 @@ fn resume_reruns_other_codes_records_and_write_failures_are_errors() {
         "{code}"
     );
     assert!(rec["engine_identity"].as_str().unwrap().starts_with("ode "));
-    // A record of other code, with its energies altered to tell it apart.
+    // A record of other code, with its energies altered to tell it apart
+    // (and its checksum that code's, over its own content).
     rec["code_version"] = "0.0.0+other".into();
     rec["cycles"][0]["energy_j"] = 1234.5.into();
-    std::fs::write(&rec_path, serde_json::to_vec_pretty(&rec).unwrap()).unwrap();
+    let mut other: sweep::RunRecord = serde_json::from_value(rec.clone()).unwrap();
+    other.checksum = sweep::checksum(&other);
+    std::fs::write(&rec_path, serde_json::to_vec_pretty(&other).unwrap()).unwrap();
     ok(&sweep_cli(
         &spec,
         &out,
@@ -406,4 +409,52 @@ fn resume_reruns_other_codes_records_and_write_failures_are_errors() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("not a regular file"));
     assert!(!rec_path.exists(), "a write failure became a record");
+}
+
+/// `--resume` checks each record's content against its checksum (issue 25):
+/// a record whose metric was changed, its id, configuration and code intact,
+/// is run again with a note, and the summary is the untampered one; a record
+/// whose checksum was removed is run again too.
+#[test]
+fn resume_reruns_a_record_whose_content_changed() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = write_spec(tmp.path(), SPEC);
+    let out = tmp.path().join("out");
+    ok(&sweep_cli(&spec, &out, &["--jobs", "2", "--quiet"]));
+    let before = summary(&out);
+    let mut paths: Vec<PathBuf> = std::fs::read_dir(out.join("runs"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    paths.sort();
+    let edit = |path: &Path, f: &dyn Fn(&mut serde_json::Value)| {
+        let mut rec: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap();
+        assert_eq!(rec["checksum"].as_str().unwrap().len(), 16, "{rec}");
+        f(&mut rec);
+        std::fs::write(path, serde_json::to_vec_pretty(&rec).unwrap()).unwrap();
+    };
+    edit(&paths[0], &|r| r["cycles"][0]["energy_j"] = 1234.5.into());
+    edit(&paths[1], &|r| {
+        r.as_object_mut().unwrap().remove("checksum");
+    });
+    let o = sweep_cli(&spec, &out, &["--resume", "--quiet"]);
+    ok(&o);
+    let err = String::from_utf8_lossy(&o.stderr);
+    let name = paths[0].file_name().unwrap().to_str().unwrap();
+    assert!(
+        err.contains("does not match its checksum") && err.contains(name),
+        "{err}"
+    );
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("6 kept, 2 run now"),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    assert_eq!(summary(&out), before, "a changed record was kept");
+    // The records run again are whole again.
+    for p in &paths[..2] {
+        let r: sweep::RunRecord = serde_json::from_slice(&std::fs::read(p).unwrap()).unwrap();
+        assert!(r.intact(), "{}", p.display());
+    }
 }

@@ -90,7 +90,7 @@ use thiserror::Error;
 pub use merge::{merge, MergeReport};
 pub use plan::{id_of, run_id, Plan, PlannedRun};
 pub use progress::Progress;
-pub use record::{read_plan, read_record, PlanFile, RunRecord};
+pub use record::{checksum, read_plan, read_record, PlanFile, RunRecord};
 pub use shard::{Shard, ShardError};
 pub use spec::MAX_RUNS;
 pub use spec::{AxisSpec, BaseSpec, SampleSpec, SweepSpec};
@@ -238,8 +238,18 @@ pub fn run(plan: &Plan, opts: &Options) -> Result<Report, SweepError> {
             .map(|r| -> Result<bool, SweepError> {
                 let matches = match opts.resume.then(|| read_record(out, &r.id)).flatten() {
                     Some(rec) => {
-                        rec.config == plan.config(r)?.to_toml()
-                            && (opts.any_version || rec.code_version == record::code_version())
+                        let same = rec.config == plan.config(r)?.to_toml()
+                            && (opts.any_version || rec.code_version == record::code_version());
+                        // A record older than the checksum is kept only
+                        // with any_version (it is of other code anyway).
+                        let intact = rec.intact() || (opts.any_version && rec.checksum.is_empty());
+                        if same && !intact {
+                            eprintln!(
+                                "note: {} does not match its checksum (changed since it was                                  written); running it again",
+                                record::record_path(out, &r.id).display()
+                            );
+                        }
+                        same && intact
                     }
                     None => false,
                 };

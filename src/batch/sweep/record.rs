@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 use super::plan::{id_of, Plan, PlannedRun};
 use super::shard::Shard;
 use super::SweepError;
+use crate::batch::rng::fnv1a64;
 use crate::config::{Config, ValidConfig};
 use crate::experiment::{self, RunOptions};
 use crate::io::{AtomicFile, OutputError};
@@ -47,6 +48,12 @@ pub struct RunRecord {
     pub cycles: Vec<CycleMetrics>,
     /// The effective configuration, TOML (loadable by `--config`).
     pub config: String,
+    /// [`checksum`] of the record's content: `--resume` runs again a record
+    /// whose content no longer matches it (a metric changed by hand or by a
+    /// damaged disk, which the id and the configuration do not show).
+    /// Empty in records older than the field.
+    #[serde(default)]
+    pub checksum: String,
 }
 
 /// The code that makes a record: the crate version and the hash of the
@@ -82,6 +89,26 @@ impl RunRecord {
     pub fn ok(&self) -> bool {
         self.status == "ok"
     }
+
+    /// Whether the record's content matches its [`checksum`] (false for a
+    /// record without one).
+    pub fn intact(&self) -> bool {
+        !self.checksum.is_empty() && self.checksum == checksum(self)
+    }
+}
+
+/// The checksum of a record: [`fnv1a64`] of its compact JSON with the
+/// `checksum` field empty, as 16 hex digits (the hash of the run ids). Every
+/// field is covered; the doubles are written and read back bit for bit
+/// (serde_json's `float_roundtrip`), so a record read back hashes as it
+/// was written.
+pub fn checksum(record: &RunRecord) -> String {
+    let unsummed = RunRecord {
+        checksum: String::new(),
+        ..record.clone()
+    };
+    let json = serde_json::to_vec(&unsummed).expect("a record serialises");
+    format!("{:016x}", fnv1a64(&json))
 }
 
 /// The contents of `sweep.json`.
@@ -159,7 +186,7 @@ pub(super) fn run_one(
             (format!("panicked: {msg}"), Vec::new())
         }
     };
-    Ok(RunRecord {
+    let mut record = RunRecord {
         id: run.id.clone(),
         crate_version: env!("CARGO_PKG_VERSION").into(),
         code_version: code_version(),
@@ -170,7 +197,10 @@ pub(super) fn run_one(
         wall_s: start.elapsed().as_secs_f64(),
         cycles,
         config: config.to_toml(),
-    })
+        checksum: String::new(),
+    };
+    record.checksum = checksum(&record);
+    Ok(record)
 }
 
 /// Writes a folder's `sweep.json`: the plan and the shard the folder holds.
@@ -265,6 +295,11 @@ mod tests {
             wall_s: 0.0,
             cycles: values.iter().map(|&v| cycle(v)).collect(),
             config,
+            checksum: String::new(),
+        };
+        let record = RunRecord {
+            checksum: checksum(&record),
+            ..record
         };
         let json = serde_json::to_vec_pretty(&record).unwrap();
         write_atomic(&record_path(dir.path(), &id), &json).unwrap();
@@ -279,5 +314,16 @@ mod tests {
             );
         }
         assert_eq!(back, record);
+        // Read back, the record still matches its checksum; a changed
+        // metric does not.
+        assert!(back.intact());
+        let mut tampered = back.clone();
+        tampered.cycles[1].energy_j = f64::from_bits(values[1].to_bits() + 1);
+        assert!(!tampered.intact());
+        assert!(!RunRecord {
+            checksum: String::new(),
+            ..back
+        }
+        .intact());
     }
 }

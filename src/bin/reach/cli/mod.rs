@@ -339,7 +339,8 @@ pub struct SweepArgs {
     #[arg(long, value_enum, value_name = "ENGINE")]
     pub confirm: Option<EngineArg>,
     /// Keep the completed runs already in DIR and do only the rest (a record
-    /// made by other code, another crate version or source, is run again).
+    /// made by other code, another crate version or source, or whose content
+    /// no longer matches its checksum, is run again).
     #[arg(long)]
     pub resume: bool,
     /// With --resume, keep records made by other code too.
