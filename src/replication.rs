@@ -120,6 +120,28 @@ pub fn check_outputs(
     Ok(())
 }
 
+/// The most [`replicate`] of `config` on `engines` holds at once (bytes,
+/// the process itself not counted), its assessment (when `assess`)
+/// on `jobs` workers: the runs stream their series to their files and keep
+/// only their cycles; then either the assessment's peak, or the first
+/// engine's two series read back for the claims and figures, with the
+/// figures' working copies (a time column and a pair of columns of one
+/// series, 24 bytes a sample).
+pub fn peak_bytes(config: &Config, engines: &[EngineKind], assess: bool, jobs: usize) -> u64 {
+    use study::memory::{run_bytes, samples, series_bytes};
+    let runs = run_bytes(config).saturating_mul(2 * engines.len() as u64);
+    let report = series_bytes(config)
+        .saturating_add(run_bytes(config))
+        .saturating_mul(2)
+        .saturating_add(samples(config).saturating_mul(24));
+    let assessment = if assess {
+        study::assess::peak_bytes(config, jobs)
+    } else {
+        0
+    };
+    runs.saturating_add(report.max(assessment))
+}
+
 /// One engine's share of a replication.
 #[derive(Debug, Clone)]
 pub struct EngineRuns {

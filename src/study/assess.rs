@@ -242,6 +242,30 @@ pub fn run_count(config: &Config) -> usize {
     2 * (1 + grid_variants(config).len() + gain_moves(config).len() + 1) + 2 * 2
 }
 
+/// The most [`assess`] of `config` holds at once on `jobs` workers
+/// (bytes, the process itself not counted): the base evaluation's peak, then
+/// the variants in parallel (each holding one recorded run at a time; the
+/// halved time grid twice the samples, the measures at every physics step
+/// sub-steps times more), then the two controllers' cross-validations in
+/// parallel. A variant whose grid is out of range (more than 1e9 steps or
+/// 10000 sub-steps: the halved grid of a run of 1e9 steps) is not counted:
+/// it fails in place without running. (Only the grid is checked, so that
+/// the estimate of any duration can be taken.)
+pub fn peak_bytes(config: &Config, jobs: usize) -> u64 {
+    use super::memory::largest_sum;
+    let base = super::evaluation::peak_bytes(config);
+    let variants: Vec<u64> = grid_variants(config)
+        .iter()
+        .map(|(_, _, c)| c)
+        .filter(|c| c.sim.duration / c.sim.control_period <= 1e9 && c.sim.substeps <= 10_000)
+        .chain(gain_moves(config).iter().map(|(_, c)| c))
+        .chain([config])
+        .map(super::evaluation::peak_bytes)
+        .collect();
+    let xval = super::xval::peak_bytes(config).saturating_mul(jobs.clamp(1, 2) as u64);
+    base.max(largest_sum(variants, jobs)).max(xval)
+}
+
 impl Assessment {
     /// How many of the robustness moves keep what the base has
     /// ([`holds_under_move`]): the count the report shows beside

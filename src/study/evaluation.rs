@@ -292,6 +292,13 @@ pub fn judge(config: &Config, pd: &RunRecord, tacit: &RunRecord) -> Evaluation {
     }
 }
 
+/// The most [`evaluate`] of `config` holds at once (bytes, the process
+/// itself not counted): one recorded run at a time ([`record`] keeps only
+/// the measures of the series), and both runs' measures.
+pub fn peak_bytes(config: &Config) -> u64 {
+    super::memory::recorded_bytes(config).saturating_add(super::memory::run_bytes(config))
+}
+
 /// Runs PD and tacit learning of `config` on `engine` and judges them.
 ///
 /// # Errors

@@ -427,6 +427,45 @@ fn speed_result(
     }
 }
 
+/// The most [`run`] of `opts` holds at once on `jobs` workers (bytes, the
+/// process itself not counted): the presets in parallel, each holding at
+/// its peak the mechanism's two series (kept for the speed comparison) and
+/// the largest of: a run of its own length being decomposed, a run of
+/// `learn_s + after_s` being decomposed, or a speed's two series, one
+/// being decomposed; and every measured run's cycles.
+///
+/// # Errors
+///
+/// [`ExtendedError::Config`] for a preset or override that is not valid.
+pub fn peak_bytes(opts: &ExtendedOptions, jobs: usize) -> Result<u64, ExtendedError> {
+    use super::memory::{decomposition_bytes, largest_sum, run_bytes, series_bytes};
+    let per_preset = opts
+        .presets
+        .iter()
+        .map(|name| -> Result<u64, ExtendedError> {
+            let mut tree = crate::config::preset_tree(name)?;
+            for s in &opts.set {
+                crate::config::apply_override(&mut tree, s)?;
+            }
+            let base: Config = Config::from_tree(tree)?.into();
+            let mut long = base.clone();
+            long.sim.duration = opts.learn_s + opts.after_s;
+            let (sb, db) = (series_bytes(&base), decomposition_bytes(&base));
+            let (sl, dl) = (series_bytes(&long), decomposition_bytes(&long));
+            let held = sb.saturating_mul(2);
+            let phase = db.max(sl.saturating_add(dl)).max(held.saturating_add(db));
+            // The mechanism's 2 runs and each speed's 2, of the preset's
+            // length; the load's 2 and the lesion's 4, of the long one.
+            let speeds = 2 + 2 * opts.frequencies.len() as u64;
+            let cycles = run_bytes(&base)
+                .saturating_mul(speeds)
+                .saturating_add(run_bytes(&long).saturating_mul(6));
+            Ok(held.saturating_add(phase).saturating_add(cycles))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(largest_sum(per_preset, jobs))
+}
+
 /// Runs the extended experiments on every preset of `opts`, in parallel
 /// over the presets (each run is deterministic, so the results do not
 /// depend on the thread count).

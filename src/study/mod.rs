@@ -6,7 +6,8 @@
 //! engines compared sample by sample ([`xval`]); and the experiments beyond
 //! the paper ([`extended`]: the mechanism, a load, lesions, speed); and a
 //! set of runs whose series appear together or not at all ([`pending`],
-//! `reach replicate`'s). Writing their reports is [`crate::report`]'s.
+//! `reach replicate`'s). What they hold in memory is estimated before they
+//! run ([`memory`]). Writing their reports is [`crate::report`]'s.
 
 use crate::config::ValidConfig;
 use crate::experiment::{self, RunError, RunOptions, RunResult};
@@ -18,6 +19,7 @@ use crate::sim::series::Series;
 pub mod assess;
 pub mod evaluation;
 pub mod extended;
+pub mod memory;
 pub mod pending;
 pub mod xval;
 

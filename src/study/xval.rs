@@ -13,9 +13,11 @@
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::config::ValidConfig;
-use crate::experiment::{RunError, RunResult};
+use super::memory;
+use crate::config::{Config, ValidConfig};
+use crate::experiment::{self, RunError, RunOptions, RunResult};
 use crate::sim::control::ControllerKind;
+use crate::sim::driver::{Observer, ObserverError, Sample};
 use crate::sim::engine::{EngineKind, Integrator};
 use crate::sim::series::Series;
 
@@ -228,27 +230,88 @@ impl Comparison {
 /// [`XvalError::Mismatch`] for runs of different lengths or joint counts.
 pub fn compare_series(a: &Series, b: &Series) -> Result<(DiffStat, DiffStat, DiffStat), XvalError> {
     if a.len() != b.len() || a.joints() != b.joints() {
-        return Err(XvalError::Mismatch(format!(
-            "the runs differ in length: {} steps of {} joints against {} of {}",
-            a.len(),
-            a.joints(),
-            b.len(),
-            b.joints()
-        )));
+        return Err(mismatch(a, b.len(), b.joints()));
     }
-    let n = a.joints();
-    let (mut tip, mut ang, mut tq) = (Accum::default(), Accum::default(), Accum::default());
-    for k in 0..a.len() {
-        let t = a.t[k];
-        let dx = a.x[k] - b.x[k];
-        let dy = a.y[k] - b.y[k];
-        tip.add(dx.hypot(dy), t);
-        for i in 0..n {
-            ang.add((a.theta[i][k] - b.theta[i][k]).abs(), t);
-            tq.add((a.tau[i][k] - b.tau[i][k]).abs(), t);
+    let mut against = Against::new(a);
+    b.replay(0..b.len(), &mut against)
+        .expect("the comparison takes every sample");
+    against.finish()
+}
+
+fn mismatch(a: &Series, len: usize, joints: usize) -> XvalError {
+    XvalError::Mismatch(format!(
+        "the runs differ in length: {} steps of {} joints against {} of {}",
+        a.len(),
+        a.joints(),
+        len,
+        joints
+    ))
+}
+
+/// The differences of a run from a recorded reference, taken sample by
+/// sample as the run goes: why [`compare`] holds one series, not two (an
+/// `xval` of 1e9 steps would otherwise hold 224 GB).
+struct Against<'a> {
+    reference: &'a Series,
+    tip: Accum,
+    ang: Accum,
+    tq: Accum,
+    /// Samples seen.
+    seen: usize,
+    /// Joints of the first sample of another arm, if any.
+    other_joints: Option<usize>,
+}
+
+impl<'a> Against<'a> {
+    fn new(reference: &'a Series) -> Against<'a> {
+        Against {
+            reference,
+            tip: Accum::default(),
+            ang: Accum::default(),
+            tq: Accum::default(),
+            seen: 0,
+            other_joints: None,
         }
     }
-    Ok((tip.stat(), ang.stat(), tq.stat()))
+
+    /// The endpoint, angle and torque statistics.
+    fn finish(self) -> Result<(DiffStat, DiffStat, DiffStat), XvalError> {
+        let a = self.reference;
+        if self.seen != a.len() || self.other_joints.is_some() {
+            let joints = self.other_joints.unwrap_or(a.joints());
+            return Err(mismatch(a, self.seen, joints));
+        }
+        Ok((self.tip.stat(), self.ang.stat(), self.tq.stat()))
+    }
+}
+
+impl Observer for Against<'_> {
+    fn observe(&mut self, s: &Sample<'_>) -> Result<(), ObserverError> {
+        let (a, k) = (self.reference, self.seen);
+        self.seen += 1;
+        if k >= a.len() || s.theta.len() != a.joints() || self.other_joints.is_some() {
+            if s.theta.len() != a.joints() {
+                self.other_joints = Some(s.theta.len());
+            }
+            return Ok(());
+        }
+        let t = a.t[k];
+        let dx = a.x[k] - s.fingertip[0];
+        let dy = a.y[k] - s.fingertip[1];
+        self.tip.add(dx.hypot(dy), t);
+        for i in 0..a.joints() {
+            self.ang.add((a.theta[i][k] - s.theta[i]).abs(), t);
+            self.tq.add((a.tau[i][k] - s.tau[i]).abs(), t);
+        }
+        Ok(())
+    }
+}
+
+/// The most [`compare`] of `config` holds at once (bytes, the process
+/// itself not counted): the ODE run's series, which the rigid run is
+/// compared against as it goes, and both runs' metrics.
+pub fn peak_bytes(config: &Config) -> u64 {
+    memory::recorded_bytes(config).saturating_add(memory::run_bytes(config))
 }
 
 /// The relative energy difference per cycle of two runs, `a` the reference.
@@ -290,8 +353,12 @@ pub fn compare_energy(a: &RunResult, b: &RunResult) -> Result<DiffStat, XvalErro
 /// [`XvalError::Run`] when either run fails.
 pub fn compare(config: &ValidConfig, controller: ControllerKind) -> Result<Comparison, XvalError> {
     let (ode, ta) = super::recorded(config, controller, EngineKind::Ode, None)?;
-    let (rigid, tb) = super::recorded(config, controller, EngineKind::Rigid, None)?;
-    let (endpoint, angles, torques) = compare_series(&ta, &tb)?;
+    let mut against = Against::new(&ta);
+    let rigid = experiment::run(
+        &config.for_run(controller, EngineKind::Rigid),
+        RunOptions::new().observe(&mut against),
+    )?;
+    let (endpoint, angles, torques) = against.finish()?;
     let energy = compare_energy(&ode, &rigid)?;
     Ok(Comparison {
         controller,
@@ -308,8 +375,6 @@ pub fn compare(config: &ValidConfig, controller: ControllerKind) -> Result<Compa
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    use crate::sim::driver::Sample;
 
     fn traj(offset: f64) -> Series {
         let mut t = Series::with_capacity(2, 3);

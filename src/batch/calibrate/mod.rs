@@ -158,19 +158,47 @@ impl Counter {
     }
 }
 
+/// The largest `--budget`: a million runs of 60 s, days of computing on
+/// the rigid engine, a quarter of a gigabyte of points held.
+pub const MAX_BUDGET: usize = 1_000_000;
+
+/// Bytes held per point of the random phase: its coordinates (`params`
+/// values) and its three runs' objective inputs with their vectors and
+/// status text (an abandoned run's reason, some 100 bytes, counted).
+fn point_bytes(params: usize) -> u64 {
+    const ALLOC: usize = 16;
+    let coords = std::mem::size_of::<Vec<f64>>() + params * 8 + ALLOC;
+    let cells = 2 * (paper::TABLE1.len() * std::mem::size_of::<Option<f64>>() + ALLOC);
+    let inputs = std::mem::size_of::<ObjectiveInputs>() + cells + 128 + ALLOC;
+    (coords + 3 * inputs) as u64
+}
+
+/// The most [`calibrate`] of `opts` holds at once (bytes, the process
+/// itself not counted): the random phase's points, each with its three
+/// runs' objective inputs, held to the end; and one run's cycles per
+/// worker (the runs record no series).
+pub fn peak_bytes(opts: &Options) -> u64 {
+    let ps = params(opts.space, opts.base.arm.segments.len());
+    let points = (opts.budget / 2 / 3).max(1) as u64;
+    let runs = crate::study::memory::run_bytes(&opts.base).saturating_mul(opts.jobs.max(1) as u64);
+    points
+        .saturating_mul(point_bytes(ps.len()))
+        .saturating_add(runs)
+}
+
 /// Runs the calibration.
 ///
 /// # Errors
 ///
 /// [`SearchError::Invalid`] for a base configuration too short for Table
-/// I, or a budget below 6 runs (nothing runs);
+/// I, or a budget below 6 runs or above [`MAX_BUDGET`] (nothing runs);
 /// [`SearchError::Pool`] when the workers cannot start. A run that fails
 /// scores infinity and is not an error.
 pub fn calibrate(opts: &Options) -> Result<Calibration, CalibrateError> {
     check_reaches_table1(&opts.base, "calibration")?;
-    if opts.budget < 6 {
+    if !(6..=MAX_BUDGET).contains(&opts.budget) {
         return Err(SearchError::Invalid(format!(
-            "--budget {}: at least 6 runs are needed",
+            "--budget {} must be in 6 ..= {MAX_BUDGET} runs",
             opts.budget
         )));
     }
@@ -238,14 +266,21 @@ pub fn calibrate(opts: &Options) -> Result<Calibration, CalibrateError> {
         Reading::ALL
             .par_iter()
             .map(|&reading| {
-                let fits: Vec<Fit> = measured.iter().map(|m| score(reading, m)).collect();
-                let baseline = fits[0].clone();
-                let (i0, f0) = fits
-                    .iter()
-                    .enumerate()
-                    .min_by(|a, b| a.1.loss.total_cmp(&b.1.loss))
-                    .map(|(i, f)| (i, f.clone()))
-                    .expect("at least one point");
+                // The best point scored as it goes (the first of equal
+                // losses, as `min_by` chose): a vector of every point's fit,
+                // per reading at once, held 4 kB a point.
+                let baseline = score(reading, &measured[0]);
+                let (i0, f0) = measured.iter().enumerate().skip(1).fold(
+                    (0, baseline.clone()),
+                    |best, (i, m)| {
+                        let f = score(reading, m);
+                        if f.loss.total_cmp(&best.1.loss).is_lt() {
+                            (i, f)
+                        } else {
+                            best
+                        }
+                    },
+                );
                 let mut best = (points[i0].clone(), f0.clone());
                 let mut objective = |x: &[f64]| -> f64 {
                     let c = candidate_at(&base, &ps, x, reading.integral);

@@ -375,8 +375,10 @@ pub struct CalibrateArgs {
     #[arg(long, value_enum)]
     pub engine: Option<EngineArg>,
     /// Simulated runs to spend (each sim.duration long; half on a random
-    /// search, half on a Nelder-Mead search per reading).
-    #[arg(long, value_name = "N", default_value_t = 600)]
+    /// search, half on a Nelder-Mead search per reading), 6 to 1000000.
+    #[arg(long, value_name = "N", default_value_t = 600,
+          value_parser = clap::builder::RangedU64ValueParser::<usize>::new()
+              .range(6..=tacit_reach::batch::calibrate::MAX_BUDGET as u64))]
     pub budget: usize,
     /// Seed of the random search.
     #[arg(long, default_value_t = 1)]

@@ -2,7 +2,7 @@
 
 use tacit_reach::io::{write_atomic, FileSet};
 use tacit_reach::report::assessment_md::assessment_markdown;
-use tacit_reach::study::assess;
+use tacit_reach::study::{assess, memory};
 
 use super::Session;
 use crate::cli::AssessArgs;
@@ -14,6 +14,17 @@ pub fn main(args: AssessArgs, session: &mut Session) -> Result<(), CliError> {
             c.sim.duration = d;
         }
     })?;
+    let jobs = super::jobs(args.jobs);
+    super::check_memory(
+        args.duration.map_or("sim.duration", |_| "--duration"),
+        config.sim.duration,
+        "s",
+        format!(
+            "one run's series per worker on {jobs} workers, {}",
+            memory::per_series(&config)
+        ),
+        |d| assess::peak_bytes(&memory::with_duration(&config, d), jobs),
+    )?;
     if let Some(dir) = &args.out {
         for f in ["assessment.md", "assessment.json"] {
             session.check_output(&dir.join(f))?;
@@ -22,7 +33,7 @@ pub fn main(args: AssessArgs, session: &mut Session) -> Result<(), CliError> {
     }
     let engine = args.engine.map_or(config.sim.engine, Into::into);
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(super::jobs(args.jobs))
+        .num_threads(jobs)
         .build()
         .map_err(|e| CliError::failure(format!("cannot start the worker threads: {e}")))?;
     errln!(

@@ -11,10 +11,6 @@ use crate::error::CliError;
 
 pub fn main(args: CalibrateArgs, session: &mut Session) -> Result<(), CliError> {
     let base = super::load(&args.cfg, |_| {})?;
-    session.prepare_dir(&args.out)?;
-    // Taken (checked, locked) before the search runs; its files are
-    // swapped in as one set at the end (wholly old or new).
-    let staged = tacit_reach::io::StagedFolder::create(&args.out, calibrate::output_names())?;
     let opts = Options {
         engine: args.engine.map_or(base.sim.engine, Into::into),
         base,
@@ -30,6 +26,22 @@ pub fn main(args: CalibrateArgs, session: &mut Session) -> Result<(), CliError> 
         limits: (!args.no_abandon).then_some(SEARCH_LIMITS),
         confirm: args.confirm.map(Into::into),
     };
+    super::check_memory(
+        "--budget",
+        opts.budget as f64,
+        "runs",
+        "the random phase's points and their runs' measures".to_string(),
+        |b| {
+            calibrate::peak_bytes(&Options {
+                budget: b as usize,
+                ..opts.clone()
+            })
+        },
+    )?;
+    session.prepare_dir(&args.out)?;
+    // Taken (checked, locked) before the search runs; its files are
+    // swapped in as one set at the end (wholly old or new).
+    let staged = tacit_reach::io::StagedFolder::create(&args.out, calibrate::output_names())?;
     let start = Instant::now();
     let cal = calibrate::calibrate(&opts)?;
     let wall = start.elapsed().as_secs_f64();

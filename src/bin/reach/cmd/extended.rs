@@ -44,11 +44,6 @@ pub fn main(args: ExtendedArgs, session: &mut Session) -> Result<(), CliError> {
         // Every name and override checked before anything runs.
         tacit_reach::config::Config::load_preset(p, None, &args.set)?;
     }
-    session.prepare_dir(&args.out)?;
-    // Taken (checked, locked) before the runs; its files are swapped in as
-    // one set at the end (wholly old or new), figures of presets not run
-    // this time included.
-    let staged = tacit_reach::io::StagedFolder::create(&args.out, write::owned(&args.presets))?;
     let opts = ExtendedOptions {
         presets: args.presets,
         engine: args.engine.into(),
@@ -58,8 +53,32 @@ pub fn main(args: ExtendedArgs, session: &mut Session) -> Result<(), CliError> {
         frequencies: args.frequencies,
         set: args.set,
     };
+    let jobs = super::jobs(args.jobs);
+    let total = opts.learn_s + opts.after_s;
+    super::check_memory(
+        "--learn + --after",
+        total,
+        "s",
+        format!(
+            "series and torque decompositions of runs of --learn + --after on {} workers",
+            jobs.min(opts.presets.len())
+        ),
+        |t| {
+            let scaled = ExtendedOptions {
+                learn_s: opts.learn_s * t / total,
+                after_s: opts.after_s * t / total,
+                ..opts.clone()
+            };
+            extended::peak_bytes(&scaled, jobs).unwrap_or(u64::MAX)
+        },
+    )?;
+    session.prepare_dir(&args.out)?;
+    // Taken (checked, locked) before the runs; its files are swapped in as
+    // one set at the end (wholly old or new), figures of presets not run
+    // this time included.
+    let staged = tacit_reach::io::StagedFolder::create(&args.out, write::owned(&args.presets))?;
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(super::jobs(args.jobs))
+        .num_threads(jobs)
         .build()
         .map_err(|e| CliError::failure(format!("cannot start the worker threads: {e}")))?;
     let start = Instant::now();

@@ -113,3 +113,40 @@ pub fn jobs(n: Option<u16>) -> usize {
         Some(n) => n,
     }
 }
+
+/// Refuses, before anything runs, a command whose memory estimate exceeds
+/// the limit ([`tacit_reach::study::memory`]): `estimate(v)` is what it
+/// would hold (bytes, the process not counted) were its flag `v` (`value`
+/// given; `flag` the flag's words, `unit` its unit), `what` what it holds.
+/// The refusal names the flag, the memory needed, the limit and the
+/// largest value that fits.
+pub fn check_memory(
+    flag: &str,
+    value: f64,
+    unit: &str,
+    what: String,
+    estimate: impl Fn(f64) -> u64,
+) -> Result<(), CliError> {
+    use tacit_reach::study::memory::{self, MemoryLimit, Need, BASE_BYTES};
+    let limit = MemoryLimit::from_env().map_err(CliError::input)?;
+    let total = |v: f64| estimate(v).saturating_add(BASE_BYTES);
+    let bytes = total(value);
+    if bytes <= limit.bytes {
+        return Ok(());
+    }
+    let largest = memory::largest_fitting(value, limit.bytes, total)
+        .map(|v| format!("about {} {unit}", memory::round_down(v)));
+    let shown = if flag.starts_with("--") {
+        format!("{flag} {value}")
+    } else {
+        format!("{flag} = {value}")
+    };
+    limit
+        .check(Need {
+            flag: shown,
+            what,
+            bytes,
+            largest,
+        })
+        .map_err(|e| CliError::Input(e.into()))
+}

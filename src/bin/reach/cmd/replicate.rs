@@ -26,6 +26,25 @@ pub fn main(args: ReplicateArgs, session: &mut Session) -> Result<(), CliError> 
     }
     // Refused before any folder is made or anything runs.
     replication::check_outputs(&config, &engines, &args.out, !args.no_assess)?;
+    let jobs = rayon::current_num_threads();
+    super::check_memory(
+        "sim.duration",
+        config.sim.duration,
+        "s",
+        format!(
+            "two series read back for the report{}, {}",
+            if args.no_assess {
+                String::new()
+            } else {
+                format!(", or the assessment's on {jobs} workers")
+            },
+            tacit_reach::study::memory::per_series(&config)
+        ),
+        |d| {
+            let c = tacit_reach::study::memory::with_duration(&config, d);
+            replication::peak_bytes(&c, &engines, !args.no_assess, jobs)
+        },
+    )?;
     session.prepare_dir(&args.out)?;
     if !args.no_assess {
         errln!("the assessment runs after the simulations (--no-assess skips it)");

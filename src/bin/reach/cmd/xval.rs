@@ -2,6 +2,7 @@
 
 use tacit_reach::experiment::text;
 use tacit_reach::sim::engine::EngineKind;
+use tacit_reach::study::memory;
 use tacit_reach::study::xval::{self, Tolerances};
 
 use crate::cli::XvalArgs;
@@ -13,6 +14,13 @@ pub fn main(args: XvalArgs) -> Result<(), CliError> {
             c.sim.duration = d;
         }
     })?;
+    super::check_memory(
+        args.duration.map_or("sim.duration", |_| "--duration"),
+        config.sim.duration,
+        "s",
+        format!("the ODE run's series, {}", memory::per_series(&config)),
+        |d| xval::peak_bytes(&memory::with_duration(&config, d)),
+    )?;
     let tol = Tolerances::default();
     let mut exceeded = Vec::new();
     for &kind in args.controller.kinds() {
