@@ -462,7 +462,7 @@ fn special_files_at_owned_names_are_refused_by_every_staged_command() {
     let d = dir.path();
     for (args, name) in [
         (
-            &["calibrate", "--budget", "4", "--out", "o1"][..],
+            &["calibrate", "--budget", "6", "--out", "o1"][..],
             "calibration.txt",
         ),
         (
@@ -578,6 +578,11 @@ fn a_failed_merge_leaves_the_old_merge_whole() {
     std::fs::write(&rec, text.replace(&version, "0000000000000000")).unwrap();
     let o = reach_in(&["merge", "a1", "a2", "--out", "m2"], d);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("versions of the code"),
+        "{}",
+        stderr(&o)
+    );
     assert!(!d.join("m2").exists());
 }
 
@@ -649,15 +654,15 @@ fn full_standard_streams_end_with_a_clear_status() {
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(0));
-    // A reader that is gone: the status of a SIGPIPE, no message.
-    let mut child = Command::new(REACH)
+    // A reader that is gone before the first write: the status of a
+    // SIGPIPE, no message.
+    let (reader, writer) = rustix::pipe::pipe().unwrap();
+    drop(reader);
+    let o = Command::new(REACH)
         .args(["completions", "bash"])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
+        .stdout(std::fs::File::from(writer))
+        .output()
         .unwrap();
-    drop(child.stdout.take());
-    let o = child.wait_with_output().unwrap();
     assert_eq!(o.status.code(), Some(141), "{}", stderr(&o));
     assert!(stderr(&o).is_empty(), "{}", stderr(&o));
 }

@@ -16,139 +16,8 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use thiserror::Error;
-
-/// An output that could not be written, naming the file or folder.
-#[derive(Debug, Error)]
-pub enum OutputError {
-    /// The path names no file (it ends in `..` or is empty).
-    #[error("{} is not a file path (it ends in /, . or ..): give a file name, e.g. {}", .0.display(), .0.join("out.csv").display())]
-    NotAFilePath(PathBuf),
-    /// The destination exists and is not a regular file (nothing was
-    /// written).
-    #[error("{} is {kind}, not a regular file: refusing to write over it", path.display())]
-    NotRegular {
-        /// The destination.
-        path: PathBuf,
-        /// What it is ("a device", "a FIFO", ...).
-        kind: &'static str,
-    },
-    /// The temporary file could not be created in the folder.
-    #[error("cannot write in {}: {source}", dir.display())]
-    Create {
-        /// The destination folder.
-        dir: PathBuf,
-        /// Why.
-        source: std::io::Error,
-    },
-    /// Writing, flushing or syncing the file failed.
-    #[error("cannot write {}: {source}", path.display())]
-    Write {
-        /// The file.
-        path: PathBuf,
-        /// Why.
-        source: std::io::Error,
-    },
-    /// The finished file could not be renamed into place.
-    #[error("cannot create {}: {source}", path.display())]
-    Rename {
-        /// The file.
-        path: PathBuf,
-        /// Why.
-        source: std::io::Error,
-    },
-    /// An output folder could not be created.
-    #[error("cannot create output folder {}: {source}", dir.display())]
-    CreateDir {
-        /// The folder.
-        dir: PathBuf,
-        /// Why.
-        source: std::io::Error,
-    },
-    /// An output folder exists as something else (a link among them:
-    /// every command refuses a link as its output folder, or inside it).
-    #[error("{} is {kind}, not a folder: refusing to write in it", path.display())]
-    NotAFolder {
-        /// The path.
-        path: PathBuf,
-        /// What it is.
-        kind: &'static str,
-    },
-    /// An output folder to be replaced whole is named by `.` or `..`,
-    /// which name no entry of a parent that could be swapped.
-    #[error("{} names no folder by its name (it ends in . or ..): give the folder's name, e.g. {}", .0.display(), suggest_name(.0))]
-    NoFolderName(PathBuf),
-    /// Another process is writing the output folder (its lock is held).
-    #[error("{} is being written by another command ({holder}): wait for it to end, or write elsewhere", folder.display())]
-    Busy {
-        /// The folder.
-        folder: PathBuf,
-        /// The holder, as its lock file names it.
-        holder: String,
-    },
-    /// The output folder is a mount point, which cannot be replaced whole.
-    #[error("{} is a mount point: a folder of results is swapped in whole, which a mount point cannot be; write to a folder inside it (e.g. {})", .0.display(), .0.join("results").display())]
-    MountPoint(PathBuf),
-    /// An output folder exists but cannot be written in.
-    #[error("output folder {} is not writable: {source}", dir.display())]
-    NotWritable {
-        /// The folder.
-        dir: PathBuf,
-        /// Why.
-        source: std::io::Error,
-    },
-}
-
 pub use super::cleanup::TEMP_SUFFIX;
-
-/// `path` spelled through its parent (`../results` for `.` in
-/// `results/`), for [`OutputError::NoFolderName`].
-fn suggest_name(path: &Path) -> String {
-    std::fs::canonicalize(path)
-        .ok()
-        .and_then(|p| p.file_name().map(|n| format!("../{}", n.to_string_lossy())))
-        .unwrap_or_else(|| "results".to_string())
-}
-
-/// Checks that `path`, if it exists, is a regular file (not followed if it
-/// is a symbolic link).
-///
-/// # Errors
-///
-/// [`OutputError::NotRegular`] naming what it is.
-pub fn check_destination(path: &Path) -> Result<(), OutputError> {
-    use std::os::unix::ffi::OsStrExt;
-    // `newdir/` names a folder, never a file (the rename would fail only
-    // after the work).
-    if path.as_os_str().as_bytes().ends_with(b"/") {
-        return Err(OutputError::NotAFilePath(path.to_path_buf()));
-    }
-    let Ok(meta) = std::fs::symlink_metadata(path) else {
-        return Ok(());
-    };
-    let t = meta.file_type();
-    if t.is_file() {
-        return Ok(());
-    }
-    use std::os::unix::fs::FileTypeExt;
-    let kind = if t.is_symlink() {
-        "a symbolic link"
-    } else if t.is_dir() {
-        "a folder"
-    } else if t.is_char_device() || t.is_block_device() {
-        "a device"
-    } else if t.is_fifo() {
-        "a FIFO"
-    } else if t.is_socket() {
-        "a socket"
-    } else {
-        "not a file"
-    };
-    Err(OutputError::NotRegular {
-        path: path.to_path_buf(),
-        kind,
-    })
-}
+pub use super::kinds::{check_destination, OutputError};
 
 /// A file being written; it appears under its final name on [`AtomicFile::commit`]
 /// and is removed if dropped uncommitted.
@@ -378,7 +247,7 @@ pub fn write_csv(
 pub fn prepare_dir(dir: &Path) -> Result<Vec<PathBuf>, OutputError> {
     // One rule for every command: an output folder that is a link is
     // refused (links among its parents are followed).
-    super::staging::check_folder(dir)?;
+    super::kinds::check_folder(dir)?;
     let mut missing = Vec::new();
     let mut d = Some(dir);
     while let Some(p) = d.filter(|p| !p.as_os_str().is_empty() && !p.exists()) {
@@ -389,7 +258,7 @@ pub fn prepare_dir(dir: &Path) -> Result<Vec<PathBuf>, OutputError> {
         dir: dir.to_path_buf(),
         source,
     })?;
-    super::staging::check_folder(dir)?;
+    super::kinds::check_folder(dir)?;
     // The probe is an exclusive temporary like any other, removed at once.
     let probe = temp_in(dir, "probe").map_err(|e| match e {
         OutputError::Create { dir, source } => OutputError::NotWritable { dir, source },

@@ -228,7 +228,7 @@ pub(crate) fn abandoned(path: &Path) -> Option<File> {
 
 /// Removes the temporaries in `dir` whose maker no longer runs (killed
 /// before it could clean up): regular files of this naming scheme that no
-/// process holds ([`abandoned`]). A live temporary, of this process or of
+/// process holds (see `abandoned`). A live temporary, of this process or of
 /// any other (in another PID namespace, on another host sharing the
 /// folder), is left alone. Returns the files removed.
 pub fn remove_stale(dir: &Path) -> Vec<PathBuf> {

@@ -58,9 +58,9 @@ pub fn stdout_failure() -> Option<std::io::ErrorKind> {
 
 /// A line on standard error through [`note`]: `eprintln!` without its
 /// panic.
-#[macro_export]
-macro_rules! note {
+macro_rules! note_line {
     ($($arg:tt)*) => {
         $crate::io::console::note(format_args!("{}\n", format_args!($($arg)*)))
     };
 }
+pub(crate) use note_line;

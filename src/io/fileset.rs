@@ -11,8 +11,8 @@
 
 use std::path::{Path, PathBuf};
 
-use super::atomic::{check_destination, OutputError};
-use super::staging::{stale_folders, HiddenFolder};
+use super::hidden::{stale_folders, HiddenFolder};
+use super::kinds::{check_destination, OutputError};
 
 /// The prefix of every file set's hidden folder.
 const PREFIX: &str = ".reach-set.";

@@ -14,7 +14,7 @@ use std::fs::File;
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
-use super::atomic::OutputError;
+use super::kinds::{check_destination, OutputError};
 
 /// The suffix of every lock file.
 pub const LOCK_SUFFIX: &str = ".reach-lock";
@@ -88,7 +88,7 @@ impl FolderLock {
         use std::os::unix::fs::{MetadataExt, OpenOptionsExt};
         let dir = lock_path.parent().unwrap_or(Path::new("."));
         loop {
-            super::atomic::check_destination(lock_path)?;
+            check_destination(lock_path)?;
             let mut file = std::fs::OpenOptions::new()
                 .read(true)
                 .write(true)

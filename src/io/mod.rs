@@ -1,8 +1,12 @@
-//! Input and output: files that are complete or absent, only ever regular
-//! files, through exclusive temporaries ([`atomic`]); what is removed when a
-//! command is interrupted ([`cleanup`]); folders of results swapped in
-//! whole ([`staging`]), or, in a folder other files share, renamed in only
-//! once all are complete ([`fileset`]); and the time series
+//! Input and output, by one discipline every command follows
+//! (docs/outputs.md): what an output path may be, checked before any work
+//! ([`kinds`]); files that are complete or absent, only ever regular files,
+//! through exclusive temporaries ([`atomic`]); what is live, and what is
+//! removed when a command is interrupted ([`cleanup`]); one writer per
+//! folder ([`lock`]); folders of results swapped in whole ([`staging`]),
+//! or, in a folder other files share, renamed in only once all are
+//! complete ([`fileset`]), both completed in hidden folders (`hidden`);
+//! standard streams that never panic ([`console`]); and the time series
 //! ([`crate::sim::series::Series`]) written to and read from its CSV
 //! ([`series`]).
 
@@ -10,6 +14,8 @@ pub mod atomic;
 pub mod cleanup;
 pub mod console;
 pub mod fileset;
+mod hidden;
+pub mod kinds;
 pub mod lock;
 pub mod series;
 pub mod staging;

@@ -147,7 +147,7 @@ impl Counter {
             self.last = Instant::now();
             let el = self.start.elapsed().as_secs_f64();
             let left = el / self.runs as f64 * self.budget.saturating_sub(self.runs) as f64;
-            crate::note!(
+            crate::io::console::note_line!(
                 "calibrate: {}/{} runs, {:.0} s elapsed, about {:.0} s left",
                 self.runs,
                 self.budget,

@@ -47,7 +47,7 @@ impl Progress {
         let mut last = self.last.lock().unwrap_or_else(|e| e.into_inner());
         if last.elapsed().as_secs_f64() >= 5.0 {
             *last = Instant::now();
-            crate::note!(
+            crate::io::console::note_line!(
                 "fidelity: {phase}: {total} runs, {:.0} s elapsed",
                 self.start.elapsed().as_secs_f64()
             );

@@ -96,8 +96,8 @@ pub use spec::MAX_RUNS;
 pub use spec::{AxisSpec, BaseSpec, SampleSpec, SweepSpec};
 pub use summary::summary_header;
 
+use crate::io::kinds::check_folder;
 use crate::io::lock::{self, FolderLock};
-use crate::io::staging::check_folder;
 use crate::io::{check_destination, write_atomic, OutputError};
 use progress::Reporter;
 use record::{record_path, run_one, write_plan};
@@ -244,8 +244,9 @@ pub fn run(plan: &Plan, opts: &Options) -> Result<Report, SweepError> {
                         // with any_version (it is of other code anyway).
                         let intact = rec.intact() || (opts.any_version && rec.checksum.is_empty());
                         if same && !intact {
-                            eprintln!(
-                                "note: {} does not match its checksum (changed since it was                                  written); running it again",
+                            crate::io::console::note_line!(
+                                "note: {} does not match its checksum (changed since it was written); \
+                                 running it again",
                                 record::record_path(out, &r.id).display()
                             );
                         }

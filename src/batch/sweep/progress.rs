@@ -90,7 +90,7 @@ impl Reporter {
         self.last_line = Some(now);
         let elapsed = self.start.elapsed().as_secs_f64();
         let eta = elapsed / self.done as f64 * (self.total - self.done) as f64;
-        crate::note!(
+        crate::io::console::note_line!(
             "sweep: {}/{} done, {} failed, {:.0} s elapsed, about {:.0} s left; run {} ({} {}): {}",
             self.done,
             self.total,

@@ -2,32 +2,8 @@
 //! dispatches: the arguments are defined in `cli`, each subcommand lives in
 //! its module of `cmd`, and `error` maps every failure to its exit status.
 
-/// A line on standard output that never panics
-/// ([`tacit_reach::io::console`]): a failed write is remembered and ends
-/// the command with a clear status once its work is done.
-macro_rules! outln {
-    () => {
-        tacit_reach::io::console::out(format_args!("\n"))
-    };
-    ($($arg:tt)*) => {
-        tacit_reach::io::console::out(format_args!("{}\n", format_args!($($arg)*)))
-    };
-}
-
-/// Text on standard output, as [`outln!`] without the newline.
-macro_rules! out {
-    ($($arg:tt)*) => {
-        tacit_reach::io::console::out(format_args!($($arg)*))
-    };
-}
-
-/// A line on standard error that never panics (a failure is dropped).
-macro_rules! errln {
-    ($($arg:tt)*) => {
-        tacit_reach::io::console::note(format_args!("{}\n", format_args!($($arg)*)))
-    };
-}
-
+#[macro_use]
+mod console;
 mod cli;
 mod cmd;
 mod error;
@@ -57,28 +33,5 @@ fn main() {
         Command::Completions(args) => cmd::manual::completions(args),
         Command::Man(args) => cmd::manual::man(args, &mut session),
     };
-    let code = match result {
-        Ok(()) => match tacit_reach::io::console::stdout_failure() {
-            None => 0,
-            // A reader that stopped reading: the status a shell gives a
-            // command SIGPIPE ended, without a message.
-            Some(std::io::ErrorKind::BrokenPipe) => 141,
-            Some(kind) => {
-                errln!(
-                    "error: cannot write to standard output: {}",
-                    std::io::Error::from(kind)
-                );
-                1
-            }
-        },
-        Err(e) => {
-            // A failure the clean-up of a signal caused is not reported:
-            // the signal's status is the process's.
-            tacit_reach::io::cleanup::hold_if_signalled();
-            session.clean_up();
-            errln!("error: {e}");
-            i32::from(e.exit_status())
-        }
-    };
-    tacit_reach::io::cleanup::exit(code)
+    cmd::finish(result, &session)
 }

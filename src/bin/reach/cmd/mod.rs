@@ -62,6 +62,38 @@ impl Session {
     }
 }
 
+/// Ends the process with the status of `result`: 0, or the error's (after
+/// printing it and removing the folders the command made); a failed
+/// standard output turns a success into status 1 (141 for a closed pipe).
+/// A signal that has arrived takes precedence: its status is the
+/// process's, and an error its clean-up caused is not reported.
+pub fn finish(result: Result<(), CliError>, session: &Session) -> ! {
+    let code = match result {
+        Ok(()) => match tacit_reach::io::console::stdout_failure() {
+            None => 0,
+            // A reader that stopped reading: the status a shell gives a
+            // command SIGPIPE ended, without a message.
+            Some(std::io::ErrorKind::BrokenPipe) => 141,
+            Some(kind) => {
+                errln!(
+                    "error: cannot write to standard output: {}",
+                    std::io::Error::from(kind)
+                );
+                1
+            }
+        },
+        Err(e) => {
+            // A failure the clean-up of a signal caused is not reported:
+            // the signal's status is the process's.
+            tacit_reach::io::cleanup::hold_if_signalled();
+            session.clean_up();
+            errln!("error: {e}");
+            i32::from(e.exit_status())
+        }
+    };
+    tacit_reach::io::cleanup::exit(code)
+}
+
 /// The configuration of `args`, with `adjust` (the command's typed flags)
 /// applied before validation: the command's one validation.
 pub fn load(args: &ConfigArgs, adjust: impl FnOnce(&mut Config)) -> Result<ValidConfig, CliError> {
