@@ -254,7 +254,7 @@ fn two_writers_of_one_folder_give_one_success_and_one_clear_refusal() {
         dir.path(),
     );
     wait_until("the first sweep takes its folder", || {
-        dir.path().join("out/.reach-lock").exists()
+        dir.path().join(".out.reach-lock").exists()
     });
     let second = reach_in(
         &["sweep", short.to_str().unwrap(), "--quiet", "--out", "out"],
@@ -286,6 +286,19 @@ fn two_writers_of_one_folder_give_one_success_and_one_clear_refusal() {
     assert!(!results.exists());
     drop(held);
     ok(&replicate(dir.path(), "results"));
+    // A sweep and a command replacing the folder whole share one lock: a
+    // merge or a replication cannot replace a folder a sweep is writing.
+    let lock = tacit_reach::io::lock::beside(&dir.path().join("out")).unwrap();
+    let held = tacit_reach::io::FolderLock::acquire(&lock, &dir.path().join("out")).unwrap();
+    let o = reach_in(
+        &["sweep", short.to_str().unwrap(), "--quiet", "--out", "out"],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let o = reach_in(&["merge", "out", "--out", "out"], dir.path());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("is being written by another command"));
+    drop(held);
 }
 
 #[test]
@@ -384,11 +397,14 @@ fn every_refusal_comes_before_any_work() {
     let o = reach_in(&["man", "--out", "man"], d);
     refused(&o, "a symbolic link", "wrote");
     assert_eq!(files_in(&d.join("man")), vec!["reach-run.1".to_string()]);
+    // `--out DIR/.` too (it used to fail only after the work).
+    let o = reach_in(&["replicate", "--no-assess", "--out", "real/."], d);
+    refused(&o, "names no folder by its name", "running");
     // `--out .` names no folder that can be swapped.
     std::fs::create_dir(d.join("here")).unwrap();
     let o = reach_in(&["replicate", "--no-assess", "--out", "."], &d.join("here"));
     refused(&o, "names no folder by its name", "running");
-    assert!(stderr(&o).contains("../here"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("/here"), "{}", stderr(&o));
 }
 
 #[test]
@@ -453,6 +469,21 @@ fn a_mount_point_as_output_folder_is_refused_before_any_run() {
         refused(&o, "is a mount point", "running");
         assert!(!stderr(&o).contains("calibrate:"), "{}", stderr(&o));
     }
+    // A mount point inside the folder: its entries could not be carried
+    // across, and the user's files would stay hidden.
+    std::fs::create_dir_all(dir.path().join("results/mnt")).unwrap();
+    std::fs::write(dir.path().join("results/user.txt"), "mine").unwrap();
+    let script = format!(
+        "mount -t tmpfs none results/mnt && exec {REACH} replicate --no-assess --engine rigid \
+         --set sim.duration=2 --out results"
+    );
+    let o = Command::new("unshare")
+        .args(["-rm", "sh", "-c", &script])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    refused(&o, "is a mount point inside", "running");
+    assert!(dir.path().join("results/user.txt").exists());
 }
 
 #[test]
@@ -574,12 +605,26 @@ fn a_failed_merge_leaves_the_old_merge_whole() {
         .path();
     let text = std::fs::read_to_string(&rec).unwrap();
     let value: serde_json::Value = serde_json::from_str(&text).unwrap();
-    let version = value["code_version"].as_str().unwrap().to_string();
-    std::fs::write(&rec, text.replace(&version, "0000000000000000")).unwrap();
+    // Made by other code, as its own checksum says.
+    let mut other: tacit_reach::batch::sweep::RunRecord = serde_json::from_str(&text).unwrap();
+    other.code_version = "0000000000000000".into();
+    other.checksum = tacit_reach::batch::sweep::checksum(&other);
+    std::fs::write(&rec, serde_json::to_vec_pretty(&other).unwrap()).unwrap();
     let o = reach_in(&["merge", "a1", "a2", "--out", "m2"], d);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(
         stderr(&o).contains("versions of the code"),
+        "{}",
+        stderr(&o)
+    );
+    // A record changed since it was written does not merge.
+    std::fs::write(&rec, &text).unwrap();
+    let wall = value["wall_s"].to_string();
+    std::fs::write(&rec, text.replacen(&wall, "123456.0", 1)).unwrap();
+    let o = reach_in(&["merge", "a1", "a2", "--out", "m2"], d);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("does not match its checksum"),
         "{}",
         stderr(&o)
     );
@@ -677,6 +722,7 @@ fn extended_replaces_the_stale_figures_of_presets_not_run() {
     std::fs::write(out.join("paper-calibrated_load.png"), "stale").unwrap();
     std::fs::write(out.join("paper-calibrated_torques.svg"), "stale").unwrap();
     std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    std::fs::write(out.join("my_load.png"), "mine").unwrap();
     ok(&reach_in(
         &[
             "extended",
@@ -701,5 +747,42 @@ fn extended_replaces_the_stale_figures_of_presets_not_run() {
         "{names:?}"
     );
     assert!(names.contains(&"notes.txt".to_string()));
+    assert!(
+        names.contains(&"my_load.png".to_string()),
+        "a user's figure of no preset's name was removed"
+    );
     assert!(names.contains(&"paper_load.png".to_string()));
+}
+
+#[test]
+fn an_unwritable_parent_is_bad_input_named_before_any_work() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().join("ro");
+    std::fs::create_dir(&d).unwrap();
+    std::fs::create_dir(d.join("results")).unwrap();
+    let root = Command::new("id")
+        .arg("-u")
+        .output()
+        .is_ok_and(|o| String::from_utf8_lossy(&o.stdout).trim() == "0");
+    let o = if root {
+        // Root writes anywhere: run as nobody, owner of the folder but not
+        // of its parent.
+        for p in [dir.path(), d.as_path()] {
+            std::fs::set_permissions(p, std::fs::Permissions::from_mode(0o755)).unwrap();
+        }
+        std::os::unix::fs::chown(d.join("results"), Some(65534), Some(65534)).unwrap();
+        Command::new("setpriv")
+            .args(["--reuid=65534", "--regid=65534", "--clear-groups", REACH])
+            .args(["replicate", "--no-assess", "--out", "results"])
+            .current_dir(&d)
+            .output()
+            .unwrap()
+    } else {
+        std::fs::set_permissions(&d, std::fs::Permissions::from_mode(0o555)).unwrap();
+        let o = reach_in(&["replicate", "--no-assess", "--out", "results"], &d);
+        std::fs::set_permissions(&d, std::fs::Permissions::from_mode(0o755)).unwrap();
+        o
+    };
+    refused(&o, "must be writable to replace", "running");
 }

@@ -196,7 +196,12 @@ fn temp_in(dir: &Path, name: &str) -> Result<tempfile::NamedTempFile, OutputErro
             })?;
         // Another command's clean-up may have taken it for abandoned in
         // the instant before the lock: then it is made again.
-        if crate::io::cleanup::hold(temp.as_file()) {
+        let held =
+            crate::io::cleanup::hold(temp.as_file()).map_err(|source| OutputError::Create {
+                dir: dir.to_path_buf(),
+                source,
+            })?;
+        if held {
             crate::io::cleanup::register(temp.path());
             return Ok(temp);
         }

@@ -24,6 +24,17 @@ fn live_dirs() -> std::sync::MutexGuard<'static, BTreeSet<PathBuf>> {
     LIVE_DIRS.lock().unwrap_or_else(|e| e.into_inner())
 }
 
+static CREATED: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// Records folders a command created for its outputs (innermost first),
+/// to be removed on a signal where they are still empty.
+pub fn register_created(dirs: &[PathBuf]) {
+    CREATED
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .extend(dirs.iter().cloned());
+}
+
 /// Records a staging folder of this process, to be removed on a signal.
 pub fn register_dir(path: &Path) {
     live_dirs().insert(path.to_path_buf());
@@ -61,6 +72,10 @@ pub fn remove_registered() {
     }
     for d in std::mem::take(&mut *live_dirs()) {
         let _ = std::fs::remove_dir_all(d);
+    }
+    let created = std::mem::take(&mut *CREATED.lock().unwrap_or_else(|e| e.into_inner()));
+    for d in created {
+        let _ = std::fs::remove_dir(d);
     }
 }
 
@@ -112,8 +127,12 @@ pub fn signalled() -> bool {
 /// Returns at once when no signal has arrived.
 pub fn hold_if_signalled() {
     if signalled() {
-        loop {
-            std::thread::park();
+        // The signal thread ends the process within moments; should it
+        // not (it could not start), the command goes on to its own end
+        // after a bound, rather than hang.
+        let start = std::time::Instant::now();
+        while start.elapsed() < std::time::Duration::from_secs(10) {
+            std::thread::park_timeout(std::time::Duration::from_millis(100));
         }
     }
 }
@@ -145,25 +164,33 @@ pub fn install_signal_handlers() -> std::io::Result<()> {
     let mut result = Ok(());
     ONCE.call_once(|| {
         use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
-        for sig in [SIGINT, SIGTERM, SIGHUP] {
-            // The flag is set in the handler (an atomic store), so that it
-            // is seen before the thread below has woken.
-            if let Err(e) = signal_hook::flag::register(sig, Arc::clone(&SIGNALLED)) {
-                result = Err(e);
-                return;
-            }
-        }
+        // The thread's handler first: a signal that arrives before the
+        // flag's handler is registered is still the thread's to act on,
+        // while a flag set with no thread to act would hold the exit
+        // forever.
         match signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]) {
             Ok(mut signals) => {
                 std::thread::spawn(move || {
                     if let Some(sig) = signals.forever().next() {
+                        SIGNALLED.store(true, Ordering::SeqCst);
                         let _gate = GATE.write().unwrap_or_else(|e| e.into_inner());
                         remove_registered();
                         std::process::exit(128 + sig);
                     }
                 });
             }
-            Err(e) => result = Err(e),
+            Err(e) => {
+                result = Err(e);
+                return;
+            }
+        }
+        for sig in [SIGINT, SIGTERM, SIGHUP] {
+            // The flag is set in the handler (an atomic store), so that it
+            // is seen before the thread above has woken.
+            if let Err(e) = signal_hook::flag::register(sig, Arc::clone(&SIGNALLED)) {
+                result = Err(e);
+                return;
+            }
         }
     });
     result
@@ -193,10 +220,23 @@ fn owner(name: &str) -> Option<u32> {
 /// exits. Returns false when another holds it (a clean-up that took the
 /// object for abandoned in the instant between its creation and this lock),
 /// or when the object was removed meanwhile: the maker then makes another.
-pub(crate) fn hold(file: &File) -> bool {
+///
+/// The lock is shared: a file system that emulates `flock` with POSIX locks
+/// (NFS) grants a shared lock on a file open only for reading, as a
+/// folder always is.
+///
+/// # Errors
+///
+/// When the lock cannot be taken for a reason other than another's hold
+/// (the file system has no locks): the maker then stops, rather than make
+/// objects no one could tell live.
+pub(crate) fn hold(file: &File) -> std::io::Result<bool> {
     use rustix::fs::{flock, fstat, FlockOperation};
-    flock(file, FlockOperation::NonBlockingLockExclusive).is_ok()
-        && fstat(file).is_ok_and(|st| st.st_nlink > 0)
+    match flock(file, FlockOperation::NonBlockingLockShared) {
+        Ok(()) => Ok(fstat(file).is_ok_and(|st| st.st_nlink > 0)),
+        Err(rustix::io::Errno::WOULDBLOCK) => Ok(false),
+        Err(e) => Err(e.into()),
+    }
 }
 
 /// Opens `path` for reading without following a link or blocking on a
@@ -214,7 +254,8 @@ pub(crate) fn open_nofollow(path: &Path) -> std::io::Result<File> {
 /// The object at `path` (a regular file or a folder, never a link), opened
 /// and locked, when no live process holds it ([`hold`]): it is then
 /// abandoned, and stays locked (so that no one else takes it) until the
-/// returned file is dropped.
+/// returned file is dropped. Where the exclusive lock cannot be tried at
+/// all (NFS on a file open for reading), nothing is taken for abandoned.
 pub(crate) fn abandoned(path: &Path) -> Option<File> {
     let file = open_nofollow(path).ok()?;
     let kind = file.metadata().ok()?.file_type();
@@ -238,7 +279,12 @@ pub fn remove_stale(dir: &Path) -> Vec<PathBuf> {
     let mut removed = Vec::new();
     for e in entries.flatten() {
         let name = e.file_name();
-        if name.to_str().and_then(owner).is_none() {
+        // This process's own are never stale (where locks belong to the
+        // process, as NFS's do, its own lock would not keep them).
+        let Some(pid) = name.to_str().and_then(owner) else {
+            continue;
+        };
+        if pid == std::process::id() || live().contains(&e.path()) {
             continue;
         }
         if !e.file_type().is_ok_and(|t| t.is_file()) {
@@ -284,12 +330,13 @@ mod tests {
     #[test]
     fn only_temporaries_no_process_holds_are_removed() {
         let dir = tempfile::tempdir().unwrap();
-        // Made by a process that is gone: no one holds its lock. Its id is
-        // this process's own, as a process of another PID namespace could
-        // have: the id decides nothing.
-        let dead = dir
+        // Made by a process that is gone: no one holds its lock.
+        let dead = dir.path().join(".a.csv.4000000002.abcdefgh.reach-tmp");
+        // This process's own is never taken for stale, held or not.
+        let mine = dir
             .path()
             .join(format!(".a.csv.{}.abcdefgh.reach-tmp", std::process::id()));
+        std::fs::write(&mine, b"x").unwrap();
         // Held (as a live maker holds its temporary), under an id no
         // process of this namespace has (4000000000 is above Linux's limit).
         let live = dir.path().join(".a.csv.4000000000.abcdefgh.reach-tmp");
@@ -300,13 +347,13 @@ mod tests {
             std::fs::write(p, b"x").unwrap();
         }
         let held = File::open(&live).unwrap();
-        assert!(hold(&held));
+        assert!(hold(&held).unwrap());
         // A folder of the same name is not touched.
         let folder = dir.path().join(".b.4000000000.abcdefgh.reach-tmp");
         std::fs::create_dir(&folder).unwrap();
         assert_eq!(remove_stale(dir.path()), vec![dead.clone()]);
         assert!(!dead.exists() && live.exists() && other.exists() && folder.exists());
-        assert!(foreign.exists());
+        assert!(foreign.exists() && mine.exists());
         drop(held);
         assert_eq!(remove_stale(dir.path()), vec![live.clone()]);
     }
@@ -318,6 +365,6 @@ mod tests {
         std::fs::write(&p, b"x").unwrap();
         let f = File::open(&p).unwrap();
         std::fs::remove_file(&p).unwrap();
-        assert!(!hold(&f), "an unlinked file must be made again");
+        assert!(!hold(&f).unwrap(), "an unlinked file must be made again");
     }
 }

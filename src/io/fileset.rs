@@ -146,7 +146,7 @@ mod tests {
         let live = dir.path().join(".reach-set.4000000001.abcdefgh.reach-new");
         std::fs::create_dir(&live).unwrap();
         let held = std::fs::File::open(&live).unwrap();
-        assert!(crate::io::cleanup::hold(&held));
+        assert!(crate::io::cleanup::hold(&held).unwrap());
         drop(FileSet::create(dir.path()).unwrap());
         assert_eq!(
             names(dir.path()),

@@ -83,15 +83,25 @@ impl HiddenFolder {
                 .tempdir_in(parent)
                 .map_err(|e| err(parent, e))?
                 .keep();
-            let held = super::cleanup::open_nofollow(&dir).map_err(|e| err(parent, e))?;
-            // Another command's clean-up may have taken it for abandoned in
-            // the instant before the lock: then it is made again.
-            if super::cleanup::hold(&held) {
-                super::cleanup::register_dir(&dir);
-                return Ok(HiddenFolder {
-                    dir: Some(dir),
-                    _held: Some(held),
-                });
+            let opened = super::cleanup::open_nofollow(&dir);
+            let held = opened.and_then(|f| super::cleanup::hold(&f).map(|h| (f, h)));
+            match held {
+                Ok((file, true)) => {
+                    super::cleanup::register_dir(&dir);
+                    return Ok(HiddenFolder {
+                        dir: Some(dir),
+                        _held: Some(file),
+                    });
+                }
+                // Another command's clean-up took it for abandoned in the
+                // instant before the lock: it is made again.
+                Ok((_, false)) => {
+                    let _ = std::fs::remove_dir_all(&dir);
+                }
+                Err(e) => {
+                    let _ = std::fs::remove_dir_all(&dir);
+                    return Err(err(parent, e));
+                }
             }
         })
     }

@@ -66,8 +66,28 @@ pub enum OutputError {
     },
     /// An output folder to be replaced whole is named by `.` or `..`,
     /// which name no entry of a parent that could be swapped.
-    #[error("{} names no folder by its name (it ends in . or ..): give the folder's name, e.g. {}", .0.display(), suggest_name(.0))]
+    #[error("{} names no folder by its name (it is or ends in . or ..): give the folder's name, e.g. {}", .0.display(), suggest_name(.0))]
     NoFolderName(PathBuf),
+    /// The parent of a folder replaced whole is not writable: its lock and
+    /// its staging folder are made there.
+    #[error("{} must be writable to replace {} as a whole (its lock and staging folder are made beside it): {source}", parent.display(), target.display())]
+    ParentNotWritable {
+        /// The folder replaced whole.
+        target: PathBuf,
+        /// Its parent.
+        parent: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// A mount point inside a folder replaced whole: its entries are
+    /// carried across by renaming, which a mount point refuses.
+    #[error("{} is a mount point inside {}: a folder replaced whole carries its other entries across by renaming, which a mount point refuses; unmount it or write the results elsewhere", entry.display(), folder.display())]
+    MountInside {
+        /// The folder.
+        folder: PathBuf,
+        /// The mount point inside it.
+        entry: PathBuf,
+    },
     /// Another process is writing the output folder (its lock is held).
     #[error("{} is being written by another command ({holder}): wait for it to end, or write elsewhere", folder.display())]
     Busy {
@@ -93,9 +113,30 @@ pub enum OutputError {
 /// `results/`), for [`OutputError::NoFolderName`].
 fn suggest_name(path: &Path) -> String {
     std::fs::canonicalize(path)
-        .ok()
-        .and_then(|p| p.file_name().map(|n| format!("../{}", n.to_string_lossy())))
-        .unwrap_or_else(|| "results".to_string())
+        .map(|p| p.display().to_string())
+        .unwrap_or_else(|_| "results".to_string())
+}
+
+/// The name of a folder to be replaced whole, as its parent lists it.
+/// `.`, `..` and a path ending in `/.` or `/..` name none (Rust's
+/// `file_name` reads `out/.` as `out`, whose swap the kernel then refuses
+/// only after the work).
+///
+/// # Errors
+///
+/// [`OutputError::NoFolderName`].
+pub fn folder_name(target: &Path) -> Result<&std::ffi::OsStr, OutputError> {
+    use std::os::unix::ffi::OsStrExt;
+    let bytes = target.as_os_str().as_bytes();
+    let trimmed = bytes.strip_suffix(b"/").unwrap_or(bytes);
+    let dotted = trimmed == b"."
+        || trimmed == b".."
+        || trimmed.ends_with(b"/.")
+        || trimmed.ends_with(b"/..");
+    match target.file_name() {
+        Some(name) if !dotted => Ok(name),
+        _ => Err(OutputError::NoFolderName(target.to_path_buf())),
+    }
 }
 
 /// Checks that `path`, if it exists, is a regular file (not followed if it

@@ -5,10 +5,12 @@
 //! when its holder exits, however it exits, so a killed command never
 //! leaves a folder locked; the file it leaves is taken over by the next.
 //!
-//! Where the lock lives: beside a folder that is swapped in whole
-//! ([`super::StagedFolder`]: `PARENT/.NAME.reach-lock`, since the folder
-//! itself is replaced), inside a folder written in place (a sweep's:
-//! `DIR/.reach-lock`).
+//! Where the lock lives: beside the folder, `PARENT/.NAME.reach-lock`
+//! ([`beside`]), since a folder swapped in whole ([`super::StagedFolder`])
+//! is itself replaced; a sweep, which writes its folder in place, takes the
+//! same lock, so that no command replaces a folder a sweep is writing.
+//! Only a folder that has no name in a parent (`/`) is locked inside
+//! ([`inside`]).
 
 use std::fs::File;
 use std::io::{Read, Write};
@@ -31,9 +33,7 @@ pub struct FolderLock {
 
 /// The lock file of a folder swapped in whole: `PARENT/.NAME.reach-lock`.
 pub fn beside(target: &Path) -> Result<PathBuf, OutputError> {
-    let name = target
-        .file_name()
-        .ok_or_else(|| OutputError::NotAFilePath(target.to_path_buf()))?;
+    let name = super::kinds::folder_name(target)?;
     let parent = match target.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),

@@ -37,7 +37,6 @@ const UNSWAPPED: &str = ".reach-unswapped";
 #[derive(Debug, Clone, Default)]
 pub struct Owned {
     names: Vec<String>,
-    suffixes: Vec<String>,
     folders: Vec<String>,
 }
 
@@ -51,21 +50,9 @@ impl Owned {
         self
     }
 
-    /// Also owns every name ending in one of `suffixes` (a command whose
-    /// outputs are named after inputs that differ between runs, such as
-    /// `reach extended`'s figures named after the presets).
-    #[must_use]
-    pub fn with_suffixes(mut self, suffixes: &[&str]) -> Owned {
-        self.suffixes
-            .extend(suffixes.iter().map(|s| (*s).to_string()));
-        self
-    }
-
     /// Whether `name` is one of the command's.
     pub fn owns(&self, name: &str) -> bool {
-        self.names.iter().any(|n| n == name)
-            || self.folders.iter().any(|n| n == name)
-            || self.suffixes.iter().any(|s| name.ends_with(s))
+        self.names.iter().any(|n| n == name) || self.folders.iter().any(|n| n == name)
     }
 }
 
@@ -95,9 +82,7 @@ fn err(dir: &Path, source: std::io::Error) -> OutputError {
 
 /// The prefix of the staging folders of `target`: `.NAME.`.
 fn prefix_of(target: &Path) -> Result<String, OutputError> {
-    let name = target
-        .file_name()
-        .ok_or_else(|| OutputError::NoFolderName(target.to_path_buf()))?;
+    let name = super::kinds::folder_name(target)?;
     Ok(format!(".{}.", name.to_string_lossy()))
 }
 
@@ -127,19 +112,26 @@ enum Machinery {
     DropAbandoned,
 }
 
-/// Moves every entry of `from` that `to` lacks and that is not one of
-/// `owned` into `to`; never the unswapped marker.
+/// Moves every entry of `from` into `to`, except the names `owned` (at the
+/// top) and the unswapped marker. A folder that `to` has too (made there
+/// meanwhile by another command, such as `mkdir -p results/sweeps/new`
+/// during a swap of `results`) is merged into, entry by entry; a file that
+/// `to` has too was written there meanwhile, and stands (it would have
+/// replaced the old one anyway). An entry that cannot be moved is left in
+/// `from`, and the first such failure returned after every other entry
+/// was moved: the caller then keeps `from`.
 fn carry_over(
     from: &Path,
     to: &Path,
-    owned: &Owned,
+    owned: Option<&Owned>,
     machinery: Machinery,
 ) -> Result<(), OutputError> {
     let entries = std::fs::read_dir(from).map_err(|e| err(from, e))?;
+    let mut first_failure = None;
     for e in entries.flatten() {
         let name = e.file_name();
         let name_s = name.to_string_lossy();
-        if owned.owns(&name_s) || name_s == UNSWAPPED {
+        if owned.is_some_and(|o| o.owns(&name_s)) || name_s == UNSWAPPED {
             continue;
         }
         if machinery == Machinery::DropAbandoned
@@ -149,22 +141,33 @@ fn carry_over(
             continue;
         }
         let dest = to.join(&name);
-        if std::fs::symlink_metadata(&dest).is_err() {
-            std::fs::rename(e.path(), &dest).map_err(|source| OutputError::Rename {
+        let moved = match std::fs::symlink_metadata(&dest) {
+            Err(_) => std::fs::rename(e.path(), &dest).map_err(|source| OutputError::Rename {
                 path: dest.clone(),
                 source,
-            })?;
+            }),
+            Ok(m) if m.is_dir() && e.file_type().is_ok_and(|t| t.is_dir()) => {
+                carry_over(&e.path(), &dest, None, machinery)
+            }
+            Ok(_) => Ok(()),
+        };
+        if let Err(failure) = moved {
+            first_failure.get_or_insert(failure);
         }
     }
-    Ok(())
+    first_failure.map_or(Ok(()), Err)
 }
 
 /// Finishes what a killed command began on `target`, to be called holding
 /// the target's lock (so that every staging folder of it is a dead
 /// command's): a staging folder never swapped in is removed; one holding
 /// the old folder after an interrupted swap gives back the entries
-/// `target` lacks that are neither among `owned` nor temporaries (a user's
-/// files, other results), and is removed. Returns the folders recovered.
+/// `target` lacks (a user's files, other results; never the command's own
+/// names, nor a temporary no one holds) and is removed, or, where the
+/// target is gone (a kill between the two renames where the file system
+/// has no exchange), is renamed back to it. A folder whose entries cannot
+/// all be given back is kept for the next command. Returns the folders
+/// recovered.
 pub fn recover_stale(target: &Path, owned: &Owned) -> Vec<PathBuf> {
     let Ok(prefix) = prefix_of(target) else {
         return Vec::new();
@@ -172,7 +175,14 @@ pub fn recover_stale(target: &Path, owned: &Owned) -> Vec<PathBuf> {
     let mut done = Vec::new();
     for path in stale_folders(&parent_of(target), &prefix) {
         let swapped = std::fs::symlink_metadata(path.join(UNSWAPPED)).is_err();
-        let back = || carry_over(&path, target, owned, Machinery::DropAbandoned);
+        let target_there = std::fs::symlink_metadata(target).is_ok();
+        if swapped && !target_there {
+            if super::cleanup::guarded(|| std::fs::rename(&path, target)).is_ok() {
+                done.push(path);
+            }
+            continue;
+        }
+        let back = || carry_over(&path, target, Some(owned), Machinery::DropAbandoned);
         if swapped && target.is_dir() && back().is_err() {
             continue;
         }
@@ -242,6 +252,11 @@ pub fn check_target(target: &Path, owned: &Owned) -> Result<(), OutputError> {
             check_folder(&e.path())?;
         } else if owned.owns(&name) {
             check_destination(&e.path())?;
+        } else if e.file_type().is_ok_and(|t| t.is_dir()) && is_mount_point(&e.path()) {
+            return Err(OutputError::MountInside {
+                folder: target.to_path_buf(),
+                entry: e.path(),
+            });
         }
     }
     Ok(())
@@ -262,12 +277,27 @@ impl StagedFolder {
     pub fn create(target: &Path, owned: impl Into<Owned>) -> Result<StagedFolder, OutputError> {
         let owned = owned.into();
         check_target(target, &owned)?;
-        let lock = FolderLock::acquire(&lock::beside(target)?, target)?;
+        let parent_err = |e: OutputError| match e {
+            OutputError::Create { source, .. } | OutputError::CreateDir { source, .. } => {
+                OutputError::ParentNotWritable {
+                    target: target.to_path_buf(),
+                    parent: parent_of(target),
+                    source,
+                }
+            }
+            e => e,
+        };
+        let lock = FolderLock::acquire(&lock::beside(target)?, target).map_err(parent_err)?;
         recover_stale(target, &owned);
         // Checked again: a kill's recovery may have moved entries in.
         check_target(target, &owned)?;
-        let staging = HiddenFolder::create(&parent_of(target), &prefix_of(target)?)?;
-        File::create(staging.path().join(UNSWAPPED)).map_err(|e| err(staging.path(), e))?;
+        let prefix = prefix_of(target)?;
+        // Made and marked with no signal's clean-up in between.
+        let staging = super::cleanup::guarded(|| {
+            let staging = HiddenFolder::create(&parent_of(target), &prefix).map_err(parent_err)?;
+            File::create(staging.path().join(UNSWAPPED)).map_err(|e| err(staging.path(), e))?;
+            Ok::<_, OutputError>(staging)
+        })?;
         Ok(StagedFolder {
             target: target.to_path_buf(),
             staging,
@@ -342,8 +372,14 @@ impl StagedFolder {
             }
         };
         std::fs::remove_file(&marker).map_err(|e| err(&self.target, e))?;
-        carry_over(&old, &self.target, &self.owned, Machinery::Move)?;
-        std::fs::remove_dir_all(&old).map_err(|e| err(&old, e))?;
+        // An entry that cannot be moved (it failed to rename) keeps the
+        // old folder, which the next command's recovery tries again: the
+        // old folder is removed only once nothing of it is left to move.
+        carry_over(&old, &self.target, Some(&self.owned), Machinery::Move)?;
+        std::fs::remove_dir_all(&old).map_err(|source| OutputError::Write {
+            path: old.clone(),
+            source,
+        })?;
         Ok(())
     }
 }
@@ -513,19 +549,6 @@ mod tests {
     }
 
     #[test]
-    fn owned_suffixes_replace_figures_named_after_other_inputs() {
-        let root = tempfile::tempdir().unwrap();
-        let target = root.path().join("ext");
-        std::fs::create_dir(&target).unwrap();
-        std::fs::write(target.join("b_load.png"), "stale").unwrap();
-        let owned = Owned::from(vec!["a_load.png".to_string()]).with_suffixes(&["_load.png"]);
-        let staged = StagedFolder::create(&target, owned).unwrap();
-        std::fs::write(staged.path().join("a_load.png"), "new").unwrap();
-        staged.commit().unwrap();
-        assert_eq!(names(&target), vec!["a_load.png"]);
-    }
-
-    #[test]
     fn a_swap_keeps_another_commands_live_work_inside_the_folder() {
         let root = tempfile::tempdir().unwrap();
         let target = root.path().join("results");
@@ -533,7 +556,7 @@ mod tests {
         let nested = target.join(".calibrated.4000000000.abcdefgh.reach-new");
         std::fs::create_dir_all(&nested).unwrap();
         let held = File::open(&nested).unwrap();
-        assert!(crate::io::cleanup::hold(&held));
+        assert!(crate::io::cleanup::hold(&held).unwrap());
         let staged = StagedFolder::create(&target, vec!["pd.csv".to_string()]).unwrap();
         std::fs::write(staged.path().join("pd.csv"), "new").unwrap();
         staged.commit().unwrap();
@@ -541,5 +564,61 @@ mod tests {
             nested.is_dir(),
             "the live staging folder went with the old folder"
         );
+    }
+
+    #[test]
+    fn a_folder_made_meanwhile_in_the_new_set_is_merged_not_lost() {
+        let root = tempfile::tempdir().unwrap();
+        let target = root.path().join("results");
+        std::fs::create_dir_all(target.join("sweeps/old")).unwrap();
+        std::fs::write(target.join("sweeps/old/precious"), "keep").unwrap();
+        std::fs::write(target.join("notes.txt"), "old notes").unwrap();
+        let staged = StagedFolder::create(&target, vec!["pd.csv".to_string()]).unwrap();
+        std::fs::write(staged.path().join("pd.csv"), "new").unwrap();
+        // What `mkdir -p results/sweeps/new` (another command) and a file
+        // written meanwhile leave in the new folder right after the
+        // exchange.
+        std::fs::create_dir_all(staged.path().join("sweeps/new")).unwrap();
+        std::fs::write(staged.path().join("notes.txt"), "newer notes").unwrap();
+        staged.commit().unwrap();
+        assert_eq!(
+            std::fs::read_to_string(target.join("sweeps/old/precious")).unwrap(),
+            "keep"
+        );
+        assert!(target.join("sweeps/new").is_dir());
+        assert_eq!(
+            std::fs::read_to_string(target.join("notes.txt")).unwrap(),
+            "newer notes"
+        );
+        assert_eq!(names(root.path()), vec!["results"]);
+    }
+
+    #[test]
+    fn an_old_folder_set_aside_with_its_target_gone_is_put_back() {
+        let root = tempfile::tempdir().unwrap();
+        let target = root.path().join("merged");
+        // A kill between the two renames where there is no exchange: the
+        // old folder aside (unmarked), the target absent.
+        let aside = root.path().join(".merged.4000000000.abcdefgh.reach-new");
+        std::fs::create_dir(&aside).unwrap();
+        std::fs::write(aside.join("notes.txt"), "precious").unwrap();
+        assert_eq!(recover_stale(&target, &Owned::default()), vec![aside]);
+        assert_eq!(
+            std::fs::read_to_string(target.join("notes.txt")).unwrap(),
+            "precious"
+        );
+    }
+
+    #[test]
+    fn a_path_ending_in_a_dot_names_no_folder() {
+        for p in [".", "..", "out/.", "out/..", "out/./", "./"] {
+            assert!(
+                matches!(
+                    StagedFolder::create(Path::new(p), Vec::<String>::new()),
+                    Err(OutputError::NoFolderName(_))
+                ),
+                "{p}"
+            );
+        }
     }
 }

@@ -27,22 +27,14 @@ pub fn output_names(presets: &[String]) -> Vec<String> {
     names
 }
 
-/// What `reach extended` owns in its folder: [`output_names`], and the
-/// figures of any other preset (a folder of an earlier run over more
-/// presets keeps no stale figure beside the new ones).
-pub fn owned(presets: &[String]) -> crate::io::staging::Owned {
-    crate::io::staging::Owned::from(output_names(presets)).with_suffixes(&FIGURE_SUFFIXES)
+/// What `reach extended` owns in its folder: [`output_names`] for every
+/// built-in preset, not only those run (a folder of an earlier run over
+/// more presets keeps no stale figure beside the new ones; a user's file
+/// of another name is kept).
+pub fn owned() -> crate::io::staging::Owned {
+    let all: Vec<String> = crate::config::PRESETS.map(String::from).to_vec();
+    crate::io::staging::Owned::from(output_names(&all))
 }
-
-/// The endings of every preset's figures.
-const FIGURE_SUFFIXES: [&str; 6] = [
-    "_torques.png",
-    "_torques.svg",
-    "_load.png",
-    "_load.svg",
-    "_lesion.png",
-    "_lesion.svg",
-];
 
 /// Writes every file into `dir`; returns the paths. extended.md ends with
 /// the results' [`Provenance`].

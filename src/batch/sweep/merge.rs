@@ -71,6 +71,17 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<MergeReport, SweepError> 
             .iter()
             .find_map(|s| read_record(s, &r.id).map(|rec| (*s, rec)))
         {
+            // A record changed since it was written is not merged (one of
+            // this code without its checksum was changed too).
+            let unchecked =
+                rec.checksum.is_empty() && rec.code_version != super::record::code_version();
+            if !rec.intact() && !unchecked {
+                return Err(SweepError::Records(format!(
+                    "merge: {} does not match its checksum (changed since it was written): run \
+                     its shard again with --resume; nothing was written",
+                    record_path(src, &r.id).display()
+                )));
+            }
             versions.entry(rec.code_version).or_insert(src);
             records.push((src, r.id.as_str()));
         }

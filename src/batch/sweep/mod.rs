@@ -169,8 +169,9 @@ pub struct Report {
 }
 
 /// Takes `out` for a sweep before any run, and leaves it consistent: the
-/// folder's lock ([`FolderLock`], `out/.reach-lock`: a second sweep of the
-/// same folder is refused); `runs/` and `series/` real folders (a planted
+/// folder's lock ([`FolderLock`], `PARENT/.NAME.reach-lock`, as a command
+/// replacing the folder whole takes: a second sweep, a merge or a
+/// replication into the same folder is refused); `runs/` and `series/` real folders (a planted
 /// link would send the records elsewhere); `sweep.json` and `summary.csv`
 /// regular files where they exist; a summary of another plan or shard
 /// removed before the new plan is written, so that the two never disagree
@@ -181,7 +182,11 @@ fn claim_folder(out: &Path, plan: &Plan, opts: &Options) -> Result<FolderLock, S
         std::fs::create_dir_all(&dir).map_err(|source| OutputError::CreateDir { dir, source })
     };
     mkdir(out.to_path_buf())?;
-    let lock = FolderLock::acquire(&lock::inside(out), out)?;
+    // The same lock as a command replacing the folder whole takes (beside
+    // it), so that neither can write while the other does.
+    let named = std::fs::canonicalize(out).unwrap_or_else(|_| out.to_path_buf());
+    let lock_path = lock::beside(&named).unwrap_or_else(|_| lock::inside(out));
+    let lock = FolderLock::acquire(&lock_path, out)?;
     for name in ["sweep.json", "summary.csv"] {
         check_destination(&out.join(name))?;
     }

@@ -84,6 +84,8 @@ impl From<OutputError> for CliError {
             | OutputError::NotRegular { .. }
             | OutputError::Busy { .. }
             | OutputError::MountPoint(_)
+            | OutputError::MountInside { .. }
+            | OutputError::ParentNotWritable { .. }
             | OutputError::NotAFolder { .. }
             | OutputError::NoFolderName(_)
             | OutputError::NotAFilePath(_) => CliError::Input(e.into()),

@@ -76,7 +76,7 @@ pub fn main(args: ExtendedArgs, session: &mut Session) -> Result<(), CliError> {
     // Taken (checked, locked) before the runs; its files are swapped in as
     // one set at the end (wholly old or new), figures of presets not run
     // this time included.
-    let staged = tacit_reach::io::StagedFolder::create(&args.out, write::owned(&opts.presets))?;
+    let staged = tacit_reach::io::StagedFolder::create(&args.out, write::owned())?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs)
         .build()

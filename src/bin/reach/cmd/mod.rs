@@ -52,7 +52,10 @@ impl Session {
     /// Makes sure `dir` exists and can be written in, before anything runs
     /// (a folder that cannot be is bad input), remembering the folders made.
     pub fn prepare_dir(&mut self, dir: &Path) -> Result<(), CliError> {
-        self.created.extend(io::prepare_dir(dir)?);
+        let made = io::prepare_dir(dir)?;
+        // A signal removes them too, where still empty.
+        io::cleanup::register_created(&made);
+        self.created.extend(made);
         Ok(())
     }
 
