@@ -357,59 +357,9 @@ fn export_refuses_what_a_file_cannot_say() {
         .contains("arm.segments[2].name"));
 }
 
-/// A Python with the `mujoco` package: a virtual environment under
-/// `target/`, made and filled with pip when missing. `None`, and the test
-/// is then skipped, saying so here, where Python's venv or the package index
-/// is not available; on CI (`CI` set, as `.ci/run` runs) that is a failure.
+/// A Python with the `mujoco` package (tests/common/python.rs).
 fn mujoco_python() -> Option<std::path::PathBuf> {
-    // Made once for the tests that run side by side in this process.
-    static PYTHON: std::sync::OnceLock<Option<std::path::PathBuf>> = std::sync::OnceLock::new();
-    PYTHON.get_or_init(make_mujoco_python).clone()
-}
-
-fn make_mujoco_python() -> Option<std::path::PathBuf> {
-    use std::process::{Command, Stdio};
-    let venv = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("mujoco-venv");
-    let python = venv.join("bin/python");
-    let has_mujoco = |p: &std::path::Path| {
-        Command::new(p)
-            .args(["-c", "import mujoco"])
-            .stderr(Stdio::null())
-            .status()
-            .is_ok_and(|s| s.success())
-    };
-    if has_mujoco(&python) {
-        return Some(python);
-    }
-    let quiet = |c: &mut Command| c.stdout(Stdio::null()).stderr(Stdio::null()).status();
-    let made =
-        quiet(Command::new("python3").args(["-m", "venv"]).arg(&venv)).is_ok_and(|s| s.success());
-    let installed = made
-        && quiet(Command::new(&python).args(["-m", "pip", "install", "-q", "mujoco"]))
-            .is_ok_and(|s| s.success());
-    let found = (installed && has_mujoco(&python)).then_some(python);
-    if found.is_none() {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "no Python venv with the mujoco package could be made, and CI must run the MuJoCo tests"
-        );
-        eprintln!("skipped: no Python venv with the mujoco package could be made here");
-    }
-    found
-}
-
-/// What `python` with `args` prints, once it has succeeded.
-fn python_stdout(python: &std::path::Path, args: &[&std::ffi::OsStr]) -> String {
-    let out = std::process::Command::new(python)
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
+    common::python::with_package("mujoco", "mujoco")
 }
 
 /// The exported MJCF, loaded in MuJoCo itself, replays a rigid-engine
@@ -431,7 +381,7 @@ fn the_mjcf_replays_a_rigid_engine_run_in_mujoco() {
         common::run_to(&c, ControllerKind::Tacit, EngineKind::Rigid, Some(&csv)).unwrap();
         let script =
             std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/mujoco_replay.py");
-        let out = python_stdout(
+        let out = common::python::stdout(
             &python,
             &[script.as_os_str(), model.as_os_str(), csv.as_os_str()],
         );
@@ -461,7 +411,7 @@ fn the_mjcf_draws_the_arm_its_fingertip_and_the_target() {
         let c = Config::preset(preset).unwrap().into_inner();
         let model = dir.path().join("arm.xml");
         std::fs::write(&model, tacit_reach::config::mjcf::export(&c).unwrap()).unwrap();
-        let stdout = python_stdout(
+        let stdout = common::python::stdout(
             &python,
             &["-c".as_ref(), script.as_ref(), model.as_os_str()],
         );

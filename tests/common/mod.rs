@@ -1,7 +1,10 @@
 //! Helpers shared by the integration tests: running the `reach` binary,
-//! reading what it wrote, and the C reference's parameters for an arm.
+//! reading what it wrote, the C reference's parameters for an arm, and a
+//! Python with the field's tools ([`python`]).
 //! (Each test binary uses some of them.)
 #![allow(dead_code)]
+
+pub mod python;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
