@@ -6,8 +6,9 @@ CARGO ?= cargo
 OUT ?= results
 # Debian packages the build needs: libode (the physics engine, with its
 # pkg-config file), libclang (for bindgen), pkg-config, a C compiler, the
-# DejaVu font that the figures are labelled with, Python's venv (the test that
-# replays the MJCF export in MuJoCo installs the mujoco package into one) and
+# DejaVu font that the figures are labelled with, Python's venv (the tests that
+# replay the MJCF export in MuJoCo and the OpenSim export in OpenSim install the
+# mujoco and opensim packages into one each) and
 # GNU parallel (the test of sharded sweeps with it).
 DEB_PACKAGES := libode-dev libclang-dev pkg-config gcc fonts-dejavu-core python3-venv parallel
 

@@ -12,6 +12,7 @@ mod input;
 pub mod intervention;
 pub mod matode;
 pub mod mjcf;
+pub mod osim;
 pub mod overrides;
 pub mod plausibility;
 pub mod preset;
@@ -138,8 +139,7 @@ pub struct Config {
     /// A load taken in the hand part-way through (`[load]`, optional).
     #[serde(default, skip_serializing_if = "LoadConfig::is_default")]
     pub load: LoadConfig,
-    /// A lesion of the learned integral part-way through (`[lesion]`,
-    /// optional).
+    /// A lesion of the learned integral part-way through (`[lesion]`, optional).
     #[serde(default, skip_serializing_if = "LesionConfig::is_default")]
     pub lesion: LesionConfig,
 }

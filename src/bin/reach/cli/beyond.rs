@@ -47,6 +47,8 @@ pub enum ModelFormat {
     Matode,
     /// MuJoCo's MJCF.
     Mjcf,
+    /// OpenSim's model (.osim, OpenSim 4.x).
+    Osim,
 }
 
 #[derive(Args)]

@@ -123,8 +123,8 @@ pub enum Command {
     /// claims at other speeds, for each preset (docs/extended.md).
     Extended(ExtendedArgs),
     /// Model files: read a MatODE/odesim XML model into a configuration, or
-    /// write the configuration's arm as MatODE XML or MuJoCo MJCF
-    /// (docs/model-files.md).
+    /// write the configuration's arm as MatODE XML, MuJoCo MJCF or an
+    /// OpenSim model (docs/model-files.md).
     #[command(subcommand)]
     Model(ModelCommand),
     /// Animate a time series as a GIF: the arm's segments, the target and

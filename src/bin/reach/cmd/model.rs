@@ -1,9 +1,10 @@
-//! `reach model import|export`: MatODE/odesim XML and MuJoCo MJCF.
+//! `reach model import|export`: MatODE/odesim XML, MuJoCo MJCF and
+//! OpenSim's model.
 
 use std::path::Path;
 
 use tacit_reach::config::matode::{self, MatodeModel};
-use tacit_reach::config::{mjcf, Config};
+use tacit_reach::config::{mjcf, osim, Config};
 use tacit_reach::io::write_atomic;
 
 use super::Session;
@@ -59,6 +60,7 @@ pub fn main(command: ModelCommand, session: &mut Session) -> Result<(), CliError
                     matode::export(&config).map_err(|e| CliError::input(e.to_string()))?
                 }
                 ModelFormat::Mjcf => mjcf::export(&config).map_err(CliError::input)?,
+                ModelFormat::Osim => osim::export(&config).map_err(CliError::input)?,
             };
             emit(&text, out.as_deref(), session)
         }

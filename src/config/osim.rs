@@ -1,0 +1,292 @@
+//! The arm as an OpenSim model (`.osim`, the XML of OpenSim 4.x), for the
+//! tool most of the field's musculoskeletal work is done in: one `Body` per
+//! segment, a `PinJoint` (a hinge about the z axis of its frames, the
+//! normal to the plane of motion) from the ground to the upper arm and from
+//! each segment to the next, gravity in the x-y plane, and nothing else
+//! that acts (no muscles, actuators, contacts, damping or limits). The
+//! bodies are laid out as the MJCF's are (src/config/mjcf.rs): each body's
+//! frame has its origin at its proximal joint and its segment along its -y
+//! axis, so that every coordinate at zero is the arm straight down, our
+//! zero (docs/model.md section 2). A `PinJoint`'s coordinate is the
+//! rotation of the child's frame relative to the parent's about +z, which
+//! is our relative angle and sign, so a series' angles and torques carry
+//! over as they are. The coordinates are named after the series' columns
+//! (`theta1` ... `thetaN`), so that a motion file of `reach model export
+//! --format mot` drives this model by name; their default values are the
+//! configuration's initial posture.
+//!
+//! So that the model can be seen in OpenSim's GUI, each segment carries a
+//! cylinder from its joint to the next (in an offset frame at the segment's
+//! middle, a cylinder being centred on its frame and along its y axis), and
+//! a `Marker` `fingertip` sits at the end of the last segment. Geometry and
+//! markers have no mass in OpenSim: the bodies' `mass`, `mass_center` and
+//! `inertia` are all the dynamics sees.
+
+use std::fmt::Write as _;
+
+use crate::config::Config;
+
+/// The radius (m) of the segments' cylinders: drawn only, about a limb's
+/// thickness at the scale of the paper arm (as the MJCF's capsules).
+const SEGMENT_RADIUS: f64 = 0.02;
+
+/// The characters OpenSim 4 refuses in a component's name (its
+/// `ComponentPath` separators and wildcards, and white space).
+const INVALID_NAME_CHARS: &[char] = &['\\', '/', '*', '+', ' ', '\t', '\n', '\r'];
+
+/// The name of the coordinate of joint `i` (0-based): the series' column of
+/// its angle.
+pub fn coordinate_name(i: usize) -> String {
+    format!("theta{}", i + 1)
+}
+
+/// Writes `config`'s arm and gravity as an OpenSim 4.x model.
+///
+/// # Errors
+///
+/// The arm's [`ParameterError`](crate::sim::ParameterError) as text, for an
+/// invalid arm; a message for a load (which a model file cannot take
+/// part-way through a run) and for a segment name OpenSim cannot take
+/// (empty, `ground`, given twice, or with one of `\ / * +` or white space),
+/// naming the key.
+pub fn export(config: &Config) -> Result<String, String> {
+    if config.load.is_active() {
+        return Err(
+            "[load]: a load taken part-way through has no OpenSim counterpart; export without it"
+                .into(),
+        );
+    }
+    let arm = config.arm().map_err(|e| e.to_string())?;
+    let segments = &arm.config().segments;
+    for (i, s) in segments.iter().enumerate() {
+        let name = &s.name;
+        let clash = segments[..i].iter().any(|o| o.name == *name);
+        if name.is_empty() || name == "ground" || name.contains(INVALID_NAME_CHARS) || clash {
+            return Err(format!(
+                "arm.segments[{i}].name = {}: an OpenSim body needs a name of its own, other \
+                 than \"ground\", without white space or any of \\ / * +",
+                crate::sim::param::quoted(name)
+            ));
+        }
+    }
+    let n = arm.len();
+    let joints: Vec<String> = if n == 3 {
+        ["shoulder", "elbow", "wrist"].map(String::from).to_vec()
+    } else {
+        (1..=n).map(|i| format!("joint{i}")).collect()
+    };
+    let esc = |s: &str| {
+        s.replace('&', "&amp;")
+            .replace('<', "&lt;")
+            .replace('>', "&gt;")
+            .replace('"', "&quot;")
+    };
+    let names: Vec<String> = segments.iter().map(|s| esc(&s.name)).collect();
+    let g = config.world.gravity;
+    let mut x = String::new();
+    let w = &mut x;
+    let _ = writeln!(w, "<?xml version=\"1.0\" encoding=\"UTF-8\" ?>");
+    let _ = writeln!(
+        w,
+        "<!-- The arm of tacit-reach as an OpenSim model (docs/model-files.md): SI units, \
+         angles in rad; x forward, y up, z out of the plane of motion; each body's origin \
+         at its proximal joint, its segment along its -y axis. -->"
+    );
+    let _ = writeln!(w, "<OpenSimDocument Version=\"40000\">");
+    let _ = writeln!(w, "  <Model name=\"tacit-reach-arm\">");
+    let _ = writeln!(w, "    <gravity>{:?} {:?} 0</gravity>", g[0], g[1]);
+    let _ = writeln!(w, "    <BodySet name=\"bodyset\">");
+    let _ = writeln!(w, "      <objects>");
+    for i in 0..n {
+        let l = arm.lengths()[i];
+        let inertia = arm.inertias()[i];
+        let name = &names[i];
+        let _ = writeln!(w, "        <Body name=\"{name}\">");
+        let _ = writeln!(w, "          <mass>{:?}</mass>", arm.masses()[i]);
+        let _ = writeln!(
+            w,
+            "          <mass_center>0 {:?} 0</mass_center>",
+            -(arm.com_fractions()[i] * l)
+        );
+        // About the centre of mass, [Ixx Iyy Izz Ixy Ixz Iyz]: the paper's I
+        // about every axis, as the ODE bodies have it (docs/model.md
+        // section 2); only Izz acts on motion in the plane.
+        let _ = writeln!(
+            w,
+            "          <inertia>{inertia:?} {inertia:?} {inertia:?} 0 0 0</inertia>"
+        );
+        let _ = writeln!(w, "          <components>");
+        let _ = writeln!(
+            w,
+            "            <PhysicalOffsetFrame name=\"{name}_geometry\">"
+        );
+        let _ = writeln!(w, "              <socket_parent>..</socket_parent>");
+        let _ = writeln!(
+            w,
+            "              <translation>0 {:?} 0</translation>",
+            -l / 2.0
+        );
+        let _ = writeln!(w, "              <orientation>0 0 0</orientation>");
+        let _ = writeln!(w, "              <attached_geometry>");
+        let _ = writeln!(w, "                <Cylinder name=\"{name}_cylinder\">");
+        let _ = writeln!(w, "                  <radius>{SEGMENT_RADIUS:?}</radius>");
+        let _ = writeln!(
+            w,
+            "                  <half_height>{:?}</half_height>",
+            l / 2.0
+        );
+        let _ = writeln!(w, "                </Cylinder>");
+        let _ = writeln!(w, "              </attached_geometry>");
+        let _ = writeln!(w, "            </PhysicalOffsetFrame>");
+        let _ = writeln!(w, "          </components>");
+        let _ = writeln!(w, "        </Body>");
+    }
+    let _ = writeln!(w, "      </objects>");
+    let _ = writeln!(w, "    </BodySet>");
+    let _ = writeln!(w, "    <JointSet name=\"jointset\">");
+    let _ = writeln!(w, "      <objects>");
+    for i in 0..n {
+        let (parent, parent_path, y) = if i == 0 {
+            ("ground".to_string(), "/ground".to_string(), 0.0)
+        } else {
+            (
+                names[i - 1].clone(),
+                format!("/bodyset/{}", names[i - 1]),
+                -arm.lengths()[i - 1],
+            )
+        };
+        let child = &names[i];
+        let _ = writeln!(w, "        <PinJoint name=\"{}\">", joints[i]);
+        let _ = writeln!(
+            w,
+            "          <socket_parent_frame>{parent}_offset</socket_parent_frame>"
+        );
+        let _ = writeln!(
+            w,
+            "          <socket_child_frame>{child}_offset</socket_child_frame>"
+        );
+        let _ = writeln!(w, "          <coordinates>");
+        let _ = writeln!(
+            w,
+            "            <Coordinate name=\"{}\">",
+            coordinate_name(i)
+        );
+        let _ = writeln!(w, "              <motion_type>rotational</motion_type>");
+        let _ = writeln!(
+            w,
+            "              <default_value>{:?}</default_value>",
+            arm.initial_angles()[i]
+        );
+        let _ = writeln!(
+            w,
+            "              <default_speed_value>0</default_speed_value>"
+        );
+        // A turn either way: the range of the GUI's slider only, as the
+        // coordinate is not clamped.
+        let _ = writeln!(
+            w,
+            "              <range>{:?} {:?}</range>",
+            -std::f64::consts::TAU,
+            std::f64::consts::TAU
+        );
+        let _ = writeln!(w, "              <clamped>false</clamped>");
+        let _ = writeln!(w, "              <locked>false</locked>");
+        let _ = writeln!(w, "            </Coordinate>");
+        let _ = writeln!(w, "          </coordinates>");
+        let _ = writeln!(w, "          <frames>");
+        for (frame, path, y) in [
+            (&parent, &parent_path, y),
+            (child, &format!("/bodyset/{child}"), 0.0),
+        ] {
+            let _ = writeln!(
+                w,
+                "            <PhysicalOffsetFrame name=\"{frame}_offset\">"
+            );
+            let _ = writeln!(w, "              <socket_parent>{path}</socket_parent>");
+            let y = if y == 0.0 {
+                "0".to_string()
+            } else {
+                format!("{y:?}")
+            };
+            let _ = writeln!(w, "              <translation>0 {y} 0</translation>");
+            let _ = writeln!(w, "              <orientation>0 0 0</orientation>");
+            let _ = writeln!(w, "            </PhysicalOffsetFrame>");
+        }
+        let _ = writeln!(w, "          </frames>");
+        let _ = writeln!(w, "        </PinJoint>");
+    }
+    let _ = writeln!(w, "      </objects>");
+    let _ = writeln!(w, "    </JointSet>");
+    let _ = writeln!(w, "    <MarkerSet name=\"markerset\">");
+    let _ = writeln!(w, "      <objects>");
+    let _ = writeln!(w, "        <Marker name=\"fingertip\">");
+    let _ = writeln!(
+        w,
+        "          <socket_parent_frame>/bodyset/{}</socket_parent_frame>",
+        names[n - 1]
+    );
+    let _ = writeln!(
+        w,
+        "          <location>0 {:?} 0</location>",
+        -arm.lengths()[n - 1]
+    );
+    let _ = writeln!(w, "        </Marker>");
+    let _ = writeln!(w, "      </objects>");
+    let _ = writeln!(w, "    </MarkerSet>");
+    let _ = writeln!(w, "  </Model>");
+    let _ = writeln!(w, "</OpenSimDocument>");
+    Ok(x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The paper arm's numbers, where OpenSim reads them: the scaled masses,
+    /// the centres of mass at mid-segment below each body's origin, the
+    /// inertias, each joint at the end of its parent, the initial posture.
+    #[test]
+    fn the_text_has_the_arm_s_numbers_in_opensim_s_elements() {
+        let x = export(&Config::paper()).unwrap();
+        assert!(x.contains("<gravity>0.0 -9.81 0</gravity>"));
+        assert!(x.contains("<mass>0.579</mass>"));
+        assert!(x.contains("<mass_center>0 -0.155 0</mass_center>"));
+        assert!(x.contains("<inertia>0.0141 0.0141 0.0141 0 0 0</inertia>"));
+        assert_eq!(x.matches("<PinJoint ").count(), 3);
+        let elbow = x.find("<PinJoint name=\"elbow\">").unwrap();
+        assert!(x[elbow..].contains(
+            "<socket_parent>/bodyset/upper_arm</socket_parent>\n              <translation>0 -0.31 0</translation>"
+        ));
+        assert!(x[elbow..].contains("<Coordinate name=\"theta2\">"));
+        assert!(x.contains(&format!(
+            "<default_value>{:?}</default_value>",
+            std::f64::consts::FRAC_PI_2
+        )));
+        assert!(x.contains(
+            "<socket_parent_frame>/bodyset/hand</socket_parent_frame>\n          <location>0 -0.1 0</location>"
+        ));
+    }
+
+    #[test]
+    fn names_opensim_cannot_take_and_a_load_are_refused_naming_the_key() {
+        for (i, bad) in [
+            (0, "ground"),
+            (1, "fore arm"),
+            (2, "a/b"),
+            (2, "forearm"),
+            (1, ""),
+        ] {
+            let mut c = Config::paper();
+            c.arm.segments[i].name = bad.into();
+            let e = export(&c).unwrap_err();
+            assert!(e.contains(&format!("arm.segments[{i}].name")), "{bad}: {e}");
+        }
+        let mut c = Config::paper();
+        c.arm.segments[1].name = "a<b".into();
+        assert!(export(&c).unwrap().contains("<Body name=\"a&lt;b\">"));
+        let mut c = Config::paper();
+        c.load.mass = 0.5;
+        c.load.at = 30.0;
+        assert!(export(&c).unwrap_err().contains("[load]"));
+    }
+}
