@@ -3,7 +3,8 @@
 //! missing; tests/common/python.rs): the model of `reach model export
 //! --format osim` holds the arm with the rigid engine's gravity torques
 //! and replays a rigid-engine run open loop in Simbody, a fourth engine
-//! independent of ours, ODE and MuJoCo.
+//! independent of ours, ODE and MuJoCo; the motion file of `--format mot`
+//! reads back in OpenSim's own readers.
 
 mod common;
 
@@ -12,6 +13,7 @@ use std::path::{Path, PathBuf};
 use tacit_reach::config::{osim, Config};
 use tacit_reach::sim::control::ControllerKind;
 use tacit_reach::sim::engine::{EngineKind, Integrator, PlanarChain};
+use tacit_reach::sim::series::Series;
 
 /// A Python with the `opensim` package.
 fn opensim_python() -> Option<PathBuf> {
@@ -139,4 +141,150 @@ fn the_osim_replays_a_rigid_engine_rk4_run_in_opensim() {
             "{preset}: OpenSim differs by {worst} rad (at t, s: {out})"
         );
     }
+}
+
+/// `reach model export --format mot --series RUN.csv` reads back in
+/// OpenSim's readers: `TimeSeriesTable` gives the columns `theta1..3` and
+/// `theta1_moment..3`, a row per series row, the series' times and its
+/// angles in degrees (`inDegrees` yes); `Storage`, converted to radians by
+/// the exported model (as OpenSim's tools do), gives the series' radians
+/// and torques. To 1e-12 relative: the degrees are a rounding away from
+/// the radians, and each number is printed to read back to its double.
+#[test]
+fn reach_model_export_mot_reads_back_in_opensim() {
+    let Some(python) = opensim_python() else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for args in [
+        &["run", "--duration", "2", "--out", "run.csv"][..],
+        &["model", "export", "--format", "osim", "--out", "arm.osim"],
+        &[
+            "model", "export", "--format", "mot", "--series", "run.csv", "--out", "run.mot",
+        ],
+    ] {
+        common::ok(&common::reach_in(args, d));
+    }
+    let script = "import sys, json, opensim as osim\n\
+        osim.Logger.setLevelString('Warn')\n\
+        t = osim.TimeSeriesTable(sys.argv[1])\n\
+        cols = list(t.getColumnLabels())\n\
+        table = [list(t.getIndependentColumn())] + [list(t.getDependentColumn(c).to_numpy()) for c in cols]\n\
+        s = osim.Storage(sys.argv[1])\n\
+        m = osim.Model(sys.argv[2]); m.initSystem()\n\
+        m.getSimbodyEngine().convertDegreesToRadians(s)\n\
+        def column(c):\n    a = osim.ArrayDouble(); s.getDataColumn(c, a); return [a.get(i) for i in range(a.getSize())]\n\
+        print(json.dumps({'cols': cols, 'in_degrees': t.getTableMetaDataString('inDegrees'), \
+            'name': s.getName(), 'table': table, 'storage': [column(c) for c in cols]}))\n";
+    let (mot, model) = (d.join("run.mot"), d.join("arm.osim"));
+    let argv: Vec<&std::ffi::OsStr> = vec![
+        "-c".as_ref(),
+        script.as_ref(),
+        mot.as_os_str(),
+        model.as_os_str(),
+    ];
+    let v: serde_json::Value =
+        serde_json::from_str(&common::python::stdout(&python, &argv)).unwrap();
+    let cols: Vec<&str> = v["cols"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c.as_str().unwrap())
+        .collect();
+    assert_eq!(
+        cols,
+        [
+            "theta1",
+            "theta2",
+            "theta3",
+            "theta1_moment",
+            "theta2_moment",
+            "theta3_moment"
+        ]
+    );
+    assert_eq!(v["in_degrees"], "yes");
+    assert_eq!(v["name"], "run");
+    let series = Series::read(&d.join("run.csv")).unwrap();
+    assert_eq!(series.len(), 2000);
+    let floats = |x: &serde_json::Value| -> Vec<f64> {
+        x.as_array()
+            .unwrap()
+            .iter()
+            .map(|f| f.as_f64().unwrap())
+            .collect()
+    };
+    let close = |what: &str, got: &[f64], want: &[f64]| {
+        assert_eq!(got.len(), want.len(), "{what}: the row count");
+        for (k, (g, w)) in got.iter().zip(want).enumerate() {
+            assert!(
+                (g - w).abs() <= 1e-12 * w.abs().max(1.0),
+                "{what}, row {k}: OpenSim read {g}, the series has {w}"
+            );
+        }
+    };
+    let table = v["table"].as_array().unwrap();
+    let storage = v["storage"].as_array().unwrap();
+    close("time", &floats(&table[0]), &series.t);
+    for j in 0..3 {
+        let degrees: Vec<f64> = series.theta[j].iter().map(|r| r.to_degrees()).collect();
+        close(cols[j], &floats(&table[1 + j]), &degrees);
+        close(cols[j], &floats(&storage[j]), &series.theta[j]);
+        close(cols[3 + j], &floats(&table[4 + j]), &series.tau[j]);
+        close(cols[3 + j], &floats(&storage[3 + j]), &series.tau[j]);
+    }
+}
+
+/// What --format mot cannot take is refused with status 2, naming the
+/// flag: no --series, a --series with a model format, a series of another
+/// arm than the configuration's; the model of --format osim is written.
+#[test]
+fn reach_model_export_refuses_a_motion_without_its_series() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    common::ok(&common::reach_in(
+        &["run", "--duration", "0.1", "--out", "run.csv"],
+        d,
+    ));
+    let one_joint = [
+        "--set",
+        "arm.segments=[{name=\"a\",length=0.3,mass=1,inertia=0.01,com_fraction=0.5}]",
+        "--set",
+        "arm.initial_angles_deg=[0]",
+        "--set",
+        "controller.a=[1]",
+        "--set",
+        "controller.b=[1]",
+        "--set",
+        "controller.c=[1]",
+    ];
+    let mut mismatch = vec!["model", "export", "--format", "mot", "--series", "run.csv"];
+    mismatch.extend(one_joint);
+    for (args, needle) in [
+        (vec!["model", "export", "--format", "mot"], "--series"),
+        (
+            vec!["model", "export", "--format", "osim", "--series", "run.csv"],
+            "--series",
+        ),
+        (mismatch, "--series: run.csv has 3 joints"),
+        (
+            vec!["model", "export", "--format", "mot", "--series", "none.csv"],
+            "none.csv",
+        ),
+    ] {
+        let o = common::reach_in(&args, d);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", common::text(&o));
+        assert!(
+            common::stderr(&o).contains(needle),
+            "{args:?}: {}",
+            common::stderr(&o)
+        );
+        assert!(o.stdout.is_empty(), "{args:?}");
+    }
+    let o = common::reach_in(&["model", "export", "--format", "osim"], d);
+    common::ok(&o);
+    assert_eq!(
+        String::from_utf8(o.stdout).unwrap(),
+        osim::export(&Config::paper()).unwrap()
+    );
 }

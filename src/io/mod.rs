@@ -8,7 +8,7 @@
 //! complete ([`fileset`]), both completed in hidden folders (`hidden`);
 //! standard streams that never panic ([`console`]); and the time series
 //! ([`crate::sim::series::Series`]) written to and read from its CSV
-//! ([`series`]).
+//! ([`series`]), and written as an OpenSim motion file ([`motion`]).
 
 pub mod atomic;
 pub mod cleanup;
@@ -17,6 +17,7 @@ pub mod fileset;
 mod hidden;
 pub mod kinds;
 pub mod lock;
+pub mod motion;
 pub mod series;
 pub mod staging;
 

@@ -27,14 +27,21 @@ pub enum ModelCommand {
         #[arg(long, value_name = "FILE.toml")]
         out: Option<PathBuf>,
     },
-    /// Write the configuration's arm, world and time grid as a model file.
+    /// Write the configuration's arm, world and time grid as a model file,
+    /// or (--format mot --series RUN.csv) a run's angles and torques as an
+    /// OpenSim motion file for the model of --format osim.
     Export {
         #[command(flatten)]
         cfg: ConfigArgs,
         /// The format.
         #[arg(long, value_enum)]
         format: ModelFormat,
-        /// Write the model here instead of printing it.
+        /// The time series (written by `reach run --out` or `reach
+        /// replicate`) that --format mot writes, of the configuration's arm;
+        /// given with --format mot only.
+        #[arg(long, value_name = "RUN.csv")]
+        series: Option<PathBuf>,
+        /// Write the model (or the motion) here instead of printing it.
         #[arg(long, value_name = "FILE")]
         out: Option<PathBuf>,
     },
@@ -49,6 +56,9 @@ pub enum ModelFormat {
     Mjcf,
     /// OpenSim's model (.osim, OpenSim 4.x).
     Osim,
+    /// OpenSim's motion file (.mot) of the run given by --series: time (s),
+    /// the angles (degrees) and the torques (N m).
+    Mot,
 }
 
 #[derive(Args)]

@@ -124,7 +124,7 @@ pub enum Command {
     Extended(ExtendedArgs),
     /// Model files: read a MatODE/odesim XML model into a configuration, or
     /// write the configuration's arm as MatODE XML, MuJoCo MJCF or an
-    /// OpenSim model (docs/model-files.md).
+    /// OpenSim model, or a run as an OpenSim motion (docs/model-files.md).
     #[command(subcommand)]
     Model(ModelCommand),
     /// Animate a time series as a GIF: the arm's segments, the target and

@@ -1,11 +1,12 @@
-//! `reach model import|export`: MatODE/odesim XML, MuJoCo MJCF and
-//! OpenSim's model.
+//! `reach model import|export`: MatODE/odesim XML, MuJoCo MJCF, OpenSim's
+//! model and a run as OpenSim's motion file.
 
 use std::path::Path;
 
 use tacit_reach::config::matode::{self, MatodeModel};
 use tacit_reach::config::{mjcf, osim, Config};
-use tacit_reach::io::write_atomic;
+use tacit_reach::io::{motion, write_atomic};
+use tacit_reach::sim::series::Series;
 
 use super::Session;
 use crate::cli::{ModelCommand, ModelFormat};
@@ -53,16 +54,53 @@ pub fn main(command: ModelCommand, session: &mut Session) -> Result<(), CliError
             let config = Config::load_adjusted(&preset, &[model.to_tree()], None, &set, |_| {})?;
             emit(&config.to_toml(), out.as_deref(), session)
         }
-        ModelCommand::Export { cfg, format, out } => {
+        ModelCommand::Export {
+            cfg,
+            format,
+            series,
+            out,
+        } => {
             let config = super::load(&cfg, |_| {})?;
-            let text = match format {
-                ModelFormat::Matode => {
+            let text = match (format, series) {
+                (ModelFormat::Mot, Some(csv)) => motion_file(&config, &csv)?,
+                (ModelFormat::Mot, None) => {
+                    return Err(CliError::input(
+                        "--format mot: give the run to write with --series RUN.csv".into(),
+                    ))
+                }
+                (_, Some(_)) => {
+                    return Err(CliError::input(
+                        "--series: only --format mot writes a run; the model formats take none"
+                            .into(),
+                    ))
+                }
+                (ModelFormat::Matode, None) => {
                     matode::export(&config).map_err(|e| CliError::input(e.to_string()))?
                 }
-                ModelFormat::Mjcf => mjcf::export(&config).map_err(CliError::input)?,
-                ModelFormat::Osim => osim::export(&config).map_err(CliError::input)?,
+                (ModelFormat::Mjcf, None) => mjcf::export(&config).map_err(CliError::input)?,
+                (ModelFormat::Osim, None) => osim::export(&config).map_err(CliError::input)?,
             };
             emit(&text, out.as_deref(), session)
         }
     }
+}
+
+/// The OpenSim motion file of the series at `csv`, a run of `config`'s arm
+/// (checked by its joint count, so that its columns name the coordinates
+/// of `--format osim`'s model of that arm), named after the file's stem.
+fn motion_file(config: &Config, csv: &Path) -> Result<String, CliError> {
+    let series = Series::read(csv)?;
+    let joints = config.arm()?.len();
+    if series.joints() != joints {
+        return Err(CliError::input(format!(
+            "--series: {} has {} joints; the configuration's arm has {joints} (give its \
+             --preset, --config or --set)",
+            csv.display(),
+            series.joints()
+        )));
+    }
+    let name = csv
+        .file_stem()
+        .map_or_else(|| "run".into(), |s| s.to_string_lossy().into_owned());
+    Ok(motion::to_mot(&series, &name))
 }
