@@ -1,11 +1,12 @@
 //! `reach calibrate` in miniature: deterministic whatever the number of
 //! workers, its configurations reproduce the fit they report, a search on
-//! the rigid engine is confirmed on ODE point by point, and candidates past
-//! the limits are abandoned.
+//! the rigid engine is confirmed on ODE point by point, candidates past
+//! the limits are abandoned, and each reported point's assessment is the
+//! verdict `reach assess` gives the file written for it.
 
 mod common;
 
-use common::reach;
+use common::{ok, reach, reach_in};
 use tacit_reach::batch::calibrate::{self, Measure, Options};
 use tacit_reach::batch::search::{Space, SEARCH_LIMITS};
 use tacit_reach::config::Config;
@@ -152,4 +153,167 @@ fn the_calibrated_preset_is_selectable() {
     assert_eq!(shown, Config::paper());
     let out = reach(&["run", "--preset", "bogus"]);
     assert_eq!(out.status.code(), Some(2));
+}
+
+/// The four verdicts of an assessment's JSON object.
+fn verdicts(v: &serde_json::Value) -> [bool; 4] {
+    ["plausible", "converged", "agrees", "robust"].map(|k| {
+        v[k].as_bool()
+            .unwrap_or_else(|| panic!("{k} is not a boolean in {v}"))
+    })
+}
+
+#[test]
+fn calibrate_states_the_verdict_reach_assess_gives_what_it_wrote() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // The smallest budget on the rigid engine, at a 2-ms control period so
+    // that the assessment's 120 runs take seconds in a debug build.
+    let args = |out: &'static str, assess: bool| {
+        let mut a = vec![
+            "calibrate",
+            "--budget",
+            "6",
+            "--engine",
+            "rigid",
+            "--jobs",
+            "2",
+            "--set",
+            "sim.control_period=0.002",
+            "--quiet",
+            "--out",
+            out,
+        ];
+        if !assess {
+            a.push("--no-assess");
+        }
+        a
+    };
+    let assessed = reach_in(&args("a", true), d);
+    ok(&assessed);
+    let stdout = String::from_utf8(assessed.stdout).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("a/calibration.json")).unwrap()).unwrap();
+    let txt = std::fs::read_to_string(d.join("a/calibration.txt")).unwrap();
+    let readings = json["readings"].as_array().unwrap();
+    assert_eq!(readings.len(), 4);
+    // One distinct configuration's verdict from `reach assess` each.
+    let mut seen: Vec<(Config, [bool; 4])> = Vec::new();
+    for r in readings {
+        let name = r["name"].as_str().unwrap();
+        let a = &r["assessment"];
+        assert_eq!(a["engine"], "rigid", "{a}");
+        assert_eq!(a["energy"], "2pi-integral", "{a}");
+        assert_eq!(a["runs"], 30, "{a}");
+        let mine = verdicts(&a["verdict"]["Ok"]);
+        let yes = |b: bool| if b { "yes" } else { "no" };
+        let line = format!(
+            "  assessment on rigid: plausible {}, converged {}, engines agree {}, robust {} (",
+            yes(mine[0]),
+            yes(mine[1]),
+            yes(mine[2]),
+            yes(mine[3])
+        );
+        let printed = format!("{line}`reach assess --config a/{name}.toml` gives the full report");
+        let written = format!("{line}`reach assess --config {name}.toml` gives the full report");
+        assert!(stdout.contains(&printed), "{printed:?} not in:\n{stdout}");
+        assert!(txt.contains(&written), "{written:?} not in:\n{txt}");
+        let path = format!("a/{name}.toml");
+        let config = Config::load(Some(&d.join(&path)), &[])
+            .unwrap()
+            .into_inner();
+        let theirs = match seen.iter().find(|(c, _)| *c == config) {
+            Some((_, v)) => *v,
+            None => {
+                let out = format!("assess-{name}");
+                let o = reach_in(&["assess", "--config", &path, "--out", &out], d);
+                ok(&o);
+                let v: serde_json::Value = serde_json::from_slice(
+                    &std::fs::read(d.join(&out).join("assessment.json")).unwrap(),
+                )
+                .unwrap();
+                let v = verdicts(&v);
+                seen.push((config, v));
+                v
+            }
+        };
+        assert_eq!(mine, theirs, "{name}: calibrate against reach assess");
+    }
+    assert!(stdout.contains("then the assessment in"), "{stdout}");
+
+    // --no-assess: the same files without the assessment, nothing else
+    // changed.
+    let skipped = reach_in(&args("b", false), d);
+    ok(&skipped);
+    let stdout = String::from_utf8(skipped.stdout).unwrap();
+    assert!(!stdout.contains("assessment"), "{stdout}");
+    let read = |p: &str| std::fs::read(d.join(p)).unwrap();
+    for f in calibrate::output_names() {
+        if !f.starts_with("calibration.txt") && !f.starts_with("calibration.json") {
+            assert_eq!(read(&format!("a/{f}")), read(&format!("b/{f}")), "{f}");
+        }
+    }
+    let without: String = txt
+        .lines()
+        .filter(|l| !l.starts_with("  assessment on "))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    assert_eq!(
+        without,
+        std::fs::read_to_string(d.join("b/calibration.txt")).unwrap()
+    );
+    let mut stripped = json.clone();
+    for r in stripped["readings"].as_array_mut().unwrap() {
+        r.as_object_mut().unwrap().remove("assessment");
+    }
+    let plain: serde_json::Value = serde_json::from_slice(&read("b/calibration.json")).unwrap();
+    assert_eq!(stripped, plain);
+    assert!(!String::from_utf8(read("b/calibration.json"))
+        .unwrap()
+        .contains("assessment"));
+}
+
+#[test]
+fn a_reported_point_whose_runs_diverge_is_assessed_as_failing() {
+    // At a 4-ms control period the paper's gains diverge in the first
+    // steps: the assessment says so, as `reach assess` fails on the file.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let o = reach_in(
+        &[
+            "calibrate",
+            "--budget",
+            "6",
+            "--engine",
+            "rigid",
+            "--set",
+            "sim.control_period=0.004",
+            "--quiet",
+            "--out",
+            "a",
+        ],
+        d,
+    );
+    ok(&o);
+    let stdout = String::from_utf8(o.stdout).unwrap();
+    assert_eq!(
+        stdout
+            .matches("its runs failed: simulation diverged")
+            .count(),
+        4,
+        "{stdout}"
+    );
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("a/calibration.json")).unwrap()).unwrap();
+    let err = json["readings"][0]["assessment"]["verdict"]["Err"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    let o = reach_in(&["assess", "--config", "a/e-feedback.toml"], d);
+    assert!(!o.status.success());
+    assert!(
+        common::stderr(&o).contains(&err),
+        "{err:?} not in {}",
+        common::stderr(&o)
+    );
 }

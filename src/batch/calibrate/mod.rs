@@ -27,8 +27,15 @@
 //! two runs (PD and tacit) per evaluation. Half the budget (in 60-s runs)
 //! goes to each phase. Runs go in parallel on a local rayon pool; the result
 //! depends only on the seed, the budget and the base configuration.
+//!
+//! # Assessment
+//!
+//! Then, unless skipped, each reading's reported configuration is assessed
+//! as `reach assess` assesses its file ([`verdict`]), and the verdicts are
+//! written beside the fits.
 
 pub mod objective;
+pub mod verdict;
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -40,6 +47,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 pub use objective::{fit, measure, Cell, Fit, Measure, ObjectiveInputs, Reading};
+pub use verdict::{assess_reported, format_assessment, ReportedAssessment, Verdict};
 
 use crate::batch::rng::{round_sig, SplitMix64};
 use crate::batch::search::optimiser::nelder_mead;
@@ -99,6 +107,10 @@ pub struct ReadingResult {
     pub params: BTreeMap<String, f64>,
     /// Objective evaluations in the local search.
     pub local_evaluations: usize,
+    /// `reach assess`'s verdict on the written configuration
+    /// ([`assess_reported`]); `None` until assessed, and then not written.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub assessment: Option<ReportedAssessment>,
     /// The best configuration, complete.
     #[serde(skip)]
     pub config: Config,
@@ -336,6 +348,7 @@ pub fn calibrate(opts: &Options) -> Result<Calibration, CalibrateError> {
                     confirmed,
                     params,
                     local_evaluations: used,
+                    assessment: None,
                     config,
                 }
             })
@@ -431,7 +444,9 @@ pub fn output_names() -> Vec<String> {
 /// Writes the calibration to `dir`: `<reading>.toml` (a complete
 /// configuration, loadable by `--config`, with the fit in its comments),
 /// `calibration.csv` (every cell's residual per reading), `calibration.json`
-/// and `calibration.txt` (the tables).
+/// and `calibration.txt` (the tables), the last two with each reading's
+/// assessment when [`assess_reported`] has run (the TOML and CSV files are
+/// the same either way).
 ///
 /// # Errors
 ///
@@ -445,6 +460,9 @@ pub fn write(dir: &Path, cal: &Calibration) -> Result<(), OutputError> {
     for r in &cal.readings {
         let table = format_fit(r, cal);
         text += &table;
+        // Named as it lies beside calibration.txt, in the same folder.
+        let here = format!("{}.toml", r.name);
+        text += &format_assessment(r, &here).unwrap_or_default();
         text.push('\n');
         let mut toml = format!(
             "# reach calibrate, reading {} (seed {}, budget {} runs, searched on {}{}).\n\

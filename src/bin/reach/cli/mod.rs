@@ -403,6 +403,12 @@ pub struct CalibrateArgs {
     /// of the first cycle above 1000 J or with a joint past a full turn.
     #[arg(long)]
     pub no_abandon: bool,
+    /// Skip the assessment (`reach assess` of each reading's written
+    /// configuration: plausible, converged, engines agree, robust), which
+    /// otherwise follows the search into calibration.txt, calibration.json
+    /// and the output, at some 30 runs per reading, none abandoned.
+    #[arg(long)]
+    pub no_assess: bool,
     /// Output folder.
     #[arg(long, value_name = "DIR", default_value = "results/calibrate")]
     pub out: PathBuf,
