@@ -137,8 +137,10 @@ sweep: release
 	done
 
 # The calibration: the search on the rigid engine, every reported point
-# confirmed on ODE (a few seconds on 2 cores). presets/paper-calibrated.toml
-# was found by the same search on ODE (about 80 s):
+# confirmed on ODE (a few seconds on 2 cores), then each written point
+# assessed as `reach assess` does (about 30 s on 2 cores under load;
+# --no-assess in CALIBRATE_FLAGS skips it). presets/table1-fit.toml was
+# found by the same search on ODE (about 80 s for the search):
 #   make calibrate CALIBRATE_FLAGS="--budget 1500 --seed 1 --engine ode"
 calibrate: release
 	./target/release/reach calibrate $(CALIBRATE_FLAGS) --out $(OUT)/calibrate
