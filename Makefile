@@ -156,9 +156,9 @@ bench: release
 	@echo "reach replicate as a whole process (both controllers, figures and the assessment):"
 	@/usr/bin/time -f "  %e s wall, %M KB peak resident" \
 	  ./target/release/reach replicate --out $(OUT)/bench/replicate > /dev/null
-	@echo "make calibrate's search (budget 1500, seed 1, rigid engine, confirmed on ODE; target < 60 s):"
+	@echo "make calibrate's search (budget 1500, seed 1, rigid engine, confirmed on ODE, without the assessment; target < 60 s):"
 	@/usr/bin/time -f "  %e s wall, %M KB peak resident" \
-	  ./target/release/reach calibrate $(CALIBRATE_FLAGS) --quiet --out $(OUT)/bench/calibrate > /dev/null
+	  ./target/release/reach calibrate $(filter-out --no-assess,$(CALIBRATE_FLAGS)) --no-assess --quiet --out $(OUT)/bench/calibrate > /dev/null
 	@echo "a 1-hour simulated run writing its CSV (target: peak resident < 50 MB):"
 	@/usr/bin/time -f "  %e s wall, %M KB peak resident" \
 	  ./target/release/reach run --duration 3600 --out $(OUT)/bench/hour.csv > /dev/null
