@@ -112,7 +112,7 @@ pub const KEY_DOCS: &[(&str, &str)] = &[
     ("sim.engine", "The engine: \"ode\" or \"rigid\""),
     (
         "sim.integrator",
-        "The rigid engine's integrator: \"sie\" (semi-implicit Euler) or \"rk4\"; ODE ignores it",
+        "The rigid engine's integrator: \"sie\" (semi-implicit Euler) or \"rk4\"; used wherever a rigid engine runs (--engine rigid, the assessment's engine agreement, reach xval); ODE steps with its own method",
     ),
     (
         "sim.sampling",

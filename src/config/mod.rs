@@ -93,7 +93,7 @@ pub struct SimConfig {
     pub engine: EngineKind,
     /// The rigid engine's integrator: "sie" (semi-implicit Euler, the
     /// default, which matches ODE's dWorldStep) or "rk4" (classic
-    /// Runge-Kutta). ODE ignores it.
+    /// Runge-Kutta), wherever a rigid engine runs (ODE has its own method).
     #[serde(default)]
     pub integrator: Integrator,
     /// Where the metrics and the time series sample the run: "control"
