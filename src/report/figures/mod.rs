@@ -14,6 +14,7 @@ pub mod colormap;
 mod compatibility;
 mod energy;
 pub mod font;
+mod gif_palette;
 mod lines;
 mod panel;
 mod path;

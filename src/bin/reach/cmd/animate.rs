@@ -1,6 +1,10 @@
 //! `reach animate`: a time series as an animated GIF.
 
-use tacit_reach::report::figures::animation::{write_animation, AnimatedRun, AnimationSpec};
+use std::io::IsTerminal;
+
+use tacit_reach::report::figures::animation::{
+    write_animation, AnimatedRun, AnimationSpec, MAX_FRAMES,
+};
 use tacit_reach::sim::param::float;
 use tacit_reach::sim::series::Series;
 
@@ -15,7 +19,13 @@ pub fn main(args: AnimateArgs, session: &mut Session) -> Result<(), CliError> {
     session.check_output(&out)?;
     let series = Series::read(&args.csv)?;
     let other = args.compare.as_deref().map(Series::read).transpose()?;
-    for (path, s) in std::iter::once((&args.csv, &series)).chain(args.compare.iter().zip(&other)) {
+    let inputs: Vec<(&std::path::Path, &Series)> = std::iter::once((args.csv.as_path(), &series))
+        .chain(args.compare.as_deref().zip(other.as_ref()))
+        .collect();
+    // The span every run covers: from the latest start to the earliest last
+    // row (runs of other lengths are drawn over the time they share).
+    let (mut start, mut end, mut run_end) = (f64::NEG_INFINITY, f64::INFINITY, f64::INFINITY);
+    for &(path, s) in &inputs {
         if s.joints() != arm.len() {
             return Err(CliError::input(format!(
                 "{} has {} joints; the configuration's arm has {} (give its --preset, --config or --set)",
@@ -24,32 +34,48 @@ pub fn main(args: AnimateArgs, session: &mut Session) -> Result<(), CliError> {
                 arm.len()
             )));
         }
-        if s.t != series.t {
+        let (Some(&a), Some(&b)) = (s.t.first(), s.t.last()) else {
+            return Err(CliError::input(format!("{} has no rows", path.display())));
+        };
+        start = start.max(a);
+        end = end.min(b);
+        // The run lasts one sample past its last row (a 60-s run's last
+        // row is at 59.999 s): `--to 60` means its end, the last row.
+        run_end = run_end.min(b + s.dt());
+    }
+    if let [(first, a), (second, b)] = inputs[..] {
+        if start > end {
             return Err(CliError::input(format!(
-                "{} is not on the time grid of {} (the runs must have the same times)",
-                path.display(),
-                args.csv.display()
+                "{} ({} .. {} s) and {} ({} .. {} s) share no time to animate",
+                first.display(),
+                float(a.t[0]),
+                float(a.t[a.len() - 1]),
+                second.display(),
+                float(b.t[0]),
+                float(b.t[b.len() - 1])
             )));
         }
-    }
-    let (start, end) = match (series.t.first(), series.t.last()) {
-        (Some(&a), Some(&b)) => (a, b),
-        _ => {
-            return Err(CliError::input(format!(
-                "{} has no rows",
-                args.csv.display()
-            )))
+        if a.t.first() != b.t.first() || a.t.last() != b.t.last() {
+            errln!(
+                "note: {} and {} cover other times; drawing the span they share, {} .. {} s",
+                first.display(),
+                second.display(),
+                float(start),
+                float(end)
+            );
         }
+    }
+    let within = if inputs.len() > 1 {
+        "the span the runs share,"
+    } else {
+        "the run's"
     };
-    // The run lasts one sample past its last row (a 60-s run's last row
-    // is at 59.999 s): `--to 60` means its end, the last row.
-    let run_end = end + series.dt();
     for (flag, v) in [("--from", args.from), ("--to", args.to)] {
         if let Some(v) =
             v.filter(|v| !(v.is_finite() && *v >= start - 1e-9 && *v <= run_end + 1e-9))
         {
             return Err(CliError::input(format!(
-                "{flag} must be within the run's {} .. {} s, got {}",
+                "{flag} must be within {within} {} .. {} s, got {}",
                 float(start),
                 float(run_end),
                 float(v)
@@ -68,32 +94,52 @@ pub fn main(args: AnimateArgs, session: &mut Session) -> Result<(), CliError> {
             spec.from_s, spec.to_s
         )));
     }
-    let max = tacit_reach::report::figures::animation::MAX_FRAMES;
-    if spec.frame_count().is_none() {
+    let Some(frames) = spec.frame_count() else {
         return Err(CliError::input(format!(
-            "--from {} s .. --to {} s at --fps {} makes {:.0} frames; at most {max} are              allowed ((--to - --from) x --fps below {max}): shorten --from .. --to or lower --fps",
+            "--from {} s .. --to {} s at --fps {} makes {:.0} frames; at most {MAX_FRAMES} are \
+             allowed ((--to - --from) x --fps below {MAX_FRAMES}): shorten --from .. --to or \
+             lower --fps",
             spec.from_s,
             spec.to_s,
             spec.fps,
             ((spec.to_s - spec.from_s) * f64::from(spec.fps)).floor() + 1.0
         )));
-    }
+    };
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         session.prepare_dir(dir)?;
     }
-    let label = |p: &std::path::Path| tacit_reach::report::run_stem(p);
-    let (first, second) = (label(&args.csv), args.compare.as_deref().map(label));
-    let mut runs = vec![AnimatedRun {
-        label: &first,
-        series: &series,
-    }];
-    if let (Some(l), Some(s)) = (&second, &other) {
-        runs.push(AnimatedRun {
-            label: l,
-            series: s,
-        });
+    let labels: Vec<String> = inputs
+        .iter()
+        .map(|(p, _)| tacit_reach::report::run_stem(p))
+        .collect();
+    let runs: Vec<AnimatedRun<'_>> = labels
+        .iter()
+        .zip(&inputs)
+        .map(|(label, &(_, series))| AnimatedRun { label, series })
+        .collect();
+    let bar = frame_bar(frames);
+    let n = write_animation(&runs, &arm, &spec, &out, &mut |done, _| {
+        if let Some(b) = &bar {
+            b.set_position(done as u64);
+        }
+    });
+    if let Some(b) = &bar {
+        b.finish_and_clear();
     }
-    let n = write_animation(&runs, &arm, &spec, &out)?;
-    outln!("wrote {} ({n} frames)", out.display());
+    outln!("wrote {} ({} frames)", out.display(), n?);
     Ok(())
+}
+
+/// A bar of the frames drawn, on a terminal only (nothing when stderr is a
+/// file or a pipe, so that logs and tests see no control characters).
+fn frame_bar(frames: usize) -> Option<indicatif::ProgressBar> {
+    std::io::stderr().is_terminal().then(|| {
+        let bar = indicatif::ProgressBar::new(frames as u64);
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} frames, {elapsed} elapsed, about {eta} left",
+        ) {
+            bar.set_style(style);
+        }
+        bar
+    })
 }
