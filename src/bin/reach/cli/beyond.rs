@@ -70,18 +70,20 @@ pub struct AnimateArgs {
     /// draw the arm; its target frequency sets the trail).
     #[command(flatten)]
     pub cfg: ConfigArgs,
-    /// A second run of the same arm and time grid, drawn beside the first
-    /// (such as pd.csv beside tacit.csv).
+    /// A second run of the same arm, drawn beside the first (such as pd.csv
+    /// beside tacit.csv); runs of other lengths are drawn over the time they
+    /// share, with a note saying which.
     #[arg(long, value_name = "OTHER.csv")]
     pub compare: Option<PathBuf>,
     /// Output GIF (default: the CSV's path with .gif).
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
     /// First frame's time (s; default: 4 s before the series' end, or its
-    /// start).
+    /// start; with --compare, of the span the runs share).
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub from: Option<f64>,
-    /// Last frame's time (s; default: the series' end).
+    /// Last frame's time (s; default: the series' end, its last row; up to
+    /// the run's duration, such as 60 for a 60-s run).
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub to: Option<f64>,
     /// Frames per second.

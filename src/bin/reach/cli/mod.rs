@@ -127,8 +127,9 @@ pub enum Command {
     /// OpenSim model, or a run as an OpenSim motion (docs/model-files.md).
     #[command(subcommand)]
     Model(ModelCommand),
-    /// Animate a time series as a GIF: the arm's segments, the target and
-    /// the fingertip's trail over the last task cycle.
+    /// Animate a time series as a GIF, by default its last 4 s (--from ..
+    /// --to): the arm's segments, the target and the fingertip's trail over
+    /// the task cycle before each frame.
     Animate(AnimateArgs),
     /// Print a shell completion script for `reach` (bash, zsh, fish, elvish,
     /// powershell), such as `reach completions bash > /etc/bash_completion.d/reach`.
