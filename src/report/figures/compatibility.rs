@@ -4,6 +4,7 @@
 
 use plotters::prelude::*;
 
+use super::legend::*;
 use super::panel::*;
 use super::{Detail, Figure, FigureError};
 
@@ -113,7 +114,21 @@ impl Figure for CompatibilityFigure<'_> {
             ))?
             .label("5 % RMS")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], BLACK.mix(0.4)));
-        legend(&mut chart, DESC_PX)?;
+        let drawn = self
+            .points
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| finite(p))
+            .map(|(i, p)| (p.claims as f64 + jitter(i), y(p.table_rms)))
+            .chain(self.chosen.map(|c| (c.claims as f64, y(c.table_rms))))
+            .chain(along(&[(-0.5, 0.05), (7.5, 0.05)], 32));
+        let chosen = self.chosen.is_some_and(|c| c.table_rms.is_finite());
+        let labels: Vec<&str> = ["implausible (range of motion or tracking)", "plausible"]
+            .into_iter()
+            .chain(chosen.then_some("chosen (confirmed on ODE)"))
+            .chain(["5 % RMS"])
+            .collect();
+        legend(&mut chart, DESC_PX, &labels, drawn)?;
         Ok(())
     }
 }

@@ -3,6 +3,7 @@
 use plotters::prelude::*;
 
 use super::colormap::Colormap;
+use super::legend::*;
 use super::panel::*;
 use super::{Detail, Figure, FigureError};
 
@@ -85,7 +86,24 @@ impl EnergyFigure<'_> {
                     .legend(move |(x, y)| TriangleMarker::new((x + 12, y), 7, col.stroke_width(2)));
             }
         }
-        legend(&mut chart, DESC_PX)?;
+        let drawn = self.curves.iter().flat_map(|c| {
+            let mut v = along(&c.points, 8);
+            if paper {
+                v.extend(along(&c.paper, 8));
+            }
+            v
+        });
+        let labels: Vec<String> = self
+            .curves
+            .iter()
+            .flat_map(|c| {
+                let ours = format!("{} (ours)", c.label);
+                let table =
+                    (paper && !c.paper.is_empty()).then(|| format!("{} (paper, Table I)", c.label));
+                std::iter::once(ours).chain(table)
+            })
+            .collect();
+        legend(&mut chart, DESC_PX, &labels, drawn)?;
         Ok(())
     }
 }

@@ -5,6 +5,7 @@
 
 use plotters::prelude::*;
 
+use super::legend::*;
 use super::panel::*;
 use super::{Detail, Figure, FigureError};
 
@@ -68,6 +69,34 @@ where
     let ys = || p.lines.iter().flat_map(|l| l.points.iter().map(|q| q.1));
     let (x0, x1) = padded_range(xs());
     let (y0, y1) = padded_range(ys());
+    let drawn: Vec<(f64, f64)> = p
+        .lines
+        .iter()
+        .flat_map(|l| {
+            let finite: Vec<(f64, f64)> = l
+                .points
+                .iter()
+                .copied()
+                .filter(|q| q.0.is_finite() && q.1.is_finite())
+                .collect();
+            along(&finite, 8)
+        })
+        .collect();
+    let labels: Vec<&str> = p.lines.iter().map(|l| l.label.as_str()).collect();
+    // Where every place for the legend holds data, the y axis rises to
+    // make room above them. The plotting area is the panel less its
+    // margins, label areas and caption (a close guess: the chart is not
+    // built yet).
+    let (aw, ah) = area.dim_in_pixel();
+    let plot_w = (f64::from(aw) - 2.0 * 12.0 - 62.0).max(1.0);
+    let plot_h = (f64::from(ah) - 2.0 * 12.0 - 42.0 - (DESC_PX + 10.0)).max(1.0);
+    let (bw, bh) = legend_box(&labels, LABEL_PX);
+    let y1 = legend_headroom(
+        drawn.iter().copied(),
+        (x0, x1),
+        (y0, y1),
+        (bw / plot_w, bh / plot_h),
+    );
     let mut chart = ChartBuilder::on(area)
         .caption(&p.caption, font(DESC_PX))
         .margin(12)
@@ -101,7 +130,7 @@ where
             .label(&l.label)
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], style));
     }
-    legend(&mut chart, LABEL_PX)?;
+    legend(&mut chart, LABEL_PX, &labels, drawn)?;
     Ok(())
 }
 
@@ -124,5 +153,78 @@ impl Figure for LinesFigure {
             panel(a, p)?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{write_lines_figure, Line, LinePanel, LinesFigure};
+
+    /// The legend's box (x, y of its upper left corner, px) in an SVG of
+    /// one panel: the 85 % white rectangle.
+    fn legend_box(svg: &str) -> (f64, f64) {
+        let tag = svg
+            .split("<rect")
+            .find(|t| t.contains("opacity=\"0.85\""))
+            .expect("a legend box");
+        let attr = |name: &str| -> f64 {
+            let pat = format!(" {name}=\"");
+            let i = tag.find(&pat).unwrap() + pat.len();
+            tag[i..i + tag[i..].find('"').unwrap()].parse().unwrap()
+        };
+        (attr("x"), attr("y"))
+    }
+
+    fn figure(points: Vec<(f64, f64)>) -> LinesFigure {
+        LinesFigure {
+            title: "t".into(),
+            panels: vec![LinePanel {
+                caption: "c".into(),
+                x_label: "x (s)".into(),
+                y_label: "y (m)".into(),
+                lines: vec![
+                    Line {
+                        label: "data".into(),
+                        color: 0,
+                        dashed: false,
+                        points,
+                    },
+                    // A cross spanning the axes through no corner: the
+                    // corners are set by the data.
+                    Line {
+                        label: "frame".into(),
+                        color: 1,
+                        dashed: true,
+                        points: vec![(5.0, 0.0), (5.0, 10.0)],
+                    },
+                    Line {
+                        label: "frame".into(),
+                        color: 1,
+                        dashed: true,
+                        points: vec![(0.0, 5.0), (10.0, 5.0)],
+                    },
+                ],
+                marker_x: None,
+            }],
+            columns: 1,
+        }
+    }
+
+    /// Data crowding the upper right sends the legend to the upper left;
+    /// data along the bottom leaves it in the upper right.
+    #[test]
+    fn the_legend_avoids_the_data() {
+        let dir = tempfile::tempdir().unwrap();
+        let base = dir.path().join("f");
+        let crowd = (0..40).map(|i| (6.0 + i as f64 / 10.0, 9.0)).collect();
+        write_lines_figure(&figure(crowd), &base).unwrap();
+        let svg = std::fs::read_to_string(base.with_extension("svg")).unwrap();
+        let (x, y) = legend_box(&svg);
+        assert!(x < 280.0 && y < 200.0, "legend at {x}, {y}");
+        let low = (0..40).map(|i| (i as f64 / 4.0, 0.5)).collect();
+        write_lines_figure(&figure(low), &base).unwrap();
+        let svg = std::fs::read_to_string(base.with_extension("svg")).unwrap();
+        let (x, y) = legend_box(&svg);
+        assert!(x > 280.0 && y < 200.0, "legend at {x}, {y}");
     }
 }

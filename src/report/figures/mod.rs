@@ -15,6 +15,7 @@ mod compatibility;
 mod energy;
 pub mod font;
 mod gif_palette;
+mod legend;
 mod lines;
 mod panel;
 mod path;

@@ -3,7 +3,7 @@
 //! split of a figure into one column per run.
 
 use plotters::coord::types::RangedCoordf64;
-use plotters::coord::{CoordTranslate, Shift};
+use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::colormap::Colormap;
@@ -46,25 +46,6 @@ where
         None => title.to_string(),
     };
     Ok((page(root, &title)?, time_span(runs)))
-}
-
-/// Draws the chart's legend in its upper right corner, in text of `size`
-/// px.
-pub(super) fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
-    chart: &mut ChartContext<'a, DB, CT>,
-    size: f64,
-) -> Result<(), FigureError>
-where
-    DB::ErrorType: 'static,
-{
-    chart
-        .configure_series_labels()
-        .label_font(font(size))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()?;
-    Ok(())
 }
 
 pub(super) fn font(size: f64) -> FontDesc<'static> {

@@ -2,6 +2,7 @@
 
 use plotters::prelude::*;
 
+use super::legend::*;
 use super::panel::*;
 use super::{Detail, Figure, FigureError, PlotRun};
 use crate::analysis::measures::decimate;
@@ -57,6 +58,7 @@ impl Figure for ShoulderTorqueFigure<'_> {
             .y_label_area_size(70)
             .build_cartesian_2d(z0..span.1, y0..y1)?;
         axes(&mut chart, "t (s)", "τ1 (N m)")?;
+        let mut drawn = Vec::new();
         for run in self.runs {
             let s = run.series;
             let k = s.t.partition_point(|&t| t < z0);
@@ -69,6 +71,7 @@ impl Figure for ShoulderTorqueFigure<'_> {
                 detail.max_points / 4,
             );
             let c = run.cmap.solid();
+            drawn.extend(along(&pts, 4));
             chart
                 .draw_series(LineSeries::new(pts, c.stroke_width(2)))?
                 .label(run.label.to_string())
@@ -76,7 +79,8 @@ impl Figure for ShoulderTorqueFigure<'_> {
                     PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3))
                 });
         }
-        legend(&mut chart, DESC_PX)?;
+        let labels: Vec<&str> = self.runs.iter().map(|r| r.label).collect();
+        legend(&mut chart, DESC_PX, &labels, drawn)?;
         Ok(())
     }
 }
