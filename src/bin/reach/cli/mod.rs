@@ -311,9 +311,16 @@ pub struct PlotArgs {
     /// the torque figure prints the last cycle's alignment ratio.
     #[arg(long, value_name = "S", default_value_t = 2.0)]
     pub period: f64,
-    /// The time colour map (the paper: cool for PD, jet for tacit).
+    /// The time colour map (the paper: cool for PD, jet for tacit); with
+    /// --compare, the first run's (the second takes the other).
     #[arg(long, value_enum, default_value = "jet")]
     pub colormap: ColormapArg,
+    /// A second run of the paper's arm, drawn with the first in each figure
+    /// (side by side on shared axes; fig. 6 on one axis, its legend naming
+    /// each), as RUN_vs_OTHER_fig3_path.png and so on, such as `reach plot
+    /// pd.csv --compare tacit.csv --colormap cool`.
+    #[arg(long, value_name = "OTHER.csv")]
+    pub compare: Option<PathBuf>,
 }
 
 #[derive(Args)]

@@ -1,4 +1,4 @@
-//! `reach plot`: figs. 3-6 of one time series.
+//! `reach plot`: figs. 3-6 of one time series, or of two in each figure.
 
 use std::path::PathBuf;
 
@@ -23,17 +23,43 @@ pub fn main(args: PlotArgs, session: &mut Session) -> Result<(), CliError> {
         _ => PathBuf::from("."),
     });
     let stem = report::run_stem(&args.csv);
+    let other_stem = args.compare.as_deref().map(report::run_stem);
+    let prefix = match &other_stem {
+        Some(o) => report::compared_prefix(&stem, o),
+        None => format!("{stem}_"),
+    };
     for f in report::figures::RUN_FIGURES {
         for ext in ["png", "svg"] {
-            session.check_output(&dir.join(format!("{stem}_{f}.{ext}")))?;
+            session.check_output(&dir.join(format!("{prefix}{f}.{ext}")))?;
         }
     }
     let series = Series::read(&args.csv)?;
+    let other = args.compare.as_deref().map(Series::read).transpose()?;
+    if let (Some(path), Some(o)) = (&args.compare, &other) {
+        // One time step for both: the torque figure's alignment window
+        // is counted in samples.
+        let (a, b) = (series.dt(), o.dt());
+        if (a - b).abs() > 1e-9 * a.abs().max(b.abs()) {
+            return Err(CliError::input(format!(
+                "{} is sampled every {} s, {} every {} s: --compare needs runs of one time step",
+                path.display(),
+                tacit_reach::sim::param::float(b),
+                args.csv.display(),
+                tacit_reach::sim::param::float(a)
+            )));
+        }
+    }
     session.prepare_dir(&dir)?;
     // Every figure is drawn before any replaces its namesake: a figure that
     // fails leaves the old set whole.
     let set = FileSet::create(&dir)?;
-    report::plot_series(&series, &stem, set.path(), period, args.colormap.into())?;
+    let cmap = args.colormap.into();
+    match (&other, &other_stem) {
+        (Some(o), Some(os)) => {
+            report::plot_compared((&series, &stem), (o, os), set.path(), period, cmap)?
+        }
+        _ => report::plot_series(&series, &stem, set.path(), period, cmap)?,
+    };
     for f in set.commit()? {
         outln!("wrote {}", f.display());
     }
