@@ -80,6 +80,26 @@ fn spec(dir: &Path, n: usize, duration: f64) -> PathBuf {
     path
 }
 
+/// A short `reach extended` of the paper preset on the rigid engine into
+/// `out`.
+fn short_extended(out: &str) -> [&str; 13] {
+    [
+        "extended",
+        "--engine",
+        "rigid",
+        "--learn",
+        "4",
+        "--after",
+        "4",
+        "--frequencies",
+        "1",
+        "--presets",
+        "paper",
+        "--out",
+        out,
+    ]
+}
+
 /// Every file under `dir` with its bytes, for before/after comparisons.
 fn contents(dir: &Path) -> Vec<(String, Vec<u8>)> {
     files_in(dir)
@@ -496,24 +516,7 @@ fn special_files_at_owned_names_are_refused_by_every_staged_command() {
             &["calibrate", "--budget", "6", "--out", "o1"][..],
             "calibration.txt",
         ),
-        (
-            &[
-                "extended",
-                "--engine",
-                "rigid",
-                "--learn",
-                "4",
-                "--after",
-                "4",
-                "--frequencies",
-                "1",
-                "--presets",
-                "paper",
-                "--out",
-                "o2",
-            ],
-            "extended.md",
-        ),
+        (&short_extended("o2")[..], "extended.md"),
     ] {
         let out = d.join(args.last().unwrap());
         std::fs::create_dir(&out).unwrap();
@@ -723,24 +726,7 @@ fn extended_replaces_the_stale_figures_of_presets_not_run() {
     std::fs::write(out.join("paper-calibrated_torques.svg"), "stale").unwrap();
     std::fs::write(out.join("notes.txt"), "mine").unwrap();
     std::fs::write(out.join("my_load.png"), "mine").unwrap();
-    ok(&reach_in(
-        &[
-            "extended",
-            "--engine",
-            "rigid",
-            "--learn",
-            "4",
-            "--after",
-            "4",
-            "--frequencies",
-            "1",
-            "--presets",
-            "paper",
-            "--out",
-            "ext",
-        ],
-        d,
-    ));
+    ok(&reach_in(&short_extended("ext"), d));
     let names = files_in(&out);
     assert!(
         !names.iter().any(|n| n.starts_with("paper-calibrated_")),
