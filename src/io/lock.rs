@@ -31,7 +31,7 @@ pub struct FolderLock {
     _file: File,
 }
 
-/// The lock file of a folder swapped in whole: `PARENT/.NAME.reach-lock`.
+/// The lock file of an output folder: `PARENT/.NAME.reach-lock`.
 pub fn beside(target: &Path) -> Result<PathBuf, OutputError> {
     let name = super::kinds::folder_name(target)?;
     let parent = match target.parent() {
@@ -41,7 +41,7 @@ pub fn beside(target: &Path) -> Result<PathBuf, OutputError> {
     Ok(parent.join(format!(".{}{LOCK_SUFFIX}", name.to_string_lossy())))
 }
 
-/// The lock file of a folder written in place: `DIR/.reach-lock`.
+/// The lock file of a folder that has no name in a parent (`/`): `DIR/.reach-lock`.
 pub fn inside(dir: &Path) -> PathBuf {
     dir.join(LOCK_SUFFIX)
 }
