@@ -49,6 +49,23 @@ fn machinery(dir: &Path) -> Vec<String> {
         .collect()
 }
 
+/// A run of `duration` s on the rigid engine, its series to `out` (both
+/// relative to `dir`).
+fn rigid_run(dir: &Path, out: &str, duration: &str) -> std::process::Output {
+    reach_in(
+        &[
+            "run",
+            "--engine",
+            "rigid",
+            "--duration",
+            duration,
+            "--out",
+            out,
+        ],
+        dir,
+    )
+}
+
 /// A quick replication into `out` (relative to `dir`).
 fn replicate(dir: &Path, out: &str) -> std::process::Output {
     reach_in(
@@ -192,18 +209,7 @@ fn interrupted_plots_leave_nothing_and_exit_with_the_signal() {
     let dir = tempfile::tempdir().unwrap();
     let series = dir.path().join("s");
     std::fs::create_dir(&series).unwrap();
-    ok(&reach_in(
-        &[
-            "run",
-            "--engine",
-            "rigid",
-            "--duration",
-            "20",
-            "--out",
-            "s/pd.csv",
-        ],
-        dir.path(),
-    ));
+    ok(&rigid_run(dir.path(), "s/pd.csv", "20"));
     let signals = [(Signal::INT, 130), (Signal::TERM, 143), (Signal::HUP, 129)];
     for i in 0..60 {
         let (sig, code) = if i % 10 == 9 {
@@ -433,18 +439,7 @@ fn every_command_refuses_a_link_as_its_output_folder() {
     let d = dir.path();
     std::fs::create_dir(d.join("real")).unwrap();
     std::os::unix::fs::symlink("real", d.join("link")).unwrap();
-    ok(&reach_in(
-        &[
-            "run",
-            "--engine",
-            "rigid",
-            "--duration",
-            "2",
-            "--out",
-            "pd.csv",
-        ],
-        d,
-    ));
+    ok(&rigid_run(d, "pd.csv", "2"));
     let spec = spec(d, 1, 2.0);
     for args in [
         &["sweep", spec.to_str().unwrap(), "--out", "link"][..],
@@ -638,18 +633,7 @@ fn a_failed_merge_leaves_the_old_merge_whole() {
 fn a_live_temporary_of_another_pid_namespace_is_left_alone() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    ok(&reach_in(
-        &[
-            "run",
-            "--engine",
-            "rigid",
-            "--duration",
-            "2",
-            "--out",
-            "pd.csv",
-        ],
-        d,
-    ));
+    ok(&rigid_run(d, "pd.csv", "2"));
     // A temporary whose maker's id means nothing in this namespace (above
     // Linux's limit) but who still runs: it holds the temporary's lock, as
     // this test does now.

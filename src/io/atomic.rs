@@ -34,10 +34,7 @@ impl AtomicFile {
     ///
     /// [`OutputError::NotAFilePath`] or [`OutputError::Create`].
     pub fn create(path: &Path) -> Result<AtomicFile, OutputError> {
-        let dir = match path.parent() {
-            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-            _ => PathBuf::from("."),
-        };
+        let dir = super::kinds::parent_of(path).to_path_buf();
         let name = path
             .file_name()
             .ok_or_else(|| OutputError::NotAFilePath(path.to_path_buf()))?;

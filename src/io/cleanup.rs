@@ -284,7 +284,7 @@ pub fn remove_stale(dir: &Path) -> Vec<PathBuf> {
         let Some(pid) = name.to_str().and_then(owner) else {
             continue;
         };
-        if pid == std::process::id() || live().contains(&e.path()) {
+        if pid == std::process::id() {
             continue;
         }
         if !e.file_type().is_ok_and(|t| t.is_file()) {

@@ -13,13 +13,6 @@ use super::kinds::OutputError;
 /// The suffix of every staging folder.
 pub const STAGING_SUFFIX: &str = ".reach-new";
 
-fn err(dir: &Path, source: std::io::Error) -> OutputError {
-    OutputError::CreateDir {
-        dir: dir.to_path_buf(),
-        source,
-    }
-}
-
 /// Whether `rest` (a hidden folder's name without its prefix) is exactly
 /// `PID.XXXXXXXX` + [`STAGING_SUFFIX`]: a target `out` never claims
 /// `out.5000`'s folders (`.out.5000.PID.XXXXXXXX.reach-new`).
@@ -81,7 +74,7 @@ impl HiddenFolder {
                 .suffix(STAGING_SUFFIX)
                 .rand_bytes(8)
                 .tempdir_in(parent)
-                .map_err(|e| err(parent, e))?
+                .map_err(|e| OutputError::create_dir(parent, e))?
                 .keep();
             let opened = super::cleanup::open_nofollow(&dir);
             let held = opened.and_then(|f| super::cleanup::hold(&f).map(|h| (f, h)));
@@ -100,7 +93,7 @@ impl HiddenFolder {
                 }
                 Err(e) => {
                     let _ = std::fs::remove_dir_all(&dir);
-                    return Err(err(parent, e));
+                    return Err(OutputError::create_dir(parent, e));
                 }
             }
         })

@@ -117,6 +117,25 @@ fn suggest_name(path: &Path) -> String {
         .unwrap_or_else(|_| "results".to_string())
 }
 
+/// The folder `path` lies in: its parent, or `.` for a bare name (where
+/// `Path::parent` gives the empty path).
+pub fn parent_of(path: &Path) -> &Path {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    }
+}
+
+impl OutputError {
+    /// [`OutputError::CreateDir`] naming `dir`.
+    pub(crate) fn create_dir(dir: &Path, source: std::io::Error) -> OutputError {
+        OutputError::CreateDir {
+            dir: dir.to_path_buf(),
+            source,
+        }
+    }
+}
+
 /// The name of a folder to be replaced whole, as its parent lists it.
 /// `.`, `..` and a path ending in `/.` or `/..` name none (Rust's
 /// `file_name` reads `out/.` as `out`, whose swap the kernel then refuses

@@ -34,11 +34,7 @@ pub struct FolderLock {
 /// The lock file of an output folder: `PARENT/.NAME.reach-lock`.
 pub fn beside(target: &Path) -> Result<PathBuf, OutputError> {
     let name = super::kinds::folder_name(target)?;
-    let parent = match target.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    Ok(parent.join(format!(".{}{LOCK_SUFFIX}", name.to_string_lossy())))
+    Ok(super::kinds::parent_of(target).join(format!(".{}{LOCK_SUFFIX}", name.to_string_lossy())))
 }
 
 /// The lock file of a folder that has no name in a parent (`/`): `DIR/.reach-lock`.

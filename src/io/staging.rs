@@ -23,7 +23,7 @@ use std::fs::File;
 use std::path::{Path, PathBuf};
 
 use super::hidden::{stale_folders, HiddenFolder, STAGING_SUFFIX};
-use super::kinds::{check_destination, check_folder, OutputError};
+use super::kinds::{check_destination, check_folder, parent_of, OutputError};
 use super::lock::{self, FolderLock};
 
 /// The file a staging folder holds until it is swapped in: a staging
@@ -73,24 +73,10 @@ pub struct StagedFolder {
     _lock: FolderLock,
 }
 
-fn err(dir: &Path, source: std::io::Error) -> OutputError {
-    OutputError::CreateDir {
-        dir: dir.to_path_buf(),
-        source,
-    }
-}
-
 /// The prefix of the staging folders of `target`: `.NAME.`.
 fn prefix_of(target: &Path) -> Result<String, OutputError> {
     let name = super::kinds::folder_name(target)?;
     Ok(format!(".{}.", name.to_string_lossy()))
-}
-
-fn parent_of(target: &Path) -> PathBuf {
-    match target.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    }
 }
 
 /// Whether `name` is a temporary, a hidden folder's or a lock's: the
@@ -126,7 +112,7 @@ fn carry_over(
     owned: Option<&Owned>,
     machinery: Machinery,
 ) -> Result<(), OutputError> {
-    let entries = std::fs::read_dir(from).map_err(|e| err(from, e))?;
+    let entries = std::fs::read_dir(from).map_err(|e| OutputError::create_dir(from, e))?;
     let mut first_failure = None;
     for e in entries.flatten() {
         let name = e.file_name();
@@ -173,7 +159,7 @@ pub fn recover_stale(target: &Path, owned: &Owned) -> Vec<PathBuf> {
         return Vec::new();
     };
     let mut done = Vec::new();
-    for path in stale_folders(&parent_of(target), &prefix) {
+    for path in stale_folders(parent_of(target), &prefix) {
         let swapped = std::fs::symlink_metadata(path.join(UNSWAPPED)).is_err();
         let target_there = std::fs::symlink_metadata(target).is_ok();
         if swapped && !target_there {
@@ -245,7 +231,7 @@ pub fn check_target(target: &Path, owned: &Owned) -> Result<(), OutputError> {
             source: e.into(),
         });
     }
-    let entries = std::fs::read_dir(target).map_err(|e| err(target, e))?;
+    let entries = std::fs::read_dir(target).map_err(|e| OutputError::create_dir(target, e))?;
     for e in entries.flatten() {
         let name = e.file_name().to_string_lossy().into_owned();
         if owned.folders.contains(&name) {
@@ -281,7 +267,7 @@ impl StagedFolder {
             OutputError::Create { source, .. } | OutputError::CreateDir { source, .. } => {
                 OutputError::ParentNotWritable {
                     target: target.to_path_buf(),
-                    parent: parent_of(target),
+                    parent: parent_of(target).to_path_buf(),
                     source,
                 }
             }
@@ -294,8 +280,9 @@ impl StagedFolder {
         let prefix = prefix_of(target)?;
         // Made and marked with no signal's clean-up in between.
         let staging = super::cleanup::guarded(|| {
-            let staging = HiddenFolder::create(&parent_of(target), &prefix).map_err(parent_err)?;
-            File::create(staging.path().join(UNSWAPPED)).map_err(|e| err(staging.path(), e))?;
+            let staging = HiddenFolder::create(parent_of(target), &prefix).map_err(parent_err)?;
+            File::create(staging.path().join(UNSWAPPED))
+                .map_err(|e| OutputError::create_dir(staging.path(), e))?;
             Ok::<_, OutputError>(staging)
         })?;
         Ok(StagedFolder {
@@ -345,7 +332,10 @@ impl StagedFolder {
                     let _ = std::fs::remove_dir_all(&staging);
                     rename_err(e)
                 })
-                .and_then(|()| std::fs::remove_file(&marker).map_err(|e| err(&self.target, e)));
+                .and_then(|()| {
+                    std::fs::remove_file(&marker)
+                        .map_err(|e| OutputError::create_dir(&self.target, e))
+                });
         }
         let old = match exchange(&staging, &self.target) {
             Ok(()) => staging,
@@ -353,7 +343,7 @@ impl StagedFolder {
                 // No atomic exchange here: aside (onto an empty hidden
                 // folder of the staging name's form), then in.
                 let aside =
-                    HiddenFolder::create(&parent_of(&self.target), &prefix_of(&self.target)?)
+                    HiddenFolder::create(parent_of(&self.target), &prefix_of(&self.target)?)
                         .inspect_err(|_| {
                             let _ = std::fs::remove_dir_all(&staging);
                         })?
@@ -371,7 +361,7 @@ impl StagedFolder {
                 aside
             }
         };
-        std::fs::remove_file(&marker).map_err(|e| err(&self.target, e))?;
+        std::fs::remove_file(&marker).map_err(|e| OutputError::create_dir(&self.target, e))?;
         // An entry that cannot be moved (it failed to rename) keeps the
         // old folder, which the next command's recovery tries again: the
         // old folder is removed only once nothing of it is left to move.

@@ -1,7 +1,5 @@
 //! `reach plot`: figs. 3-6 of one time series, or of two in each figure.
 
-use std::path::PathBuf;
-
 use tacit_reach::io::FileSet;
 use tacit_reach::report;
 use tacit_reach::sim::series::Series;
@@ -18,10 +16,9 @@ pub fn main(args: PlotArgs, session: &mut Session) -> Result<(), CliError> {
             tacit_reach::sim::param::float(period)
         )));
     }
-    let dir = args.out.unwrap_or_else(|| match args.csv.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    });
+    let dir = args
+        .out
+        .unwrap_or_else(|| tacit_reach::io::kinds::parent_of(&args.csv).to_path_buf());
     let stem = report::run_stem(&args.csv);
     let other_stem = args.compare.as_deref().map(report::run_stem);
     let prefix = match &other_stem {
