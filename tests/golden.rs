@@ -115,11 +115,17 @@ fn the_calibrated_preset_on_ode() {
 /// dynamics (from c85f52ce05952271 and 5191fafb0d69347f): by at most
 /// 3e-16 m in the endpoint, 5e-16 rad in the angles and 1.5e-14 N m in the
 /// torques, round-off of the new arithmetic; Table I is the same bytes.
+/// They moved again when the rigid engine's sine and cosine became its own
+/// (`sim::trig`, shared with the batched engine's lanes, within 1 ulp of
+/// libm's; from 83090057751d035b and e6c3ef4be24e73c4): by at most 2.5e-16 m
+/// in the endpoint, 5.2e-16 rad in the angles, 5.8e-15 rad/s in the rates
+/// and 1.3e-14 N m in the torques over the 60-s PD and tacit runs; Table I
+/// and the cross-validation tables are the same bytes.
 #[test]
 fn the_paper_preset_on_the_rigid_engine() {
     assert_eq!(
         replicate_hashes("paper", EngineKind::Rigid),
-        ["83090057751d035b", "e6c3ef4be24e73c4", "b4cbac45637eafeb"]
+        ["82c19adcbf17aad9", "e319def7645cdeb2", "b4cbac45637eafeb"]
     );
 }
 

@@ -26,10 +26,12 @@ pub mod control;
 pub mod driver;
 pub mod engine;
 pub mod kinematics;
+pub mod lanes;
 pub mod metrics;
 pub mod model;
 pub mod param;
 pub mod series;
 pub mod target;
+pub mod trig;
 
 pub use param::ParameterError;
