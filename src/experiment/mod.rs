@@ -4,6 +4,7 @@
 //! Table I from a PD run and a tacit run
 //! ([`table1()`]); and their text for the terminal ([`text`]).
 
+pub mod batched;
 pub mod table1;
 pub mod text;
 
@@ -12,6 +13,7 @@ use std::path::Path;
 use serde::Serialize;
 use thiserror::Error;
 
+pub use batched::run_all;
 pub use table1::{table1, write_table1, TableRow};
 
 use crate::config::intervention::step_of;

@@ -302,7 +302,7 @@ pub const MAX_TORQUE: f64 = 1e8;
 /// Checked every control step, so the common case (everything in range) is
 /// one branch-free pass, and the message is built out of line.
 #[inline]
-fn first_out_of_range(name: &str, v: &[f64], limit: f64) -> Option<String> {
+pub(crate) fn first_out_of_range(name: &str, v: &[f64], limit: f64) -> Option<String> {
     // `<=` is false for NaN, so NaN fails as out of range.
     let in_range = v.iter().fold(true, |ok, x| ok & (x.abs() <= limit));
     if in_range {

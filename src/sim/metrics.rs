@@ -178,17 +178,21 @@ pub struct Abandoned {
     pub what: String,
 }
 
-/// The sums of one window while it is open.
+/// The sums of one window while it is open (the batched engine keeps them
+/// in lanes and hands each lane's over at the window's end).
 #[derive(Debug, Clone, Default)]
-struct Window {
-    count: usize,
-    work_abs: f64,
-    work_pos: f64,
-    err2: f64,
-    y: Extent,
-    tau1: Extent,
+pub(crate) struct Window {
+    pub(crate) count: usize,
+    /// Sums of |tau_i thetadot_i| dt and max(tau_i thetadot_i, 0) dt (J).
+    pub(crate) work_abs: f64,
+    pub(crate) work_pos: f64,
+    /// Sum of |x - r|^2 (m^2).
+    pub(crate) err2: f64,
+    /// Fingertip y (m) and shoulder torque (N m).
+    pub(crate) y: Extent,
+    pub(crate) tau1: Extent,
     /// Largest |theta_i| (rad), kept only under limits.
-    angle: f64,
+    pub(crate) angle: f64,
 }
 
 /// Accumulates [`CycleMetrics`] over windows of a fixed number of control
@@ -265,8 +269,19 @@ impl MetricsRecorder {
         self.abandoned.as_ref()
     }
 
+    /// Whether the recorder has limits (then the largest angle counts).
+    pub(crate) fn has_limits(&self) -> bool {
+        self.limits.is_some()
+    }
+
     fn close_window(&mut self) -> Result<(), ObserverError> {
         let w = std::mem::take(&mut self.open);
+        self.push_window(w)
+    }
+
+    /// Closes the window `w` as if its samples had been observed here: its
+    /// cycle is kept, then checked against the limits.
+    pub(crate) fn push_window(&mut self, w: Window) -> Result<(), ObserverError> {
         let index = self.done.len();
         let t_start = self.start_step as f64 * self.dt;
         let t_end = (self.start_step + w.count) as f64 * self.dt;

@@ -22,6 +22,7 @@
 //! A controller never knows which engine runs it: the [`driver`] hands it an
 //! observation and hands the engine its torques.
 
+pub mod batched;
 pub mod control;
 pub mod driver;
 pub mod engine;

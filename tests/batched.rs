@@ -1,0 +1,216 @@
+//! The batched rigid engine against the scalar one: every lane's time
+//! series, per-cycle metrics, abandonment or error, and Table I, the bits of
+//! the same configuration run alone, on configurations that include the
+//! presets, per-joint gains, both integral modes, a load, lesions, other
+//! targets, runs that diverge or are abandoned while the others go on, and
+//! runs that cannot share lanes. Short runs (4 s) keep it cheap.
+
+use tacit_reach::config::{Config, ValidConfig};
+use tacit_reach::experiment::{self, run_all, RunOptions, RunResult};
+use tacit_reach::sim::batched::{self, LaneObserver, LaneRun};
+use tacit_reach::sim::control::{ControllerKind, Lesion};
+use tacit_reach::sim::driver::Observer;
+use tacit_reach::sim::driver::Sample;
+use tacit_reach::sim::engine::EngineKind;
+use tacit_reach::sim::metrics::CycleLimits;
+use tacit_reach::Series;
+
+fn config(preset: &str, sets: &[&str]) -> ValidConfig {
+    let mut all = vec!["sim.duration=4".to_string(), "sim.engine=\"rigid\"".into()];
+    all.extend(sets.iter().map(|s| s.to_string()));
+    Config::load_preset(preset, None, &all).unwrap()
+}
+
+/// The configurations drawn: (name, configuration with its controller).
+fn drawn() -> Vec<(String, ValidConfig)> {
+    let mut v = Vec::new();
+    let mut add = |name: &str, c: ValidConfig| {
+        for kind in ControllerKind::BOTH {
+            v.push((
+                format!("{name} {}", kind.name()),
+                c.for_run(kind, EngineKind::Rigid),
+            ));
+        }
+    };
+    add("paper", config("paper", &[]));
+    add("calibrated", config("paper-calibrated", &[]));
+    add("table1-fit", config("table1-fit", &[]));
+    add(
+        "per-joint gains",
+        config(
+            "paper",
+            &[
+                "controller.a=[0.3,0.6,0.2]",
+                "controller.b=[1.2,0.8,0.4]",
+                "controller.c=[0.5,1.5,2.0]",
+                "controller.k=140",
+            ],
+        ),
+    );
+    add(
+        "output",
+        config("paper", &["controller.integral=\"output\""]),
+    );
+    add(
+        "output diverging",
+        config(
+            "paper",
+            &["controller.integral=\"output\"", "controller.c=[40,40,40]"],
+        ),
+    );
+    add("load", config("paper", &["load.mass=0.5", "load.at=1.5"]));
+    add(
+        "hold",
+        config("paper", &["lesion.kind=\"hold\"", "lesion.at=2"]),
+    );
+    add(
+        "reset",
+        config(
+            "paper-calibrated",
+            &["lesion.kind=\"reset\"", "lesion.at=1"],
+        ),
+    );
+    add("amplitude", config("paper", &["target.amplitude=0.15"]));
+    add("frequency", config("paper", &["target.frequency=1"]));
+    add("gravity", config("paper", &["world.gravity=[0.5,-9.81]"]));
+    add("rk4", config("paper", &["sim.integrator=\"rk4\""]));
+    add("substeps", config("paper", &["sim.substeps=2"]));
+    v
+}
+
+fn describe(r: &Result<RunResult, experiment::RunError>) -> String {
+    match r {
+        Ok(r) => format!("{:?} {:?} {:?}", r.controller, r.cycles, r.abandoned),
+        Err(e) => format!("error: {e}"),
+    }
+}
+
+/// The limits of a search: the calibrated and table1-fit runs (about 30 J
+/// a cycle) abandoned at their first cycle while the paper's (11 J) go on.
+const LIMITS: CycleLimits = CycleLimits {
+    max_energy_j: 20.0,
+    max_angle_rad: 6.0,
+};
+
+#[test]
+fn every_run_in_lanes_gives_the_bits_of_the_run_alone() {
+    let drawn = drawn();
+    let configs: Vec<ValidConfig> = drawn.iter().map(|(_, c)| c.clone()).collect();
+    for limits in [None, Some(LIMITS)] {
+        let together = run_all(&configs, limits);
+        let mut abandoned = 0;
+        let mut failed = 0;
+        for ((name, c), t) in drawn.iter().zip(&together) {
+            let alone = experiment::run(c, RunOptions::new().limits(limits));
+            assert_eq!(describe(t), describe(&alone), "{name}, limits {limits:?}");
+            abandoned += usize::from(matches!(t, Ok(r) if r.abandoned.is_some()));
+            failed += usize::from(t.is_err());
+        }
+        // The draw holds runs stopped early, beside those that finish.
+        if limits.is_some() {
+            assert!(abandoned > 0, "no run abandoned");
+        } else {
+            assert!(failed > 0, "no run diverged");
+        }
+    }
+    // Table I of each PD and tacit pair.
+    let together = run_all(&configs, None);
+    for (pair, runs) in drawn.chunks(2).zip(together.chunks(2)) {
+        if let (Ok(pd), Ok(tacit)) = (&runs[0], &runs[1]) {
+            let c = &pair[0].1;
+            let alone =
+                |kind| experiment::run(&c.for_run(kind, EngineKind::Rigid), RunOptions::new());
+            let (p, t) = (
+                alone(ControllerKind::Pd).unwrap(),
+                alone(ControllerKind::Tacit).unwrap(),
+            );
+            assert_eq!(
+                format!("{:?}", experiment::table1(c, pd, tacit)),
+                format!("{:?}", experiment::table1(c, &p, &t)),
+                "{}",
+                pair[0].0
+            );
+        }
+    }
+}
+
+/// Any order and any grouping gives the same results.
+#[test]
+fn the_grouping_does_not_matter() {
+    let drawn = drawn();
+    let configs: Vec<ValidConfig> = drawn.iter().map(|(_, c)| c.clone()).collect();
+    let all = run_all(&configs, Some(LIMITS));
+    let mut reversed = configs.clone();
+    reversed.reverse();
+    let back: Vec<String> = run_all(&reversed, Some(LIMITS))
+        .iter()
+        .rev()
+        .map(describe)
+        .collect();
+    assert_eq!(all.iter().map(describe).collect::<Vec<_>>(), back);
+    for (c, r) in configs.iter().zip(&all).take(5) {
+        assert_eq!(
+            describe(&run_all(std::slice::from_ref(c), Some(LIMITS))[0]),
+            describe(r)
+        );
+    }
+}
+
+/// Records each lane's samples as a series.
+struct Recorded(Vec<Series>);
+
+impl LaneObserver for Recorded {
+    fn observe(&mut self, lane: usize, sample: &Sample<'_>) {
+        self.0[lane].observe(sample).unwrap();
+    }
+}
+
+#[test]
+fn a_lanes_series_is_the_series_of_the_run_alone() {
+    let drawn = drawn();
+    // Four that can share lanes: a tacit run, an output-mode one, a load, a lesion.
+    let picked: Vec<&ValidConfig> = ["paper tacit", "output tacit", "load tacit", "hold tacit"]
+        .iter()
+        .map(|n| &drawn.iter().find(|(name, _)| name == n).unwrap().1)
+        .collect();
+    let lanes: Vec<LaneRun> = picked
+        .iter()
+        .map(|c| {
+            let schedule_load = c.load.is_active().then(|| {
+                (
+                    (c.load.at / c.sim.control_period).round() as usize,
+                    c.arm().unwrap().with_tip_load(c.load.mass).unwrap(),
+                )
+            });
+            let lesion = (c.lesion.kind != Lesion::None).then(|| {
+                (
+                    (c.lesion.at / c.sim.control_period).round() as usize,
+                    c.lesion.kind,
+                )
+            });
+            LaneRun {
+                arm: c.arm().unwrap(),
+                gravity: c.world.gravity,
+                gains: c.gains(),
+                integral: Some(c.controller.integral),
+                target: c.target.clone(),
+                load: schedule_load,
+                lesion,
+            }
+        })
+        .collect();
+    let timing = picked[0].timing();
+    let mut rec = Recorded(vec![Series::with_capacity(3, timing.samples()); 4]);
+    let outcomes =
+        batched::run_observed(&lanes, &timing, picked[0].window_steps(), None, &mut rec).unwrap();
+    for ((c, series), outcome) in picked.iter().zip(&rec.0).zip(&outcomes) {
+        let mut alone = Series::with_capacity(3, timing.samples());
+        let r = experiment::run(c, RunOptions::new().observe(&mut alone)).unwrap();
+        assert_eq!(format!("{series:?}"), format!("{alone:?}"));
+        assert_eq!(series.len(), timing.samples());
+        assert_eq!(
+            format!("{:?}", outcome.as_ref().unwrap().0),
+            format!("{:?}", r.cycles)
+        );
+    }
+}
