@@ -5,13 +5,17 @@
 //! bit, whatever the list and its order: the batched engine computes every
 //! lane as the scalar engine computes the run alone.
 
+use std::sync::atomic::{AtomicU8, Ordering};
+
 use super::{run, RunError, RunOptions, RunResult, Schedule};
 use crate::config::ValidConfig;
-use crate::sim::batched::{self, LaneRun};
+use crate::sim::batched::{self, LaneObserver, LaneRun};
 use crate::sim::control::ControllerKind;
+use crate::sim::driver::{Observer, Sample};
 use crate::sim::engine::{EngineKind, Integrator};
 use crate::sim::lanes::LANES;
 use crate::sim::metrics::CycleLimits;
+use crate::sim::series::Series;
 
 /// What runs in a lane must share: the time grid (its values' bits) and the
 /// metrics window.
@@ -62,8 +66,83 @@ pub fn run_all(
     configs: &[ValidConfig],
     limits: Option<CycleLimits>,
 ) -> Vec<Result<RunResult, RunError>> {
-    let mut results: Vec<Option<Result<RunResult, RunError>>> =
-        (0..configs.len()).map(|_| None).collect();
+    run_each(configs, limits, false)
+        .into_iter()
+        .map(|r| r.map(|(r, _)| r))
+        .collect()
+}
+
+/// [`run_all`] with every run's samples recorded, as
+/// [`crate::study::recorded`] records them: (result, series) per run.
+pub fn run_all_recorded(
+    configs: &[ValidConfig],
+    limits: Option<CycleLimits>,
+) -> Vec<Result<(RunResult, Series), RunError>> {
+    run_each(configs, limits, true)
+        .into_iter()
+        .map(|r| r.map(|(r, s)| (r, s.expect("recorded"))))
+        .collect()
+}
+
+/// Each lane's samples into its series.
+struct Recorded(Vec<Series>);
+
+impl LaneObserver for Recorded {
+    fn observe(&mut self, lane: usize, sample: &Sample<'_>) {
+        if let Some(s) = self.0.get_mut(lane) {
+            // A series in memory takes every sample.
+            let _ = s.observe(sample);
+        }
+    }
+}
+
+fn new_series(config: &ValidConfig) -> Series {
+    Series::with_capacity(config.arm.segments.len(), config.timing().samples())
+}
+
+type Outcome = Result<(RunResult, Option<Series>), RunError>;
+
+/// One configuration alone, its series recorded when `record`.
+fn alone(config: &ValidConfig, limits: Option<CycleLimits>, record: bool) -> Outcome {
+    let options = RunOptions::new().limits(limits);
+    if record {
+        let mut s = new_series(config);
+        let r = run(config, options.observe(&mut s))?;
+        Ok((r, Some(s)))
+    } else {
+        Ok((run(config, options)?, None))
+    }
+}
+
+/// Whether runs may share lanes: 0 not yet read, 1 yes, 2 no.
+static LANES_ON: AtomicU8 = AtomicU8::new(0);
+
+/// Whether runs may share lanes: unless the environment sets
+/// `REACH_LANES=0`, which runs every configuration alone on the scalar
+/// engine (the reference the batched outputs are checked against), or
+/// [`set_lanes_enabled`] said otherwise.
+pub fn lanes_enabled() -> bool {
+    match LANES_ON.load(Ordering::Relaxed) {
+        0 => {
+            let on = std::env::var_os("REACH_LANES").map_or(true, |v| v != "0");
+            LANES_ON.store(if on { 1 } else { 2 }, Ordering::Relaxed);
+            on
+        }
+        v => v == 1,
+    }
+}
+
+/// Lets runs share lanes or not, process-wide, from now on (a test's
+/// reference: every run alone on the scalar engine).
+pub fn set_lanes_enabled(on: bool) {
+    LANES_ON.store(if on { 1 } else { 2 }, Ordering::Relaxed);
+}
+
+fn run_each(configs: &[ValidConfig], limits: Option<CycleLimits>, record: bool) -> Vec<Outcome> {
+    if !lanes_enabled() {
+        return configs.iter().map(|c| alone(c, limits, record)).collect();
+    }
+    let mut results: Vec<Option<Outcome>> = (0..configs.len()).map(|_| None).collect();
     // The lanes' runs by group, in order of their first configuration.
     let mut groups: Vec<(GroupKey, Vec<(usize, LaneRun)>)> = Vec::new();
     for (i, config) in configs.iter().enumerate() {
@@ -72,35 +151,49 @@ pub fn run_all(
                 Some((_, g)) => g.push((i, lane)),
                 None => groups.push((key, vec![(i, lane)])),
             },
-            None => results[i] = Some(run(config, RunOptions::new().limits(limits))),
+            None => results[i] = Some(alone(config, limits, record)),
         }
     }
     for (_, group) in groups {
         for chunk in group.chunks(LANES) {
             let first = &configs[chunk[0].0];
             let runs: Vec<LaneRun> = chunk.iter().map(|(_, l)| l.clone()).collect();
-            match batched::run(&runs, &first.timing(), first.window_steps(), limits) {
-                Ok(outcomes) => {
-                    for ((i, _), outcome) in chunk.iter().zip(outcomes) {
-                        let config = &configs[*i];
-                        results[*i] = Some(match outcome {
-                            Ok((cycles, abandoned)) => Ok(RunResult {
-                                controller: config.controller.kind,
-                                engine: EngineKind::Rigid,
-                                cycles,
-                                abandoned,
-                            }),
-                            Err(e) => Err(RunError::Simulation(e)),
-                        });
-                    }
-                }
+            let (timing, window) = (first.timing(), first.window_steps());
+            let mut series = Recorded(if record {
+                chunk
+                    .iter()
+                    .map(|(i, _)| new_series(&configs[*i]))
+                    .collect()
+            } else {
+                Vec::new()
+            });
+            let outcomes = if record {
+                batched::run_observed(&runs, &timing, window, limits, &mut series)
+            } else {
+                batched::run(&runs, &timing, window, limits)
+            };
+            let Ok(outcomes) = outcomes else {
                 // Never for runs that lane_of accepted; alone they still run.
-                Err(_) => {
-                    for (i, _) in chunk {
-                        let options = RunOptions::new().limits(limits);
-                        results[*i] = Some(run(&configs[*i], options));
-                    }
+                for (i, _) in chunk {
+                    results[*i] = Some(alone(&configs[*i], limits, record));
                 }
+                continue;
+            };
+            let mut series = series.0.into_iter();
+            for ((i, _), outcome) in chunk.iter().zip(outcomes) {
+                let s = series.next();
+                results[*i] = Some(match outcome {
+                    Ok((cycles, abandoned)) => Ok((
+                        RunResult {
+                            controller: configs[*i].controller.kind,
+                            engine: EngineKind::Rigid,
+                            cycles,
+                            abandoned,
+                        },
+                        s,
+                    )),
+                    Err(e) => Err(RunError::Simulation(e)),
+                });
             }
         }
     }

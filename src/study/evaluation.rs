@@ -56,6 +56,22 @@ pub fn record(
     Ok(record_of(config, result, &s))
 }
 
+/// [`record`] of each (configuration, controller) of `runs` on `engine`:
+/// the rigid engine's that can share lanes run batched
+/// ([`experiment::run_all_recorded`]), with the same results.
+pub fn record_all(
+    runs: &[(&ValidConfig, ControllerKind)],
+    engine: EngineKind,
+    limits: Option<CycleLimits>,
+) -> Vec<Result<RunRecord, RunError>> {
+    let configs: Vec<ValidConfig> = runs.iter().map(|(c, k)| c.for_run(*k, engine)).collect();
+    experiment::run_all_recorded(&configs, limits)
+        .into_iter()
+        .zip(runs)
+        .map(|(r, (config, _))| r.map(|(result, s)| record_of(config, result, &s)))
+        .collect()
+}
+
 /// The record of a run of `config` already made: its `result` and its
 /// series `s`.
 pub fn record_of(config: &Config, result: RunResult, s: &Series) -> RunRecord {

@@ -46,7 +46,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 use serde::Serialize;
 
-pub use objective::{fit, measure, Cell, Fit, Measure, ObjectiveInputs, Reading};
+pub use objective::{fit, measure, measure_all, Cell, Fit, Measure, ObjectiveInputs, Reading};
 pub use verdict::{assess_reported, format_assessment, ReportedAssessment, Verdict};
 
 use crate::batch::rng::{round_sig, SplitMix64};
@@ -58,6 +58,7 @@ use crate::io::{write_atomic, write_csv, OutputError};
 use crate::paper::{self, DISPLACEMENT_RATIO};
 use crate::sim::control::{ControllerKind, IntegralMode};
 use crate::sim::engine::EngineKind;
+use crate::sim::lanes::LANES;
 use crate::sim::metrics::CycleLimits;
 
 /// Why a calibration did not run: [`SearchError`].
@@ -246,20 +247,42 @@ pub fn calibrate(opts: &Options) -> Result<Calibration, CalibrateError> {
     let engine = opts.engine;
     type Triple = (ObjectiveInputs, ObjectiveInputs, ObjectiveInputs);
     let measured: Vec<Triple> = pool.install(|| {
+        // Four points at a time: twelve runs, three batches of the rigid
+        // engine.
         points
-            .par_iter()
+            .par_chunks(LANES)
             .with_max_len(1)
-            .map(|x| {
-                let fb = candidate_at(&base, &ps, x, IntegralMode::Feedback);
-                let out = candidate_at(&base, &ps, x, IntegralMode::Output);
-                let r = (
-                    measure(&fb, ControllerKind::Pd, engine, limits),
-                    measure(&fb, ControllerKind::Tacit, engine, limits),
-                    measure(&out, ControllerKind::Tacit, engine, limits),
-                );
-                abandon(&[&r.0, &r.1, &r.2]);
-                count(3);
-                r
+            .flat_map_iter(|chunk| {
+                let candidates: Vec<_> = chunk
+                    .iter()
+                    .map(|x| {
+                        (
+                            candidate_at(&base, &ps, x, IntegralMode::Feedback),
+                            candidate_at(&base, &ps, x, IntegralMode::Output),
+                        )
+                    })
+                    .collect();
+                let runs: Vec<_> = candidates
+                    .iter()
+                    .flat_map(|(fb, out)| {
+                        [
+                            (fb, ControllerKind::Pd),
+                            (fb, ControllerKind::Tacit),
+                            (out, ControllerKind::Tacit),
+                        ]
+                    })
+                    .collect();
+                let mut m = measure_all(&runs, engine, limits).into_iter();
+                let triples: Vec<Triple> = (0..chunk.len())
+                    .map(|_| {
+                        let mut next = || m.next().expect("three runs a point");
+                        let r = (next(), next(), next());
+                        abandon(&[&r.0, &r.1, &r.2]);
+                        count(3);
+                        r
+                    })
+                    .collect();
+                triples
             })
             .collect()
     });
@@ -296,8 +319,9 @@ pub fn calibrate(opts: &Options) -> Result<Calibration, CalibrateError> {
                 let mut best = (points[i0].clone(), f0.clone());
                 let mut objective = |x: &[f64]| -> f64 {
                     let c = candidate_at(&base, &ps, x, reading.integral);
-                    let pd = measure(&c, ControllerKind::Pd, engine, limits);
-                    let tacit = measure(&c, ControllerKind::Tacit, engine, limits);
+                    let both = [(&c, ControllerKind::Pd), (&c, ControllerKind::Tacit)];
+                    let mut m = measure_all(&both, engine, limits).into_iter();
+                    let (pd, tacit) = (m.next().expect("PD"), m.next().expect("tacit"));
                     abandon(&[&pd, &tacit]);
                     count(2);
                     let f = fit(reading.measure, &pd, &tacit);

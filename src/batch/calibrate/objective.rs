@@ -7,7 +7,7 @@ use serde::Serialize;
 use crate::batch::search::CandidateConfig;
 
 use crate::analysis::stats::mean_square_of_residuals;
-use crate::experiment::{self, RunError, RunOptions};
+use crate::experiment::{self, RunError};
 use crate::paper::{self, DISPLACEMENT_RATIO};
 use crate::sim::control::{ControllerKind, IntegralMode};
 use crate::sim::engine::EngineKind;
@@ -94,6 +94,19 @@ pub fn measure(
     engine: EngineKind,
     limits: Option<CycleLimits>,
 ) -> ObjectiveInputs {
+    measure_all(&[(config, kind)], engine, limits)
+        .pop()
+        .expect("one run")
+}
+
+/// [`measure`] of every (candidate, controller) of `runs`, run together
+/// so that the rigid engine's go batched ([`experiment::run_all`]): the
+/// same inputs, in order.
+pub fn measure_all(
+    runs: &[(&CandidateConfig, ControllerKind)],
+    engine: EngineKind,
+    limits: Option<CycleLimits>,
+) -> Vec<ObjectiveInputs> {
     let failed = |status: String, abandoned: bool| ObjectiveInputs {
         e: vec![None; paper::TABLE1.len()],
         wabs: vec![None; paper::TABLE1.len()],
@@ -101,34 +114,42 @@ pub fn measure(
         status,
         abandoned,
     };
-    let config = match config {
-        Ok(c) => c,
-        Err(e) => return failed(RunError::from(e.clone()).to_string(), false),
-    };
-    let options = RunOptions::new().limits(limits);
-    match experiment::run(&config.for_run(kind, engine), options) {
-        Ok(r) => {
-            if let Some(a) = &r.abandoned {
-                return failed(a.to_string(), true);
+    let valid: Vec<_> = runs
+        .iter()
+        .filter_map(|(c, kind)| c.as_ref().ok().map(|c| c.for_run(*kind, engine)))
+        .collect();
+    let mut results = experiment::run_all(&valid, limits).into_iter();
+    runs.iter()
+        .map(|(config, _)| {
+            let config = match config {
+                Ok(c) => c,
+                Err(e) => return failed(RunError::from(e.clone()).to_string(), false),
+            };
+            match results.next().expect("one result per valid candidate") {
+                Ok(r) => {
+                    if let Some(a) = &r.abandoned {
+                        return failed(a.to_string(), true);
+                    }
+                    let dt = config.sample_period();
+                    let cell = |t: f64| window_ending_at(&r.cycles, t, dt);
+                    ObjectiveInputs {
+                        e: paper::TABLE1
+                            .iter()
+                            .map(|row| cell(row.0).map(|c| c.energy_j))
+                            .collect(),
+                        wabs: paper::TABLE1
+                            .iter()
+                            .map(|row| cell(row.0).map(|c| c.work_abs_j))
+                            .collect(),
+                        vertical_displacement_m: r.last_cycle().map(|c| c.vertical_displacement_m),
+                        status: "ok".into(),
+                        abandoned: false,
+                    }
+                }
+                Err(e) => failed(e.to_string(), false),
             }
-            let dt = config.sample_period();
-            let cell = |t: f64| window_ending_at(&r.cycles, t, dt);
-            ObjectiveInputs {
-                e: paper::TABLE1
-                    .iter()
-                    .map(|row| cell(row.0).map(|c| c.energy_j))
-                    .collect(),
-                wabs: paper::TABLE1
-                    .iter()
-                    .map(|row| cell(row.0).map(|c| c.work_abs_j))
-                    .collect(),
-                vertical_displacement_m: r.last_cycle().map(|c| c.vertical_displacement_m),
-                status: "ok".into(),
-                abandoned: false,
-            }
-        }
-        Err(e) => failed(e.to_string(), false),
-    }
+        })
+        .collect()
 }
 
 /// One cell of the fit.

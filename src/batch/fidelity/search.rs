@@ -25,12 +25,13 @@ use crate::batch::search::optimiser::nelder_mead;
 use crate::batch::search::space::{base_point, candidate_at, params, Param, Space};
 use crate::batch::search::SearchError;
 use crate::batch::search::{CandidateConfig, SEARCH_LIMITS};
-use crate::config::Config;
+use crate::config::{Config, ValidConfig};
 use crate::experiment::RunError;
 use crate::sim::control::{ControllerKind, IntegralMode};
 use crate::sim::engine::EngineKind;
+use crate::sim::lanes::LANES;
 use crate::sim::metrics::CycleLimits;
-use crate::study::evaluation::{judge, record, EnergyReading};
+use crate::study::evaluation::{judge, record_all, EnergyReading};
 
 /// The runs started so far, counted by every phase from every thread, and
 /// (with `show`) a line on stderr at most every 5 s naming the phase.
@@ -153,37 +154,75 @@ fn evaluate_point(
     engine: EngineKind,
     limits: Option<CycleLimits>,
 ) -> Vec<(usize, Scored)> {
-    let run = |c: &CandidateConfig, kind| match c {
-        Ok(c) => record(c, kind, engine, limits),
-        Err(e) => Err(RunError::from(e.clone())),
-    };
+    evaluate_points(&[(base, ps, x)], integrals, engine, limits)
+        .pop()
+        .expect("one point")
+}
+
+/// [`evaluate_point`] of every (base, space, x) of `points`, their runs
+/// together, so that the rigid engine's go batched
+/// ([`record_all`]); the same scores, in the points' order.
+fn evaluate_points(
+    points: &[(&Config, &[Param], &[f64])],
+    integrals: &[IntegralMode],
+    engine: EngineKind,
+    limits: Option<CycleLimits>,
+) -> Vec<Vec<(usize, Scored)>> {
     // Each candidate made and checked once: the feedback-mode one serves
-    // PD and feedback-mode tacit learning.
-    let feedback = candidate_at(base, ps, x, IntegralMode::Feedback);
-    let pd = run(&feedback, ControllerKind::Pd);
-    let mut out = Vec::new();
-    for &mode in integrals {
-        let other;
-        let c = match mode {
-            IntegralMode::Feedback => &feedback,
-            IntegralMode::Output => {
-                other = candidate_at(base, ps, x, mode);
-                &other
+    // PD and feedback-mode tacit learning; then one per other mode.
+    let candidates: Vec<Vec<CandidateConfig>> = points
+        .iter()
+        .map(|&(base, ps, x)| {
+            let feedback = candidate_at(base, ps, x, IntegralMode::Feedback);
+            let mut v = vec![feedback];
+            for &mode in integrals {
+                if mode == IntegralMode::Output {
+                    v.push(candidate_at(base, ps, x, mode));
+                }
             }
-        };
-        let tacit = run(c, ControllerKind::Tacit);
-        for (i, r) in Reading::ALL.iter().enumerate() {
-            if r.integral != mode {
-                continue;
+            v
+        })
+        .collect();
+    // The candidate (point, index) of each tacit run, in `integrals` order.
+    let tacit_of = |mode: IntegralMode| usize::from(mode == IntegralMode::Output);
+    let mut runs: Vec<(&ValidConfig, ControllerKind)> = Vec::new();
+    for cs in &candidates {
+        if let Ok(c) = &cs[0] {
+            runs.push((c, ControllerKind::Pd));
+        }
+        for &mode in integrals {
+            if let Ok(c) = &cs[tacit_of(mode)] {
+                runs.push((c, ControllerKind::Tacit));
             }
-            let s = match (&pd, &tacit, c) {
-                (Ok(p), Ok(t), Ok(c)) => Scored::of(&judge(c, p, t), r.energy),
-                _ => Scored::failed(),
-            };
-            out.push((i, s));
         }
     }
-    out
+    let mut records = record_all(&runs, engine, limits).into_iter();
+    let mut next = |c: &CandidateConfig| match c {
+        Ok(_) => records.next().expect("one record per run"),
+        Err(e) => Err(RunError::from(e.clone())),
+    };
+    candidates
+        .iter()
+        .map(|cs| {
+            let pd = next(&cs[0]);
+            let mut out = Vec::new();
+            for &mode in integrals {
+                let c = &cs[tacit_of(mode)];
+                let tacit = next(c);
+                for (i, r) in Reading::ALL.iter().enumerate() {
+                    if r.integral != mode {
+                        continue;
+                    }
+                    let s = match (&pd, &tacit, c) {
+                        (Ok(p), Ok(t), Ok(c)) => Scored::of(&judge(c, p, t), r.energy),
+                        _ => Scored::failed(),
+                    };
+                    out.push((i, s));
+                }
+            }
+            out
+        })
+        .collect()
 }
 
 /// The study ([`super::study`] without the checks it makes first): the
@@ -292,21 +331,30 @@ fn random_draws(ctx: &Context) -> Vec<(usize, Phase, Vec<f64>)> {
 fn random_phase(ctx: &Context) -> Vec<Point> {
     let both = [IntegralMode::Feedback, IntegralMode::Output];
     let draws = random_draws(ctx);
+    // Four points at a time: twelve runs, three batches of the rigid engine.
     draws
-        .par_iter()
+        .par_chunks(LANES)
         .with_max_len(1)
-        .flat_map_iter(|(ri, phase, x)| {
-            let (base, ps) = (&ctx.bases[*ri], &ctx.spaces[*ri]);
-            let scored = evaluate_point(base, ps, x, &both, ctx.opts.engine, Some(SEARCH_LIMITS));
-            ctx.progress.add(3, "random phase");
-            scored.into_iter().map(move |(reading, s)| Point {
-                regime: *ri,
-                reading,
-                phase: *phase,
-                x: x.clone(),
-                value: s.value(&Objective::full()),
-                scored: s,
-            })
+        .flat_map_iter(|chunk| {
+            let points: Vec<(&Config, &[Param], &[f64])> = chunk
+                .iter()
+                .map(|(ri, _, x)| (&ctx.bases[*ri], &ctx.spaces[*ri][..], &x[..]))
+                .collect();
+            let scored = evaluate_points(&points, &both, ctx.opts.engine, Some(SEARCH_LIMITS));
+            ctx.progress.add(3 * chunk.len(), "random phase");
+            chunk
+                .iter()
+                .zip(scored)
+                .flat_map(|((ri, phase, x), scored)| {
+                    scored.into_iter().map(move |(reading, s)| Point {
+                        regime: *ri,
+                        reading,
+                        phase: *phase,
+                        x: x.clone(),
+                        value: s.value(&Objective::full()),
+                        scored: s,
+                    })
+                })
         })
         .collect()
 }

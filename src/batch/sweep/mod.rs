@@ -99,8 +99,9 @@ pub use summary::summary_header;
 use crate::io::kinds::check_folder;
 use crate::io::lock::{self, FolderLock};
 use crate::io::{check_destination, write_atomic, OutputError};
+use crate::sim::lanes::LANES;
 use progress::Reporter;
-use record::{record_path, run_one, write_plan};
+use record::{record_path, run_batch, run_one, write_plan};
 use summary::write_summary;
 
 /// Why a sweep or a merge did not complete.
@@ -274,31 +275,53 @@ pub fn run(plan: &Plan, opts: &Options) -> Result<Report, SweepError> {
 
     let reporter = Mutex::new(Reporter::new(opts.progress, todo.len()));
     let started = AtomicUsize::new(0);
-    let results: Vec<Result<bool, SweepError>> = pool.install(|| {
-        todo.par_iter()
+    let save = |run: &PlannedRun, record: &RunRecord| -> Result<(), SweepError> {
+        let mut json = serde_json::to_vec_pretty(record).expect("a record serialises");
+        json.push(b'\n');
+        write_atomic(&record_path(out, &run.id), &json)?;
+        reporter
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .finished(run, record);
+        Ok(())
+    };
+    // Without series, four runs at a time, so that the rigid engine's go
+    // batched (experiment::run_all; the same records).
+    let chunk = if opts.series { 1 } else { LANES };
+    let results: Vec<Result<usize, SweepError>> = pool.install(|| {
+        todo.par_chunks(chunk)
             .with_max_len(1)
-            .map(|run| {
-                let k = started.fetch_add(1, Ordering::SeqCst);
-                if opts.stop_after.is_some_and(|n| k >= n) {
-                    return Ok(false);
+            .map(|runs| {
+                let k = started.fetch_add(runs.len(), Ordering::SeqCst);
+                let allowed = match opts.stop_after {
+                    Some(n) => runs.len().min(n.saturating_sub(k)),
+                    None => runs.len(),
+                };
+                let runs = &runs[..allowed];
+                if opts.series {
+                    for run in runs {
+                        let config = plan.config(run)?;
+                        save(run, &run_one(run, &config, out, true, plan.limits)?)?;
+                    }
+                } else {
+                    let configs = runs
+                        .iter()
+                        .map(|run| Ok((*run, plan.config(run)?)))
+                        .collect::<Result<Vec<_>, SweepError>>()?;
+                    for ((run, _), record) in
+                        configs.iter().zip(run_batch(&configs, out, plan.limits)?)
+                    {
+                        save(run, &record)?;
+                    }
                 }
-                let config = plan.config(run)?;
-                let record = run_one(run, &config, out, opts.series, plan.limits)?;
-                let mut json = serde_json::to_vec_pretty(&record).expect("a record serialises");
-                json.push(b'\n');
-                write_atomic(&record_path(out, &run.id), &json)?;
-                reporter
-                    .lock()
-                    .unwrap_or_else(|e| e.into_inner())
-                    .finished(run, &record);
-                Ok(true)
+                Ok(runs.len())
             })
             .collect()
     });
     reporter.lock().unwrap_or_else(|e| e.into_inner()).finish();
     let mut ran = 0;
     for r in results {
-        ran += usize::from(r?);
+        ran += r?;
     }
     let stopped = ran < todo.len();
     let mut report = Report {

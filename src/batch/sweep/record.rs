@@ -161,6 +161,61 @@ pub(super) fn run_one(
             .write_series(csv.as_deref());
         experiment::run(config, options)
     }));
+    into_record(run, config, out, csv, result, start)
+}
+
+/// [`run_one`] of each planned run of `runs` without their series, run
+/// together so that the rigid engine's go batched
+/// ([`experiment::run_all`]): the same records (but for the wall time,
+/// each run's the batch's).
+///
+/// # Errors
+///
+/// As [`run_one`].
+pub(super) fn run_batch(
+    runs: &[(&PlannedRun, ValidConfig)],
+    out: &Path,
+    limits: Option<CycleLimits>,
+) -> Result<Vec<RunRecord>, SweepError> {
+    let start = Instant::now();
+    let configs: Vec<ValidConfig> = runs.iter().map(|(_, c)| c.clone()).collect();
+    let results =
+        std::panic::catch_unwind(AssertUnwindSafe(|| experiment::run_all(&configs, limits)));
+    match results {
+        Ok(results) => runs
+            .iter()
+            .zip(results)
+            .map(|((run, config), r)| into_record(run, config, out, None, Ok(r), start))
+            .collect(),
+        // A panic (never expected) is each run's alone, as without batches.
+        Err(_) => runs
+            .iter()
+            .map(|(run, config)| run_one(run, config, out, false, limits))
+            .collect(),
+    }
+}
+
+/// What a run gives.
+type Outcome = Result<experiment::RunResult, experiment::RunError>;
+
+/// The text of a panic's payload.
+fn panic_message(panic: &Box<dyn std::any::Any + Send>) -> String {
+    panic
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| panic.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown".into())
+}
+
+/// A run's record from its outcome (or panic), begun at `start`.
+fn into_record(
+    run: &PlannedRun,
+    config: &ValidConfig,
+    out: &Path,
+    csv: Option<PathBuf>,
+    result: std::thread::Result<Outcome>,
+    start: Instant,
+) -> Result<RunRecord, SweepError> {
     let (status, cycles) = match result {
         Ok(Ok(r)) => match &r.abandoned {
             None => ("ok".to_string(), r.cycles),
@@ -177,14 +232,7 @@ pub(super) fn run_one(
             }));
         }
         Ok(Err(e)) => (e.to_string(), Vec::new()),
-        Err(panic) => {
-            let msg = panic
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| panic.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown".into());
-            (format!("panicked: {msg}"), Vec::new())
-        }
+        Err(panic) => (format!("panicked: {}", panic_message(&panic)), Vec::new()),
     };
     let mut record = RunRecord {
         id: run.id.clone(),
