@@ -2,8 +2,11 @@
 //! driver, against the same loop written in C over ODE's C API
 //! (`ode/csrc/hinge_chain.c`, `hc_run_controlled`), which computes the same bits.
 //! The same run on the pure-Rust engine (semi-implicit Euler) shows the cost
-//! of dynamics plus controller per step. `make bench` prints the ratios from
-//! criterion's estimates.
+//! of dynamics plus controller per step, against its plain-C floor
+//! (`ode/csrc/rigid_floor.c`, the same algorithm in C with glibc's
+//! trigonometry); and four candidates at once on the batched rigid engine
+//! (`sim::batched`, their metrics included), per candidate-step. `make
+//! bench` prints the ratios from criterion's estimates.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 
@@ -14,6 +17,7 @@ use common::reference_params;
 use ode::reference::{run_controlled, ControllerParams};
 use ode::World;
 use tacit_reach::config::Config;
+use tacit_reach::sim::batched::{self, LaneRun};
 use tacit_reach::sim::control::ControllerKind;
 use tacit_reach::sim::control::IntegralMode;
 use tacit_reach::sim::driver;
@@ -70,7 +74,54 @@ fn paper_run(c: &mut Criterion) {
             .unwrap();
         })
     });
+    let floor = rigid_floor_run(&config);
+    group.bench_function("rigid_c_floor", |b| {
+        b.iter(|| ode::rigid_floor::run(&floor, timing.control_period, timing.steps()).unwrap())
+    });
+    // Four candidates: the paper's tacit run with four stiffnesses.
+    let lanes: Vec<LaneRun> = [100.0, 110.0, 120.0, 130.0]
+        .iter()
+        .map(|&k| LaneRun {
+            arm: arm.clone(),
+            gravity: config.world.gravity,
+            gains: tacit_reach::sim::control::Gains { k, ..gains.clone() },
+            integral: Some(config.controller.integral),
+            target: config.target.clone(),
+            load: None,
+            lesion: None,
+        })
+        .collect();
+    let window = config.window_steps();
+    group.bench_function("rigid_batched_x4", |b| {
+        b.iter(|| batched::run(&lanes, &timing, window, None).unwrap())
+    });
     group.finish();
+}
+
+/// The paper run for the plain-C floor.
+fn rigid_floor_run(config: &Config) -> ode::rigid_floor::FloorRun {
+    let arm = config.arm().unwrap();
+    let gains = config.gains();
+    let three = |v: &[f64]| [v[0], v[1], v[2]];
+    ode::rigid_floor::FloorRun {
+        segments: std::array::from_fn(|i| ode::rigid_floor::Segment {
+            length: arm.lengths()[i],
+            mass: arm.masses()[i],
+            inertia: arm.inertias()[i],
+            com_fraction: arm.com_fractions()[i],
+        }),
+        theta0: three(arm.initial_angles()),
+        gravity: config.world.gravity,
+        k: gains.k,
+        a: three(&gains.a),
+        b: three(&gains.b),
+        c: three(&gains.c),
+        neutral: three(&gains.neutral),
+        integral_output: Some(config.controller.integral == IntegralMode::Output),
+        center: config.target.center,
+        amplitude: config.target.amplitude,
+        frequency: config.target.frequency,
+    }
 }
 
 criterion_group!(benches, paper_run);

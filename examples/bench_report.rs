@@ -37,6 +37,8 @@ fn main() -> anyhow::Result<()> {
     let ode = mean_ns(&root, "paper_run_60s", "ode_wrapper")?;
     let c = mean_ns(&root, "paper_run_60s", "c_reference")?;
     let rigid = mean_ns(&root, "paper_run_60s", "rigid_sie")?;
+    let floor = mean_ns(&root, "paper_run_60s", "rigid_c_floor")?;
+    let batched = mean_ns(&root, "paper_run_60s", "rigid_batched_x4")?;
     let jobs1 = mean_ns(&root, "sweep_200", "jobs1")?;
     let jobs2 = mean_ns(&root, "sweep_200", "jobs2")?;
 
@@ -66,6 +68,26 @@ fn main() -> anyhow::Result<()> {
     println!(
         "  ODE / rigid                    {s:>9.1}x    target >= 20: {}",
         verdict(s >= 20.0)
+    );
+    println!(
+        "  rigid step in plain C (floor)  {:>9.2} ms  ({:.1} ns/step)",
+        floor / 1e6,
+        floor / steps
+    );
+    let sf = rigid / floor;
+    println!(
+        "  rigid / C floor                {sf:>9.3}     target <= 1.0: {}",
+        verdict(sf <= 1.0)
+    );
+    let per_candidate = batched / (4.0 * steps);
+    println!(
+        "  batched, 4 candidates          {:>9.2} ms  ({per_candidate:.1} ns per candidate-step, metrics included)",
+        batched / 1e6
+    );
+    let fb = floor / steps / per_candidate;
+    println!(
+        "  C floor / batched              {fb:>9.2}x    target >= 3: {}",
+        verdict(fb >= 3.0)
     );
     println!("sweep of 200 runs (10 s each, ODE):");
     println!("  --jobs 1                       {:>9.2} s", jobs1 / 1e9);

@@ -2,7 +2,9 @@
 //! the trampolines that route ODE's error handlers into Rust
 //! (`csrc/handlers.c`), and, with the `reference` feature, the hinge-chain
 //! reference (`csrc/hinge_chain.c`) that checks the wrapper bit for bit and
-//! serves as the benchmark baseline. ODE's include path comes from ode-sys's
+//! serves as the benchmark baseline, and the plain-C floor of the rigid
+//! engine's step (`csrc/rigid_floor.c`), a benchmark baseline only. ODE's
+//! include path comes from ode-sys's
 //! `links = "ode"` metadata (`DEP_ODE_INCLUDE`): pkg-config is probed once,
 //! by ode-sys.
 
@@ -12,6 +14,8 @@ fn main() {
     for f in [
         "csrc/hinge_chain.c",
         "csrc/hinge_chain.h",
+        "csrc/rigid_floor.c",
+        "csrc/rigid_floor.h",
         "csrc/handlers.c",
         "build.rs",
     ] {
@@ -22,6 +26,7 @@ fn main() {
     let mut files = vec!["csrc/handlers.c"];
     if env::var_os("CARGO_FEATURE_REFERENCE").is_some() {
         files.push("csrc/hinge_chain.c");
+        files.push("csrc/rigid_floor.c");
     }
     let mut build = cc::Build::new();
     build

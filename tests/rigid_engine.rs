@@ -346,3 +346,54 @@ fn xval_sie_matches_ode_over_the_paper_run_pd() {
 fn xval_sie_matches_ode_over_the_paper_run_tacit() {
     xval_paper(ControllerKind::Tacit);
 }
+
+/// The plain-C floor of the benchmarks (`ode/csrc/rigid_floor.c`) is the
+/// same algorithm: over 10 s of the paper's tacit run it ends where the rigid
+/// engine does, to the round-off of their different sines and cosines.
+#[test]
+fn the_c_floor_follows_the_rigid_engine() {
+    let config = Config::load_preset("paper", None, &["sim.duration=10".into()]).unwrap();
+    let arm = config.arm().unwrap();
+    let gains = config.gains();
+    let three = |v: &[f64]| [v[0], v[1], v[2]];
+    let run = ode::rigid_floor::FloorRun {
+        segments: std::array::from_fn(|i| ode::rigid_floor::Segment {
+            length: arm.lengths()[i],
+            mass: arm.masses()[i],
+            inertia: arm.inertias()[i],
+            com_fraction: arm.com_fractions()[i],
+        }),
+        theta0: three(arm.initial_angles()),
+        gravity: config.world.gravity,
+        k: gains.k,
+        a: three(&gains.a),
+        b: three(&gains.b),
+        c: three(&gains.c),
+        neutral: three(&gains.neutral),
+        integral_output: Some(false),
+        center: config.target.center,
+        amplitude: config.target.amplitude,
+        frequency: config.target.frequency,
+    };
+    let timing = config.timing();
+    let c = ode::rigid_floor::run(&run, timing.control_period, timing.steps()).unwrap();
+    let mut engine = RigidArm::new(&arm, config.world.gravity, Integrator::Sie).unwrap();
+    let mut ctrl = config.controller(ControllerKind::Tacit);
+    let kin = tacit_reach::sim::kinematics::Kinematics::new(arm.lengths());
+    tacit_reach::sim::driver::run(
+        &mut engine,
+        &mut ctrl,
+        &config.target,
+        &kin,
+        &timing,
+        &mut (),
+    )
+    .unwrap();
+    let (mut q, mut w) = ([0.0; 3], [0.0; 3]);
+    engine.angles(&mut q);
+    engine.rates(&mut w);
+    for j in 0..3 {
+        assert_abs_diff_eq!(c[j], q[j], epsilon = 1e-10);
+        assert_abs_diff_eq!(c[3 + j], w[j], epsilon = 1e-9);
+    }
+}

@@ -98,6 +98,8 @@ mod joint;
 mod mass;
 #[cfg(feature = "reference")]
 pub mod reference;
+#[cfg(feature = "reference")]
+pub mod rigid_floor;
 mod world;
 
 pub use body::Body;
