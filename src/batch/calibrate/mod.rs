@@ -188,12 +188,14 @@ fn point_bytes(params: usize) -> u64 {
 
 /// The most [`calibrate`] of `opts` holds at once (bytes, the process
 /// itself not counted): the random phase's points, each with its three
-/// runs' objective inputs, held to the end; and one run's cycles per
-/// worker (the runs record no series).
+/// runs' objective inputs, held to the end; and the cycles of a batch of
+/// runs (four points', twelve runs) per worker (the runs record no series).
 pub fn peak_bytes(opts: &Options) -> u64 {
     let ps = params(opts.space, opts.base.arm.segments.len());
     let points = (opts.budget / 2 / 3).max(1) as u64;
-    let runs = crate::study::memory::run_bytes(&opts.base).saturating_mul(opts.jobs.max(1) as u64);
+    // Each worker holds a batch of four points' three runs at once.
+    let held = opts.jobs.max(1) as u64 * 3 * LANES as u64;
+    let runs = crate::study::memory::run_bytes(&opts.base).saturating_mul(held);
     points
         .saturating_mul(point_bytes(ps.len()))
         .saturating_add(runs)

@@ -9,6 +9,7 @@
 
 mod confirm;
 mod global;
+mod runner;
 
 pub use global::{PlantedTrial, Power, PLANTED_TOLERANCE};
 
@@ -31,7 +32,8 @@ use crate::sim::control::{ControllerKind, IntegralMode};
 use crate::sim::engine::EngineKind;
 use crate::sim::lanes::LANES;
 use crate::sim::metrics::CycleLimits;
-use crate::study::evaluation::{judge, record_all, EnergyReading};
+use crate::study::evaluation::{judge, record_all, EnergyReading, RunRecord};
+use runner::{Finished, Runner};
 
 /// The runs started so far, counted by every phase from every thread, and
 /// (with `show`) a line on stderr at most every 5 s naming the phase.
@@ -129,44 +131,48 @@ impl<'a> Context<'a> {
         engine: EngineKind,
         limits: Option<CycleLimits>,
     ) -> Scored {
+        self.score_on(ri, x, k, engine, limits, None)
+    }
+
+    /// [`Context::score`], the runs handed to `runner` when there is one
+    /// (the same scores).
+    fn score_on(
+        &self,
+        ri: usize,
+        x: &[f64],
+        k: usize,
+        engine: EngineKind,
+        limits: Option<CycleLimits>,
+        runner: Option<&Runner>,
+    ) -> Scored {
         let integral = Reading::ALL[k].integral;
-        evaluate_point(
-            &self.bases[ri],
-            &self.spaces[ri],
-            x,
-            &[integral],
-            engine,
-            limits,
-        )
-        .into_iter()
-        .find(|(i, _)| *i == k)
-        .map_or_else(Scored::failed, |(_, s)| s)
+        let point = (&self.bases[ri], &self.spaces[ri][..], x);
+        let record = |runs: &[(&ValidConfig, ControllerKind)]| match runner {
+            Some(r) => r.record(runs, ri),
+            None => record_all(runs, engine, limits),
+        };
+        evaluate_points(&[point], &[integral], &record)
+            .pop()
+            .expect("one point")
+            .into_iter()
+            .find(|(i, _)| *i == k)
+            .map_or_else(Scored::failed, |(_, s)| s)
     }
 }
 
-/// Runs PD and tacit in `integrals` of the configuration at `x`, scored
-/// under every reading of those modes: (reading index, scores).
-fn evaluate_point(
-    base: &Config,
-    ps: &[Param],
-    x: &[f64],
-    integrals: &[IntegralMode],
-    engine: EngineKind,
-    limits: Option<CycleLimits>,
-) -> Vec<(usize, Scored)> {
-    evaluate_points(&[(base, ps, x)], integrals, engine, limits)
-        .pop()
-        .expect("one point")
-}
+/// What records a list of (configuration, controller) runs.
+type Record<'r> =
+    dyn Fn(&[(&ValidConfig, ControllerKind)]) -> Vec<Result<RunRecord, RunError>> + 'r;
 
-/// [`evaluate_point`] of every (base, space, x) of `points`, their runs
-/// together, so that the rigid engine's go batched
-/// ([`record_all`]); the same scores, in the points' order.
+/// Runs PD and tacit in `integrals` of the configuration at each (base,
+/// space, x) of `points`, scored under every reading of those modes:
+/// (reading index, scores) per point, in order. The runs are recorded
+/// together by `record` ([`record_all`], or a [`Runner`]'s queue), so that
+/// the rigid engine's go batched; the scores are the same either way.
 fn evaluate_points(
     points: &[(&Config, &[Param], &[f64])],
     integrals: &[IntegralMode],
-    engine: EngineKind,
-    limits: Option<CycleLimits>,
+    record: &Record<'_>,
 ) -> Vec<Vec<(usize, Scored)>> {
     // Each candidate made and checked once: the feedback-mode one serves
     // PD and feedback-mode tacit learning; then one per other mode.
@@ -196,7 +202,7 @@ fn evaluate_points(
             }
         }
     }
-    let mut records = record_all(&runs, engine, limits).into_iter();
+    let mut records = record(&runs).into_iter();
     let mut next = |c: &CandidateConfig| match c {
         Ok(_) => records.next().expect("one record per run"),
         Err(e) => Err(RunError::from(e.clone())),
@@ -340,7 +346,10 @@ fn random_phase(ctx: &Context) -> Vec<Point> {
                 .iter()
                 .map(|(ri, _, x)| (&ctx.bases[*ri], &ctx.spaces[*ri][..], &x[..]))
                 .collect();
-            let scored = evaluate_points(&points, &both, ctx.opts.engine, Some(SEARCH_LIMITS));
+            let record = |runs: &[(&ValidConfig, ControllerKind)]| {
+                record_all(runs, ctx.opts.engine, Some(SEARCH_LIMITS))
+            };
+            let scored = evaluate_points(&points, &both, &record);
             ctx.progress.add(3 * chunk.len(), "random phase");
             chunk
                 .iter()
@@ -377,23 +386,40 @@ fn local_phase(ctx: &Context, points: &[Point]) -> Vec<Point> {
                 .map(|&(ri, k)| (ri, k, Phase::TableFit)),
         )
         .collect();
-    jobs.par_iter()
-        .with_max_len(1)
-        .flat_map_iter(|&(ri, k, phase)| {
-            let evals = if ctx.opts.regimes[ri].per_joint {
-                ctx.opts.local_evals_per_joint
-            } else {
-                ctx.opts.local_evals
-            };
-            let objective = if phase == Phase::TableFit {
-                &table_only
-            } else {
-                &full
-            };
-            let found = local_search(ctx, points, (ri, k), objective, phase, evals, false);
-            found.0.into_iter()
-        })
-        .collect()
+    // Every search on its own thread, their runs pooled into batches by
+    // `jobs` workers (runner.rs); the points in the searches' order.
+    let runner = Runner::new(jobs.len(), ctx.opts.engine, Some(SEARCH_LIMITS));
+    let found: Vec<Vec<Point>> = std::thread::scope(|scope| {
+        let searches: Vec<_> = jobs
+            .iter()
+            .map(|&(ri, k, phase)| {
+                let (runner, full, table_only) = (&runner, &full, &table_only);
+                scope.spawn(move || {
+                    let _done = Finished(runner);
+                    let evals = if ctx.opts.regimes[ri].per_joint {
+                        ctx.opts.local_evals_per_joint
+                    } else {
+                        ctx.opts.local_evals
+                    };
+                    let objective = if phase == Phase::TableFit {
+                        table_only
+                    } else {
+                        full
+                    };
+                    let search = (ri, k, phase, evals);
+                    local_search_on(ctx, points, search, objective, false, Some(runner)).0
+                })
+            })
+            .collect();
+        for _ in 0..ctx.opts.jobs.max(1) {
+            scope.spawn(|| runner.work());
+        }
+        searches
+            .into_iter()
+            .map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
+            .collect()
+    });
+    found.into_iter().flatten().collect()
 }
 
 /// Nelder-Mead on `objective` in regime `ri` and reading `k`, from the best
@@ -409,6 +435,20 @@ fn local_search(
     evals: usize,
     random_starts_only: bool,
 ) -> (Vec<Point>, Option<Point>) {
+    let search = (ri, k, phase, evals);
+    local_search_on(ctx, points, search, objective, random_starts_only, None)
+}
+
+/// [`local_search`] of (regime, reading, phase, evaluations), its runs
+/// handed to `runner` when there is one.
+fn local_search_on(
+    ctx: &Context,
+    points: &[Point],
+    (ri, k, phase, evals): (usize, usize, Phase, usize),
+    objective: &Objective,
+    random_starts_only: bool,
+    runner: Option<&Runner>,
+) -> (Vec<Point>, Option<Point>) {
     let start = points
         .iter()
         .filter(|p| p.regime == ri && p.reading == k)
@@ -423,7 +463,7 @@ fn local_search(
     };
     let mut found = Vec::new();
     let mut f = |x: &[f64]| -> f64 {
-        let s = ctx.score(ri, x, k, ctx.opts.engine, Some(SEARCH_LIMITS));
+        let s = ctx.score_on(ri, x, k, ctx.opts.engine, Some(SEARCH_LIMITS), runner);
         ctx.progress.add(2, "local search");
         let v = s.value(objective);
         found.push(Point {
