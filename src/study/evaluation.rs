@@ -19,6 +19,7 @@ use crate::experiment::{self, RunError, RunResult, TableRow};
 use crate::paper;
 use crate::sim::control::ControllerKind;
 use crate::sim::engine::EngineKind;
+use crate::sim::lanes::LANES;
 use crate::sim::metrics::CycleLimits;
 pub use crate::sim::metrics::EnergyReading;
 use crate::sim::series::Series;
@@ -64,12 +65,19 @@ pub fn record_all(
     engine: EngineKind,
     limits: Option<CycleLimits>,
 ) -> Vec<Result<RunRecord, RunError>> {
-    let configs: Vec<ValidConfig> = runs.iter().map(|(c, k)| c.for_run(*k, engine)).collect();
-    experiment::run_all_recorded(&configs, limits)
-        .into_iter()
-        .zip(runs)
-        .map(|(r, (config, _))| r.map(|(result, s)| record_of(config, result, &s)))
-        .collect()
+    // A batch's worth at a time, so that at most four series are held.
+    let mut records = Vec::with_capacity(runs.len());
+    for chunk in runs.chunks(LANES) {
+        let configs: Vec<ValidConfig> = chunk.iter().map(|(c, k)| c.for_run(*k, engine)).collect();
+        let recorded = experiment::run_all_recorded(&configs, limits);
+        records.extend(
+            recorded
+                .into_iter()
+                .zip(chunk)
+                .map(|(r, (config, _))| r.map(|(result, s)| record_of(config, result, &s))),
+        );
+    }
+    records
 }
 
 /// The record of a run of `config` already made: its `result` and its
