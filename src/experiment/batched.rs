@@ -60,8 +60,9 @@ fn lane_of(config: &ValidConfig) -> Option<(GroupKey, LaneRun)> {
 /// Runs every configuration of `configs` (each with its controller and
 /// engine chosen, [`ValidConfig::for_run`]) with `limits`, as
 /// [`super::run`] with [`RunOptions::limits`] would: the results in the
-/// order of `configs`. Runs that can share lanes (see [`lane_of`]) go four
-/// at a time in the order they come.
+/// order of `configs`. Runs that can share lanes (the rigid engine with
+/// semi-implicit Euler, a 3-segment arm, one time grid and metrics
+/// window) go four at a time in the order they come.
 pub fn run_all(
     configs: &[ValidConfig],
     limits: Option<CycleLimits>,
