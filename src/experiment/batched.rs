@@ -57,6 +57,11 @@ fn lane_of(config: &ValidConfig) -> Option<(GroupKey, LaneRun)> {
     lane.batchable().then_some((key, lane))
 }
 
+/// Whether [`run_all`] would run `config` in a lane (rather than alone).
+pub fn shares_lanes(config: &ValidConfig) -> bool {
+    lanes_enabled() && lane_of(config).is_some()
+}
+
 /// Runs every configuration of `configs` (each with its controller and
 /// engine chosen, [`ValidConfig::for_run`]) with `limits`, as
 /// [`super::run`] with [`RunOptions::limits`] would: the results in the

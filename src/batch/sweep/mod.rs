@@ -96,6 +96,7 @@ pub use spec::MAX_RUNS;
 pub use spec::{AxisSpec, BaseSpec, SampleSpec, SweepSpec};
 pub use summary::summary_header;
 
+use crate::experiment::batched::shares_lanes;
 use crate::io::kinds::check_folder;
 use crate::io::lock::{self, FolderLock};
 use crate::io::{check_destination, write_atomic, OutputError};
@@ -286,7 +287,8 @@ pub fn run(plan: &Plan, opts: &Options) -> Result<Report, SweepError> {
         Ok(())
     };
     // Without series, four runs at a time, so that the rigid engine's go
-    // batched (experiment::run_all; the same records).
+    // batched (experiment::run_all; the same records), each batch's records
+    // saved when it ends.
     let chunk = if opts.series { 1 } else { LANES };
     let results: Vec<Result<usize, SweepError>> = pool.install(|| {
         todo.par_chunks(chunk)
@@ -298,19 +300,20 @@ pub fn run(plan: &Plan, opts: &Options) -> Result<Report, SweepError> {
                     None => runs.len(),
                 };
                 let runs = &runs[..allowed];
-                if opts.series {
-                    for run in runs {
-                        let config = plan.config(run)?;
-                        save(run, &run_one(run, &config, out, true, plan.limits)?)?;
+                // Runs that cannot share lanes go one by one, each record
+                // saved as it completes (a kill loses one run's work).
+                let mut lanes = Vec::new();
+                for run in runs {
+                    let config = plan.config(run)?;
+                    if !opts.series && shares_lanes(&config) {
+                        lanes.push((*run, config));
+                    } else {
+                        save(run, &run_one(run, &config, out, opts.series, plan.limits)?)?;
                     }
-                } else {
-                    let configs = runs
-                        .iter()
-                        .map(|run| Ok((*run, plan.config(run)?)))
-                        .collect::<Result<Vec<_>, SweepError>>()?;
-                    for ((run, _), record) in
-                        configs.iter().zip(run_batch(&configs, out, plan.limits)?)
-                    {
+                }
+                if !lanes.is_empty() {
+                    let records = run_batch(&lanes, out, plan.limits)?;
+                    for ((run, _), record) in lanes.iter().zip(records) {
                         save(run, &record)?;
                     }
                 }
