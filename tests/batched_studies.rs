@@ -1,4 +1,5 @@
-//! A sweep on the rigid engine, a calibration and a fidelity study give the
+//! A sweep on the rigid engine, a calibration, a fidelity study (its global
+//! phase too) and its power test give the
 //! same bytes with their runs batched in lanes as with every run alone on
 //! the scalar engine (`experiment::set_lanes_enabled(false)`, what
 //! `REACH_LANES=0` does), whatever the number of runs (1, 3 and 8) and of
@@ -92,11 +93,28 @@ fn study(jobs: usize) -> String {
     o.points = 3;
     o.local_evals = 0;
     o.local_evals_per_joint = 2;
+    // The global phase's searches, pooled into lanes, on a small budget.
+    o.global_evals_per_joint = 12;
     o.fold_evals = 0;
     o.shortlist = 1;
     o.confirm = EngineKind::Rigid;
     o.jobs = jobs;
     serde_json::to_string(&fidelity::study(&o).unwrap()).unwrap()
+}
+
+/// The power test's trials (random phase, Nelder-Mead, CMA-ES), pooled.
+fn power(jobs: usize) -> String {
+    let mut o = FidelityOptions::standard(Config::preset("paper").unwrap());
+    o.regimes = vec![Regime {
+        control_period_s: 0.01,
+        per_joint: false,
+    }];
+    o.points = 4;
+    o.local_evals = 3;
+    o.global_evals = 10;
+    o.power_plants = 2;
+    o.jobs = jobs;
+    serde_json::to_string(&fidelity::power_test(&o).unwrap()).unwrap()
 }
 
 #[test]
@@ -123,10 +141,17 @@ fn batched_studies_give_the_bytes_of_runs_alone() {
         out.push(("calibration, --jobs 1".into(), calibration(3, 1)));
         out.push(("fidelity study, --jobs 2".into(), study(2)));
         out.push(("fidelity study, --jobs 1".into(), study(1)));
+        out.push(("power test, --jobs 2".into(), power(2)));
+        out.push(("power test, --jobs 1".into(), power(1)));
     }
     for ((name, b), (_, r)) in batched.iter().zip(&reference) {
         assert!(b == r, "{name}: batched and alone differ");
     }
+    // What is compared holds the pooled phases' work: the global phase's
+    // points and the power test's trials.
+    let named = |n: &str| &batched.iter().find(|(name, _)| name == n).unwrap().1;
+    assert!(named("fidelity study, --jobs 2").contains("\"phase\":\"global\""));
+    assert!(named("power test, --jobs 2").contains("\"trials\":[{"));
     // The sweep of 8 has a diverging run beside those that finish.
     let eight = &batched[4].1;
     assert!(

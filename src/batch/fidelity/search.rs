@@ -33,7 +33,7 @@ use crate::sim::engine::EngineKind;
 use crate::sim::lanes::LANES;
 use crate::sim::metrics::CycleLimits;
 use crate::study::evaluation::{judge, record_all, EnergyReading, RunRecord};
-use runner::{Finished, Runner};
+use runner::{pooled, Runner};
 
 /// The runs started so far, counted by every phase from every thread, and
 /// (with `show`) a line on stderr at most every 5 s naming the phase.
@@ -388,37 +388,25 @@ fn local_phase(ctx: &Context, points: &[Point]) -> Vec<Point> {
         .collect();
     // Every search on its own thread, their runs pooled into batches by
     // `jobs` workers (runner.rs); the points in the searches' order.
-    let runner = Runner::new(jobs.len(), ctx.opts.engine, Some(SEARCH_LIMITS));
-    let found: Vec<Vec<Point>> = std::thread::scope(|scope| {
-        let searches: Vec<_> = jobs
-            .iter()
-            .map(|&(ri, k, phase)| {
-                let (runner, full, table_only) = (&runner, &full, &table_only);
-                scope.spawn(move || {
-                    let _done = Finished(runner);
-                    let evals = if ctx.opts.regimes[ri].per_joint {
-                        ctx.opts.local_evals_per_joint
-                    } else {
-                        ctx.opts.local_evals
-                    };
-                    let objective = if phase == Phase::TableFit {
-                        table_only
-                    } else {
-                        full
-                    };
-                    let search = (ri, k, phase, evals);
-                    local_search_on(ctx, points, search, objective, false, Some(runner)).0
-                })
-            })
-            .collect();
-        for _ in 0..ctx.opts.jobs.max(1) {
-            scope.spawn(|| runner.work());
-        }
-        searches
-            .into_iter()
-            .map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
-            .collect()
-    });
+    let found = pooled(
+        &jobs,
+        ctx.opts.jobs,
+        (ctx.opts.engine, Some(SEARCH_LIMITS)),
+        |&(ri, k, phase), runner| {
+            let evals = if ctx.opts.regimes[ri].per_joint {
+                ctx.opts.local_evals_per_joint
+            } else {
+                ctx.opts.local_evals
+            };
+            let objective = if phase == Phase::TableFit {
+                &table_only
+            } else {
+                &full
+            };
+            let search = (ri, k, phase, evals);
+            local_search_on(ctx, points, search, objective, false, Some(runner)).0
+        },
+    );
     found.into_iter().flatten().collect()
 }
 

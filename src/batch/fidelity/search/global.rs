@@ -14,11 +14,11 @@
 
 use cmaes::restart::{RestartOptions, RestartStrategy, IPOP};
 use cmaes::{CMAESOptions, DVector};
-use rayon::prelude::*;
 use serde::Serialize;
 
 use super::super::objective::{Objective, Reading, Scored};
 use super::super::{Phase, Point};
+use super::runner::{pooled, Runner};
 use super::Context;
 use crate::batch::rng::{fnv1a64, SplitMix64};
 use crate::batch::search::optimiser::nelder_mead;
@@ -65,6 +65,7 @@ fn search(
     phase: Phase,
     (evals, start): (usize, Option<&[f64]>),
     seed: u64,
+    runner: &Runner,
 ) -> Vec<Point> {
     let ps = &ctx.spaces[ri];
     let n = ps.len();
@@ -89,7 +90,14 @@ fn search(
                 p.lo + inside * (p.hi - p.lo)
             })
             .collect();
-        let s = ctx.score(ri, &x, k, ctx.opts.engine, Some(SEARCH_LIMITS));
+        let s = ctx.score_on(
+            ri,
+            &x,
+            k,
+            ctx.opts.engine,
+            Some(SEARCH_LIMITS),
+            Some(runner),
+        );
         ctx.progress.add(2, "global search");
         let v = value(&s) + excess;
         found.push(Point {
@@ -164,16 +172,18 @@ pub(super) fn global_phase(ctx: &Context, points: &[Point]) -> Vec<Point> {
         .copied()
         .filter(|&(_, k)| Reading::ALL[k].energy == EnergyReading::TwoPiIntegral)
         .collect();
-    searches
-        .par_iter()
-        .with_max_len(1)
-        .flat_map_iter(|&(ri, k)| {
-            let evals = budgets(ctx, ri).1;
-            let seed = search_seed(ctx, ri, k, "global");
-            let start = best_start(points, (ri, k), &value).map(|(x, _)| x);
-            search(ctx, (ri, k), &value, Phase::Global, (evals, start), seed).into_iter()
-        })
-        .collect()
+    // Every search on its own thread, their runs pooled into batches.
+    let limits = (ctx.opts.engine, Some(SEARCH_LIMITS));
+    pooled(&searches, ctx.opts.jobs, limits, |&(ri, k), runner| {
+        let evals = budgets(ctx, ri).1;
+        let seed = search_seed(ctx, ri, k, "global");
+        let start = best_start(points, (ri, k), &value).map(|(x, _)| x);
+        let budget = (evals, start);
+        search(ctx, (ri, k), &value, Phase::Global, budget, seed, runner)
+    })
+    .into_iter()
+    .flatten()
+    .collect()
 }
 
 /// One planted target and what the search found.
@@ -234,70 +244,79 @@ pub(super) fn power(ctx: &Context, random: &[Point], regimes: &[usize], plants: 
         .iter()
         .flat_map(|&ri| (0..plants).map(move |j| (ri, j)))
         .collect();
-    let trials = jobs
-        .par_iter()
-        .with_max_len(1)
-        .filter_map(|&(ri, j)| {
-            let ps = &ctx.spaces[ri];
-            let mut rng = SplitMix64::new(search_seed(ctx, ri, j, "plant"));
-            let (planted, target) = (0..20).find_map(|_| {
-                let x: Vec<f64> = ps
-                    .iter()
-                    .map(|p| p.lo + rng.next_f64() * (p.hi - p.lo))
-                    .collect();
-                let s = ctx.score(ri, &x, k, ctx.opts.engine, Some(SEARCH_LIMITS));
-                ctx.progress.add(2, "power test");
-                let cells: Option<Vec<f64>> = s.cells.iter().copied().collect();
-                cells
-                    .filter(|c| !s.failed && c.iter().all(|v| v.is_finite() && *v != 0.0))
-                    .map(|c| (x, c))
-            })?;
-            let (local_evals, evals) = budgets(ctx, ri);
-            let value = |s: &Scored| s.planted_rms(&target).powi(2);
-            let seed = search_seed(ctx, ri, j, "power");
-            let random_phase = random.iter().filter(|p| p.phase == Phase::Random);
-            let (start, f0) = best_start(random_phase, (ri, k), &value)?;
-            let start = start.to_vec();
-            // The study's effort for one objective: Nelder-Mead from the
-            // random phase's best, as the local phase searches ...
-            let mut local: Vec<(Vec<f64>, f64)> = Vec::new();
-            let mut f = |x: &[f64]| -> f64 {
-                let s = ctx.score(ri, x, k, ctx.opts.engine, Some(SEARCH_LIMITS));
-                ctx.progress.add(2, "power test");
-                let r = s.planted_rms(&target);
-                local.push((x.to_vec(), r));
-                r * r
-            };
-            if local_evals > 0 {
-                nelder_mead(&mut f, &start, f0, 0.3, local_evals);
-            }
-            let (cma_start, local_best) = local
+    // Every trial on its own thread, their runs pooled into batches.
+    let limits = (ctx.opts.engine, Some(SEARCH_LIMITS));
+    let trials = pooled(&jobs, ctx.opts.jobs, limits, |&(ri, j), runner| {
+        let ps = &ctx.spaces[ri];
+        let mut rng = SplitMix64::new(search_seed(ctx, ri, j, "plant"));
+        let (planted, target) = (0..20).find_map(|_| {
+            let x: Vec<f64> = ps
                 .iter()
-                .min_by(|a, b| a.1.total_cmp(&b.1))
-                .filter(|(_, r)| r.powi(2) < f0)
-                .map_or((start.clone(), f0.sqrt()), |(x, r)| (x.clone(), *r));
-            // ... then CMA-ES from its best, as the global phase does.
-            let found = search(
-                ctx,
-                (ri, k),
-                &value,
-                Phase::Global,
-                (evals, Some(&cma_start)),
-                seed,
+                .map(|p| p.lo + rng.next_f64() * (p.hi - p.lo))
+                .collect();
+            let s = ctx.score_on(
+                ri,
+                &x,
+                k,
+                ctx.opts.engine,
+                Some(SEARCH_LIMITS),
+                Some(runner),
             );
-            let best_rms = found
-                .iter()
-                .map(|p| p.scored.planted_rms(&target))
-                .fold(local_best, f64::min);
-            Some(PlantedTrial {
-                regime: ri,
-                planted,
-                evals: local.len() + found.len(),
-                best_rms,
-                reached: best_rms <= PLANTED_TOLERANCE,
-            })
+            ctx.progress.add(2, "power test");
+            let cells: Option<Vec<f64>> = s.cells.iter().copied().collect();
+            cells
+                .filter(|c| !s.failed && c.iter().all(|v| v.is_finite() && *v != 0.0))
+                .map(|c| (x, c))
+        })?;
+        let (local_evals, evals) = budgets(ctx, ri);
+        let value = |s: &Scored| s.planted_rms(&target).powi(2);
+        let seed = search_seed(ctx, ri, j, "power");
+        let random_phase = random.iter().filter(|p| p.phase == Phase::Random);
+        let (start, f0) = best_start(random_phase, (ri, k), &value)?;
+        let start = start.to_vec();
+        // The study's effort for one objective: Nelder-Mead from the
+        // random phase's best, as the local phase searches ...
+        let mut local: Vec<(Vec<f64>, f64)> = Vec::new();
+        let mut f = |x: &[f64]| -> f64 {
+            let s = ctx.score_on(ri, x, k, ctx.opts.engine, Some(SEARCH_LIMITS), Some(runner));
+            ctx.progress.add(2, "power test");
+            let r = s.planted_rms(&target);
+            local.push((x.to_vec(), r));
+            r * r
+        };
+        if local_evals > 0 {
+            nelder_mead(&mut f, &start, f0, 0.3, local_evals);
+        }
+        let (cma_start, local_best) = local
+            .iter()
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .filter(|(_, r)| r.powi(2) < f0)
+            .map_or((start.clone(), f0.sqrt()), |(x, r)| (x.clone(), *r));
+        // ... then CMA-ES from its best, as the global phase does.
+        let found = search(
+            ctx,
+            (ri, k),
+            &value,
+            Phase::Global,
+            (evals, Some(&cma_start)),
+            seed,
+            runner,
+        );
+        let best_rms = found
+            .iter()
+            .map(|p| p.scored.planted_rms(&target))
+            .fold(local_best, f64::min);
+        Some(PlantedTrial {
+            regime: ri,
+            planted,
+            evals: local.len() + found.len(),
+            best_rms,
+            reached: best_rms <= PLANTED_TOLERANCE,
         })
-        .collect();
+    })
+    .into_iter()
+    .flatten()
+    .collect();
     Power {
         budgets: [ctx.opts.global_evals, ctx.opts.global_evals_per_joint],
         trials,

@@ -161,10 +161,48 @@ impl Runner {
 }
 
 /// Calls [`Runner::finished`] when a search ends, however it ends.
-pub(super) struct Finished<'a>(pub(super) &'a Runner);
+struct Finished<'a>(&'a Runner);
 
 impl Drop for Finished<'_> {
     fn drop(&mut self) {
         self.0.finished();
     }
+}
+
+/// Runs `search` for each of `jobs` on a thread of its own, their runs
+/// pooled into batches by `workers` workers through one [`Runner`] on
+/// `engine` within `limits`; the results in `jobs`' order, whatever the
+/// threads' timing (a search's runs are the same whatever they were
+/// batched with).
+pub(super) fn pooled<J, T, F>(
+    jobs: &[J],
+    workers: usize,
+    (engine, limits): (EngineKind, Option<CycleLimits>),
+    search: F,
+) -> Vec<T>
+where
+    J: Sync,
+    T: Send,
+    F: Fn(&J, &Runner) -> T + Sync,
+{
+    let runner = Runner::new(jobs.len(), engine, limits);
+    std::thread::scope(|scope| {
+        let searches: Vec<_> = jobs
+            .iter()
+            .map(|job| {
+                let (runner, search) = (&runner, &search);
+                scope.spawn(move || {
+                    let _done = Finished(runner);
+                    search(job, runner)
+                })
+            })
+            .collect();
+        for _ in 0..workers.max(1) {
+            scope.spawn(|| runner.work());
+        }
+        searches
+            .into_iter()
+            .map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
+            .collect()
+    })
 }
