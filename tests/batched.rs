@@ -6,6 +6,7 @@
 //! runs that cannot share lanes. Short runs (4 s) keep it cheap.
 
 use tacit_reach::config::{Config, ValidConfig};
+use tacit_reach::experiment::batched::{lane_job, run_lane_jobs, LaneJob, Outcome};
 use tacit_reach::experiment::{self, run_all, RunOptions, RunResult};
 use tacit_reach::sim::batched::{self, LaneObserver, LaneRun};
 use tacit_reach::sim::control::{ControllerKind, Lesion};
@@ -213,4 +214,54 @@ fn a_lanes_series_is_the_series_of_the_run_alone() {
             format!("{:?}", r.cycles)
         );
     }
+}
+
+/// Runs handed to the lanes late, while other lanes are mid-run (a stream
+/// that has a run to give only at every third request), each give the
+/// series, cycles, abandonment or error of the run alone: a lane that
+/// frees takes the next run at its own step 0, whatever the others' steps.
+#[test]
+fn runs_handed_in_late_give_the_bits_of_the_run_alone() {
+    let drawn = drawn();
+    let lane_jobs: Vec<(usize, LaneJob)> = drawn
+        .iter()
+        .enumerate()
+        .filter_map(|(i, (_, c))| lane_job(i, c, true).map(|j| (i, j)))
+        .collect();
+    let group = lane_jobs[0].1.group();
+    let mut late_starts = 0;
+    for limits in [None, Some(LIMITS)] {
+        let mut jobs = lane_jobs
+            .iter()
+            .filter(|(_, j)| j.group() == group)
+            .map(|(i, _)| lane_job(*i, &drawn[*i].1, true).unwrap());
+        let mut outcomes: Vec<(usize, Outcome)> = Vec::new();
+        let mut asked = 0;
+        while let Some(first) = jobs.next() {
+            let next = |_| {
+                asked += 1;
+                let job = if asked % 3 == 0 { jobs.next() } else { None };
+                late_starts += usize::from(job.is_some());
+                job
+            };
+            run_lane_jobs(first, limits, next, |i, o| outcomes.push((i, o)));
+        }
+        assert!(outcomes.len() > 8, "{} runs", outcomes.len());
+        for (i, outcome) in outcomes {
+            let (name, c) = &drawn[i];
+            let mut series = Series::with_capacity(3, c.timing().samples());
+            let alone = experiment::run(c, RunOptions::new().limits(limits).observe(&mut series));
+            let streamed = match &outcome {
+                Ok((r, _)) => describe(&Ok(r.clone())),
+                Err(e) => format!("error: {e}"),
+            };
+            assert_eq!(streamed, describe(&alone), "{name}, limits {limits:?}");
+            if let Ok((_, Some(s))) = &outcome {
+                if alone.is_ok() {
+                    assert_eq!(format!("{s:?}"), format!("{series:?}"), "{name}");
+                }
+            }
+        }
+    }
+    assert!(late_starts > 4, "{late_starts} runs started late");
 }

@@ -9,11 +9,10 @@ use std::sync::atomic::{AtomicU8, Ordering};
 
 use super::{run, RunError, RunOptions, RunResult, Schedule};
 use crate::config::ValidConfig;
-use crate::sim::batched::{self, LaneObserver, LaneRun};
+use crate::sim::batched::{self, LaneOutcome, LaneRun, LaneStream};
 use crate::sim::control::ControllerKind;
-use crate::sim::driver::{Observer, Sample};
+use crate::sim::driver::{Observer, Sample, Timing};
 use crate::sim::engine::{EngineKind, Integrator};
-use crate::sim::lanes::LANES;
 use crate::sim::metrics::CycleLimits;
 use crate::sim::series::Series;
 
@@ -72,9 +71,13 @@ pub fn run_all(
     configs: &[ValidConfig],
     limits: Option<CycleLimits>,
 ) -> Vec<Result<RunResult, RunError>> {
-    run_each(configs, limits, false)
-        .into_iter()
-        .map(|r| r.map(|(r, _)| r))
+    let mut out: Vec<Option<Result<RunResult, RunError>>> =
+        (0..configs.len()).map(|_| None).collect();
+    run_each(configs, limits, false, &mut |i, r| {
+        out[i] = Some(r.map(|(r, _)| r));
+    });
+    out.into_iter()
+        .map(|r| r.expect("every configuration ran"))
         .collect()
 }
 
@@ -84,29 +87,30 @@ pub fn run_all_recorded(
     configs: &[ValidConfig],
     limits: Option<CycleLimits>,
 ) -> Vec<Result<(RunResult, Series), RunError>> {
-    run_each(configs, limits, true)
-        .into_iter()
-        .map(|r| r.map(|(r, s)| (r, s.expect("recorded"))))
-        .collect()
+    run_all_recorded_with(configs, limits, |_, r| r)
 }
 
-/// Each lane's samples into its series.
-struct Recorded(Vec<Series>);
-
-impl LaneObserver for Recorded {
-    fn observe(&mut self, lane: usize, sample: &Sample<'_>) {
-        if let Some(s) = self.0.get_mut(lane) {
-            // A series in memory takes every sample.
-            let _ = s.observe(sample);
-        }
-    }
+/// [`run_all_recorded`], each run's outcome handed to `measure` (with its
+/// index in `configs`) as soon as the run ends, so that only the series of
+/// the runs in progress are held: what `measure` makes of each, in the
+/// order of `configs`.
+pub fn run_all_recorded_with<T>(
+    configs: &[ValidConfig],
+    limits: Option<CycleLimits>,
+    mut measure: impl FnMut(usize, Result<(RunResult, Series), RunError>) -> T,
+) -> Vec<T> {
+    let mut out: Vec<Option<T>> = (0..configs.len()).map(|_| None).collect();
+    run_each(configs, limits, true, &mut |i, r| {
+        out[i] = Some(measure(i, r.map(|(r, s)| (r, s.expect("recorded")))));
+    });
+    out.into_iter()
+        .map(|r| r.expect("every configuration ran"))
+        .collect()
 }
 
 fn new_series(config: &ValidConfig) -> Series {
     Series::with_capacity(config.arm.segments.len(), config.timing().samples())
 }
-
-type Outcome = Result<(RunResult, Option<Series>), RunError>;
 
 /// One configuration alone, its series recorded when `record`.
 fn alone(config: &ValidConfig, limits: Option<CycleLimits>, record: bool) -> Outcome {
@@ -144,67 +148,187 @@ pub fn set_lanes_enabled(on: bool) {
     LANES_ON.store(if on { 1 } else { 2 }, Ordering::Relaxed);
 }
 
-fn run_each(configs: &[ValidConfig], limits: Option<CycleLimits>, record: bool) -> Vec<Outcome> {
+/// Which runs may share lanes: those of one group, the same time grid (its
+/// values' bits) and metrics window.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LaneGroup(GroupKey);
+
+/// A run ready for a lane ([`lane_job`]): the caller's id for it, its
+/// group, and its series when it is recorded.
+pub struct LaneJob {
+    id: usize,
+    group: LaneGroup,
+    run: LaneRun,
+    controller: ControllerKind,
+    timing: Timing,
+    window_steps: usize,
+    series: Option<Series>,
+}
+
+impl LaneJob {
+    /// The group whose runs this one may share lanes with.
+    pub fn group(&self) -> LaneGroup {
+        self.group
+    }
+
+    /// Gives the job the caller's `id` (what [`run_lane_jobs`] reports it
+    /// under).
+    pub fn set_id(&mut self, id: usize) {
+        self.id = id;
+    }
+}
+
+/// The lane job of `config` (its controller and engine chosen,
+/// [`ValidConfig::for_run`]) under the caller's `id`, its samples recorded
+/// when `record`; `None` when it must run alone (see [`shares_lanes`]).
+pub fn lane_job(id: usize, config: &ValidConfig, record: bool) -> Option<LaneJob> {
     if !lanes_enabled() {
-        return configs.iter().map(|c| alone(c, limits, record)).collect();
+        return None;
     }
-    let mut results: Vec<Option<Outcome>> = (0..configs.len()).map(|_| None).collect();
-    // The lanes' runs by group, in order of their first configuration.
-    let mut groups: Vec<(GroupKey, Vec<(usize, LaneRun)>)> = Vec::new();
-    for (i, config) in configs.iter().enumerate() {
-        match lane_of(config) {
-            Some((key, lane)) => match groups.iter_mut().find(|(k, _)| *k == key) {
-                Some((_, g)) => g.push((i, lane)),
-                None => groups.push((key, vec![(i, lane)])),
+    let (key, run) = lane_of(config)?;
+    Some(LaneJob {
+        id,
+        group: LaneGroup(key),
+        run,
+        controller: config.controller.kind,
+        timing: config.timing(),
+        window_steps: config.window_steps(),
+        series: record.then(|| new_series(config)),
+    })
+}
+
+/// The outcome of a run made alone or in a lane: its result and, when
+/// recorded, its series.
+pub type Outcome = Result<(RunResult, Option<Series>), RunError>;
+
+/// Runs `first` and every job `next` hands in (asked whenever a lane is
+/// free, with `first`'s group: it must give jobs of that group, recorded as
+/// `first` is, or `None` when it has none now) on the batched engine with
+/// `limits`, until the lanes are free and `next` has nothing; each job's
+/// outcome goes to `done` with its id as the job ends. Each outcome is the
+/// one [`super::run`] gives for the job's configuration alone.
+pub fn run_lane_jobs(
+    first: LaneJob,
+    limits: Option<CycleLimits>,
+    next: impl FnMut(LaneGroup) -> Option<LaneJob>,
+    done: impl FnMut(usize, Outcome),
+) {
+    let (timing, window) = (first.timing, first.window_steps);
+    let grid = "lane_of accepts only the grids the lanes follow";
+    if first.series.is_some() {
+        let mut stream = JobStream::<_, _, true>::new(first, next, done);
+        batched::run_stream(&mut stream, &timing, window, limits).expect(grid);
+    } else {
+        let mut stream = JobStream::<_, _, false>::new(first, next, done);
+        batched::run_stream(&mut stream, &timing, window, limits).expect(grid);
+    }
+}
+
+/// Lane jobs as the batched engine's stream (`RECORD`: whether their
+/// samples are recorded): the runs in the lanes keep their controller and
+/// series here until they end.
+struct JobStream<N, D, const RECORD: bool> {
+    group: LaneGroup,
+    first: Option<LaneJob>,
+    next: N,
+    done: D,
+    open: Vec<(usize, ControllerKind, Option<Series>)>,
+}
+
+impl<N, D, const RECORD: bool> JobStream<N, D, RECORD> {
+    fn new(first: LaneJob, next: N, done: D) -> Self {
+        JobStream {
+            group: first.group,
+            first: Some(first),
+            next,
+            done,
+            open: Vec::with_capacity(crate::sim::lanes::LANES),
+        }
+    }
+}
+
+impl<N, D, const RECORD: bool> LaneStream for JobStream<N, D, RECORD>
+where
+    N: FnMut(LaneGroup) -> Option<LaneJob>,
+    D: FnMut(usize, Outcome),
+{
+    const OBSERVES: bool = RECORD;
+
+    fn next_run(&mut self) -> Option<(usize, LaneRun)> {
+        let job = match self.first.take() {
+            Some(job) => job,
+            None => (self.next)(self.group)?,
+        };
+        assert!(
+            job.group == self.group && job.series.is_some() == RECORD,
+            "a lane job of another group or recording"
+        );
+        self.open.push((job.id, job.controller, job.series));
+        Some((job.id, job.run))
+    }
+
+    fn observe(&mut self, id: usize, sample: &Sample<'_>) {
+        if let Some((_, _, Some(s))) = self.open.iter_mut().find(|o| o.0 == id) {
+            // A series in memory takes every sample.
+            let _ = s.observe(sample);
+        }
+    }
+
+    fn finish(&mut self, id: usize, outcome: LaneOutcome) {
+        let at = self
+            .open
+            .iter()
+            .position(|o| o.0 == id)
+            .expect("a run in a lane");
+        let (_, controller, series) = self.open.swap_remove(at);
+        (self.done)(
+            id,
+            match outcome {
+                Ok((cycles, abandoned)) => Ok((
+                    RunResult {
+                        controller,
+                        engine: EngineKind::Rigid,
+                        cycles,
+                        abandoned,
+                    },
+                    series,
+                )),
+                Err(e) => Err(RunError::Simulation(e)),
             },
-            None => results[i] = Some(alone(config, limits, record)),
+        );
+    }
+}
+
+/// Runs every configuration, handing each outcome to `done` (with its
+/// index) as the run ends: the lanes' runs group by group, each group one
+/// stream through the lanes, the others alone.
+fn run_each(
+    configs: &[ValidConfig],
+    limits: Option<CycleLimits>,
+    record: bool,
+    done: &mut impl FnMut(usize, Outcome),
+) {
+    // The lanes' jobs by group, in order of their first configuration.
+    let mut groups: Vec<Vec<LaneJob>> = Vec::new();
+    for (i, config) in configs.iter().enumerate() {
+        match lane_job(i, config, false) {
+            Some(job) => match groups.iter_mut().find(|g| g[0].group == job.group) {
+                Some(g) => g.push(job),
+                None => groups.push(vec![job]),
+            },
+            None => done(i, alone(config, limits, record)),
         }
     }
-    for (_, group) in groups {
-        for chunk in group.chunks(LANES) {
-            let first = &configs[chunk[0].0];
-            let runs: Vec<LaneRun> = chunk.iter().map(|(_, l)| l.clone()).collect();
-            let (timing, window) = (first.timing(), first.window_steps());
-            let mut series = Recorded(if record {
-                chunk
-                    .iter()
-                    .map(|(i, _)| new_series(&configs[*i]))
-                    .collect()
-            } else {
-                Vec::new()
-            });
-            let outcomes = if record {
-                batched::run_observed(&runs, &timing, window, limits, &mut series)
-            } else {
-                batched::run(&runs, &timing, window, limits)
-            };
-            let Ok(outcomes) = outcomes else {
-                // Never for runs that lane_of accepted; alone they still run.
-                for (i, _) in chunk {
-                    results[*i] = Some(alone(&configs[*i], limits, record));
-                }
-                continue;
-            };
-            let mut series = series.0.into_iter();
-            for ((i, _), outcome) in chunk.iter().zip(outcomes) {
-                let s = series.next();
-                results[*i] = Some(match outcome {
-                    Ok((cycles, abandoned)) => Ok((
-                        RunResult {
-                            controller: configs[*i].controller.kind,
-                            engine: EngineKind::Rigid,
-                            cycles,
-                            abandoned,
-                        },
-                        s,
-                    )),
-                    Err(e) => Err(RunError::Simulation(e)),
-                });
+    for group in groups {
+        let mut jobs = group.into_iter().map(|mut job| {
+            // A series made only when its run is handed in, so that only
+            // the lanes' series are held.
+            if record {
+                job.series = Some(new_series(&configs[job.id]));
             }
-        }
+            job
+        });
+        let first = jobs.next().expect("a group has a job");
+        run_lane_jobs(first, limits, |_| jobs.next(), &mut *done);
     }
-    results
-        .into_iter()
-        .map(|r| r.expect("every configuration ran"))
-        .collect()
 }

@@ -13,7 +13,7 @@ use std::path::Path;
 use serde::Serialize;
 use thiserror::Error;
 
-pub use batched::{run_all, run_all_recorded};
+pub use batched::{run_all, run_all_recorded, run_all_recorded_with};
 pub use table1::{table1, write_table1, TableRow};
 
 use crate::config::intervention::step_of;

@@ -70,8 +70,8 @@ pub type LaneOutcome = Result<(Vec<CycleMetrics>, Option<Abandoned>), DriverErro
 /// Why a batch could not be run at all.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum BatchError {
-    /// No run, or more than [`LANES`].
-    #[error("a batch holds 1 to {LANES} runs, not {0}")]
+    /// No run at all.
+    #[error("a batch holds at least one run, not {0}")]
     Size(usize),
     /// A run that is not [`LaneRun::batchable`].
     #[error("run {0} of the batch cannot go in a lane (it needs a 3-segment arm)")]
@@ -96,16 +96,6 @@ pub trait LaneObserver {
 impl LaneObserver for () {
     const ACTIVE: bool = false;
     fn observe(&mut self, _: usize, _: &Sample<'_>) {}
-}
-
-/// Four values as lanes from a function of the lane's run.
-fn per_lane(runs: &[LaneRun; LANES], f: impl Fn(&LaneRun) -> f64) -> F64x4 {
-    lanes(std::array::from_fn(|i| f(&runs[i])))
-}
-
-/// Per joint, four values as lanes.
-fn per_joint(runs: &[LaneRun; LANES], f: impl Fn(&LaneRun, usize) -> f64) -> [F64x4; 3] {
-    std::array::from_fn(|j| lanes(std::array::from_fn(|i| f(&runs[i], j))))
 }
 
 /// All ones where `m` holds (a lane mask for [`Real::select`]).
@@ -160,8 +150,9 @@ impl LaneWindow {
     }
 }
 
-/// Runs `runs` (1 to [`LANES`]) together over `timing`, each measured over
-/// windows of `window_steps` control steps (stopping at `limits` as
+/// Runs `runs` (one or more) over `timing`, four at a time in the lanes, a
+/// lane that ends taking the next run at once, each measured over windows
+/// of `window_steps` control steps (stopping at `limits` as
 /// [`MetricsRecorder::with_limits`] does): one outcome per run, in order.
 ///
 /// # Errors
@@ -176,7 +167,8 @@ pub fn run(
     run_observed(runs, timing, window_steps, limits, &mut ())
 }
 
-/// [`run`] with every lane's samples handed to `observer`.
+/// [`run`] with every run's samples handed to `observer` (by the run's
+/// index in `runs`).
 ///
 /// # Errors
 ///
@@ -188,268 +180,554 @@ pub fn run_observed<O: LaneObserver>(
     limits: Option<CycleLimits>,
     observer: &mut O,
 ) -> Result<Vec<LaneOutcome>, BatchError> {
-    if runs.is_empty() || runs.len() > LANES {
-        return Err(BatchError::Size(runs.len()));
+    if runs.is_empty() {
+        return Err(BatchError::Size(0));
     }
     if let Some(i) = runs.iter().position(|r| !r.batchable()) {
         return Err(BatchError::NotBatchable(i));
     }
+    let mut stream = SliceStream {
+        runs,
+        next: 0,
+        outcomes: (0..runs.len()).map(|_| None).collect(),
+        observer,
+    };
+    run_stream(&mut stream, timing, window_steps, limits)?;
+    Ok(stream
+        .outcomes
+        .into_iter()
+        .map(|o| o.expect("every run of the slice ran"))
+        .collect())
+}
+
+/// Where the lanes' runs come from and their samples and outcomes go
+/// ([`run_stream`]): runs are asked for whenever a lane is free, so that a
+/// caller can hand in runs as they become known.
+pub trait LaneStream {
+    /// Whether samples are wanted at all (otherwise they are not made).
+    const OBSERVES: bool = false;
+    /// The next run and the caller's id for it, if one is ready now (it
+    /// must be [`LaneRun::batchable`]); `None` leaves the lane free for
+    /// now, and the stream is asked again some steps later.
+    fn next_run(&mut self) -> Option<(usize, LaneRun)>;
+    /// A sample of run `id`, in order (only with [`LaneStream::OBSERVES`]).
+    fn observe(&mut self, _id: usize, _sample: &Sample<'_>) {}
+    /// Run `id` has ended, with `outcome`.
+    fn finish(&mut self, id: usize, outcome: LaneOutcome);
+}
+
+/// A slice of runs as a stream, their outcomes collected by index.
+struct SliceStream<'a, O> {
+    runs: &'a [LaneRun],
+    next: usize,
+    outcomes: Vec<Option<LaneOutcome>>,
+    observer: &'a mut O,
+}
+
+impl<O: LaneObserver> LaneStream for SliceStream<'_, O> {
+    const OBSERVES: bool = O::ACTIVE;
+
+    fn next_run(&mut self) -> Option<(usize, LaneRun)> {
+        let run = self.runs.get(self.next)?.clone();
+        self.next += 1;
+        Some((self.next - 1, run))
+    }
+
+    fn observe(&mut self, id: usize, sample: &Sample<'_>) {
+        self.observer.observe(id, sample);
+    }
+
+    fn finish(&mut self, id: usize, outcome: LaneOutcome) {
+        self.outcomes[id] = Some(outcome);
+    }
+}
+
+/// While a lane is free and the stream had nothing for it, the stream is
+/// asked again every this many control steps (asking takes a lock in a
+/// caller that pools runs from many threads).
+const POLL_STEPS: usize = 32;
+
+/// The longest run whose target positions are tabulated once per target
+/// (16 MB); a longer one computes its target at every step.
+const TABLE_MAX_STEPS: usize = 1 << 20;
+
+/// A run in a lane: the stream's id, where the run is, its metrics.
+struct Slot {
+    id: usize,
+    run: LaneRun,
+    /// The run's control step.
+    k: usize,
+    /// Steps in its open window.
+    count: usize,
+    recorder: MetricsRecorder,
+    learning: bool,
+    /// Its target's table in [`Lanes::tables`], if tabulated.
+    table: Option<usize>,
+}
+
+/// The lanes' per-run constants and state: each lane set from its run when
+/// the run is loaded ([`Lanes::load`]).
+struct Lanes {
+    slots: [Option<Slot>; LANES],
+    chains: [Planar3; LANES],
+    model: Planar3<F64x4>,
+    q: [F64x4; 3],
+    qd: [F64x4; 3],
+    accumulated: [F64x4; 3],
+    initial: [F64x4; 3],
+    // The controller's constants: -k, the lengths and -l, -A, B, C,
+    // theta_n; PD and output-mode lanes as masks.
+    neg_k: F64x4,
+    len: [F64x4; 3],
+    neg_len: [F64x4; 3],
+    neg_a: [F64x4; 3],
+    gain_b: [F64x4; 3],
+    gain_c: [F64x4; 3],
+    neutral: [F64x4; 3],
+    pd: F64x4,
+    output: F64x4,
+    window: LaneWindow,
+    /// Each tabulated target and its position at every control step.
+    tables: Vec<(VerticalSine, Vec<[f64; 2]>)>,
+}
+
+/// Sets lane `i` of `v` to `x`.
+fn set(v: &mut F64x4, i: usize, x: f64) {
+    v.as_array_mut()[i] = x;
+}
+
+/// All ones or all zeros, a lane of a mask.
+fn mask_bits(b: bool) -> f64 {
+    if b {
+        f64::from_bits(u64::MAX)
+    } else {
+        0.0
+    }
+}
+
+fn chain(arm: &Arm, g: [f64; 2]) -> Planar3 {
+    Planar3::new(arm, g)
+        .ok()
+        .flatten()
+        .expect("checked batchable")
+}
+
+impl Lanes {
+    /// Lanes holding copies of `first` (never reported) until loaded.
+    fn new(first: &LaneRun) -> Lanes {
+        let c = chain(&first.arm, first.gravity);
+        let chains: [Planar3; LANES] = std::array::from_fn(|_| c.clone());
+        let model = Planar3::lanes(std::array::from_fn(|i| &chains[i]));
+        let zero = [F64x4::splat(0.0); 3];
+        Lanes {
+            slots: std::array::from_fn(|_| None),
+            chains,
+            model,
+            q: zero,
+            qd: zero,
+            accumulated: zero,
+            initial: zero,
+            neg_k: F64x4::splat(0.0),
+            len: zero,
+            neg_len: zero,
+            neg_a: zero,
+            gain_b: zero,
+            gain_c: zero,
+            neutral: zero,
+            pd: F64x4::splat(0.0),
+            output: F64x4::splat(0.0),
+            window: LaneWindow::new(),
+            tables: Vec::new(),
+        }
+    }
+
+    /// Puts run `id` into the free lane `i`, at rest in its initial
+    /// posture at step 0 with a fresh recorder; the caller rebuilds
+    /// [`Lanes::model`] and the trigonometry.
+    fn load(
+        &mut self,
+        i: usize,
+        (id, run): (usize, LaneRun),
+        recorder: MetricsRecorder,
+        timing: &Timing,
+    ) {
+        assert!(run.batchable(), "a stream's run must be batchable");
+        self.chains[i] = chain(&run.arm, run.gravity);
+        let (g, arm) = (&run.gains, &run.arm);
+        let start = arm.initial_angles();
+        set(&mut self.neg_k, i, -g.k);
+        for j in 0..3 {
+            set(&mut self.len[j], i, arm.lengths()[j]);
+            set(&mut self.neg_len[j], i, -arm.lengths()[j]);
+            set(&mut self.neg_a[j], i, -g.a[j]);
+            set(&mut self.gain_b[j], i, g.b[j]);
+            set(&mut self.gain_c[j], i, g.c[j]);
+            set(&mut self.neutral[j], i, g.neutral[j]);
+            set(&mut self.initial[j], i, start[j]);
+        }
+        set(&mut self.pd, i, mask_bits(run.integral.is_none()));
+        set(
+            &mut self.output,
+            i,
+            mask_bits(run.integral == Some(IntegralMode::Output)),
+        );
+        self.rest(i);
+        self.reset_window(i);
+        let steps = timing.steps();
+        let table = if steps < TABLE_MAX_STEPS {
+            let found = self.tables.iter().position(|(t, _)| *t == run.target);
+            Some(found.unwrap_or_else(|| {
+                let at = (0..=steps).map(|k| run.target.position(timing.time(k)));
+                self.tables.push((run.target.clone(), at.collect()));
+                self.tables.len() - 1
+            }))
+        } else {
+            None
+        };
+        self.slots[i] = Some(Slot {
+            id,
+            run,
+            k: 0,
+            count: 0,
+            recorder,
+            learning: true,
+            table,
+        });
+    }
+
+    /// Sets lane `i` back to its run's initial state, so that it computes
+    /// harmless values (no NaN, no slow path) while it has no run.
+    fn rest(&mut self, i: usize) {
+        for j in 0..3 {
+            let start = lane(self.initial[j], i);
+            set(&mut self.q[j], i, start);
+            set(&mut self.qd[j], i, 0.0);
+            set(&mut self.accumulated[j], i, 0.0);
+        }
+    }
+
+    /// Empties lane `i`'s open window.
+    fn reset_window(&mut self, i: usize) {
+        let w = &mut self.window;
+        for v in [&mut w.work_abs, &mut w.work_pos, &mut w.err2, &mut w.angle] {
+            set(v, i, 0.0);
+        }
+        for v in [&mut w.y_lo, &mut w.tau1_lo] {
+            set(v, i, f64::INFINITY);
+        }
+        for v in [&mut w.y_hi, &mut w.tau1_hi] {
+            set(v, i, f64::NEG_INFINITY);
+        }
+    }
+
+    /// Ends lane `i`'s run with `outcome` and frees the lane.
+    fn end<S: LaneStream>(
+        &mut self,
+        i: usize,
+        stream: &mut S,
+        outcome: impl FnOnce(Slot) -> LaneOutcome,
+    ) {
+        if let Some(slot) = self.slots[i].take() {
+            let id = slot.id;
+            stream.finish(id, outcome(slot));
+        }
+        self.rest(i);
+    }
+
+    fn live(&self) -> [bool; LANES] {
+        std::array::from_fn(|i| self.slots[i].is_some())
+    }
+
+    /// The step and time of each lane's run (0 for a free lane).
+    fn steps_and_times(&self, timing: &Timing) -> ([usize; LANES], [f64; LANES]) {
+        let k = std::array::from_fn(|i| self.slots[i].as_ref().map_or(0, |s| s.k));
+        (k, k.map(|k| timing.time(k)))
+    }
+}
+
+/// Runs the runs of `stream` over `timing`, in the lanes four at a time,
+/// each measured over windows of `window_steps` control steps (stopping at
+/// `limits` as [`MetricsRecorder::with_limits`] does), until every lane is
+/// free and the stream has nothing more. Each run's samples and outcome are
+/// the bits of the same run alone, whatever it shared the lanes with and
+/// whenever it started.
+///
+/// # Errors
+///
+/// [`BatchError::Sampling`] for a time grid the lanes do not follow; then
+/// nothing ran.
+///
+/// # Panics
+///
+/// If the stream hands in a run that is not [`LaneRun::batchable`].
+pub fn run_stream<S: LaneStream>(
+    stream: &mut S,
+    timing: &Timing,
+    window_steps: usize,
+    limits: Option<CycleLimits>,
+) -> Result<(), BatchError> {
     if timing.sampling == Sampling::Physics && timing.substeps > 1 {
         return Err(BatchError::Sampling);
     }
-    // Empty lanes run a copy of the first run, whose outcome is dropped.
-    let used = runs.len();
-    let runs: [LaneRun; LANES] = std::array::from_fn(|i| runs[i.min(used - 1)].clone());
-    let mut outcomes: Vec<Option<LaneOutcome>> = (0..LANES).map(|_| None).collect();
-    let mut recorders: Vec<MetricsRecorder> = (0..LANES)
-        .map(|_| {
-            let m = MetricsRecorder::with_capacity(
-                window_steps,
-                timing.sample_period(),
-                timing.samples() / window_steps + 1,
-            );
-            match limits {
-                Some(l) => m.with_limits(l),
-                None => m,
-            }
-        })
-        .collect();
-    let chain = |arm: &Arm, g: [f64; 2]| {
-        Planar3::new(arm, g)
-            .ok()
-            .flatten()
-            .expect("checked batchable")
-    };
-    let mut chains: [Planar3; LANES] =
-        std::array::from_fn(|i| chain(&runs[i].arm, runs[i].gravity));
-    let mut model = Planar3::lanes(std::array::from_fn(|i| &chains[i]));
-    let initial = per_joint(&runs, |r, j| r.arm.initial_angles()[j]);
-    let (mut q, mut qd) = (initial, [F64x4::splat(0.0); 3]);
-    let mut trig = Trig3::lanes(&q);
-
-    // The controller's constants: -k, the lengths and -l, -A, B, C, theta_n.
-    let neg_k = per_lane(&runs, |r| -r.gains.k);
-    let len = per_joint(&runs, |r, j| r.arm.lengths()[j]);
-    let neg_len = len.map(Real::neg);
-    let neg_a = per_joint(&runs, |r, j| -r.gains.a[j]);
-    let gain_b = per_joint(&runs, |r, j| r.gains.b[j]);
-    let gain_c = per_joint(&runs, |r, j| r.gains.c[j]);
-    let neutral = per_joint(&runs, |r, j| r.gains.neutral[j]);
-    let pd = mask(std::array::from_fn(|i| runs[i].integral.is_none()));
-    let output = mask(std::array::from_fn(|i| {
-        runs[i].integral == Some(IntegralMode::Output)
-    }));
-    let mut learning = [true; LANES];
-    let mut accumulated = [F64x4::splat(0.0); 3];
-    let shared_target = runs.iter().all(|r| r.target == runs[0].target);
-
-    let live = |outcomes: &[Option<LaneOutcome>]| -> [bool; LANES] {
-        std::array::from_fn(|i| i < used && outcomes[i].is_none())
-    };
-    let mut window = LaneWindow::new();
-    let mut count = 0;
-    let with_angle = limits.is_some();
-    let (dt, h, steps) = (timing.control_period, timing.physics_step(), timing.steps());
-    let (vdt, vh) = (F64x4::splat(dt), F64x4::splat(h));
-    for k in 0..=steps {
-        let alive = live(&outcomes);
-        if !alive.iter().any(|a| *a) {
-            break;
+    let recorder = || {
+        let m = MetricsRecorder::with_capacity(
+            window_steps,
+            timing.sample_period(),
+            timing.samples() / window_steps + 1,
+        );
+        match limits {
+            Some(l) => m.with_limits(l),
+            None => m,
         }
-        let t = timing.time(k);
-        if k < steps {
-            for i in (0..LANES).filter(|&i| alive[i]) {
-                if let Some((at, arm)) = &runs[i].load {
-                    if *at == k {
-                        chains[i] = chain(arm, runs[i].gravity);
-                        model = Planar3::lanes(std::array::from_fn(|i| &chains[i]));
-                    }
+    };
+    let Some(first) = stream.next_run() else {
+        return Ok(());
+    };
+    let mut st = Lanes::new(&first.1);
+    st.load(0, first, recorder(), timing);
+    let mut trig = Trig3::lanes(&st.q);
+    let with_angle = limits.is_some();
+    let (h, steps) = (timing.physics_step(), timing.steps());
+    let (vdt, vh) = (F64x4::splat(timing.control_period), F64x4::splat(h));
+    let fmax = F64x4::splat(f64::MAX);
+    let rate = F64x4::splat(MAX_JOINT_RATE);
+    let limit = F64x4::splat(MAX_TORQUE);
+    let all_ones = F64x4::splat(f64::from_bits(u64::MAX));
+    let mut tick: usize = 0;
+    loop {
+        // Free lanes take the stream's next runs: at once when every lane
+        // is free, otherwise every POLL_STEPS steps.
+        let free = st.live().iter().filter(|l| !**l).count();
+        if free > 0 && (free == LANES || tick % POLL_STEPS == 0) {
+            let mut loaded = false;
+            for i in 0..LANES {
+                if st.slots[i].is_none() {
+                    let Some(next) = stream.next_run() else { break };
+                    st.load(i, next, recorder(), timing);
+                    loaded = true;
                 }
-                if let Some((at, lesion)) = runs[i].lesion {
-                    if at == k {
-                        match lesion {
-                            Lesion::None => {}
-                            Lesion::Hold => learning[i] = false,
-                            Lesion::Reset => {
-                                for a in accumulated.iter_mut() {
-                                    a.as_array_mut()[i] = 0.0;
-                                }
+            }
+            if loaded {
+                st.model = Planar3::lanes(std::array::from_fn(|i| &st.chains[i]));
+                trig = Trig3::lanes(&st.q);
+            }
+        }
+        if st.live().iter().all(|l| !*l) {
+            return Ok(());
+        }
+        tick = tick.wrapping_add(1);
+
+        // Each run's load and lesion at its step.
+        let mut reloaded = false;
+        for i in 0..LANES {
+            let Some(slot) = st.slots[i].as_mut() else {
+                continue;
+            };
+            let k = slot.k;
+            if k >= steps {
+                continue;
+            }
+            if let Some((at, arm)) = &slot.run.load {
+                if *at == k {
+                    st.chains[i] = chain(arm, slot.run.gravity);
+                    reloaded = true;
+                }
+            }
+            if let Some((at, lesion)) = slot.run.lesion {
+                if at == k {
+                    match lesion {
+                        Lesion::None => {}
+                        Lesion::Hold => slot.learning = false,
+                        Lesion::Reset => {
+                            for a in st.accumulated.iter_mut() {
+                                set(a, i, 0.0);
                             }
                         }
                     }
                 }
             }
         }
+        if reloaded {
+            st.model = Planar3::lanes(std::array::from_fn(|i| &st.chains[i]));
+        }
+
         // The state's check (the driver's read_state), lane by lane where
         // the lanes' test fails.
-        let fmax = F64x4::splat(f64::MAX);
-        let rate = F64x4::splat(MAX_JOINT_RATE);
-        let mut ok = F64x4::splat(f64::from_bits(u64::MAX));
+        let (k, t) = st.steps_and_times(timing);
+        let mut ok = all_ones;
         for j in 0..3 {
-            ok = F64x4::and(ok, F64x4::and(q[j].abs().le(fmax), qd[j].abs().le(rate)));
+            ok = F64x4::and(
+                ok,
+                F64x4::and(st.q[j].abs().le(fmax), st.qd[j].abs().le(rate)),
+            );
         }
         if !ok.all() {
             for i in (0..LANES).filter(|&i| lane(ok, i) == 0.0) {
-                if alive[i] {
-                    let (theta, omega) = (q.map(|x| lane(x, i)), qd.map(|x| lane(x, i)));
+                let (theta, omega) = (st.q.map(|x| lane(x, i)), st.qd.map(|x| lane(x, i)));
+                st.end(i, stream, |_| {
                     let what = first_out_of_range("theta", &theta, f64::MAX)
                         .or_else(|| first_out_of_range("omega", &omega, MAX_JOINT_RATE))
                         .expect("a lane out of range");
-                    outcomes[i] = Some(Err(DriverError::Diverged { step: k, t, what }));
-                }
-                rest(i, &mut q, &mut qd, &mut accumulated, &initial);
+                    Err(DriverError::Diverged {
+                        step: k[i],
+                        t: t[i],
+                        what,
+                    })
+                });
             }
-            trig = Trig3::lanes(&q);
+            trig = Trig3::lanes(&st.q);
         }
-        if k == steps {
-            break;
+        // Runs at their last step end here.
+        for i in 0..LANES {
+            if st.slots[i].as_ref().is_some_and(|s| s.k == steps) {
+                st.end(i, stream, |s| Ok((s.recorder.into_cycles(), None)));
+            }
         }
-        let alive = live(&outcomes);
+        let alive = st.live();
+        if !alive.iter().any(|a| *a) {
+            continue;
+        }
 
         // The posture and the fingertip (Kinematics::set_pose_from_directions).
         let (c, s) = (trig.cphi, trig.sphi);
         let mut tip = [F64x4::splat(0.0); 2];
         for j in 0..3 {
-            tip[0] += len[j] * s[j];
-            tip[1] += neg_len[j] * c[j];
+            tip[0] += st.len[j] * s[j];
+            tip[1] += st.neg_len[j] * c[j];
         }
-        let target = if shared_target {
-            let p = runs[0].target.position(t);
-            [F64x4::splat(p[0]), F64x4::splat(p[1])]
-        } else {
-            let p: [[f64; 2]; LANES] = std::array::from_fn(|i| runs[i].target.position(t));
-            [lanes(p.map(|p| p[0])), lanes(p.map(|p| p[1]))]
-        };
+        let p: [[f64; 2]; LANES] = std::array::from_fn(|i| match &st.slots[i] {
+            Some(slot) => match slot.table {
+                Some(ti) => st.tables[ti].1[slot.k],
+                None => slot.run.target.position(t[i]),
+            },
+            None => [0.0; 2],
+        });
+        let target = [lanes(p.map(|p| p[0])), lanes(p.map(|p| p[1]))];
 
         // The controller (TacitController::torque).
+        let (q, qd) = (st.q, st.qd);
         let dx = [tip[0] - target[0], tip[1] - target[1]];
-        let force = [neg_k * dx[0], neg_k * dx[1]];
+        let force = [st.neg_k * dx[0], st.neg_k * dx[1]];
         let mut u: [F64x4; 3] =
-            std::array::from_fn(|j| len[j] * (c[j] * force[0] + s[j] * force[1]));
+            std::array::from_fn(|j| st.len[j] * (c[j] * force[0] + s[j] * force[1]));
         u[1] += u[2];
         u[0] += u[1];
         for j in 0..3 {
-            u[j] += neg_a[j] * (q[j] - neutral[j]) - gain_b[j] * qd[j];
+            u[j] += st.neg_a[j] * (q[j] - st.neutral[j]) - st.gain_b[j] * qd[j];
         }
-        let learn = F64x4::and(mask(learning), !pd);
+        let learning = mask(std::array::from_fn(|i| {
+            st.slots[i].as_ref().is_some_and(|s| s.learning)
+        }));
+        let learn = F64x4::and(learning, !st.pd);
         let mut tau = [F64x4::splat(0.0); 3];
         for j in 0..3 {
-            tau[j] = F64x4::select(pd, u[j], u[j] + gain_c[j] * accumulated[j]);
-            let grown = accumulated[j] + F64x4::select(output, tau[j], u[j]) * vdt;
-            accumulated[j] = F64x4::select(learn, grown, accumulated[j]);
+            let acc = st.accumulated[j];
+            tau[j] = F64x4::select(st.pd, u[j], u[j] + st.gain_c[j] * acc);
+            let grown = acc + F64x4::select(st.output, tau[j], u[j]) * vdt;
+            st.accumulated[j] = F64x4::select(learn, grown, acc);
         }
-        let limit = F64x4::splat(MAX_TORQUE);
         let tau_ok = tau
             .iter()
-            .fold(F64x4::splat(f64::from_bits(u64::MAX)), |m, x| {
-                F64x4::and(m, x.abs().le(limit))
-            });
+            .fold(all_ones, |m, x| F64x4::and(m, x.abs().le(limit)));
         if !tau_ok.all() {
             for i in (0..LANES).filter(|&i| lane(tau_ok, i) == 0.0) {
-                if alive[i] {
-                    let what = first_out_of_range("tau", &tau.map(|x| lane(x, i)), MAX_TORQUE)
+                let torque = tau.map(|x| lane(x, i));
+                st.end(i, stream, |_| {
+                    let what = first_out_of_range("tau", &torque, MAX_TORQUE)
                         .expect("a lane out of range");
-                    outcomes[i] = Some(Err(DriverError::Diverged { step: k, t, what }));
-                }
-                rest(i, &mut q, &mut qd, &mut accumulated, &initial);
+                    Err(DriverError::Diverged {
+                        step: k[i],
+                        t: t[i],
+                        what,
+                    })
+                });
                 for x in tau.iter_mut() {
-                    x.as_array_mut()[i] = 0.0;
+                    set(x, i, 0.0);
                 }
             }
         }
 
         // The metrics (MetricsRecorder::observe).
+        let w = &mut st.window;
         for j in 0..3 {
             let p = tau[j] * qd[j];
-            window.work_abs += p.abs() * vdt;
-            window.work_pos += p.max(F64x4::splat(0.0)) * vdt;
+            w.work_abs += p.abs() * vdt;
+            w.work_pos += p.max(F64x4::splat(0.0)) * vdt;
         }
         let (ex, ey) = (tip[0] - target[0], tip[1] - target[1]);
-        window.err2 += ex * ex + ey * ey;
-        window.y_lo = window.y_lo.min(tip[1]);
-        window.y_hi = window.y_hi.max(tip[1]);
-        window.tau1_lo = window.tau1_lo.min(tau[0]);
-        window.tau1_hi = window.tau1_hi.max(tau[0]);
+        w.err2 += ex * ex + ey * ey;
+        w.y_lo = w.y_lo.min(tip[1]);
+        w.y_hi = w.y_hi.max(tip[1]);
+        w.tau1_lo = w.tau1_lo.min(tau[0]);
+        w.tau1_hi = w.tau1_hi.max(tau[0]);
         if with_angle {
             for x in &q {
                 let a = x.abs();
-                window.angle = F64x4::select(a.gt(window.angle), a, window.angle);
+                w.angle = F64x4::select(a.gt(w.angle), a, w.angle);
             }
         }
-        count += 1;
-        if count == window_steps {
-            let alive = live(&outcomes);
-            for i in (0..LANES).filter(|&i| alive[i]) {
-                debug_assert_eq!(recorders[i].has_limits(), with_angle);
-                if recorders[i].push_window(window.lane(i, count)).is_err() {
-                    let r = &recorders[i];
-                    outcomes[i] = Some(Ok((r.cycles().to_vec(), r.abandoned().cloned())));
-                    rest(i, &mut q, &mut qd, &mut accumulated, &initial);
-                }
+        for i in 0..LANES {
+            let Some(slot) = st.slots[i].as_mut() else {
+                continue;
+            };
+            slot.count += 1;
+            if slot.count < window_steps {
+                continue;
             }
-            window = LaneWindow::new();
-            count = 0;
+            debug_assert_eq!(slot.recorder.has_limits(), with_angle);
+            let closed = st.window.lane(i, slot.count);
+            slot.count = 0;
+            if slot.recorder.push_window(closed).is_err() {
+                st.end(i, stream, |s| {
+                    let r = &s.recorder;
+                    Ok((r.cycles().to_vec(), r.abandoned().cloned()))
+                });
+            }
+            st.reset_window(i);
         }
-        if O::ACTIVE {
-            let alive = live(&outcomes);
-            for i in (0..LANES).filter(|&i| alive[i]) {
+        if S::OBSERVES {
+            for i in 0..LANES {
+                let Some(slot) = &st.slots[i] else {
+                    continue;
+                };
                 let at = |v: &[F64x4; 3]| v.map(|x| lane(x, i));
                 let (theta, omega, torque) = (at(&q), at(&qd), at(&tau));
                 let sample = Sample {
-                    step: k,
-                    t,
+                    step: k[i],
+                    t: t[i],
                     fingertip: [lane(tip[0], i), lane(tip[1], i)],
                     target: [lane(target[0], i), lane(target[1], i)],
                     theta: &theta,
                     omega: &omega,
                     tau: &torque,
                 };
-                observer.observe(i, &sample);
+                stream.observe(slot.id, &sample);
             }
         }
 
         // The engine's sub-steps (RigidArm::step, semi-implicit Euler).
         for _ in 0..timing.substeps {
-            let (qdd, ok) = model.joint_accelerations(&trig, &qd, &tau);
-            if !ok.all() {
-                let alive = live(&outcomes);
-                for i in (0..LANES).filter(|&i| alive[i] && lane(ok, i) == 0.0) {
-                    let source = EngineError::SingularMassMatrix {
-                        q: q.map(|x| lane(x, i)).to_vec(),
-                    };
-                    outcomes[i] = Some(Err(DriverError::Engine { step: k, t, source }));
+            let (qdd, ok) = st.model.joint_accelerations(&trig, &st.qd, &tau);
+            let failed: Vec<usize> = (0..LANES).filter(|&i| lane(ok, i) == 0.0).collect();
+            for &i in &failed {
+                let angles = st.q.map(|x| lane(x, i)).to_vec();
+                if let Some(slot) = st.slots[i].take() {
+                    let source = EngineError::SingularMassMatrix { q: angles };
+                    let (step, t) = (k[i], t[i]);
+                    stream.finish(slot.id, Err(DriverError::Engine { step, t, source }));
                 }
             }
             for j in 0..3 {
-                qd[j] += vh * qdd[j];
-                q[j] += vh * qd[j];
+                st.qd[j] += vh * qdd[j];
+                st.q[j] += vh * st.qd[j];
             }
-            for i in (0..LANES).filter(|&i| lane(ok, i) == 0.0) {
-                rest(i, &mut q, &mut qd, &mut accumulated, &initial);
+            for &i in &failed {
+                st.rest(i);
             }
-            trig = Trig3::lanes(&q);
+            trig = Trig3::lanes(&st.q);
         }
-    }
-    Ok(outcomes
-        .into_iter()
-        .zip(recorders)
-        .take(used)
-        .map(|(o, r)| o.unwrap_or_else(|| Ok((r.into_cycles(), None))))
-        .collect())
-}
-
-/// Sets lane `i` of a stopped run back to its initial state, so that it
-/// computes harmless values (no NaN, no slow path) until the batch ends.
-fn rest(
-    i: usize,
-    q: &mut [F64x4; 3],
-    qd: &mut [F64x4; 3],
-    accumulated: &mut [F64x4; 3],
-    initial: &[F64x4; 3],
-) {
-    for j in 0..3 {
-        q[j].as_array_mut()[i] = lane(initial[j], i);
-        qd[j].as_array_mut()[i] = 0.0;
-        accumulated[j].as_array_mut()[i] = 0.0;
+        for slot in st.slots.iter_mut().flatten() {
+            slot.k += 1;
+        }
     }
 }

@@ -19,7 +19,6 @@ use crate::experiment::{self, RunError, RunResult, TableRow};
 use crate::paper;
 use crate::sim::control::ControllerKind;
 use crate::sim::engine::EngineKind;
-use crate::sim::lanes::LANES;
 use crate::sim::metrics::CycleLimits;
 pub use crate::sim::metrics::EnergyReading;
 use crate::sim::series::Series;
@@ -58,26 +57,19 @@ pub fn record(
 }
 
 /// [`record`] of each (configuration, controller) of `runs` on `engine`:
-/// the rigid engine's that can share lanes run batched
-/// ([`experiment::run_all_recorded`]), with the same results.
+/// the rigid engine's that can share lanes run batched, a lane that ends
+/// taking the next run ([`experiment::run_all_recorded_with`]), each
+/// measured as it ends so that only the series in progress are held; the
+/// same records as [`record`] gives.
 pub fn record_all(
     runs: &[(&ValidConfig, ControllerKind)],
     engine: EngineKind,
     limits: Option<CycleLimits>,
 ) -> Vec<Result<RunRecord, RunError>> {
-    // A batch's worth at a time, so that at most four series are held.
-    let mut records = Vec::with_capacity(runs.len());
-    for chunk in runs.chunks(LANES) {
-        let configs: Vec<ValidConfig> = chunk.iter().map(|(c, k)| c.for_run(*k, engine)).collect();
-        let recorded = experiment::run_all_recorded(&configs, limits);
-        records.extend(
-            recorded
-                .into_iter()
-                .zip(chunk)
-                .map(|(r, (config, _))| r.map(|(result, s)| record_of(config, result, &s))),
-        );
-    }
-    records
+    let configs: Vec<ValidConfig> = runs.iter().map(|(c, k)| c.for_run(*k, engine)).collect();
+    experiment::run_all_recorded_with(&configs, limits, |i, r| {
+        r.map(|(result, s)| record_of(runs[i].0, result, &s))
+    })
 }
 
 /// The record of a run of `config` already made: its `result` and its

@@ -186,15 +186,21 @@ fn point_bytes(params: usize) -> u64 {
     (coords + 3 * inputs) as u64
 }
 
+/// The random points a worker hands the batched engine at once (their
+/// three runs each): enough that a lane whose run is abandoned early takes
+/// another run, few enough that both workers stay busy.
+pub const CHUNK_POINTS: usize = 4 * LANES;
+
 /// The most [`calibrate`] of `opts` holds at once (bytes, the process
 /// itself not counted): the random phase's points, each with its three
-/// runs' objective inputs, held to the end; and the cycles of a batch of
-/// runs (four points', twelve runs) per worker (the runs record no series).
+/// runs' objective inputs, held to the end; and the cycles of a chunk of
+/// runs ([`CHUNK_POINTS`] points' three runs) per worker (the runs record
+/// no series).
 pub fn peak_bytes(opts: &Options) -> u64 {
     let ps = params(opts.space, opts.base.arm.segments.len());
     let points = (opts.budget / 2 / 3).max(1) as u64;
-    // Each worker holds a batch of four points' three runs at once.
-    let held = opts.jobs.max(1) as u64 * 3 * LANES as u64;
+    // Each worker holds a chunk of points' three runs at once.
+    let held = opts.jobs.max(1) as u64 * 3 * CHUNK_POINTS as u64;
     let runs = crate::study::memory::run_bytes(&opts.base).saturating_mul(held);
     points
         .saturating_mul(point_bytes(ps.len()))
@@ -249,10 +255,10 @@ pub fn calibrate(opts: &Options) -> Result<Calibration, CalibrateError> {
     let engine = opts.engine;
     type Triple = (ObjectiveInputs, ObjectiveInputs, ObjectiveInputs);
     let measured: Vec<Triple> = pool.install(|| {
-        // Four points at a time: twelve runs, three batches of the rigid
-        // engine.
+        // Sixteen points at a time: 48 runs streamed through the rigid
+        // engine's lanes, a lane whose run ends early taking the next.
         points
-            .par_chunks(LANES)
+            .par_chunks(CHUNK_POINTS)
             .with_max_len(1)
             .flat_map_iter(|chunk| {
                 let candidates: Vec<_> = chunk

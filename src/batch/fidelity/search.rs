@@ -21,6 +21,7 @@ use rayon::prelude::*;
 
 use super::objective::{Objective, Reading, Scored};
 use super::{regime_config, Options, Phase, Point, Study};
+use crate::batch::calibrate::CHUNK_POINTS;
 use crate::batch::rng::{fnv1a64, SplitMix64};
 use crate::batch::search::optimiser::nelder_mead;
 use crate::batch::search::space::{base_point, candidate_at, params, Param, Space};
@@ -30,7 +31,6 @@ use crate::config::{Config, ValidConfig};
 use crate::experiment::RunError;
 use crate::sim::control::{ControllerKind, IntegralMode};
 use crate::sim::engine::EngineKind;
-use crate::sim::lanes::LANES;
 use crate::sim::metrics::CycleLimits;
 use crate::study::evaluation::{judge, record_all, EnergyReading, RunRecord};
 use runner::{pooled, Runner};
@@ -148,7 +148,7 @@ impl<'a> Context<'a> {
         let integral = Reading::ALL[k].integral;
         let point = (&self.bases[ri], &self.spaces[ri][..], x);
         let record = |runs: &[(&ValidConfig, ControllerKind)]| match runner {
-            Some(r) => r.record(runs, ri),
+            Some(r) => r.record(runs),
             None => record_all(runs, engine, limits),
         };
         evaluate_points(&[point], &[integral], &record)
@@ -337,9 +337,10 @@ fn random_draws(ctx: &Context) -> Vec<(usize, Phase, Vec<f64>)> {
 fn random_phase(ctx: &Context) -> Vec<Point> {
     let both = [IntegralMode::Feedback, IntegralMode::Output];
     let draws = random_draws(ctx);
-    // Four points at a time: twelve runs, three batches of the rigid engine.
+    // Sixteen points at a time: 48 runs streamed through the rigid
+    // engine's lanes, a lane whose run ends early taking the next.
     draws
-        .par_chunks(LANES)
+        .par_chunks(CHUNK_POINTS)
         .with_max_len(1)
         .flat_map_iter(|chunk| {
             let points: Vec<(&Config, &[Param], &[f64])> = chunk

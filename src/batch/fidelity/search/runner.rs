@@ -1,37 +1,39 @@
 //! Runs from many searches pooled into the batched engine's lanes. Each
-//! Nelder-Mead evaluation has two runs (PD and tacit), half a batch: the
-//! searches of the local phase run side by side on their own threads, hand
-//! their runs to a shared queue and wait, and `jobs` workers take the queued
-//! runs four at a time (of one regime, so that they share a time grid) and
-//! run them together ([`record_all`]). A run's record is the same whatever
-//! it was batched with, so the searches, and the study, do not depend on the
-//! pooling or on the threads' timing.
+//! search evaluation has two runs (PD and tacit), half a batch: the
+//! searches run side by side on their own threads, hand their runs to a
+//! shared queue and wait, and `jobs` workers stream the queued runs through
+//! the lanes (those of one lane group, so that they share a time grid): a
+//! lane whose run ends takes the next queued run at once, and each record
+//! goes back to its search as its run ends. A run's record is the same
+//! whatever it shared the lanes with, so the searches, and the study, do
+//! not depend on the pooling or on the threads' timing.
 
 use std::collections::{HashMap, VecDeque};
 use std::sync::{Condvar, Mutex};
 
 use crate::config::ValidConfig;
+use crate::experiment::batched::{lane_job, run_lane_jobs, LaneJob};
 use crate::experiment::RunError;
 use crate::sim::control::ControllerKind;
 use crate::sim::engine::EngineKind;
 use crate::sim::lanes::LANES;
 use crate::sim::metrics::CycleLimits;
-use crate::study::evaluation::{record_all, RunRecord};
+use crate::study::evaluation::{record_all, record_of, RunRecord};
 
-/// One queued run: its configuration and controller, the group it may be
-/// batched in, and its ticket.
+/// One queued run: its configuration and controller, its lane job when it
+/// can have a lane, and its ticket.
 struct Request {
     config: ValidConfig,
     kind: ControllerKind,
-    group: usize,
-    ticket: u64,
+    job: Option<LaneJob>,
+    ticket: usize,
 }
 
 #[derive(Default)]
 struct Queue {
     pending: VecDeque<Request>,
-    done: HashMap<u64, Result<RunRecord, RunError>>,
-    next_ticket: u64,
+    done: HashMap<usize, Result<RunRecord, RunError>>,
+    next_ticket: usize,
     /// Searches still running, and how many of them wait for records.
     active: usize,
     waiting: usize,
@@ -66,7 +68,7 @@ impl Runner {
         self.queue.lock().unwrap_or_else(|e| e.into_inner())
     }
 
-    /// The records of `runs` (of group `group`), run by the workers: what
+    /// The records of `runs`, run by the workers: what
     /// [`record_all`] gives.
     ///
     /// # Panics
@@ -75,23 +77,31 @@ impl Runner {
     pub(super) fn record(
         &self,
         runs: &[(&ValidConfig, ControllerKind)],
-        group: usize,
     ) -> Vec<Result<RunRecord, RunError>> {
-        let mut q = self.lock();
-        let tickets: Vec<u64> = runs
+        // The lane jobs made here, outside the lock; their ids (tickets)
+        // given under it.
+        let mut requests: Vec<Request> = runs
             .iter()
-            .map(|(config, kind)| {
-                let ticket = q.next_ticket;
-                q.next_ticket += 1;
-                q.pending.push_back(Request {
-                    config: (*config).clone(),
-                    kind: *kind,
-                    group,
-                    ticket,
-                });
-                ticket
+            .map(|(config, kind)| Request {
+                config: (*config).clone(),
+                kind: *kind,
+                job: lane_job(0, &config.for_run(*kind, self.engine), true),
+                ticket: 0,
             })
             .collect();
+        let mut q = self.lock();
+        let tickets: Vec<usize> = requests
+            .iter_mut()
+            .map(|r| {
+                r.ticket = q.next_ticket;
+                q.next_ticket += 1;
+                if let Some(job) = r.job.as_mut() {
+                    job.set_id(r.ticket);
+                }
+                r.ticket
+            })
+            .collect();
+        q.pending.extend(requests);
         q.waiting += 1;
         self.changed.notify_all();
         while !tickets.iter().all(|t| q.done.contains_key(t)) {
@@ -112,12 +122,13 @@ impl Runner {
         self.changed.notify_all();
     }
 
-    /// A worker: takes queued runs, up to [`LANES`] of one group, once the
-    /// queue holds a full batch or every running search waits, and runs
-    /// them; returns when every search has finished.
+    /// A worker: once the queue holds a full batch or every running
+    /// search waits, takes the first queued run and streams it and the
+    /// queued runs of its lane group through the lanes (a run that cannot
+    /// have a lane runs alone); returns when every search has finished.
     pub(super) fn work(&self) {
         loop {
-            let batch: Vec<Request> = {
+            let first: Request = {
                 let mut q = self.lock();
                 loop {
                     let all_wait = q.waiting == q.active;
@@ -129,34 +140,52 @@ impl Runner {
                     }
                     q = self.changed.wait(q).unwrap_or_else(|e| e.into_inner());
                 }
-                let group = q.pending[0].group;
-                let mut batch = Vec::with_capacity(LANES);
-                let mut i = 0;
-                while i < q.pending.len() && batch.len() < LANES {
-                    if q.pending[i].group == group {
-                        batch.extend(q.pending.remove(i));
-                    } else {
-                        i += 1;
-                    }
-                }
-                batch
+                q.pending.pop_front().expect("a queued run")
             };
-            let runs: Vec<(&ValidConfig, ControllerKind)> =
-                batch.iter().map(|r| (&r.config, r.kind)).collect();
-            let records = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                record_all(&runs, self.engine, self.limits)
+            let ran = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                self.run_from(first);
             }));
-            let mut q = self.lock();
-            match records {
-                Ok(records) => {
-                    for (r, record) in batch.iter().zip(records) {
-                        q.done.insert(r.ticket, record);
-                    }
-                }
-                Err(_) => q.failed = true,
+            if ran.is_err() {
+                self.lock().failed = true;
+                self.changed.notify_all();
             }
-            self.changed.notify_all();
         }
+    }
+
+    /// Runs `first`, and with it in the lanes the queued runs of its lane
+    /// group as lanes free up, each record handed back as its run ends.
+    fn run_from(&self, mut first: Request) {
+        let Some(job) = first.job.take() else {
+            let record = record_all(&[(&first.config, first.kind)], self.engine, self.limits);
+            let mut q = self.lock();
+            q.done.extend([first.ticket].into_iter().zip(record));
+            self.changed.notify_all();
+            return;
+        };
+        // The configurations of the runs in the lanes, by ticket, for
+        // their records.
+        let mut open: HashMap<usize, ValidConfig> = HashMap::from([(first.ticket, first.config)]);
+        let open = std::cell::RefCell::new(&mut open);
+        let next = |group| {
+            let mut q = self.lock();
+            let at = q
+                .pending
+                .iter()
+                .position(|r| r.job.as_ref().is_some_and(|j| j.group() == group))?;
+            let mut r = q.pending.remove(at).expect("a queued run");
+            open.borrow_mut().insert(r.ticket, r.config);
+            r.job.take()
+        };
+        let done = |id: usize, outcome: crate::experiment::batched::Outcome| {
+            let ticket = id;
+            let config = open.borrow_mut().remove(&ticket).expect("a run in a lane");
+            let record = outcome
+                .map(|(result, s)| record_of(&config, result, &s.expect("a recorded lane job")));
+            let mut q = self.lock();
+            q.done.insert(ticket, record);
+            self.changed.notify_all();
+        };
+        run_lane_jobs(job, self.limits, next, done);
     }
 }
 
