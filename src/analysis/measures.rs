@@ -81,18 +81,57 @@ fn segments_cross(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> bool {
 /// eight has 1. A crossing exactly through a sample point, or a collinear
 /// overlap, is not counted (such coincidences have measure zero on real data).
 ///
-/// Cost: O(n^2) segment tests after a bounding-box check; call it on one
-/// cycle (a few thousand points).
+/// Cost: the segments' bounding boxes sorted by their left edge and swept
+/// (only pairs whose boxes overlap are tested), about n log n for a smooth
+/// cycle; the count is the one every pair tested would give
+/// ([`self_intersections_all_pairs`], which a curve with a non-finite point
+/// falls back to).
 pub fn self_intersections(points: &[[f64; 2]]) -> usize {
     let n = points.len();
     if n < 4 {
         return 0;
     }
+    if !points.iter().flatten().all(|v| v.is_finite()) {
+        return self_intersections_all_pairs(points);
+    }
     let seg = |i: usize| (points[i], points[(i + 1) % n]);
-    // Bounding boxes, for a cheap rejection before the orientation tests.
-    let boxes: Vec<[f64; 4]> = (0..n)
+    let boxes = segment_boxes(points);
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&i, &j| boxes[i][0].total_cmp(&boxes[j][0]).then(i.cmp(&j)));
+    let mut count = 0;
+    for (at, &i) in order.iter().enumerate() {
+        let bi = boxes[i];
+        for &j in &order[at + 1..] {
+            let bj = boxes[j];
+            // Sorted by the left edge: every later box starts right of this
+            // one's left edge, so once one starts past its right edge, all do.
+            if bj[0] > bi[1] {
+                break;
+            }
+            if bj[2] > bi[3] || bj[3] < bi[2] {
+                continue;
+            }
+            let (lo, hi) = (i.min(j), i.max(j));
+            // Segments k and k + 1 share a vertex; so do segments 0 and n - 1.
+            if hi == lo + 1 || (lo == 0 && hi == n - 1) {
+                continue;
+            }
+            let ((a, b), (c, d)) = (seg(lo), seg(hi));
+            if segments_cross(a, b, c, d) {
+                count += 1;
+            }
+        }
+    }
+    count
+}
+
+/// Each segment's bounding box [x_lo, x_hi, y_lo, y_hi] (the closed
+/// curve's: segment i runs from point i to point i + 1 mod n).
+fn segment_boxes(points: &[[f64; 2]]) -> Vec<[f64; 4]> {
+    let n = points.len();
+    (0..n)
         .map(|i| {
-            let (p, q) = seg(i);
+            let (p, q) = (points[i], points[(i + 1) % n]);
             [
                 p[0].min(q[0]),
                 p[0].max(q[0]),
@@ -100,7 +139,18 @@ pub fn self_intersections(points: &[[f64; 2]]) -> usize {
                 p[1].max(q[1]),
             ]
         })
-        .collect();
+        .collect()
+}
+
+/// [`self_intersections`] by testing every pair of segments (after a
+/// bounding-box check): O(n^2), the definition the sweep is held to.
+pub fn self_intersections_all_pairs(points: &[[f64; 2]]) -> usize {
+    let n = points.len();
+    if n < 4 {
+        return 0;
+    }
+    let seg = |i: usize| (points[i], points[(i + 1) % n]);
+    let boxes = segment_boxes(points);
     let mut count = 0;
     for i in 0..n {
         let bi = boxes[i];
@@ -270,6 +320,48 @@ mod tests {
         (0..n)
             .map(|k| f(2.0 * PI * (k as f64 + 0.5) / n as f64))
             .collect()
+    }
+
+    /// The sweep counts what testing every pair counts: on random walks
+    /// (many crossings), Lissajous figures, a curve with repeated points and
+    /// collinear runs, and one with a non-finite point.
+    #[test]
+    fn sweep_counts_what_every_pair_counts() {
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut uniform = move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut curves: Vec<Vec<[f64; 2]>> = Vec::new();
+        for n in [4, 5, 17, 200, 1500] {
+            curves.push((0..n).map(|_| [uniform(), uniform()]).collect());
+            let mut p = [0.0, 0.0];
+            curves.push(
+                (0..n)
+                    .map(|_| {
+                        p = [p[0] + uniform(), p[1] + uniform()];
+                        p
+                    })
+                    .collect(),
+            );
+        }
+        for (a, b) in [(3.0, 2.0), (5.0, 4.0), (1.0, 3.0)] {
+            curves.push(curve(3000, |s| [(a * s).sin(), (b * s).sin()]));
+        }
+        let mut flat = curve(400, |s| [s.cos(), (3.0 * s).sin()]);
+        flat.extend([[0.0, 0.0], [0.0, 0.0], [0.5, 0.0], [1.0, 0.0], [-1.0, 0.0]]);
+        curves.push(flat.clone());
+        flat[7][1] = f64::NAN;
+        curves.push(flat);
+        let mut crossings = 0;
+        for c in &curves {
+            let all = self_intersections_all_pairs(c);
+            assert_eq!(self_intersections(c), all, "{} points", c.len());
+            crossings += all;
+        }
+        assert!(crossings > 1000, "{crossings} crossings in all");
     }
 
     #[test]
