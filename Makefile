@@ -19,7 +19,17 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 PREFIX ?= /usr/local
 DESTDIR ?=
 
-.PHONY: all deps build release install uninstall test python bench-python man replicate extended animate slurm-check parallel-check assess fidelity xval sweep calibrate bench valgrind fuzz fmt clippy doc clean
+# The CPU level the release builds target: x86-64-v3 where this machine has
+# it (AVX2: the batched engine's four lanes in one instruction instead of two
+# SSE2 halves; 1.3-1.4x faster searches), the default x86-64 otherwise. The
+# outputs are the same bytes either way: Rust fuses no multiply and add
+# unless asked and the code asks nowhere (`make simd-check` compares the two
+# builds). `make release TARGET_CPU=` builds a binary for any x86-64 machine.
+TARGET_CPU ?= $(shell sh scripts/target-cpu.sh)
+RELEASE_RUSTFLAGS := $(strip $(RUSTFLAGS) $(if $(TARGET_CPU),-C target-cpu=$(TARGET_CPU)))
+RELEASE_CARGO := $(if $(RELEASE_RUSTFLAGS),RUSTFLAGS="$(RELEASE_RUSTFLAGS)") $(CARGO)
+
+.PHONY: simd-check all deps build release install uninstall test python bench-python man replicate extended animate slurm-check parallel-check assess fidelity xval sweep calibrate bench valgrind fuzz fmt clippy doc clean
 
 all: build
 
@@ -40,7 +50,7 @@ build: deps
 	$(CARGO) build --workspace
 
 release: deps
-	$(CARGO) build --release --bin reach
+	$(RELEASE_CARGO) build --release --bin reach
 
 # The release binary, its man pages and its bash, zsh and fish completions
 # under $(DESTDIR)$(PREFIX) (default /usr/local: bin/reach,
@@ -133,7 +143,7 @@ assess: release
 # searched on the rigid engine (random points, Nelder-Mead, CMA-ES on the
 # credibility-first objective, the search's power test), the shortlist
 # assessed on ODE, out-of-sample fits and the compatibility map, into
-# $(OUT)/fidelity/ (900 s of CPU time: about 8 minutes on 2 idle cores).
+# $(OUT)/fidelity/ (610 s of CPU time: 5.4 minutes on 2 idle cores).
 # Its first pass chose presets/paper-calibrated.toml; the second pass finds
 # no point that passes every level and criterion (README).
 FIDELITY_FLAGS ?= --seed 1
@@ -171,8 +181,8 @@ calibrate: release
 bench: release
 	@command -v /usr/bin/time >/dev/null || { echo "make bench: installing time"; \
 	  $(SUDO) apt-get install -y -qq time; }
-	$(CARGO) bench --bench paper_run --bench sweep
-	$(CARGO) run --release -q --example bench_report
+	$(RELEASE_CARGO) bench --bench paper_run --bench sweep
+	$(RELEASE_CARGO) run --release -q --example bench_report
 	@mkdir -p $(OUT)/bench
 	@echo "reach replicate as a whole process (both controllers, figures and the assessment):"
 	@/usr/bin/time -f "  %e s wall, %M KB peak resident" \
@@ -184,6 +194,13 @@ bench: release
 	@/usr/bin/time -f "  %e s wall, %M KB peak resident" \
 	  ./target/release/reach run --duration 3600 --out $(OUT)/bench/hour.csv > /dev/null
 	@rm -f $(OUT)/bench/hour.csv
+
+# The release build for this machine's TARGET_CPU against a portable one: the
+# same bytes from runs on both engines, a calibration, a sweep and a small
+# fidelity study (scripts/simd-check.sh; about 5 minutes, the portable build
+# in target/portable).
+simd-check: deps
+	bash scripts/simd-check.sh "$(TARGET_CPU)" $(OUT)/simd-check
 
 fmt:
 	$(CARGO) fmt --all

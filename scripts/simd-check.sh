@@ -29,7 +29,7 @@ for build in release portable; do
   done
   "$reach" calibrate --budget 300 --seed 1 --engine rigid --no-assess --quiet \
     --out "$d/calibrate" > /dev/null
-  "$reach" sweep examples/sweeps/gains.toml --engine rigid --quiet --out "$d/sweep" > /dev/null
+  "$reach" sweep sweeps/example.toml --engine rigid --quiet --out "$d/sweep" > /dev/null
   "$reach" fidelity --seed 1 --points 20 --local-evals 4 --local-evals-per-joint 4 \
     --global-evals 10 --global-evals-per-joint 10 --power-plants 1 --quiet \
     --out "$d/fidelity" > /dev/null

@@ -154,7 +154,8 @@ pub fn set_lanes_enabled(on: bool) {
 pub struct LaneGroup(GroupKey);
 
 /// A run ready for a lane ([`lane_job`]): the caller's id for it, its
-/// group, and its series when it is recorded.
+/// group, and whether its samples are recorded (its series is made when it
+/// takes a lane, so that queued jobs hold none).
 pub struct LaneJob {
     id: usize,
     group: LaneGroup,
@@ -162,7 +163,7 @@ pub struct LaneJob {
     controller: ControllerKind,
     timing: Timing,
     window_steps: usize,
-    series: Option<Series>,
+    record: bool,
 }
 
 impl LaneJob {
@@ -193,7 +194,7 @@ pub fn lane_job(id: usize, config: &ValidConfig, record: bool) -> Option<LaneJob
         controller: config.controller.kind,
         timing: config.timing(),
         window_steps: config.window_steps(),
-        series: record.then(|| new_series(config)),
+        record,
     })
 }
 
@@ -215,7 +216,7 @@ pub fn run_lane_jobs(
 ) {
     let (timing, window) = (first.timing, first.window_steps);
     let grid = "lane_of accepts only the grids the lanes follow";
-    if first.series.is_some() {
+    if first.record {
         let mut stream = JobStream::<_, _, true>::new(first, next, done);
         batched::run_stream(&mut stream, &timing, window, limits).expect(grid);
     } else {
@@ -260,10 +261,12 @@ where
             None => (self.next)(self.group)?,
         };
         assert!(
-            job.group == self.group && job.series.is_some() == RECORD,
+            job.group == self.group && job.record == RECORD,
             "a lane job of another group or recording"
         );
-        self.open.push((job.id, job.controller, job.series));
+        let joints = job.run.arm.lengths().len();
+        let series = RECORD.then(|| Series::with_capacity(joints, job.timing.samples()));
+        self.open.push((job.id, job.controller, series));
         Some((job.id, job.run))
     }
 
@@ -311,7 +314,7 @@ fn run_each(
     // The lanes' jobs by group, in order of their first configuration.
     let mut groups: Vec<Vec<LaneJob>> = Vec::new();
     for (i, config) in configs.iter().enumerate() {
-        match lane_job(i, config, false) {
+        match lane_job(i, config, record) {
             Some(job) => match groups.iter_mut().find(|g| g[0].group == job.group) {
                 Some(g) => g.push(job),
                 None => groups.push(vec![job]),
@@ -320,14 +323,7 @@ fn run_each(
         }
     }
     for group in groups {
-        let mut jobs = group.into_iter().map(|mut job| {
-            // A series made only when its run is handed in, so that only
-            // the lanes' series are held.
-            if record {
-                job.series = Some(new_series(&configs[job.id]));
-            }
-            job
-        });
+        let mut jobs = group.into_iter();
         let first = jobs.next().expect("a group has a job");
         run_lane_jobs(first, limits, |_| jobs.next(), &mut *done);
     }
