@@ -18,7 +18,10 @@ echo "simd-check: building for $cpu (target/release) and for x86-64 (target/port
 RUSTFLAGS="${RUSTFLAGS:-} -C target-cpu=$cpu" cargo build --release --quiet --bin reach
 CARGO_TARGET_DIR=target/portable cargo build --release --quiet --bin reach
 for build in release portable; do
-  reach=target/$build/reach
+  case $build in
+    release) reach=target/release/reach ;;
+    portable) reach=target/portable/release/reach ;;
+  esac
   d=$out/$build
   mkdir -p "$d"
   for engine in rigid ode; do
@@ -34,8 +37,12 @@ for build in release portable; do
     --global-evals 10 --global-evals-per-joint 10 --power-plants 1 --quiet \
     --out "$d/fidelity" > /dev/null
 done
-# A sweep's records hold their wall time: compared without it.
-strip() { sed -E 's/"wall_s": ?[0-9.e+-]+/"wall_s":_/g' "$1"; }
+# A sweep's records hold their wall time and a checksum over it: compared
+# without the two.
+strip() {
+  sed -E -e 's/"wall_s": ?[0-9.e+-]+/"wall_s":_/g' \
+    -e 's/"checksum": ?"[0-9a-f]+"/"checksum":_/g' "$1"
+}
 status=0
 while IFS= read -r f; do
   rel=${f#"$out/release/"}
