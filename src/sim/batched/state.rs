@@ -1,0 +1,268 @@
+//! The lanes' state for [`super::run_stream`]: each lane's run (its step,
+//! open window and recorder), the per-run constants of eq. (1) and the
+//! arm's state as four lanes, each set from its run when the run takes the
+//! lane, and the tabulated targets.
+
+use super::super::control::IntegralMode;
+use super::super::driver::Timing;
+use super::super::engine::planar3::Planar3;
+use super::super::lanes::{lane, lanes, F64x4, LANES};
+use super::super::metrics::{Extent, MetricsRecorder, Window};
+use super::super::model::Arm;
+use super::super::target::{Target, VerticalSine};
+use super::{LaneOutcome, LaneRun, LaneStream};
+
+/// All ones where `m` holds (a lane mask for [`Real::select`]).
+pub(super) fn mask(m: [bool; LANES]) -> F64x4 {
+    lanes(m.map(|b| if b { f64::from_bits(u64::MAX) } else { 0.0 }))
+}
+
+/// The open window's sums, in lanes (see [`Window`]).
+#[derive(Clone, Copy)]
+pub(super) struct LaneWindow {
+    pub(super) work_abs: F64x4,
+    pub(super) work_pos: F64x4,
+    pub(super) err2: F64x4,
+    pub(super) y_lo: F64x4,
+    pub(super) y_hi: F64x4,
+    pub(super) tau1_lo: F64x4,
+    pub(super) tau1_hi: F64x4,
+    pub(super) angle: F64x4,
+}
+
+impl LaneWindow {
+    pub(super) fn new() -> LaneWindow {
+        let (lo, hi) = (F64x4::splat(f64::INFINITY), F64x4::splat(f64::NEG_INFINITY));
+        LaneWindow {
+            work_abs: F64x4::splat(0.0),
+            work_pos: F64x4::splat(0.0),
+            err2: F64x4::splat(0.0),
+            y_lo: lo,
+            y_hi: hi,
+            tau1_lo: lo,
+            tau1_hi: hi,
+            angle: F64x4::splat(0.0),
+        }
+    }
+
+    pub(super) fn lane(&self, i: usize, count: usize) -> Window {
+        Window {
+            count,
+            work_abs: lane(self.work_abs, i),
+            work_pos: lane(self.work_pos, i),
+            err2: lane(self.err2, i),
+            y: Extent {
+                lo: lane(self.y_lo, i),
+                hi: lane(self.y_hi, i),
+            },
+            tau1: Extent {
+                lo: lane(self.tau1_lo, i),
+                hi: lane(self.tau1_hi, i),
+            },
+            angle: lane(self.angle, i),
+        }
+    }
+}
+
+/// While a lane is free and the stream had nothing for it, the stream is
+/// asked again every this many control steps (asking takes a lock in a
+/// caller that pools runs from many threads).
+pub(super) const POLL_STEPS: usize = 32;
+
+/// The longest run whose target positions are tabulated once per target
+/// (16 MB); a longer one computes its target at every step.
+pub(super) const TABLE_MAX_STEPS: usize = 1 << 20;
+
+/// A run in a lane: the stream's id, where the run is, its metrics.
+pub(super) struct Slot {
+    pub(super) id: usize,
+    pub(super) run: LaneRun,
+    /// The run's control step.
+    pub(super) k: usize,
+    /// Steps in its open window.
+    pub(super) count: usize,
+    pub(super) recorder: MetricsRecorder,
+    pub(super) learning: bool,
+    /// Its target's table in [`Lanes::tables`], if tabulated.
+    pub(super) table: Option<usize>,
+}
+
+/// The lanes' per-run constants and state: each lane set from its run when
+/// the run is loaded ([`Lanes::load`]).
+pub(super) struct Lanes {
+    pub(super) slots: [Option<Slot>; LANES],
+    pub(super) chains: [Planar3; LANES],
+    pub(super) model: Planar3<F64x4>,
+    pub(super) q: [F64x4; 3],
+    pub(super) qd: [F64x4; 3],
+    pub(super) accumulated: [F64x4; 3],
+    pub(super) initial: [F64x4; 3],
+    // The controller's constants: -k, the lengths and -l, -A, B, C,
+    // theta_n; PD and output-mode lanes as masks.
+    pub(super) neg_k: F64x4,
+    pub(super) len: [F64x4; 3],
+    pub(super) neg_len: [F64x4; 3],
+    pub(super) neg_a: [F64x4; 3],
+    pub(super) gain_b: [F64x4; 3],
+    pub(super) gain_c: [F64x4; 3],
+    pub(super) neutral: [F64x4; 3],
+    pub(super) pd: F64x4,
+    pub(super) output: F64x4,
+    pub(super) window: LaneWindow,
+    /// Each tabulated target and its position at every control step.
+    pub(super) tables: Vec<(VerticalSine, Vec<[f64; 2]>)>,
+}
+
+/// Sets lane `i` of `v` to `x`.
+pub(super) fn set(v: &mut F64x4, i: usize, x: f64) {
+    v.as_array_mut()[i] = x;
+}
+
+/// All ones or all zeros, a lane of a mask.
+pub(super) fn mask_bits(b: bool) -> f64 {
+    if b {
+        f64::from_bits(u64::MAX)
+    } else {
+        0.0
+    }
+}
+
+pub(super) fn chain(arm: &Arm, g: [f64; 2]) -> Planar3 {
+    Planar3::new(arm, g)
+        .ok()
+        .flatten()
+        .expect("checked batchable")
+}
+
+impl Lanes {
+    /// Lanes holding copies of `first` (never reported) until loaded.
+    pub(super) fn new(first: &LaneRun) -> Lanes {
+        let c = chain(&first.arm, first.gravity);
+        let chains: [Planar3; LANES] = std::array::from_fn(|_| c.clone());
+        let model = Planar3::lanes(std::array::from_fn(|i| &chains[i]));
+        let zero = [F64x4::splat(0.0); 3];
+        Lanes {
+            slots: std::array::from_fn(|_| None),
+            chains,
+            model,
+            q: zero,
+            qd: zero,
+            accumulated: zero,
+            initial: zero,
+            neg_k: F64x4::splat(0.0),
+            len: zero,
+            neg_len: zero,
+            neg_a: zero,
+            gain_b: zero,
+            gain_c: zero,
+            neutral: zero,
+            pd: F64x4::splat(0.0),
+            output: F64x4::splat(0.0),
+            window: LaneWindow::new(),
+            tables: Vec::new(),
+        }
+    }
+
+    /// Puts run `id` into the free lane `i`, at rest in its initial
+    /// posture at step 0 with a fresh recorder; the caller rebuilds
+    /// [`Lanes::model`] and the trigonometry.
+    pub(super) fn load(
+        &mut self,
+        i: usize,
+        (id, run): (usize, LaneRun),
+        recorder: MetricsRecorder,
+        timing: &Timing,
+    ) {
+        assert!(run.batchable(), "a stream's run must be batchable");
+        self.chains[i] = chain(&run.arm, run.gravity);
+        let (g, arm) = (&run.gains, &run.arm);
+        let start = arm.initial_angles();
+        set(&mut self.neg_k, i, -g.k);
+        for j in 0..3 {
+            set(&mut self.len[j], i, arm.lengths()[j]);
+            set(&mut self.neg_len[j], i, -arm.lengths()[j]);
+            set(&mut self.neg_a[j], i, -g.a[j]);
+            set(&mut self.gain_b[j], i, g.b[j]);
+            set(&mut self.gain_c[j], i, g.c[j]);
+            set(&mut self.neutral[j], i, g.neutral[j]);
+            set(&mut self.initial[j], i, start[j]);
+        }
+        set(&mut self.pd, i, mask_bits(run.integral.is_none()));
+        set(
+            &mut self.output,
+            i,
+            mask_bits(run.integral == Some(IntegralMode::Output)),
+        );
+        self.rest(i);
+        self.reset_window(i);
+        let steps = timing.steps();
+        let table = if steps < TABLE_MAX_STEPS {
+            let found = self.tables.iter().position(|(t, _)| *t == run.target);
+            Some(found.unwrap_or_else(|| {
+                let at = (0..=steps).map(|k| run.target.position(timing.time(k)));
+                self.tables.push((run.target.clone(), at.collect()));
+                self.tables.len() - 1
+            }))
+        } else {
+            None
+        };
+        self.slots[i] = Some(Slot {
+            id,
+            run,
+            k: 0,
+            count: 0,
+            recorder,
+            learning: true,
+            table,
+        });
+    }
+
+    /// Sets lane `i` back to its run's initial state, so that it computes
+    /// harmless values (no NaN, no slow path) while it has no run.
+    pub(super) fn rest(&mut self, i: usize) {
+        for j in 0..3 {
+            let start = lane(self.initial[j], i);
+            set(&mut self.q[j], i, start);
+            set(&mut self.qd[j], i, 0.0);
+            set(&mut self.accumulated[j], i, 0.0);
+        }
+    }
+
+    /// Empties lane `i`'s open window.
+    pub(super) fn reset_window(&mut self, i: usize) {
+        let w = &mut self.window;
+        for v in [&mut w.work_abs, &mut w.work_pos, &mut w.err2, &mut w.angle] {
+            set(v, i, 0.0);
+        }
+        for v in [&mut w.y_lo, &mut w.tau1_lo] {
+            set(v, i, f64::INFINITY);
+        }
+        for v in [&mut w.y_hi, &mut w.tau1_hi] {
+            set(v, i, f64::NEG_INFINITY);
+        }
+    }
+
+    /// Ends lane `i`'s run with `outcome` and frees the lane.
+    pub(super) fn end<S: LaneStream>(
+        &mut self,
+        i: usize,
+        stream: &mut S,
+        outcome: impl FnOnce(Slot) -> LaneOutcome,
+    ) {
+        if let Some(slot) = self.slots[i].take() {
+            let id = slot.id;
+            stream.finish(id, outcome(slot));
+        }
+        self.rest(i);
+    }
+
+    pub(super) fn live(&self) -> [bool; LANES] {
+        std::array::from_fn(|i| self.slots[i].is_some())
+    }
+
+    /// The step and time of each lane's run (0 for a free lane).
+    pub(super) fn steps_and_times(&self, timing: &Timing) -> ([usize; LANES], [f64; LANES]) {
+        let k = std::array::from_fn(|i| self.slots[i].as_ref().map_or(0, |s| s.k));
+        (k, k.map(|k| timing.time(k)))
+    }
+}
