@@ -12,7 +12,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 
 #[path = "../tests/common/mod.rs"]
 mod common;
-use common::reference_params;
+use common::{floor_run, reference_params};
 
 use ode::reference::{run_controlled, ControllerParams};
 use ode::World;
@@ -74,7 +74,7 @@ fn paper_run(c: &mut Criterion) {
             .unwrap();
         })
     });
-    let floor = rigid_floor_run(&config);
+    let floor = floor_run(&config);
     group.bench_function("rigid_c_floor", |b| {
         b.iter(|| ode::rigid_floor::run(&floor, timing.control_period, timing.steps()).unwrap())
     });
@@ -96,32 +96,6 @@ fn paper_run(c: &mut Criterion) {
         b.iter(|| batched::run(&lanes, &timing, window, None).unwrap())
     });
     group.finish();
-}
-
-/// The paper run for the plain-C floor.
-fn rigid_floor_run(config: &Config) -> ode::rigid_floor::FloorRun {
-    let arm = config.arm().unwrap();
-    let gains = config.gains();
-    let three = |v: &[f64]| [v[0], v[1], v[2]];
-    ode::rigid_floor::FloorRun {
-        segments: std::array::from_fn(|i| ode::rigid_floor::Segment {
-            length: arm.lengths()[i],
-            mass: arm.masses()[i],
-            inertia: arm.inertias()[i],
-            com_fraction: arm.com_fractions()[i],
-        }),
-        theta0: three(arm.initial_angles()),
-        gravity: config.world.gravity,
-        k: gains.k,
-        a: three(&gains.a),
-        b: three(&gains.b),
-        c: three(&gains.c),
-        neutral: three(&gains.neutral),
-        integral_output: Some(config.controller.integral == IntegralMode::Output),
-        center: config.target.center,
-        amplitude: config.target.amplitude,
-        frequency: config.target.frequency,
-    }
 }
 
 criterion_group!(benches, paper_run);

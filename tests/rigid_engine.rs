@@ -1,6 +1,8 @@
 //! The pure-Rust rigid engine: analytic checks, energy behaviour of
 //! its integrators, and cross-validation against ODE on the paper's run.
 
+mod common;
+
 use approx::assert_abs_diff_eq;
 use nalgebra::DMatrix;
 use proptest::prelude::*;
@@ -354,27 +356,8 @@ fn xval_sie_matches_ode_over_the_paper_run_tacit() {
 fn the_c_floor_follows_the_rigid_engine() {
     let config = Config::load_preset("paper", None, &["sim.duration=10".into()]).unwrap();
     let arm = config.arm().unwrap();
-    let gains = config.gains();
-    let three = |v: &[f64]| [v[0], v[1], v[2]];
-    let run = ode::rigid_floor::FloorRun {
-        segments: std::array::from_fn(|i| ode::rigid_floor::Segment {
-            length: arm.lengths()[i],
-            mass: arm.masses()[i],
-            inertia: arm.inertias()[i],
-            com_fraction: arm.com_fractions()[i],
-        }),
-        theta0: three(arm.initial_angles()),
-        gravity: config.world.gravity,
-        k: gains.k,
-        a: three(&gains.a),
-        b: three(&gains.b),
-        c: three(&gains.c),
-        neutral: three(&gains.neutral),
-        integral_output: Some(false),
-        center: config.target.center,
-        amplitude: config.target.amplitude,
-        frequency: config.target.frequency,
-    };
+    // The paper preset's integral is the feedback's.
+    let run = common::floor_run(&config);
     let timing = config.timing();
     let c = ode::rigid_floor::run(&run, timing.control_period, timing.steps()).unwrap();
     let mut engine = RigidArm::new(&arm, config.world.gravity, Integrator::Sie).unwrap();

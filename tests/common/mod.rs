@@ -138,3 +138,33 @@ fn checked_run(
     let valid = config.clone().validated()?.for_run(kind, engine);
     tacit_reach::run(&valid, options)
 }
+
+/// The plain-C floor's run (`ode/csrc/rigid_floor.c`) of `config`'s arm,
+/// gravity, gains and target, its tacit learning in `config`'s integral
+/// mode: what the benchmarks time and the rigid engine's test follows.
+pub fn floor_run(config: &tacit_reach::config::Config) -> ode::rigid_floor::FloorRun {
+    let arm = config.arm().unwrap();
+    let gains = config.gains();
+    let three = |v: &[f64]| [v[0], v[1], v[2]];
+    ode::rigid_floor::FloorRun {
+        segments: std::array::from_fn(|i| ode::rigid_floor::Segment {
+            length: arm.lengths()[i],
+            mass: arm.masses()[i],
+            inertia: arm.inertias()[i],
+            com_fraction: arm.com_fractions()[i],
+        }),
+        theta0: three(arm.initial_angles()),
+        gravity: config.world.gravity,
+        k: gains.k,
+        a: three(&gains.a),
+        b: three(&gains.b),
+        c: three(&gains.c),
+        neutral: three(&gains.neutral),
+        integral_output: Some(
+            config.controller.integral == tacit_reach::sim::control::IntegralMode::Output,
+        ),
+        center: config.target.center,
+        amplitude: config.target.amplitude,
+        frequency: config.target.frequency,
+    }
+}

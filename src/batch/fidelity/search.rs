@@ -33,7 +33,7 @@ use crate::sim::control::{ControllerKind, IntegralMode};
 use crate::sim::engine::EngineKind;
 use crate::sim::metrics::CycleLimits;
 use crate::study::evaluation::{judge, record_all, EnergyReading, RunRecord};
-use runner::{pooled, Runner};
+use runner::Runner;
 
 /// The runs started so far, counted by every phase from every thread, and
 /// (with `show`) a line on stderr at most every 5 s naming the phase.
@@ -132,6 +132,36 @@ impl<'a> Context<'a> {
         limits: Option<CycleLimits>,
     ) -> Scored {
         self.score_on(ri, x, k, engine, limits, None)
+    }
+
+    /// Runs `search` for each of `jobs` on a thread of its own, their runs
+    /// pooled into the lanes on the search engine within the search's
+    /// limits ([`runner::pooled`] with `--jobs` workers); the results in
+    /// `jobs`' order.
+    fn pooled<J: Sync, T: Send>(
+        &self,
+        jobs: &[J],
+        search: impl Fn(&J, &Runner) -> T + Sync,
+    ) -> Vec<T> {
+        let limits = (self.opts.engine, Some(SEARCH_LIMITS));
+        runner::pooled(jobs, self.opts.jobs, limits, search)
+    }
+
+    /// The evaluations of regime `ri`'s searches: (Nelder-Mead, CMA-ES), the
+    /// per-joint budgets where its gains are per joint.
+    fn budgets(&self, ri: usize) -> (usize, usize) {
+        let o = self.opts;
+        if o.regimes[ri].per_joint {
+            (o.local_evals_per_joint, o.global_evals_per_joint)
+        } else {
+            (o.local_evals, o.global_evals)
+        }
+    }
+
+    /// A search's evaluation: [`Context::score_on`] on the search engine,
+    /// within the search's limits.
+    fn search_score(&self, ri: usize, x: &[f64], k: usize, runner: Option<&Runner>) -> Scored {
+        self.score_on(ri, x, k, self.opts.engine, Some(SEARCH_LIMITS), runner)
     }
 
     /// [`Context::score`], the runs handed to `runner` when there is one
@@ -389,25 +419,16 @@ fn local_phase(ctx: &Context, points: &[Point]) -> Vec<Point> {
         .collect();
     // Every search on its own thread, their runs pooled into batches by
     // `jobs` workers (runner.rs); the points in the searches' order.
-    let found = pooled(
-        &jobs,
-        ctx.opts.jobs,
-        (ctx.opts.engine, Some(SEARCH_LIMITS)),
-        |&(ri, k, phase), runner| {
-            let evals = if ctx.opts.regimes[ri].per_joint {
-                ctx.opts.local_evals_per_joint
-            } else {
-                ctx.opts.local_evals
-            };
-            let objective = if phase == Phase::TableFit {
-                &table_only
-            } else {
-                &full
-            };
-            let search = (ri, k, phase, evals);
-            local_search_on(ctx, points, search, objective, false, Some(runner)).0
-        },
-    );
+    let found = ctx.pooled(&jobs, |&(ri, k, phase), runner| {
+        let evals = ctx.budgets(ri).0;
+        let objective = if phase == Phase::TableFit {
+            &table_only
+        } else {
+            &full
+        };
+        let search = (ri, k, phase, evals);
+        local_search_on(ctx, points, search, objective, false, Some(runner)).0
+    });
     found.into_iter().flatten().collect()
 }
 
@@ -452,7 +473,7 @@ fn local_search_on(
     };
     let mut found = Vec::new();
     let mut f = |x: &[f64]| -> f64 {
-        let s = ctx.score_on(ri, x, k, ctx.opts.engine, Some(SEARCH_LIMITS), runner);
+        let s = ctx.search_score(ri, x, k, runner);
         ctx.progress.add(2, "local search");
         let v = s.value(objective);
         found.push(Point {

@@ -18,11 +18,10 @@ use serde::Serialize;
 
 use super::super::objective::{Objective, Reading, Scored};
 use super::super::{Phase, Point};
-use super::runner::{pooled, Runner};
+use super::runner::Runner;
 use super::Context;
 use crate::batch::rng::{fnv1a64, SplitMix64};
 use crate::batch::search::optimiser::nelder_mead;
-use crate::batch::search::SEARCH_LIMITS;
 use crate::study::evaluation::EnergyReading;
 
 /// A planted target is reached when the search finds a point within this
@@ -35,17 +34,6 @@ pub const PLANTED_TOLERANCE: f64 = 0.05;
 fn search_seed(ctx: &Context, ri: usize, index: usize, salt: &str) -> u64 {
     let name = format!("{}/{}/{salt}", ctx.opts.regimes[ri].name(), index);
     SplitMix64::new(ctx.opts.seed ^ fnv1a64(name.as_bytes())).next_u64()
-}
-
-/// The evaluations of regime `ri`'s searches: (Nelder-Mead, CMA-ES), the
-/// per-joint budgets where its gains are per joint.
-fn budgets(ctx: &Context, ri: usize) -> (usize, usize) {
-    let o = ctx.opts;
-    if o.regimes[ri].per_joint {
-        (o.local_evals_per_joint, o.global_evals_per_joint)
-    } else {
-        (o.local_evals, o.global_evals)
-    }
 }
 
 /// The first CMA-ES run's step size in the unit cube, from a given start:
@@ -90,14 +78,7 @@ fn search(
                 p.lo + inside * (p.hi - p.lo)
             })
             .collect();
-        let s = ctx.score_on(
-            ri,
-            &x,
-            k,
-            ctx.opts.engine,
-            Some(SEARCH_LIMITS),
-            Some(runner),
-        );
+        let s = ctx.search_score(ri, &x, k, Some(runner));
         ctx.progress.add(2, "global search");
         let v = value(&s) + excess;
         found.push(Point {
@@ -173,9 +154,8 @@ pub(super) fn global_phase(ctx: &Context, points: &[Point]) -> Vec<Point> {
         .filter(|&(_, k)| Reading::ALL[k].energy == EnergyReading::TwoPiIntegral)
         .collect();
     // Every search on its own thread, their runs pooled into batches.
-    let limits = (ctx.opts.engine, Some(SEARCH_LIMITS));
-    pooled(&searches, ctx.opts.jobs, limits, |&(ri, k), runner| {
-        let evals = budgets(ctx, ri).1;
+    ctx.pooled(&searches, |&(ri, k), runner| {
+        let evals = ctx.budgets(ri).1;
         let seed = search_seed(ctx, ri, k, "global");
         let start = best_start(points, (ri, k), &value).map(|(x, _)| x);
         let budget = (evals, start);
@@ -245,78 +225,71 @@ pub(super) fn power(ctx: &Context, random: &[Point], regimes: &[usize], plants: 
         .flat_map(|&ri| (0..plants).map(move |j| (ri, j)))
         .collect();
     // Every trial on its own thread, their runs pooled into batches.
-    let limits = (ctx.opts.engine, Some(SEARCH_LIMITS));
-    let trials = pooled(&jobs, ctx.opts.jobs, limits, |&(ri, j), runner| {
-        let ps = &ctx.spaces[ri];
-        let mut rng = SplitMix64::new(search_seed(ctx, ri, j, "plant"));
-        let (planted, target) = (0..20).find_map(|_| {
-            let x: Vec<f64> = ps
+    let trials = ctx
+        .pooled(&jobs, |&(ri, j), runner| {
+            let ps = &ctx.spaces[ri];
+            let mut rng = SplitMix64::new(search_seed(ctx, ri, j, "plant"));
+            let (planted, target) = (0..20).find_map(|_| {
+                let x: Vec<f64> = ps
+                    .iter()
+                    .map(|p| p.lo + rng.next_f64() * (p.hi - p.lo))
+                    .collect();
+                let s = ctx.search_score(ri, &x, k, Some(runner));
+                ctx.progress.add(2, "power test");
+                let cells: Option<Vec<f64>> = s.cells.iter().copied().collect();
+                cells
+                    .filter(|c| !s.failed && c.iter().all(|v| v.is_finite() && *v != 0.0))
+                    .map(|c| (x, c))
+            })?;
+            let (local_evals, evals) = ctx.budgets(ri);
+            let value = |s: &Scored| s.planted_rms(&target).powi(2);
+            let seed = search_seed(ctx, ri, j, "power");
+            let random_phase = random.iter().filter(|p| p.phase == Phase::Random);
+            let (start, f0) = best_start(random_phase, (ri, k), &value)?;
+            let start = start.to_vec();
+            // The study's effort for one objective: Nelder-Mead from the
+            // random phase's best, as the local phase searches ...
+            let mut local: Vec<(Vec<f64>, f64)> = Vec::new();
+            let mut f = |x: &[f64]| -> f64 {
+                let s = ctx.search_score(ri, x, k, Some(runner));
+                ctx.progress.add(2, "power test");
+                let r = s.planted_rms(&target);
+                local.push((x.to_vec(), r));
+                r * r
+            };
+            if local_evals > 0 {
+                nelder_mead(&mut f, &start, f0, 0.3, local_evals);
+            }
+            let (cma_start, local_best) = local
                 .iter()
-                .map(|p| p.lo + rng.next_f64() * (p.hi - p.lo))
-                .collect();
-            let s = ctx.score_on(
-                ri,
-                &x,
-                k,
-                ctx.opts.engine,
-                Some(SEARCH_LIMITS),
-                Some(runner),
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .filter(|(_, r)| r.powi(2) < f0)
+                .map_or((start.clone(), f0.sqrt()), |(x, r)| (x.clone(), *r));
+            // ... then CMA-ES from its best, as the global phase does.
+            let found = search(
+                ctx,
+                (ri, k),
+                &value,
+                Phase::Global,
+                (evals, Some(&cma_start)),
+                seed,
+                runner,
             );
-            ctx.progress.add(2, "power test");
-            let cells: Option<Vec<f64>> = s.cells.iter().copied().collect();
-            cells
-                .filter(|c| !s.failed && c.iter().all(|v| v.is_finite() && *v != 0.0))
-                .map(|c| (x, c))
-        })?;
-        let (local_evals, evals) = budgets(ctx, ri);
-        let value = |s: &Scored| s.planted_rms(&target).powi(2);
-        let seed = search_seed(ctx, ri, j, "power");
-        let random_phase = random.iter().filter(|p| p.phase == Phase::Random);
-        let (start, f0) = best_start(random_phase, (ri, k), &value)?;
-        let start = start.to_vec();
-        // The study's effort for one objective: Nelder-Mead from the
-        // random phase's best, as the local phase searches ...
-        let mut local: Vec<(Vec<f64>, f64)> = Vec::new();
-        let mut f = |x: &[f64]| -> f64 {
-            let s = ctx.score_on(ri, x, k, ctx.opts.engine, Some(SEARCH_LIMITS), Some(runner));
-            ctx.progress.add(2, "power test");
-            let r = s.planted_rms(&target);
-            local.push((x.to_vec(), r));
-            r * r
-        };
-        if local_evals > 0 {
-            nelder_mead(&mut f, &start, f0, 0.3, local_evals);
-        }
-        let (cma_start, local_best) = local
-            .iter()
-            .min_by(|a, b| a.1.total_cmp(&b.1))
-            .filter(|(_, r)| r.powi(2) < f0)
-            .map_or((start.clone(), f0.sqrt()), |(x, r)| (x.clone(), *r));
-        // ... then CMA-ES from its best, as the global phase does.
-        let found = search(
-            ctx,
-            (ri, k),
-            &value,
-            Phase::Global,
-            (evals, Some(&cma_start)),
-            seed,
-            runner,
-        );
-        let best_rms = found
-            .iter()
-            .map(|p| p.scored.planted_rms(&target))
-            .fold(local_best, f64::min);
-        Some(PlantedTrial {
-            regime: ri,
-            planted,
-            evals: local.len() + found.len(),
-            best_rms,
-            reached: best_rms <= PLANTED_TOLERANCE,
+            let best_rms = found
+                .iter()
+                .map(|p| p.scored.planted_rms(&target))
+                .fold(local_best, f64::min);
+            Some(PlantedTrial {
+                regime: ri,
+                planted,
+                evals: local.len() + found.len(),
+                best_rms,
+                reached: best_rms <= PLANTED_TOLERANCE,
+            })
         })
-    })
-    .into_iter()
-    .flatten()
-    .collect();
+        .into_iter()
+        .flatten()
+        .collect();
     Power {
         budgets: [ctx.opts.global_evals, ctx.opts.global_evals_per_joint],
         trials,

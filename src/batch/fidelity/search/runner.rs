@@ -164,8 +164,7 @@ impl Runner {
         };
         // The configurations of the runs in the lanes, by ticket, for
         // their records.
-        let mut open: HashMap<usize, ValidConfig> = HashMap::from([(first.ticket, first.config)]);
-        let open = std::cell::RefCell::new(&mut open);
+        let open = std::cell::RefCell::new(HashMap::from([(first.ticket, first.config)]));
         let next = |group| {
             let mut q = self.lock();
             let at = q
