@@ -69,10 +69,15 @@ uninstall:
 	  "$(DESTDIR)$(PREFIX)/share/zsh/site-functions/_reach" \
 	  "$(DESTDIR)$(PREFIX)/share/fish/vendor_completions.d/reach.fish"
 
+# The toy control law of the tests (feature toy-law, src/config/laws/zero.rs)
+# is linted and run through every part by tests/toy_law.rs; the Python tests
+# build their extension with it (tests/python.rs).
 test: deps
 	$(CARGO) fmt --all -- --check
 	$(CARGO) clippy --workspace --all-targets -- -D warnings
+	$(CARGO) clippy -p tacit-reach --lib --test toy_law --features toy-law -- -D warnings
 	$(CARGO) test --workspace
+	$(CARGO) test -p tacit-reach --features toy-law --test toy_law
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --workspace --no-deps
 
 # The Python package (python/: `import tacit_reach`, with the Gymnasium
@@ -88,7 +93,7 @@ python: deps
 
 # The per-step cost of driving the arm from Python (Simulation.step,
 # ReachEnv.step, with tacit learning written in Python) against reach run's
-# steps per second, on a release build (python/bench.py; README quotes it).
+# steps per second, on a release build (python/bench.py; docs/python.md quotes it).
 bench-python: python release
 	"$(PYTHON_VENV)/bin/python" python/bench.py target/release/reach
 
@@ -111,7 +116,7 @@ extended: release
 
 # The last cycle of the calibrated replication as a GIF, PD beside tacit
 # learning (after `make replicate`): $(OUT)/calibrated/animation.gif, the
-# animation README shows (docs/figures/animation.gif).
+# animation docs/results.md shows (docs/figures/animation.gif).
 animate: release
 	./target/release/reach animate $(OUT)/calibrated/pd.csv --compare $(OUT)/calibrated/tacit.csv \
 	  --preset paper-calibrated --from 57.999 --to 59.999 --fps 12 --out $(OUT)/calibrated/animation.gif
@@ -145,7 +150,7 @@ assess: release
 # assessed on ODE, out-of-sample fits and the compatibility map, into
 # $(OUT)/fidelity/ (610 s of CPU time: 5.4 minutes on 2 idle cores).
 # Its first pass chose presets/paper-calibrated.toml; the second pass finds
-# no point that passes every level and criterion (README).
+# no point that passes every level and criterion (docs/fidelity.md).
 FIDELITY_FLAGS ?= --seed 1
 fidelity: release
 	./target/release/reach fidelity $(FIDELITY_FLAGS) --out $(OUT)/fidelity

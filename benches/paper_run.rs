@@ -16,9 +16,9 @@ use common::{floor_run, reference_params};
 
 use ode::reference::{run_controlled, ControllerParams};
 use ode::World;
+use tacit_reach::config::laws::Law;
 use tacit_reach::config::Config;
 use tacit_reach::sim::batched::{self, LaneRun};
-use tacit_reach::sim::control::ControllerKind;
 use tacit_reach::sim::control::IntegralMode;
 use tacit_reach::sim::driver;
 use tacit_reach::sim::engine::{Integrator, OdeArm, RigidArm};
@@ -39,7 +39,7 @@ fn paper_run(c: &mut Criterion) {
         b.iter(|| {
             let world = World::new().unwrap();
             let mut ode = OdeArm::new(&world, &arm, &settings).unwrap();
-            let mut ctrl = config.controller(ControllerKind::Tacit);
+            let mut ctrl = config.controller(Law::TACIT);
             driver::run(&mut ode, &mut ctrl, &config.target, &kin, &timing, &mut ()).unwrap();
         })
     });
@@ -62,7 +62,7 @@ fn paper_run(c: &mut Criterion) {
     group.bench_function("rigid_sie", |b| {
         b.iter(|| {
             let mut rigid = RigidArm::new(&arm, config.world.gravity, Integrator::Sie).unwrap();
-            let mut ctrl = config.controller(ControllerKind::Tacit);
+            let mut ctrl = config.controller(Law::TACIT);
             driver::run(
                 &mut rigid,
                 &mut ctrl,
@@ -84,8 +84,10 @@ fn paper_run(c: &mut Criterion) {
         .map(|&k| LaneRun {
             arm: arm.clone(),
             gravity: config.world.gravity,
-            gains: tacit_reach::sim::control::Gains { k, ..gains.clone() },
-            integral: Some(config.controller.integral),
+            law: tacit_reach::sim::batched::Eq1Lane {
+                gains: tacit_reach::sim::control::Gains { k, ..gains.clone() },
+                integral: Some(config.controller.integral),
+            },
             target: config.target.clone(),
             load: None,
             lesion: None,

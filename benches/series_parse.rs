@@ -7,9 +7,9 @@
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 
 use ode::World;
+use tacit_reach::config::laws::Law;
 use tacit_reach::config::Config;
 use tacit_reach::io::SeriesWriter;
-use tacit_reach::sim::control::ControllerKind;
 use tacit_reach::sim::driver;
 use tacit_reach::sim::engine::OdeArm;
 use tacit_reach::sim::kinematics::Kinematics;
@@ -22,7 +22,7 @@ fn paper_series_csv() -> Vec<u8> {
     let kin = Kinematics::new(arm.lengths());
     let world = World::new().unwrap();
     let mut engine = OdeArm::new(&world, &arm, &config.ode_settings()).unwrap();
-    let mut ctrl = config.controller(ControllerKind::Tacit);
+    let mut ctrl = config.controller(Law::TACIT);
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("tacit.csv");
     let mut writer = SeriesWriter::create(&path, arm.len()).unwrap();

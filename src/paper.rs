@@ -67,4 +67,14 @@ pub mod thresholds {
     pub const C6_PD_FLAT: f64 = 0.02;
     /// C7: replicated within this of [`super::DISPLACEMENT_RATIO`].
     pub const C7_TOLERANCE: f64 = 0.05;
+    /// Table I is replicated when every one of its 14 cells is within this
+    /// fraction of the paper's: the "within" of the fidelity study's
+    /// compatibility map (docs/fidelity.md), where a cell within 5 % counts
+    /// as matching.
+    pub const TABLE1_CELL_WITHIN: f64 = 0.05;
+    /// Table I is partly replicated when the RMS of its cells' relative
+    /// residuals is at most this: the fidelity objective's unit of Table I
+    /// error, the RMS that costs as much as one missed claim
+    /// (docs/fidelity.md).
+    pub const TABLE1_PARTLY_RMS: f64 = 0.10;
 }

@@ -9,22 +9,22 @@ use tacit_reach::analysis::motion::feedback_share;
 use tacit_reach::analysis::torques::{decompose, DecompositionError};
 use tacit_reach::config::Config;
 use tacit_reach::experiment::{self, RunOptions};
-use tacit_reach::{ControllerKind, EngineKind, RunMeasures, Series};
+use tacit_reach::{EngineKind, Law, RunMeasures, Series};
 
 /// `config`'s run with `kind` on `engine`, recorded.
-fn recorded_on(config: &Config, kind: ControllerKind, engine: EngineKind) -> Series {
+fn recorded_on(config: &Config, kind: Law, engine: EngineKind) -> Series {
     let run = config.clone().validated().unwrap().for_run(kind, engine);
     let mut s = Series::with_capacity(3, run.timing().samples());
     experiment::run(&run, RunOptions::new().observe(&mut s)).unwrap();
     s
 }
 
-fn measures(config: &Config, kind: ControllerKind) -> RunMeasures {
+fn measures(config: &Config, kind: Law) -> RunMeasures {
     let s = recorded_on(config, kind, EngineKind::Rigid);
     RunMeasures::new(&s, config.window_steps(), config.sample_period())
 }
 
-fn recorded(kind: ControllerKind, config: &Config) -> Series {
+fn recorded(kind: Law, config: &Config) -> Series {
     recorded_on(config, kind, EngineKind::Rigid)
 }
 
@@ -45,8 +45,8 @@ fn a_margin_is_non_negative_exactly_when_the_claim_is_replicated() {
         config.controller.a = vec![a; 3];
         config.controller.b = vec![b; 3];
         config.controller.c = vec![c; 3];
-        let pd = measures(&config, ControllerKind::Pd);
-        let tacit = measures(&config, ControllerKind::Tacit);
+        let pd = measures(&config, Law::PD);
+        let tacit = measures(&config, Law::TACIT);
         let m = margins(&pd, &tacit);
         for (i, claim) in evaluate(&pd, &tacit).iter().enumerate() {
             let replicated = claim.verdict == Verdict::Replicated;
@@ -78,13 +78,13 @@ fn pd_is_all_feedback_and_tacit_learns_a_share() {
     let mut config = Config::paper();
     config.sim.duration = 8.0;
     let steps = config.window_steps();
-    let pd = feedback_share(&recorded(ControllerKind::Pd, &config), &config, steps);
+    let pd = feedback_share(&recorded(Law::PD, &config), &config, steps);
     assert_eq!(pd.len(), 4);
     // The rebuilt u is PD's torque to round-off: a share of 1.
     for s in &pd {
         assert!((s - 1.0).abs() < 1e-9, "{pd:?}");
     }
-    let tacit = feedback_share(&recorded(ControllerKind::Tacit, &config), &config, steps);
+    let tacit = feedback_share(&recorded(Law::TACIT, &config), &config, steps);
     assert_eq!(tacit.len(), 4);
     assert!(tacit.iter().all(|s| *s > 0.0 && *s < 1.0), "{tacit:?}");
     // The learned part grows: the share falls from the first cycle.
@@ -98,14 +98,14 @@ fn the_learned_part_is_the_integral_term() {
     config.sim.duration = 4.0;
     config.controller.c = vec![0.0; 3];
     let steps = config.window_steps();
-    let s = feedback_share(&recorded(ControllerKind::Tacit, &config), &config, steps);
+    let s = feedback_share(&recorded(Law::TACIT, &config), &config, steps);
     assert!(s.iter().all(|v| (v - 1.0).abs() < 1e-9), "{s:?}");
 }
 
 fn recorded_tacit(engine: EngineKind) -> (Series, Config) {
     let mut config = Config::paper();
     config.sim.duration = 4.0;
-    (recorded_on(&config, ControllerKind::Tacit, engine), config)
+    (recorded_on(&config, Law::TACIT, engine), config)
 }
 #[test]
 fn the_identity_holds_to_round_off_on_the_rigid_engine() {

@@ -5,11 +5,12 @@
 //! targets, runs that diverge or are abandoned while the others go on, and
 //! runs that cannot share lanes. Short runs (4 s) keep it cheap.
 
+use tacit_reach::config::laws::Law;
 use tacit_reach::config::{Config, ValidConfig};
 use tacit_reach::experiment::batched::{lane_job, run_lane_jobs, LaneJob, Outcome};
 use tacit_reach::experiment::{self, run_all, RunOptions, RunResult};
 use tacit_reach::sim::batched::{self, LaneObserver, LaneRun};
-use tacit_reach::sim::control::{ControllerKind, Lesion};
+use tacit_reach::sim::control::Lesion;
 use tacit_reach::sim::driver::Observer;
 use tacit_reach::sim::driver::Sample;
 use tacit_reach::sim::engine::EngineKind;
@@ -26,7 +27,7 @@ fn config(preset: &str, sets: &[&str]) -> ValidConfig {
 fn drawn() -> Vec<(String, ValidConfig)> {
     let mut v = Vec::new();
     let mut add = |name: &str, c: ValidConfig| {
-        for kind in ControllerKind::BOTH {
+        for kind in Law::PAPER {
             v.push((
                 format!("{name} {}", kind.name()),
                 c.for_run(kind, EngineKind::Rigid),
@@ -121,10 +122,7 @@ fn every_run_in_lanes_gives_the_bits_of_the_run_alone() {
             let c = &pair[0].1;
             let alone =
                 |kind| experiment::run(&c.for_run(kind, EngineKind::Rigid), RunOptions::new());
-            let (p, t) = (
-                alone(ControllerKind::Pd).unwrap(),
-                alone(ControllerKind::Tacit).unwrap(),
-            );
+            let (p, t) = (alone(Law::PD).unwrap(), alone(Law::TACIT).unwrap());
             assert_eq!(
                 format!("{:?}", experiment::table1(c, pd, tacit)),
                 format!("{:?}", experiment::table1(c, &p, &t)),
@@ -192,8 +190,10 @@ fn a_lanes_series_is_the_series_of_the_run_alone() {
             LaneRun {
                 arm: c.arm().unwrap(),
                 gravity: c.world.gravity,
-                gains: c.gains(),
-                integral: Some(c.controller.integral),
+                law: tacit_reach::sim::batched::Eq1Lane {
+                    gains: c.gains(),
+                    integral: Some(c.controller.integral),
+                },
                 target: c.target.clone(),
                 load: schedule_load,
                 lesion,

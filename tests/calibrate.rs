@@ -9,10 +9,10 @@ mod common;
 use common::{ok, reach, reach_in};
 use tacit_reach::batch::calibrate::{self, Measure, Options};
 use tacit_reach::batch::search::{Space, SEARCH_LIMITS};
+use tacit_reach::config::laws::Law;
 use tacit_reach::config::Config;
 
 use tacit_reach::paper::TABLE1 as PAPER_TABLE1;
-use tacit_reach::sim::control::ControllerKind;
 use tacit_reach::sim::engine::EngineKind;
 
 fn options(jobs: usize) -> Options {
@@ -53,7 +53,7 @@ fn calibration_is_deterministic_and_its_configs_reproduce_the_fit() {
     let path = dir.path().join(format!("{}.toml", best.name));
     let config = Config::load(Some(&path), &[]).unwrap();
     assert_eq!(config, best.config);
-    let pd = common::run_to(&config, ControllerKind::Pd, EngineKind::Ode, None).unwrap();
+    let pd = common::run_to(&config, Law::PD, EngineKind::Ode, None).unwrap();
     let dt = config.sim.control_period;
     let e2 = tacit_reach::sim::metrics::window_ending_at(&pd.cycles, PAPER_TABLE1[0].0, dt)
         .unwrap()
@@ -81,7 +81,7 @@ fn a_search_on_the_rigid_engine_is_confirmed_on_ode() {
         // ODE runs give the confirmed cells.
         assert_eq!(r.config.sim.engine, EngineKind::Ode);
         if r.reading.measure == Measure::E {
-            let kind = ControllerKind::Pd;
+            let kind = Law::PD;
             let run = common::run_to(&r.config, kind, EngineKind::Ode, None).unwrap();
             let dt = r.config.sim.control_period;
             let e60 = tacit_reach::sim::metrics::window_ending_at(&run.cycles, 60.0, dt)

@@ -4,9 +4,9 @@
 mod common;
 
 use ode::World;
+use tacit_reach::config::laws::Law;
 use tacit_reach::config::Config;
 
-use tacit_reach::sim::control::ControllerKind;
 use tacit_reach::sim::engine::{Engine, EngineKind, OdeArm};
 
 /// Holding torques of the paper's arm in its initial posture (0, 90, 0) deg,
@@ -59,8 +59,8 @@ fn static_gravity_torque_holds_the_arm_still() {
 #[test]
 fn the_paper_run_completes_and_tacit_tracks_better() {
     let config = Config::paper();
-    let pd = common::run_to(&config, ControllerKind::Pd, EngineKind::Ode, None).unwrap();
-    let tacit = common::run_to(&config, ControllerKind::Tacit, EngineKind::Ode, None).unwrap();
+    let pd = common::run_to(&config, Law::PD, EngineKind::Ode, None).unwrap();
+    let tacit = common::run_to(&config, Law::TACIT, EngineKind::Ode, None).unwrap();
     assert_eq!(pd.cycles.len(), 30);
     assert_eq!(tacit.cycles.len(), 30);
     let (p, t) = (pd.last_cycle().unwrap(), tacit.last_cycle().unwrap());
@@ -94,7 +94,7 @@ fn divergence_stops_with_step_and_time() {
         ],
     )
     .unwrap();
-    let err = common::run_to(&config, ControllerKind::Pd, EngineKind::Ode, None).unwrap_err();
+    let err = common::run_to(&config, Law::PD, EngineKind::Ode, None).unwrap_err();
     let msg = format!("{err:#}");
     assert!(msg.contains("diverged at step"), "{msg}");
     assert!(msg.contains("t = "), "{msg}");
@@ -116,7 +116,7 @@ fn sampling_every_physics_step_measures_the_same_motion_finer() {
         c.sim.substeps = substeps;
         c.sim.sampling = sampling;
         let mut s = Series::with_capacity(3, c.timing().samples());
-        let r = common::run_observed(&c, ControllerKind::Tacit, EngineKind::Rigid, &mut s).unwrap();
+        let r = common::run_observed(&c, Law::TACIT, EngineKind::Rigid, &mut s).unwrap();
         (s, r)
     };
     let (coarse, rc) = record(Sampling::Control, 0.02, 20);

@@ -10,8 +10,9 @@ use common::{reach, stderr};
 use tacit_reach::analysis::torques::decompose;
 use tacit_reach::analysis::Verdict;
 use tacit_reach::batch::sweep::Plan;
+use tacit_reach::config::laws::Law;
 use tacit_reach::config::Config;
-use tacit_reach::sim::control::{ControllerKind, Lesion};
+use tacit_reach::sim::control::Lesion;
 use tacit_reach::sim::engine::EngineKind;
 use tacit_reach::sim::series::Series;
 use tacit_reach::study::extended::{self, ExtendedOptions};
@@ -36,7 +37,7 @@ fn the_decomposition_holds_through_a_load_on_the_rigid_engine() {
     config.load.mass = 0.5;
     config.load.at = 3.0;
     let mut s = Series::with_capacity(3, config.timing().samples());
-    common::run_observed(&config, ControllerKind::Tacit, EngineKind::Rigid, &mut s).unwrap();
+    common::run_observed(&config, Law::TACIT, EngineKind::Rigid, &mut s).unwrap();
     let d = decompose(&s, &config).unwrap();
     let scale = d.mus.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
     assert!(

@@ -13,10 +13,11 @@ use std::path::Path;
 
 use tacit_reach::batch::rng::fnv1a64;
 use tacit_reach::batch::sweep::{self, Options, Plan, Progress, Shard};
+use tacit_reach::config::laws::Law;
+use tacit_reach::config::laws::Lineup;
 use tacit_reach::config::Config;
 use tacit_reach::experiment;
 use tacit_reach::replication::{self, suffix};
-use tacit_reach::sim::control::ControllerKind;
 use tacit_reach::sim::engine::EngineKind;
 use tacit_reach::study::xval::{self, Tolerances};
 
@@ -31,12 +32,17 @@ fn replicate_hashes(preset: &str, engine: EngineKind) -> [String; 3] {
     let config = Config::preset(preset).unwrap();
     let sfx = suffix(engine);
     let mut runs = Vec::new();
-    for kind in ControllerKind::BOTH {
+    for kind in Law::PAPER {
         let csv = dir.path().join(format!("{}{sfx}.csv", kind.name()));
         runs.push(common::run_to(&config, kind, engine, Some(&csv)).unwrap());
     }
     let table = dir.path().join(format!("table1{sfx}.csv"));
-    experiment::write_table1(&table, &experiment::table1(&config, &runs[0], &runs[1])).unwrap();
+    experiment::write_table1(
+        &table,
+        &Law::PAPER,
+        &experiment::table1(&config, &runs[0], &runs[1]),
+    )
+    .unwrap();
     [
         hash_of(&dir.path().join(format!("pd{sfx}.csv"))),
         hash_of(&dir.path().join(format!("tacit{sfx}.csv"))),
@@ -51,15 +57,23 @@ fn replicate_hashes(preset: &str, engine: EngineKind) -> [String; 3] {
 fn reach_replicate_on_the_paper_preset() {
     let dir = tempfile::tempdir().unwrap();
     let config = Config::preset("paper").unwrap();
-    let rep = replication::replicate(&config, &[EngineKind::Ode], dir.path(), false, &mut |_| {})
-        .unwrap();
+    let plan = replication::Plan::new(
+        config,
+        Lineup::paper(),
+        vec![EngineKind::Ode],
+        false,
+        "paper",
+    )
+    .and_then(|p| p.writing_to(dir.path()))
+    .unwrap();
+    let rep = replication::replicate(&plan, &mut |_| {}).unwrap();
     let hashes = ["pd.csv", "tacit.csv", "table1.csv"].map(|f| hash_of(&dir.path().join(f)));
     assert_eq!(
         hashes,
         ["0b211ba54b146a52", "f23c9f204af7ccea", "074d91f1810f0e2a"]
     );
     let verdicts: Vec<String> = rep
-        .claims
+        .claims()
         .iter()
         .map(|c| format!("{} {}", c.id, c.verdict))
         .collect();
@@ -156,7 +170,7 @@ fn the_cross_validation_tables() {
     let config = Config::preset("paper").unwrap();
     let tol = Tolerances::default();
     let mut text = String::new();
-    for kind in ControllerKind::BOTH {
+    for kind in Law::PAPER {
         let c = xval::compare(&config, kind).unwrap();
         assert!(c.exceeded(&tol).is_empty(), "{}", c.format(&tol));
         text += &c.format(&tol);

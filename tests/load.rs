@@ -3,15 +3,16 @@
 
 mod common;
 
+use tacit_reach::config::laws::Law;
 use tacit_reach::config::Config;
-use tacit_reach::sim::control::{ControllerKind, Lesion};
+use tacit_reach::sim::control::Lesion;
 use tacit_reach::sim::engine::EngineKind;
 use tacit_reach::sim::series::Series;
 
 /// The tacit run of `config` on `engine`, sampled every control step.
 fn series(config: &Config, engine: EngineKind) -> Series {
     let mut s = Series::with_capacity(3, config.timing().samples());
-    common::run_observed(config, ControllerKind::Tacit, engine, &mut s).unwrap();
+    common::run_observed(config, Law::TACIT, engine, &mut s).unwrap();
     s
 }
 
@@ -118,16 +119,10 @@ fn a_lesion_acts_at_its_time_on_tacit_only() {
     assert_eq!(held.x[..=2000], intact.x[..=2000]);
     assert_ne!(held.x[3000], intact.x[3000]);
     let mut pd = Series::with_capacity(3, config.timing().samples());
-    common::run_observed(&config, ControllerKind::Pd, EngineKind::Rigid, &mut pd).unwrap();
+    common::run_observed(&config, Law::PD, EngineKind::Rigid, &mut pd).unwrap();
     let mut pd_intact = Series::with_capacity(3, config.timing().samples());
     config.lesion = Default::default();
-    common::run_observed(
-        &config,
-        ControllerKind::Pd,
-        EngineKind::Rigid,
-        &mut pd_intact,
-    )
-    .unwrap();
+    common::run_observed(&config, Law::PD, EngineKind::Rigid, &mut pd_intact).unwrap();
     assert_eq!(pd, pd_intact);
 }
 

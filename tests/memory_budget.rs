@@ -12,7 +12,7 @@ use std::process::{Command, Output};
 
 use common::stderr;
 use tacit_reach::study::{memory, xval};
-use tacit_reach::{Config, ControllerKind};
+use tacit_reach::{Config, Law};
 
 /// Runs `reach` in `cwd` with the memory limit `limit`.
 fn reach_limited(args: &[&str], limit: &str, cwd: &Path) -> Output {
@@ -158,7 +158,7 @@ fn an_accepted_xval_holds_no_more_than_its_estimate() {
     let config = Config::load(None, &["sim.duration=240".into()]).unwrap();
     let estimate = xval::peak_bytes(&config);
     assert!(estimate > 26_000_000, "{estimate}");
-    let c = xval::compare(&config, ControllerKind::Pd).unwrap();
+    let c = xval::compare(&config, Law::PD).unwrap();
     assert_eq!(c.endpoint.count, 240_000);
     let grown = peak_rss().unwrap().saturating_sub(before);
     // 8 MB for the engines, the allocator and the test harness.

@@ -5,15 +5,15 @@
 
 mod common;
 
+use tacit_reach::config::laws::Law;
 use tacit_reach::config::matode::{export, import, MatodeError};
 use tacit_reach::config::Config;
-use tacit_reach::sim::control::ControllerKind;
 use tacit_reach::sim::engine::EngineKind;
 use tacit_reach::sim::series::Series;
 
 fn series(config: &Config) -> Series {
     let mut s = Series::with_capacity(3, config.timing().samples());
-    common::run_observed(config, ControllerKind::Tacit, EngineKind::Ode, &mut s).unwrap();
+    common::run_observed(config, Law::TACIT, EngineKind::Ode, &mut s).unwrap();
     s
 }
 
@@ -378,7 +378,7 @@ fn the_mjcf_replays_a_rigid_engine_run_in_mujoco() {
         let model = dir.path().join("arm.xml");
         let csv = dir.path().join("run.csv");
         std::fs::write(&model, tacit_reach::config::mjcf::export(&c).unwrap()).unwrap();
-        common::run_to(&c, ControllerKind::Tacit, EngineKind::Rigid, Some(&csv)).unwrap();
+        common::run_to(&c, Law::TACIT, EngineKind::Rigid, Some(&csv)).unwrap();
         let script =
             std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/mujoco_replay.py");
         let out = common::python::stdout(

@@ -30,8 +30,8 @@ use proptest::prelude::*;
 
 use ode::World;
 use strategies::{config, log_in, mostly_in, torque, trace, wild};
+use tacit_reach::config::laws::Law;
 use tacit_reach::config::Config;
-use tacit_reach::sim::control::ControllerKind;
 use tacit_reach::sim::engine::ode_arm::{OdeSettings, Stepper};
 use tacit_reach::sim::engine::{Engine, EngineKind, OdeArm};
 use tacit_reach::sim::model::{Arm, ArmConfig, Segment};
@@ -354,7 +354,7 @@ proptest! {
         let Ok(mut config) = Config::load(None, &overrides).map(|c| c.into_inner()) else { return Ok(()); };
         let steps = config.timing().steps().min(50) as f64;
         config.sim.duration = config.sim.control_period * steps.max(1.0);
-        for kind in [ControllerKind::Pd, ControllerKind::Tacit] {
+        for kind in [Law::PD, Law::TACIT] {
             let _ = common::run_to(&config, kind, EngineKind::Ode, None);
         }
     }

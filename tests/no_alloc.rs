@@ -7,9 +7,9 @@
 //! world and reused; the counter sees Rust's allocations.)
 
 use ode::World;
+use tacit_reach::config::laws::Law;
 use tacit_reach::config::Config;
 use tacit_reach::io::SeriesWriter;
-use tacit_reach::sim::control::ControllerKind;
 use tacit_reach::sim::driver;
 use tacit_reach::sim::engine::{Engine, Integrator, OdeArm, RigidArm};
 use tacit_reach::sim::kinematics::Kinematics;
@@ -25,7 +25,7 @@ fn allocations_of_run(
     let arm = config.arm().unwrap();
     let kin = Kinematics::new(arm.lengths());
     let timing = config.timing();
-    let mut ctrl = config.controller(ControllerKind::Tacit);
+    let mut ctrl = config.controller(Law::TACIT);
     let mut metrics = MetricsRecorder::with_capacity(config.window_steps(), 1e-3, 6);
     let info = allocation_counter::measure(|| match csv {
         Some(csv) => driver::run(

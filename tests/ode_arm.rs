@@ -7,6 +7,7 @@ mod common;
 use common::reference_params;
 use ode::reference::{run_chain, VALUES_PER_JOINT};
 use ode::{set_random_seed, OdeError, World};
+use tacit_reach::config::laws::Law;
 use tacit_reach::config::Config;
 use tacit_reach::sim::engine::{Engine, OdeArm, OdeSettings, Stepper};
 use tacit_reach::sim::model::Arm;
@@ -170,7 +171,6 @@ fn the_c_reference_refuses_an_ill_conditioned_chain() {
 #[test]
 fn c_controller_loop_matches_rust_driver() {
     use ode::reference::{run_controlled, ControllerParams};
-    use tacit_reach::sim::control::ControllerKind;
     use tacit_reach::sim::control::IntegralMode;
     use tacit_reach::sim::driver;
     use tacit_reach::sim::kinematics::Kinematics;
@@ -178,7 +178,7 @@ fn c_controller_loop_matches_rust_driver() {
     let config = Config::load(None, &["sim.duration=5".into()]).unwrap();
     let arm = config.arm().unwrap();
     let gains = config.gains();
-    for kind in [ControllerKind::Pd, ControllerKind::Tacit] {
+    for kind in [Law::PD, Law::TACIT] {
         let settings = config.ode_settings();
         let c_final = run_controlled(
             &reference_params(&arm, &settings),
@@ -188,12 +188,8 @@ fn c_controller_loop_matches_rust_driver() {
                 b: &gains.b,
                 c: &gains.c,
                 neutral: &gains.neutral,
-                integral_output: match kind {
-                    ControllerKind::Pd => None,
-                    ControllerKind::Tacit => {
-                        Some(config.controller.integral == IntegralMode::Output)
-                    }
-                },
+                integral_output: (kind == Law::TACIT)
+                    .then_some(config.controller.integral == IntegralMode::Output),
                 target_center: config.target.center,
                 target_amplitude: config.target.amplitude,
                 target_frequency: config.target.frequency,

@@ -10,8 +10,8 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
+use tacit_reach::config::laws::Law;
 use tacit_reach::config::{osim, Config};
-use tacit_reach::sim::control::ControllerKind;
 use tacit_reach::sim::engine::{EngineKind, Integrator, PlanarChain};
 use tacit_reach::sim::series::Series;
 
@@ -124,7 +124,7 @@ fn the_osim_replays_a_rigid_engine_rk4_run_in_opensim() {
         let model = dir.path().join("arm.osim");
         let csv = dir.path().join("run.csv");
         std::fs::write(&model, osim::export(&c).unwrap()).unwrap();
-        common::run_to(&c, ControllerKind::Tacit, EngineKind::Rigid, Some(&csv)).unwrap();
+        common::run_to(&c, Law::TACIT, EngineKind::Rigid, Some(&csv)).unwrap();
         let out = common::python::stdout(
             &python,
             &[

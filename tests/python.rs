@@ -3,7 +3,9 @@
 //! the notebook's tools (tests/common/python.rs; a missing package fails on
 //! CI), the extension built into it by `maturin develop` (the debug
 //! profile, in this workspace's target folder, so that cargo's artifacts are
-//! reused), then pytest over python/tests/: the API against `reach`'s CSV
+//! reused; with the toy control law of the tests, feature `toy-law`, so
+//! that test_laws.py sees a law added as one Rust file reach Python), then
+//! pytest over python/tests/: the API against `reach`'s CSV
 //! and messages, Gymnasium's environment checker, the bit-for-bit
 //! equivalence of the Python controllers with `reach run` on both engines,
 //! and examples/quickstart.ipynb executed headless (nbclient).
@@ -50,7 +52,13 @@ fn the_python_package_passes_its_tests_and_runs_the_notebook() {
         std::env::var("PATH").unwrap_or_default()
     );
     let built = Command::new(venv.join("bin/maturin"))
-        .args(["develop", "--quiet", "--manifest-path"])
+        .args([
+            "develop",
+            "--quiet",
+            "--features",
+            "toy-law",
+            "--manifest-path",
+        ])
         .arg(root.join("python/Cargo.toml"))
         .env("VIRTUAL_ENV", venv)
         .env("PATH", &path)

@@ -8,8 +8,8 @@ use nalgebra::DMatrix;
 use proptest::prelude::*;
 
 use ode::World;
+use tacit_reach::config::laws::Law;
 use tacit_reach::config::Config;
-use tacit_reach::sim::control::ControllerKind;
 use tacit_reach::sim::engine::{Engine, Integrator, OdeArm, PlanarChain, RigidArm};
 use tacit_reach::sim::model::{Arm, ArmConfig, Segment};
 use tacit_reach::study::xval::{self, Tolerances};
@@ -315,7 +315,7 @@ fn semi_implicit_euler_energy_stays_bounded() {
     }
 }
 
-fn xval_paper(controller: ControllerKind) {
+fn xval_paper(controller: Law) {
     let config = Config::preset("paper").unwrap();
     assert_eq!(config.sim.integrator, Integrator::Sie);
     let c = xval::compare(&config, controller).unwrap();
@@ -341,12 +341,12 @@ fn xval_paper(controller: ControllerKind) {
 
 #[test]
 fn xval_sie_matches_ode_over_the_paper_run_pd() {
-    xval_paper(ControllerKind::Pd);
+    xval_paper(Law::PD);
 }
 
 #[test]
 fn xval_sie_matches_ode_over_the_paper_run_tacit() {
-    xval_paper(ControllerKind::Tacit);
+    xval_paper(Law::TACIT);
 }
 
 /// The plain-C floor of the benchmarks (`ode/csrc/rigid_floor.c`) is the
@@ -361,7 +361,7 @@ fn the_c_floor_follows_the_rigid_engine() {
     let timing = config.timing();
     let c = ode::rigid_floor::run(&run, timing.control_period, timing.steps()).unwrap();
     let mut engine = RigidArm::new(&arm, config.world.gravity, Integrator::Sie).unwrap();
-    let mut ctrl = config.controller(ControllerKind::Tacit);
+    let mut ctrl = config.controller(Law::TACIT);
     let kin = tacit_reach::sim::kinematics::Kinematics::new(arm.lengths());
     tacit_reach::sim::driver::run(
         &mut engine,

@@ -5,8 +5,8 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
+use tacit_reach::config::laws::Law;
 use tacit_reach::config::Config;
-use tacit_reach::sim::control::ControllerKind;
 use tacit_reach::sim::engine::EngineKind;
 
 /// At most this many physics steps per input, to keep the fuzzer fast.
@@ -30,6 +30,6 @@ fuzz_target!(|data: &[u8]| {
     let Ok(config) = config.validated() else {
         return;
     };
-    let run = config.for_run(ControllerKind::Tacit, EngineKind::Ode);
+    let run = config.for_run(Law::TACIT, EngineKind::Ode);
     let _ = tacit_reach::run(&run, tacit_reach::RunOptions::new());
 });

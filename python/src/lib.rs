@@ -47,6 +47,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ConfigError", m.py().get_type::<ConfigError>())?;
     m.add("SimulationError", m.py().get_type::<SimulationError>())?;
     m.add("PRESETS", tacit_reach::config::PRESETS.to_vec())?;
+    // The registered control laws, by name (PD, the baseline, first).
+    m.add("LAWS", tacit_reach::config::laws::Law::names().to_vec())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

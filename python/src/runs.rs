@@ -1,6 +1,7 @@
 //! Whole runs: `run` (one controller on one engine, the series as numpy
-//! arrays and the per-cycle metrics), `table1` of a PD run and a tacit run,
-//! `replicate` (both runs, Table I, the claims and optionally the
+//! arrays and the per-cycle metrics), `table1` of runs of several
+//! controllers, `replicate` (the computation of `reach replicate`: every
+//! controller's run, Table I, the claims, the verdicts and optionally the
 //! assessment), `decompose` (the joint-torque decomposition of a series) and
 //! `read_series` (a CSV that `reach run` wrote). Each simulation runs with
 //! the GIL released.
@@ -11,8 +12,9 @@ use numpy::PyArray1;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{IntoPyDict, PyDict, PyList};
-use tacit_reach::analysis::JudgedRuns;
+use tacit_reach::config::laws::{Law, Lineup};
 use tacit_reach::experiment::{RunError, RunResult};
+use tacit_reach::replication;
 use tacit_reach::sim::metrics::CycleMetrics;
 use tacit_reach::{RunOptions, Series, ValidConfig};
 
@@ -106,7 +108,7 @@ pub fn cycles_dict<'py>(py: Python<'py>, cycles: &[CycleMetrics]) -> PyResult<Bo
 
 #[pymethods]
 impl PyRun {
-    /// The controller that ran: "pd" or "tacit".
+    /// The controller that ran: a registered law's name ("pd", "tacit").
     #[getter]
     fn controller(&self) -> &'static str {
         self.result.controller.name()
@@ -159,7 +161,8 @@ impl PyRun {
 }
 
 /// Runs `config` (its `controller.kind` on its `sim.engine`, unless
-/// `controller` ("pd" or "tacit") or `engine` ("ode" or "rigid") is given)
+/// `controller` (a registered law: LAWS, such as "pd" or "tacit") or
+/// `engine` ("ode" or "rigid") is given)
 /// with the GIL released, and returns the Run: the series as numpy arrays and
 /// the per-cycle metrics. Raises SimulationError if the run diverges.
 #[pyfunction]
@@ -176,110 +179,147 @@ pub fn run(
     PyRun::new(py, config, result, series)
 }
 
-/// Table I of Table rows as a numpy record array: time_s (s), pd_j, tacit_j
-/// (J, NaN where a run did not reach the time), paper_pd_j, paper_tacit_j
-/// (J, NaN where the paper has no value).
+/// Table I of Table rows as a numpy record array: time_s (s), one NAME_j
+/// field per controller (J, NaN where a run did not reach the time),
+/// paper_pd_j, paper_tacit_j (J, NaN where the paper has no value).
 fn table_array<'py>(
     py: Python<'py>,
     rows: &[tacit_reach::TableRow],
 ) -> PyResult<Bound<'py, PyAny>> {
     let nan = |v: Option<f64>| v.unwrap_or(f64::NAN);
-    let cols: [Vec<f64>; 5] = [
-        rows.iter().map(|r| r.time_s).collect(),
-        rows.iter().map(|r| nan(r.pd_j)).collect(),
-        rows.iter().map(|r| nan(r.tacit_j)).collect(),
-        rows.iter().map(|r| nan(r.paper_pd_j)).collect(),
-        rows.iter().map(|r| nan(r.paper_tacit_j)).collect(),
-    ];
-    let arrays = PyList::new(py, cols.map(|c| PyArray1::from_vec(py, c)))?;
+    let laws: Vec<Law> = rows
+        .first()
+        .map(|r| r.energies.iter().map(|(l, _)| *l).collect())
+        .unwrap_or_default();
+    let mut names = vec!["time_s".to_string()];
+    let mut cols: Vec<Vec<f64>> = vec![rows.iter().map(|r| r.time_s).collect()];
+    for (i, law) in laws.iter().enumerate() {
+        names.push(tacit_reach::experiment::table1_column(*law));
+        cols.push(rows.iter().map(|r| nan(r.energies[i].1)).collect());
+    }
+    names.extend(["paper_pd_j".to_string(), "paper_tacit_j".to_string()]);
+    cols.push(rows.iter().map(|r| nan(r.paper_pd_j)).collect());
+    cols.push(rows.iter().map(|r| nan(r.paper_tacit_j)).collect());
+    let arrays = PyList::new(py, cols.into_iter().map(|c| PyArray1::from_vec(py, c)))?;
     py.import("numpy")?.getattr("rec")?.call_method(
         "fromarrays",
         (arrays,),
-        Some(&[("names", "time_s,pd_j,tacit_j,paper_pd_j,paper_tacit_j")].into_py_dict(py)?),
+        Some(&[("names", names.join(","))].into_py_dict(py)?),
     )
 }
 
-/// Table I of a PD run and a tacit run (of the same configuration but the
-/// controller): the energy E (J) of the cycle ending at each of
-/// `metrics.table_times`, beside the paper's, as a numpy record array with
-/// fields time_s, pd_j, tacit_j, paper_pd_j, paper_tacit_j (NaN where there
-/// is no value).
+/// Table I of runs of one configuration (the controller aside), one per
+/// controller, such as `table1(pd, tacit)`: the energy E (J) of the cycle
+/// ending at each of `metrics.table_times`, beside the paper's, as a numpy
+/// record array with fields time_s, one NAME_j per run (pd_j, tacit_j),
+/// paper_pd_j, paper_tacit_j (NaN where there is no value). Raises
+/// ValueError for two runs of one controller or runs of different
+/// configurations.
 #[pyfunction]
-pub fn table1<'py>(py: Python<'py>, pd: &PyRun, tacit: &PyRun) -> PyResult<Bound<'py, PyAny>> {
-    if pd.result.controller.name() != "pd" || tacit.result.controller.name() != "tacit" {
-        return Err(PyValueError::new_err(format!(
-            "table1 takes a PD run and a tacit run, got {} and {}",
-            pd.controller(),
-            tacit.controller()
-        )));
+#[pyo3(signature = (*runs))]
+pub fn table1<'py>(py: Python<'py>, runs: Vec<PyRef<'py, PyRun>>) -> PyResult<Bound<'py, PyAny>> {
+    let Some(first) = runs.first() else {
+        return Err(PyValueError::new_err("table1 takes at least one run"));
+    };
+    let base = first.config.inner.for_run(Law::PD, first.result.engine);
+    for (i, r) in runs.iter().enumerate() {
+        if runs[..i]
+            .iter()
+            .any(|o| o.result.controller == r.result.controller)
+        {
+            return Err(PyValueError::new_err(format!(
+                "table1 takes one run per controller, got {} twice",
+                r.controller()
+            )));
+        }
+        if r.config.inner.for_run(Law::PD, r.result.engine) != base {
+            return Err(PyValueError::new_err(
+                "table1 takes runs of one configuration (the controller aside)",
+            ));
+        }
     }
-    let rows = tacit_reach::table1(&pd.config.inner, &pd.result, &tacit.result);
+    let results: Vec<&RunResult> = runs.iter().map(|r| &r.result).collect();
+    let rows = tacit_reach::experiment::table1_of(&first.config.inner, &results);
     table_array(py, &rows)
 }
 
-/// The paper's replication of `config` in memory (no file is written): PD
-/// and tacit learning on `engine` (default: the configuration's), run one
-/// after the other with the GIL released; Table I; the claims C1-C7 judged
-/// from the two series as `reach replicate` judges them. With `assess=True`,
-/// also the assessment of `reach assess` (range of motion, tracking,
-/// feedback share, convergence, engine agreement, robustness, the
-/// credibility levels and the phenomenon): it runs dozens of further
-/// simulations on both engines (7.6-7.8 s for the 60-s paper preset in a
-/// release build on 2 cores under load, against 0.4-1.0 s for the two runs
-/// without it, measured before the levels' two 180-s runs were added), so it
-/// is off by default.
+/// The controllers of a call: the registered laws named, the baseline
+/// first; the paper's PD and tacit learning by default.
+fn lineup_of(controllers: Option<Vec<String>>) -> PyResult<Lineup> {
+    match controllers {
+        None => Ok(Lineup::paper()),
+        Some(names) => Lineup::parse(&names.join(","))
+            .map_err(|e| PyValueError::new_err(e.to_string().replace("--controllers: ", ""))),
+    }
+}
+
+/// The paper's replication of `config` in memory (no file is written), as
+/// `reach replicate` computes it: every controller of `controllers` (the
+/// baseline first; default ["pd", "tacit"]) on `engine` (default: the
+/// configuration's), run one after the other with the GIL released;
+/// Table I; the claims C1-C7 of each learner against the baseline, C8 and
+/// the verdicts. With `assess=True`, also the assessment of `reach assess`
+/// (range of motion, tracking, feedback share, convergence, engine
+/// agreement, robustness, the credibility levels and the phenomenon): it
+/// runs dozens of further simulations on both engines (several seconds for
+/// the 60-s paper preset in a release build), so it is off by default.
 ///
-/// Returns a dict: "table1" (numpy record array, as `table1`), "claims"
-/// (a list of dicts: id, statement, verdict, reason, the quantities),
-/// "measures" (dict of both runs' claim measures), "assessment" (dict, or
-/// None), "pd" and "tacit" (the Runs).
+/// Returns a dict: "controllers" (their names, in order), "table1" (numpy
+/// record array, as `table1`), "claims" (the first learner's: a list of
+/// dicts: id, statement, verdict, reason, the quantities),
+/// "claims_by_learner" (each learner's, by name), "measures" (period_s and
+/// each run's claim measures, by name), "verdict" (each learner's verdict
+/// rows C1-C8 and Table I), "assessment" (dict, or None), and each run by
+/// its controller's name ("pd", "tacit").
 #[pyfunction]
-#[pyo3(signature = (config, engine = None, assess = false))]
+#[pyo3(signature = (config, engine = None, assess = false, controllers = None))]
 pub fn replicate<'py>(
     py: Python<'py>,
     config: &PyConfig,
     engine: Option<&str>,
     assess: bool,
+    controllers: Option<Vec<String>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let pd = chosen(config, Some("pd"), engine)?;
-    let tacit = chosen(config, Some("tacit"), engine)?;
-    let (pd_cfg, tacit_cfg) = (&pd.inner, &tacit.inner);
-    let outcome = py.detach(|| {
-        let (pd_run, pd_series) = simulate(pd_cfg)?;
-        let (tacit_run, tacit_series) = simulate(tacit_cfg)?;
-        let judged = JudgedRuns::of(&pd_series, &tacit_series, tacit_cfg);
-        let assessment = assess
-            .then(|| tacit_reach::assess(tacit_cfg, tacit_cfg.sim.engine, tacit_cfg.metrics.energy))
-            .transpose()?;
-        Ok::<_, RunError>((
-            pd_run,
-            pd_series,
-            tacit_run,
-            tacit_series,
-            judged,
-            assessment,
-        ))
-    });
-    let (pd_run, pd_series, tacit_run, tacit_series, judged, assessment) =
-        outcome.map_err(simulation_error)?;
-    let rows = tacit_reach::table1(tacit_cfg, &pd_run, &tacit_run);
+    let lineup = lineup_of(controllers)?;
+    let chosen = chosen(config, None, engine)?;
+    let valid = chosen.inner.clone();
+    let engine = valid.sim.engine;
+    let plan = replication::Plan::new(valid, lineup, vec![engine], assess, "python")
+        .map_err(simulation_error)?;
+    let rep = py
+        .detach(|| replication::compute(&plan, &mut |_| {}))
+        .map_err(simulation_error)?;
     let d = PyDict::new(py);
-    d.set_item("table1", table_array(py, &rows)?)?;
-    d.set_item("claims", to_python(py, &judged.claims)?)?;
+    let names: Vec<&str> = plan.lineup().laws().iter().map(|l| l.name()).collect();
+    d.set_item("controllers", names)?;
+    let first = &rep.engines[0];
+    d.set_item("table1", table_array(py, &first.table)?)?;
+    d.set_item("claims", to_python(py, &rep.judged[0].claims)?)?;
+    let by_learner = PyDict::new(py);
     let measures = PyDict::new(py);
-    measures.set_item("period_s", judged.period_s)?;
-    measures.set_item("pd", to_python(py, &judged.pd)?)?;
-    measures.set_item("tacit", to_python(py, &judged.tacit)?)?;
+    measures.set_item("period_s", rep.judged[0].period_s)?;
+    measures.set_item(
+        plan.lineup().baseline().name(),
+        to_python(py, &rep.judged[0].baseline)?,
+    )?;
+    for j in &rep.judged {
+        by_learner.set_item(j.learner_law().name(), to_python(py, &j.claims)?)?;
+        measures.set_item(j.learner_law().name(), to_python(py, &j.learner)?)?;
+    }
+    d.set_item("claims_by_learner", by_learner)?;
     d.set_item("measures", measures)?;
-    match &assessment {
+    d.set_item("verdict", to_python(py, &rep.verdict)?)?;
+    match &rep.assessment {
         Some(a) => d.set_item("assessment", to_python(py, a)?)?,
         None => d.set_item("assessment", py.None())?,
     }
-    d.set_item("pd", PyRun::new(py, pd.clone(), pd_run, pd_series)?)?;
-    d.set_item(
-        "tacit",
-        PyRun::new(py, tacit.clone(), tacit_run, tacit_series)?,
-    )?;
+    for r in &first.runs {
+        let run_config = PyConfig {
+            inner: plan.config().for_run(r.law, engine),
+        };
+        let run = PyRun::new(py, run_config, r.result.clone(), r.series.clone())?;
+        d.set_item(r.law.name(), run)?;
+    }
     Ok(d)
 }
 

@@ -14,9 +14,13 @@ library as the ``reach`` command:
   overrides with ``reach --set``'s keys and messages (:class:`ConfigError`
   names the key).
 - :func:`run`: one run; the series as numpy arrays, the per-cycle metrics.
-- :func:`table1`: Table I of a PD run and a tacit run, as a record array.
-- :func:`replicate`: the replication in memory: Table I, the claims C1-C7,
-  optionally the assessment, as plain dicts and lists.
+- :func:`table1`: Table I of runs of several controllers, as a record array.
+- :func:`replicate`: the replication in memory, as ``reach replicate``
+  computes it: Table I, the claims C1-C7 of each learner against the
+  baseline, the verdicts, optionally the assessment, as plain dicts and
+  lists.
+- :data:`LAWS`: the registered control laws by name (``"pd"`` and
+  ``"tacit"``), what ``controller=`` and ``controllers=`` take.
 - :func:`decompose`: the joint-torque decomposition of a series.
 - :class:`Simulation`: the arm stepped one control period at a time, on
   which :class:`tacit_reach.env.ReachEnv` (a Gymnasium environment) is built.
@@ -25,6 +29,7 @@ library as the ``reach`` command:
 """
 
 from ._native import (
+    LAWS,
     PRESETS,
     Config,
     ConfigError,
@@ -40,6 +45,7 @@ from ._native import (
 )
 
 __all__ = [
+    "LAWS",
     "PRESETS",
     "Config",
     "ConfigError",

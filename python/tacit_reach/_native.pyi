@@ -8,6 +8,7 @@ import numpy.typing as npt
 
 __version__: str
 PRESETS: List[str]
+LAWS: List[str]
 
 Overrides = Union[Mapping[str, Any], Sequence[str], str, None]
 FloatArray = npt.NDArray[np.float64]
@@ -96,8 +97,13 @@ class Simulation:
     def engine(self) -> str: ...
 
 def run(config: Config, controller: Optional[str] = None, engine: Optional[str] = None) -> Run: ...
-def table1(pd: Run, tacit: Run) -> np.recarray: ...
-def replicate(config: Config, engine: Optional[str] = None, assess: bool = False) -> Dict[str, Any]: ...
+def table1(*runs: Run) -> np.recarray: ...
+def replicate(
+    config: Config,
+    engine: Optional[str] = None,
+    assess: bool = False,
+    controllers: Optional[Sequence[str]] = None,
+) -> Dict[str, Any]: ...
 def decompose(
     series: Union[Run, Mapping[str, npt.ArrayLike]], config: Optional[Config] = None
 ) -> Dict[str, Any]: ...

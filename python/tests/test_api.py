@@ -124,8 +124,12 @@ def test_table1_and_replication_as_the_cli(reach, tmp_path):
     assert rep["assessment"] is None
     again = tr.table1(rep["pd"], rep["tacit"])
     assert np.array_equal(again["tacit_j"], table["tacit_j"])
+    assert rep["controllers"] == ["pd", "tacit"]
+    # A column per run, in the order given; one run per controller.
+    swapped = tr.table1(rep["tacit"], rep["pd"])
+    assert swapped.dtype.names == ("time_s", "tacit_j", "pd_j", "paper_pd_j", "paper_tacit_j")
     with pytest.raises(ValueError):
-        tr.table1(rep["tacit"], rep["pd"])
+        tr.table1(rep["tacit"], rep["tacit"])
 
 
 def test_decomposition_closes():

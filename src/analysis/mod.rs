@@ -18,7 +18,8 @@ pub mod measures;
 pub mod motion;
 pub mod stats;
 pub mod torques;
+pub mod verdict;
 
 pub use claims::{evaluate, Claim, Verdict};
-pub use judged::JudgedRuns;
+pub use judged::{judge_lineup, JudgedRuns};
 pub use measures::RunMeasures;

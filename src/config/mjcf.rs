@@ -22,9 +22,9 @@
 //! explicit `inertial`; a mocap body adds no degree of freedom, so qpos,
 //! qvel and ctrl are the joints, shoulder outwards.
 
-use std::fmt::Write as _;
-
+use super::xml::{joint_names, Xml};
 use crate::config::Config;
+use crate::sim::model::Arm;
 use crate::sim::target::Target;
 
 /// The radius (m) of the segments' capsules: drawn only, about a limb's
@@ -63,124 +63,166 @@ pub fn export(config: &Config) -> Result<String, String> {
             "arm.segments[{i}].name = \"target\": the MJCF's mocap body of the target has that name"
         ));
     }
-    let n = arm.len();
-    let names: Vec<String> = if n == 3 {
-        ["shoulder", "elbow", "wrist"].map(String::from).to_vec()
-    } else {
-        (1..=n).map(|i| format!("joint{i}")).collect()
-    };
-    let esc = |s: &str| {
-        s.replace('&', "&amp;")
-            .replace('<', "&lt;")
-            .replace('"', "&quot;")
-    };
+    let names = joint_names(arm.len());
     let h = config.timing().physics_step();
     let g = config.world.gravity;
-    let mut x = String::new();
-    let w = &mut x;
-    let _ = writeln!(
-        w,
-        "<!-- The arm of tacit-reach as a MuJoCo model (docs/model-files.md). -->"
+    let mut x = Xml::new();
+    x.comment("The arm of tacit-reach as a MuJoCo model (docs/model-files.md).");
+    x.open("mujoco", &[("model", "tacit-reach-arm")]);
+    x.comment("The bodies' masses and inertias are their inertial elements, never the geoms'.");
+    x.empty(
+        "compiler",
+        &[("angle", "radian"), ("inertiafromgeom", "false")],
     );
-    let _ = writeln!(w, "<mujoco model=\"tacit-reach-arm\">");
-    let _ = writeln!(
-        w,
-        "  <!-- The bodies' masses and inertias are their inertial elements, never the geoms'. -->"
+    x.open(
+        "option",
+        &[
+            ("timestep", &format!("{h:?}")),
+            ("gravity", &format!("{:?} {:?} 0", g[0], g[1])),
+            ("integrator", "Euler"),
+        ],
     );
-    let _ = writeln!(
-        w,
-        "  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>"
-    );
-    let _ = writeln!(
-        w,
-        "  <option timestep=\"{h:?}\" gravity=\"{:?} {:?} 0\" integrator=\"Euler\">",
-        g[0], g[1]
-    );
-    let _ = writeln!(w, "    <flag contact=\"disable\"/>");
-    let _ = writeln!(w, "  </option>");
-    let _ = writeln!(w, "  <worldbody>");
-    for i in 0..n {
-        let indent = "  ".repeat(i + 2);
-        let y = if i == 0 { 0.0 } else { -arm.lengths()[i - 1] };
-        let inertia = arm.inertias()[i];
-        let _ = writeln!(
-            w,
-            "{indent}<body name=\"{}\" pos=\"0 {y:?} 0\">",
-            esc(&arm.config().segments[i].name)
-        );
-        let _ = writeln!(
-            w,
-            "{indent}  <joint name=\"{}\" type=\"hinge\" axis=\"0 0 1\" pos=\"0 0 0\" damping=\"0\" armature=\"0\" frictionloss=\"0\"/>",
-            names[i]
-        );
-        let _ = writeln!(
-            w,
-            "{indent}  <inertial pos=\"0 {:?} 0\" mass=\"{:?}\" diaginertia=\"{inertia:?} {inertia:?} {inertia:?}\"/>",
-            -(arm.com_fractions()[i] * arm.lengths()[i]),
-            arm.masses()[i]
-        );
-        let _ = writeln!(
-            w,
-            "{indent}  <geom name=\"{}\" type=\"capsule\" fromto=\"0 0 0 0 {:?} 0\" size=\"{SEGMENT_RADIUS:?}\" mass=\"0\" contype=\"0\" conaffinity=\"0\" rgba=\"0.75 0.75 0.75 1\"/>",
-            esc(&arm.config().segments[i].name),
-            -arm.lengths()[i]
-        );
-    }
-    let _ = writeln!(
-        w,
-        "{}<site name=\"fingertip\" pos=\"0 {:?} 0\" size=\"{SITE_SIZE:?}\" rgba=\"0.1 0.3 0.9 1\"/>",
-        "  ".repeat(n + 2),
-        -arm.lengths()[n - 1]
-    );
-    for i in (0..n).rev() {
-        let _ = writeln!(w, "{}</body>", "  ".repeat(i + 2));
-    }
-    let r = config.target.position(0.0);
-    let _ = writeln!(
-        w,
-        "    <!-- The target where it is at t = 0; a mocap body, which MuJoCo does not move: nothing in this file drives it (set data.mocap_pos to show the task's motion). -->"
-    );
-    let _ = writeln!(
-        w,
-        "    <body name=\"target\" mocap=\"true\" pos=\"{:?} {:?} 0\">",
-        r[0], r[1]
-    );
-    let _ = writeln!(
-        w,
-        "      <geom name=\"target\" type=\"sphere\" size=\"{TARGET_RADIUS:?}\" mass=\"0\" contype=\"0\" conaffinity=\"0\" rgba=\"0.9 0.2 0.2 0.6\"/>"
-    );
-    let _ = writeln!(w, "    </body>");
-    let _ = writeln!(
-        w,
-        "    <light name=\"above\" directional=\"true\" pos=\"0 0 1\" dir=\"0 0 -1\"/>"
-    );
-    // From above, image right +x and up +y (gravity down the picture), far
-    // enough for the fovy of 45 degrees to take in the arm's whole reach.
-    let reach: f64 = arm.lengths().iter().sum();
-    let _ = writeln!(
-        w,
-        "    <camera name=\"plane\" pos=\"0 0 {:.2}\" xyaxes=\"1 0 0 0 1 0\" fovy=\"45\"/>",
-        2.6 * reach
-    );
-    let _ = writeln!(w, "  </worldbody>");
-    let _ = writeln!(w, "  <actuator>");
+    x.empty("flag", &[("contact", "disable")]);
+    x.close("option");
+    x.open("worldbody", &[]);
+    segments(&mut x, &arm, &names);
+    target_light_and_camera(&mut x, config, &arm);
+    x.close("worldbody");
+    x.open("actuator", &[]);
     for name in &names {
-        let _ = writeln!(
-            w,
-            "    <motor name=\"{name}\" joint=\"{name}\" gear=\"1\" ctrllimited=\"false\"/>"
+        x.empty(
+            "motor",
+            &[
+                ("name", name),
+                ("joint", name),
+                ("gear", "1"),
+                ("ctrllimited", "false"),
+            ],
         );
     }
-    let _ = writeln!(w, "  </actuator>");
+    x.close("actuator");
     let qpos: Vec<String> = arm
         .initial_angles()
         .iter()
         .map(|a| format!("{a:?}"))
         .collect();
-    let _ = writeln!(w, "  <keyframe>");
-    let _ = writeln!(w, "    <key name=\"initial\" qpos=\"{}\"/>", qpos.join(" "));
-    let _ = writeln!(w, "  </keyframe>");
-    let _ = writeln!(w, "</mujoco>");
-    Ok(x)
+    x.open("keyframe", &[]);
+    x.empty("key", &[("name", "initial"), ("qpos", &qpos.join(" "))]);
+    x.close("keyframe");
+    x.close("mujoco");
+    Ok(x.finish())
+}
+
+/// The segments' bodies, nested from the shoulder: each a hinge, its
+/// inertial and its capsule; the fingertip site in the last.
+fn segments(x: &mut Xml, arm: &Arm, names: &[String]) {
+    let n = arm.len();
+    for (i, s) in arm.config().segments.iter().enumerate() {
+        let y = if i == 0 { 0.0 } else { -arm.lengths()[i - 1] };
+        let inertia = arm.inertias()[i];
+        x.open("body", &[("name", &s.name), ("pos", &format!("0 {y:?} 0"))]);
+        x.empty(
+            "joint",
+            &[
+                ("name", &names[i]),
+                ("type", "hinge"),
+                ("axis", "0 0 1"),
+                ("pos", "0 0 0"),
+                ("damping", "0"),
+                ("armature", "0"),
+                ("frictionloss", "0"),
+            ],
+        );
+        let com = -(arm.com_fractions()[i] * arm.lengths()[i]);
+        x.empty(
+            "inertial",
+            &[
+                ("pos", &format!("0 {com:?} 0")),
+                ("mass", &format!("{:?}", arm.masses()[i])),
+                (
+                    "diaginertia",
+                    &format!("{inertia:?} {inertia:?} {inertia:?}"),
+                ),
+            ],
+        );
+        x.empty(
+            "geom",
+            &[
+                ("name", &s.name),
+                ("type", "capsule"),
+                ("fromto", &format!("0 0 0 0 {:?} 0", -arm.lengths()[i])),
+                ("size", &format!("{SEGMENT_RADIUS:?}")),
+                ("mass", "0"),
+                ("contype", "0"),
+                ("conaffinity", "0"),
+                ("rgba", "0.75 0.75 0.75 1"),
+            ],
+        );
+    }
+    x.empty(
+        "site",
+        &[
+            ("name", "fingertip"),
+            ("pos", &format!("0 {:?} 0", -arm.lengths()[n - 1])),
+            ("size", &format!("{SITE_SIZE:?}")),
+            ("rgba", "0.1 0.3 0.9 1"),
+        ],
+    );
+    for _ in 0..n {
+        x.close("body");
+    }
+}
+
+/// The target's mocap body where it is at t = 0, a light, and the camera
+/// `plane` looking down on the plane of motion.
+fn target_light_and_camera(x: &mut Xml, config: &Config, arm: &Arm) {
+    let r = config.target.position(0.0);
+    x.comment(
+        "The target where it is at t = 0; a mocap body, which MuJoCo does not move: nothing in \
+         this file drives it (set data.mocap_pos to show the task's motion).",
+    );
+    x.open(
+        "body",
+        &[
+            ("name", "target"),
+            ("mocap", "true"),
+            ("pos", &format!("{:?} {:?} 0", r[0], r[1])),
+        ],
+    );
+    x.empty(
+        "geom",
+        &[
+            ("name", "target"),
+            ("type", "sphere"),
+            ("size", &format!("{TARGET_RADIUS:?}")),
+            ("mass", "0"),
+            ("contype", "0"),
+            ("conaffinity", "0"),
+            ("rgba", "0.9 0.2 0.2 0.6"),
+        ],
+    );
+    x.close("body");
+    x.empty(
+        "light",
+        &[
+            ("name", "above"),
+            ("directional", "true"),
+            ("pos", "0 0 1"),
+            ("dir", "0 0 -1"),
+        ],
+    );
+    // From above, image right +x and up +y (gravity down the picture), far
+    // enough for the fovy of 45 degrees to take in the arm's whole reach.
+    let reach: f64 = arm.lengths().iter().sum();
+    x.empty(
+        "camera",
+        &[
+            ("name", "plane"),
+            ("pos", &format!("0 0 {:.2}", 2.6 * reach)),
+            ("xyaxes", "1 0 0 0 1 0"),
+            ("fovy", "45"),
+        ],
+    );
 }
 
 #[cfg(test)]

@@ -10,6 +10,7 @@ pub mod annotate;
 mod error;
 mod input;
 pub mod intervention;
+pub mod laws;
 pub mod matode;
 pub mod mjcf;
 pub mod osim;
@@ -18,6 +19,7 @@ pub mod plausibility;
 pub mod preset;
 mod scale;
 mod valid;
+mod xml;
 
 use std::path::Path;
 
@@ -32,8 +34,10 @@ pub use preset::{preset_tree, PRESETS};
 pub use scale::HUMAN_SEGMENT_MAX_M;
 pub use valid::ValidConfig;
 
+use laws::Law;
+
 use crate::paper;
-use crate::sim::control::{ControllerKind, Gains, IntegralMode, TacitController};
+use crate::sim::control::{Controller, Gains, IntegralMode};
 use crate::sim::driver::{Sampling, Timing};
 use crate::sim::engine::ode_arm::{self, OdeSettings, Stepper};
 use crate::sim::engine::{EngineKind, Integrator};
@@ -63,8 +67,9 @@ pub struct WorldConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ControllerConfig {
-    /// The controller of `reach run`.
-    pub kind: ControllerKind,
+    /// The controller of `reach run`: a registered law's name
+    /// ([`laws::Law::all`]).
+    pub kind: Law,
     /// Attractive-field stiffness k (N/m).
     pub k: f64,
     /// Per-joint stiffness toward the neutral posture (N m/rad).
@@ -165,7 +170,7 @@ impl Config {
             },
             target: VerticalSine::paper(),
             controller: ControllerConfig {
-                kind: ControllerKind::Tacit,
+                kind: Law::TACIT,
                 k: 100.0,
                 a: vec![0.5; 3],
                 b: vec![1.0; 3],
@@ -331,35 +336,8 @@ impl Config {
             ));
         }
         self.target.validate()?;
-        let c = &self.controller;
-        check_range("controller.k", c.k, 0.0, 1e9, false)?;
-        for (name, v) in [("a", &c.a), ("b", &c.b), ("c", &c.c)] {
-            if v.len() != n {
-                return Err(ParameterError::new(
-                    format!("controller.{name}"),
-                    format!("{} values", v.len()),
-                    format!("exactly one per joint ({n})"),
-                ));
-            }
-            for (i, x) in v.iter().enumerate() {
-                check_range(&format!("controller.{name}[{i}]"), *x, 0.0, 1e9, false)?;
-            }
-        }
-        if !c.neutral_deg.is_empty() && c.neutral_deg.len() != n {
-            return Err(ParameterError::new(
-                "controller.neutral_deg",
-                format!("{} values", c.neutral_deg.len()),
-                format!("empty (the initial posture) or exactly one per joint ({n})"),
-            ));
-        }
-        for (i, x) in c.neutral_deg.iter().enumerate() {
-            check_range(
-                &format!("controller.neutral_deg[{i}]"),
-                *x,
-                -360.0,
-                360.0,
-                false,
-            )?;
+        for law in Law::all() {
+            law.validate(self)?;
         }
         self.timing().validate()?;
         let period = 1.0 / self.target.frequency;
@@ -452,12 +430,10 @@ impl Config {
         }
     }
 
-    /// A fresh controller of the given kind.
-    pub fn controller(&self, kind: ControllerKind) -> TacitController {
-        match kind {
-            ControllerKind::Pd => TacitController::pd(self.gains()),
-            ControllerKind::Tacit => TacitController::tacit(self.gains(), self.controller.integral),
-        }
+    /// A fresh controller of `law` for this configuration
+    /// ([`Law::controller`]).
+    pub fn controller(&self, law: Law) -> Box<dyn Controller> {
+        law.controller(self)
     }
 }
 

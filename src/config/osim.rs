@@ -22,9 +22,9 @@
 //! markers have no mass in OpenSim: the bodies' `mass`, `mass_center` and
 //! `inertia` are all the dynamics sees.
 
-use std::fmt::Write as _;
-
+use super::xml::{joint_names, Xml};
 use crate::config::Config;
+use crate::sim::model::Arm;
 
 /// The radius (m) of the segments' cylinders: drawn only, about a limb's
 /// thickness at the scale of the paper arm (as the MJCF's capsules).
@@ -69,173 +69,132 @@ pub fn export(config: &Config) -> Result<String, String> {
             ));
         }
     }
-    let n = arm.len();
-    let joints: Vec<String> = if n == 3 {
-        ["shoulder", "elbow", "wrist"].map(String::from).to_vec()
-    } else {
-        (1..=n).map(|i| format!("joint{i}")).collect()
-    };
-    let esc = |s: &str| {
-        s.replace('&', "&amp;")
-            .replace('<', "&lt;")
-            .replace('>', "&gt;")
-            .replace('"', "&quot;")
-    };
-    let names: Vec<String> = segments.iter().map(|s| esc(&s.name)).collect();
     let g = config.world.gravity;
-    let mut x = String::new();
-    let w = &mut x;
-    let _ = writeln!(w, "<?xml version=\"1.0\" encoding=\"UTF-8\" ?>");
-    let _ = writeln!(
-        w,
-        "<!-- The arm of tacit-reach as an OpenSim model (docs/model-files.md): SI units, \
-         angles in rad; x forward, y up, z out of the plane of motion; each body's origin \
-         at its proximal joint, its segment along its -y axis. -->"
+    let mut x = Xml::new();
+    x.raw("<?xml version=\"1.0\" encoding=\"UTF-8\" ?>");
+    x.comment(
+        "The arm of tacit-reach as an OpenSim model (docs/model-files.md): SI units, angles in \
+         rad; x forward, y up, z out of the plane of motion; each body's origin at its proximal \
+         joint, its segment along its -y axis.",
     );
-    let _ = writeln!(w, "<OpenSimDocument Version=\"40000\">");
-    let _ = writeln!(w, "  <Model name=\"tacit-reach-arm\">");
-    let _ = writeln!(w, "    <gravity>{:?} {:?} 0</gravity>", g[0], g[1]);
-    let _ = writeln!(w, "    <BodySet name=\"bodyset\">");
-    let _ = writeln!(w, "      <objects>");
-    for i in 0..n {
-        let l = arm.lengths()[i];
-        let inertia = arm.inertias()[i];
-        let name = &names[i];
-        let _ = writeln!(w, "        <Body name=\"{name}\">");
-        let _ = writeln!(w, "          <mass>{:?}</mass>", arm.masses()[i]);
-        let _ = writeln!(
-            w,
-            "          <mass_center>0 {:?} 0</mass_center>",
-            -(arm.com_fractions()[i] * l)
-        );
+    x.open("OpenSimDocument", &[("Version", "40000")]);
+    x.open("Model", &[("name", "tacit-reach-arm")]);
+    x.leaf("gravity", &format!("{:?} {:?} 0", g[0], g[1]));
+    bodies(&mut x, &arm);
+    joints(&mut x, &arm);
+    let n = arm.len();
+    x.open("MarkerSet", &[("name", "markerset")]);
+    x.open("objects", &[]);
+    x.open("Marker", &[("name", "fingertip")]);
+    x.leaf(
+        "socket_parent_frame",
+        &format!("/bodyset/{}", segments[n - 1].name),
+    );
+    x.leaf("location", &format!("0 {:?} 0", -arm.lengths()[n - 1]));
+    x.close("Marker");
+    x.close("objects");
+    x.close("MarkerSet");
+    x.close("Model");
+    x.close("OpenSimDocument");
+    Ok(x.finish())
+}
+
+/// The `BodySet`: each segment's mass, centre of mass and inertia, and its
+/// cylinder (in an offset frame at the segment's middle).
+fn bodies(x: &mut Xml, arm: &Arm) {
+    x.open("BodySet", &[("name", "bodyset")]);
+    x.open("objects", &[]);
+    for (i, s) in arm.config().segments.iter().enumerate() {
+        let (l, inertia, name) = (arm.lengths()[i], arm.inertias()[i], &s.name);
+        x.open("Body", &[("name", name)]);
+        x.leaf("mass", &format!("{:?}", arm.masses()[i]));
+        let com = -(arm.com_fractions()[i] * l);
+        x.leaf("mass_center", &format!("0 {com:?} 0"));
         // About the centre of mass, [Ixx Iyy Izz Ixy Ixz Iyz]: the paper's I
         // about every axis, as the ODE bodies have it (docs/model.md
         // section 2); only Izz acts on motion in the plane.
-        let _ = writeln!(
-            w,
-            "          <inertia>{inertia:?} {inertia:?} {inertia:?} 0 0 0</inertia>"
+        x.leaf(
+            "inertia",
+            &format!("{inertia:?} {inertia:?} {inertia:?} 0 0 0"),
         );
-        let _ = writeln!(w, "          <components>");
-        let _ = writeln!(
-            w,
-            "            <PhysicalOffsetFrame name=\"{name}_geometry\">"
+        x.open("components", &[]);
+        x.open(
+            "PhysicalOffsetFrame",
+            &[("name", &format!("{name}_geometry"))],
         );
-        let _ = writeln!(w, "              <socket_parent>..</socket_parent>");
-        let _ = writeln!(
-            w,
-            "              <translation>0 {:?} 0</translation>",
-            -l / 2.0
-        );
-        let _ = writeln!(w, "              <orientation>0 0 0</orientation>");
-        let _ = writeln!(w, "              <attached_geometry>");
-        let _ = writeln!(w, "                <Cylinder name=\"{name}_cylinder\">");
-        let _ = writeln!(w, "                  <radius>{SEGMENT_RADIUS:?}</radius>");
-        let _ = writeln!(
-            w,
-            "                  <half_height>{:?}</half_height>",
-            l / 2.0
-        );
-        let _ = writeln!(w, "                </Cylinder>");
-        let _ = writeln!(w, "              </attached_geometry>");
-        let _ = writeln!(w, "            </PhysicalOffsetFrame>");
-        let _ = writeln!(w, "          </components>");
-        let _ = writeln!(w, "        </Body>");
+        x.leaf("socket_parent", "..");
+        x.leaf("translation", &format!("0 {:?} 0", -l / 2.0));
+        x.leaf("orientation", "0 0 0");
+        x.open("attached_geometry", &[]);
+        x.open("Cylinder", &[("name", &format!("{name}_cylinder"))]);
+        x.leaf("radius", &format!("{SEGMENT_RADIUS:?}"));
+        x.leaf("half_height", &format!("{:?}", l / 2.0));
+        x.close("Cylinder");
+        x.close("attached_geometry");
+        x.close("PhysicalOffsetFrame");
+        x.close("components");
+        x.close("Body");
     }
-    let _ = writeln!(w, "      </objects>");
-    let _ = writeln!(w, "    </BodySet>");
-    let _ = writeln!(w, "    <JointSet name=\"jointset\">");
-    let _ = writeln!(w, "      <objects>");
+    x.close("objects");
+    x.close("BodySet");
+}
+
+/// The `JointSet`: a `PinJoint` from the ground to the first segment and
+/// from each segment to the next, its coordinate at the initial posture.
+fn joints(x: &mut Xml, arm: &Arm) {
+    let n = arm.len();
+    let names = joint_names(n);
+    let segments = &arm.config().segments;
+    x.open("JointSet", &[("name", "jointset")]);
+    x.open("objects", &[]);
     for i in 0..n {
         let (parent, parent_path, y) = if i == 0 {
             ("ground".to_string(), "/ground".to_string(), 0.0)
         } else {
-            (
-                names[i - 1].clone(),
-                format!("/bodyset/{}", names[i - 1]),
-                -arm.lengths()[i - 1],
-            )
+            let p = &segments[i - 1].name;
+            (p.clone(), format!("/bodyset/{p}"), -arm.lengths()[i - 1])
         };
-        let child = &names[i];
-        let _ = writeln!(w, "        <PinJoint name=\"{}\">", joints[i]);
-        let _ = writeln!(
-            w,
-            "          <socket_parent_frame>{parent}_offset</socket_parent_frame>"
-        );
-        let _ = writeln!(
-            w,
-            "          <socket_child_frame>{child}_offset</socket_child_frame>"
-        );
-        let _ = writeln!(w, "          <coordinates>");
-        let _ = writeln!(
-            w,
-            "            <Coordinate name=\"{}\">",
-            coordinate_name(i)
-        );
-        let _ = writeln!(w, "              <motion_type>rotational</motion_type>");
-        let _ = writeln!(
-            w,
-            "              <default_value>{:?}</default_value>",
-            arm.initial_angles()[i]
-        );
-        let _ = writeln!(
-            w,
-            "              <default_speed_value>0</default_speed_value>"
-        );
+        let child = &segments[i].name;
+        x.open("PinJoint", &[("name", &names[i])]);
+        x.leaf("socket_parent_frame", &format!("{parent}_offset"));
+        x.leaf("socket_child_frame", &format!("{child}_offset"));
+        x.open("coordinates", &[]);
+        x.open("Coordinate", &[("name", &coordinate_name(i))]);
+        x.leaf("motion_type", "rotational");
+        x.leaf("default_value", &format!("{:?}", arm.initial_angles()[i]));
+        x.leaf("default_speed_value", "0");
         // A turn either way: the range of the GUI's slider only, as the
         // coordinate is not clamped.
-        let _ = writeln!(
-            w,
-            "              <range>{:?} {:?}</range>",
-            -std::f64::consts::TAU,
-            std::f64::consts::TAU
-        );
-        let _ = writeln!(w, "              <clamped>false</clamped>");
-        let _ = writeln!(w, "              <locked>false</locked>");
-        let _ = writeln!(w, "            </Coordinate>");
-        let _ = writeln!(w, "          </coordinates>");
-        let _ = writeln!(w, "          <frames>");
+        let turn = std::f64::consts::TAU;
+        x.leaf("range", &format!("{:?} {turn:?}", -turn));
+        x.leaf("clamped", "false");
+        x.leaf("locked", "false");
+        x.close("Coordinate");
+        x.close("coordinates");
+        x.open("frames", &[]);
         for (frame, path, y) in [
             (&parent, &parent_path, y),
             (child, &format!("/bodyset/{child}"), 0.0),
         ] {
-            let _ = writeln!(
-                w,
-                "            <PhysicalOffsetFrame name=\"{frame}_offset\">"
+            x.open(
+                "PhysicalOffsetFrame",
+                &[("name", &format!("{frame}_offset"))],
             );
-            let _ = writeln!(w, "              <socket_parent>{path}</socket_parent>");
+            x.leaf("socket_parent", path);
             let y = if y == 0.0 {
                 "0".to_string()
             } else {
                 format!("{y:?}")
             };
-            let _ = writeln!(w, "              <translation>0 {y} 0</translation>");
-            let _ = writeln!(w, "              <orientation>0 0 0</orientation>");
-            let _ = writeln!(w, "            </PhysicalOffsetFrame>");
+            x.leaf("translation", &format!("0 {y} 0"));
+            x.leaf("orientation", "0 0 0");
+            x.close("PhysicalOffsetFrame");
         }
-        let _ = writeln!(w, "          </frames>");
-        let _ = writeln!(w, "        </PinJoint>");
+        x.close("frames");
+        x.close("PinJoint");
     }
-    let _ = writeln!(w, "      </objects>");
-    let _ = writeln!(w, "    </JointSet>");
-    let _ = writeln!(w, "    <MarkerSet name=\"markerset\">");
-    let _ = writeln!(w, "      <objects>");
-    let _ = writeln!(w, "        <Marker name=\"fingertip\">");
-    let _ = writeln!(
-        w,
-        "          <socket_parent_frame>/bodyset/{}</socket_parent_frame>",
-        names[n - 1]
-    );
-    let _ = writeln!(
-        w,
-        "          <location>0 {:?} 0</location>",
-        -arm.lengths()[n - 1]
-    );
-    let _ = writeln!(w, "        </Marker>");
-    let _ = writeln!(w, "      </objects>");
-    let _ = writeln!(w, "    </MarkerSet>");
-    let _ = writeln!(w, "  </Model>");
-    let _ = writeln!(w, "</OpenSimDocument>");
-    Ok(x)
+    x.close("objects");
+    x.close("JointSet");
 }
 
 #[cfg(test)]

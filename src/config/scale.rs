@@ -5,7 +5,7 @@
 //! purpose; every command that loads one configuration from its
 //! `--config`/`--preset`/`--set` (run, replicate, assess, xval, calibrate,
 //! fidelity, config, model, animate) prints these warnings before it runs
-//! (README, "Bad input"); sweeps and `reach extended`, which build many,
+//! (docs/cli.md, "Bad input"); sweeps and `reach extended`, which build many,
 //! do not.
 
 use super::Config;

@@ -8,7 +8,7 @@ use std::ops::Deref;
 use serde::Serialize;
 
 use super::Config;
-use crate::sim::control::ControllerKind;
+use crate::config::laws::Law;
 use crate::sim::engine::EngineKind;
 use crate::sim::ParameterError;
 
@@ -67,7 +67,7 @@ impl ValidConfig {
 
     /// This configuration with both the controller and the engine chosen:
     /// the run that [`crate::experiment::run`] makes of it.
-    pub fn for_run(&self, controller: ControllerKind, engine: EngineKind) -> ValidConfig {
+    pub fn for_run(&self, controller: Law, engine: EngineKind) -> ValidConfig {
         let mut c = self.0.clone();
         c.controller.kind = controller;
         c.sim.engine = engine;

@@ -1,6 +1,7 @@
 //! Many runs at once: [`run_all`] runs a list of configurations, the rigid
-//! engine's that can share lanes four at a time on the batched engine
-//! ([`crate::sim::batched`]), every other alone through [`super::run`].
+//! engine's that can share lanes (their control law has a form in the
+//! lanes) four at a time on the batched engine ([`crate::sim::batched`]),
+//! every other alone through [`super::run`].
 //! Each result is the one [`super::run`] gives for its configuration, bit for
 //! bit, whatever the list and its order: the batched engine computes every
 //! lane as the scalar engine computes the run alone.
@@ -8,9 +9,9 @@
 use std::sync::atomic::{AtomicU8, Ordering};
 
 use super::{run, RunError, RunOptions, RunResult, Schedule};
+use crate::config::laws::Law;
 use crate::config::ValidConfig;
 use crate::sim::batched::{self, LaneOutcome, LaneRun, LaneStream};
-use crate::sim::control::ControllerKind;
 use crate::sim::driver::{Observer, Sample, Timing};
 use crate::sim::engine::{EngineKind, Integrator};
 use crate::sim::metrics::CycleLimits;
@@ -20,10 +21,12 @@ use crate::sim::series::Series;
 /// metrics window.
 type GroupKey = ([u64; 2], u32, bool, usize);
 
-/// The lane of `config`, when it can have one: the rigid engine with
-/// semi-implicit Euler, a 3-segment arm, the control grid sampled (or one
-/// physics step per period), and everything [`super::run`] would build
-/// from it buildable (otherwise its run alone reports why).
+/// The lane of `config`, when it can have one: a control law with a form in
+/// the lanes ([`crate::config::laws::ControlLaw::lanes`]: PD and tacit
+/// learning), the rigid engine with semi-implicit Euler, a 3-segment arm,
+/// the control grid sampled (or one physics step per period), and
+/// everything [`super::run`] would build from it buildable (otherwise its
+/// run alone reports why).
 fn lane_of(config: &ValidConfig) -> Option<(GroupKey, LaneRun)> {
     if config.sim.engine != EngineKind::Rigid || config.sim.integrator != Integrator::Sie {
         return None;
@@ -37,11 +40,7 @@ fn lane_of(config: &ValidConfig) -> Option<(GroupKey, LaneRun)> {
     let schedule = Schedule::of(config).ok()?;
     let lane = LaneRun {
         gravity: config.world.gravity,
-        gains: config.gains(),
-        integral: match config.controller.kind {
-            ControllerKind::Pd => None,
-            ControllerKind::Tacit => Some(config.controller.integral),
-        },
+        law: config.controller.kind.lanes(config)?,
         target: config.target.clone(),
         load: schedule.load,
         lesion: schedule.lesion,
@@ -160,7 +159,7 @@ pub struct LaneJob {
     id: usize,
     group: LaneGroup,
     run: LaneRun,
-    controller: ControllerKind,
+    controller: Law,
     timing: Timing,
     window_steps: usize,
     record: bool,
@@ -233,7 +232,7 @@ struct JobStream<N, D, const RECORD: bool> {
     first: Option<LaneJob>,
     next: N,
     done: D,
-    open: Vec<(usize, ControllerKind, Option<Series>)>,
+    open: Vec<(usize, Law, Option<Series>)>,
 }
 
 impl<N, D, const RECORD: bool> JobStream<N, D, RECORD> {

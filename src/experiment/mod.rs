@@ -5,7 +5,7 @@
 //! ([`table1()`]); and their text for the terminal ([`text`]).
 
 pub mod batched;
-pub mod table1;
+mod table1;
 pub mod text;
 
 use std::path::Path;
@@ -14,12 +14,13 @@ use serde::Serialize;
 use thiserror::Error;
 
 pub use batched::{run_all, run_all_recorded, run_all_recorded_with};
-pub use table1::{table1, write_table1, TableRow};
+pub use table1::{column as table1_column, table1, table1_of, write_table1, TableRow};
 
 use crate::config::intervention::step_of;
+use crate::config::laws::Law;
 use crate::config::{Config, ValidConfig};
 use crate::io::{OutputError, SeriesWriter};
-use crate::sim::control::{ControllerKind, Lesion, TacitController};
+use crate::sim::control::{Controller, Lesion};
 use crate::sim::driver::{self, DriverError, Intervention, Observer};
 use crate::sim::engine::{Engine, EngineError, EngineKind, OdeArm, RigidArm, Stepper};
 use crate::sim::kinematics::Kinematics;
@@ -52,7 +53,7 @@ pub enum RunError {
 #[derive(Debug, Clone, Serialize)]
 pub struct RunResult {
     /// Which controller ran.
-    pub controller: ControllerKind,
+    pub controller: Law,
     /// Which engine ran it.
     pub engine: EngineKind,
     /// Every complete cycle's metrics.
@@ -168,7 +169,7 @@ fn observed<O: Observer + ?Sized>(
     let arm = config.arm()?;
     let kin = Kinematics::new(arm.lengths());
     let timing = config.timing();
-    let mut ctrl = config.controller(controller);
+    let mut ctrl = controller.controller(config);
     let mut metrics = MetricsRecorder::with_capacity(
         config.window_steps(),
         timing.sample_period(),
@@ -181,7 +182,7 @@ fn observed<O: Observer + ?Sized>(
     let mut drive = |e: &mut dyn Engine| {
         driver::run_with(
             e,
-            &mut ctrl,
+            &mut *ctrl,
             &config.target,
             &kin,
             &timing,
@@ -242,13 +243,13 @@ impl Schedule {
     }
 }
 
-impl Intervention<dyn Engine + '_, TacitController> for Schedule {
+impl Intervention<dyn Engine + '_, dyn Controller> for Schedule {
     fn before_step(
         &mut self,
         k: usize,
         _t: f64,
         engine: &mut (dyn Engine + '_),
-        controller: &mut TacitController,
+        controller: &mut (dyn Controller + 'static),
     ) -> Result<(), EngineError> {
         if let Some((at, arm)) = &self.load {
             if *at == k {

@@ -1,35 +1,77 @@
 //! Table I: the energy of the cycle ending at each of the configured times,
-//! PD beside tacit, beside the paper's where the paper has the time.
+//! one column per controller, beside the paper's PD and tacit values where
+//! the paper has the time.
 
 use std::path::Path;
 
+use serde::ser::{SerializeMap, Serializer};
 use serde::Serialize;
 
 use super::RunResult;
+use crate::config::laws::Law;
 use crate::config::Config;
 use crate::io::{write_csv, OutputError};
 use crate::paper;
 use crate::sim::metrics::window_ending_at;
 
 /// One row of Table I: the energy of the window ending at `time_s`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct TableRow {
     /// The end of the window (s).
     pub time_s: f64,
-    /// PD's energy E of the window (J), if the run reached it.
-    pub pd_j: Option<f64>,
-    /// Tacit learning's energy E of the window (J), if the run reached it.
-    pub tacit_j: Option<f64>,
+    /// Each controller's energy E of the window (J), if its run reached it,
+    /// in the order of the runs.
+    pub energies: Vec<(Law, Option<f64>)>,
     /// The paper's PD value (J), where Table I has the time.
     pub paper_pd_j: Option<f64>,
     /// The paper's tacit value (J), where Table I has the time.
     pub paper_tacit_j: Option<f64>,
 }
 
-/// Table I from a PD run and a tacit run, at the configured times, beside the
-/// paper's values where the paper has the time, in the configuration's
-/// reading of the energy (`metrics.energy`).
-pub fn table1(config: &Config, pd: &RunResult, tacit: &RunResult) -> Vec<TableRow> {
+impl TableRow {
+    /// `law`'s energy (J), if it ran and reached the window.
+    pub fn energy(&self, law: Law) -> Option<f64> {
+        self.energies
+            .iter()
+            .find(|(l, _)| *l == law)
+            .and_then(|(_, e)| *e)
+    }
+
+    /// PD's energy (J), if PD ran and reached the window.
+    pub fn pd_j(&self) -> Option<f64> {
+        self.energy(Law::PD)
+    }
+
+    /// Tacit learning's energy (J), if it ran and reached the window.
+    pub fn tacit_j(&self) -> Option<f64> {
+        self.energy(Law::TACIT)
+    }
+}
+
+impl Serialize for TableRow {
+    /// `{"time_s", NAME_j for each controller, "paper_pd_j",
+    /// "paper_tacit_j"}` (`pd_j`, `tacit_j`).
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut m = s.serialize_map(Some(self.energies.len() + 3))?;
+        m.serialize_entry("time_s", &self.time_s)?;
+        for (law, e) in &self.energies {
+            m.serialize_entry(&column(*law), e)?;
+        }
+        m.serialize_entry("paper_pd_j", &self.paper_pd_j)?;
+        m.serialize_entry("paper_tacit_j", &self.paper_tacit_j)?;
+        m.end()
+    }
+}
+
+/// The column of `law`'s energy: `pd_j`.
+pub fn column(law: Law) -> String {
+    format!("{}_j", law.name())
+}
+
+/// Table I from one run per controller (of one configuration), at the
+/// configured times, beside the paper's values where the paper has the
+/// time, in the configuration's reading of the energy (`metrics.energy`).
+pub fn table1_of(config: &Config, runs: &[&RunResult]) -> Vec<TableRow> {
     let dt = config.sample_period();
     let scale = config.metrics.energy.scale(1.0 / config.target.frequency);
     config
@@ -40,8 +82,13 @@ pub fn table1(config: &Config, pd: &RunResult, tacit: &RunResult) -> Vec<TableRo
             let paper = paper::table1_at(t);
             TableRow {
                 time_s: t,
-                pd_j: window_ending_at(&pd.cycles, t, dt).map(|c| scale * c.energy_j),
-                tacit_j: window_ending_at(&tacit.cycles, t, dt).map(|c| scale * c.energy_j),
+                energies: runs
+                    .iter()
+                    .map(|r| {
+                        let e = window_ending_at(&r.cycles, t, dt).map(|c| scale * c.energy_j);
+                        (r.controller, e)
+                    })
+                    .collect(),
                 paper_pd_j: paper.map(|r| r.1),
                 paper_tacit_j: paper.map(|r| r.2),
             }
@@ -49,24 +96,31 @@ pub fn table1(config: &Config, pd: &RunResult, tacit: &RunResult) -> Vec<TableRo
         .collect()
 }
 
-/// Writes Table I as CSV: `time_s,pd_j,tacit_j,paper_pd_j,paper_tacit_j`;
-/// a missing value is an empty field.
+/// Table I from a PD run and a tacit run: the paper's comparison
+/// ([`table1_of`] of the two).
+pub fn table1(config: &Config, pd: &RunResult, tacit: &RunResult) -> Vec<TableRow> {
+    table1_of(config, &[pd, tacit])
+}
+
+/// Writes Table I of the runs of `laws` as CSV: `time_s`, one `NAME_j`
+/// column per controller (`pd_j,tacit_j`), `paper_pd_j,paper_tacit_j`; a
+/// missing value is an empty field.
 ///
 /// # Errors
 ///
 /// An [`OutputError`] naming the file (which then does not appear).
-pub fn write_table1(path: &Path, rows: &[TableRow]) -> Result<(), OutputError> {
+pub fn write_table1(path: &Path, laws: &[Law], rows: &[TableRow]) -> Result<(), OutputError> {
     write_csv(path, |w| {
-        w.write_record(["time_s", "pd_j", "tacit_j", "paper_pd_j", "paper_tacit_j"])?;
+        let mut header = vec!["time_s".to_string()];
+        header.extend(laws.iter().map(|l| column(*l)));
+        header.extend(["paper_pd_j".to_string(), "paper_tacit_j".to_string()]);
+        w.write_record(&header)?;
         let cell = |v: Option<f64>| v.map(|x| format!("{x:.4}")).unwrap_or_default();
         for r in rows {
-            w.write_record([
-                format!("{}", r.time_s),
-                cell(r.pd_j),
-                cell(r.tacit_j),
-                cell(r.paper_pd_j),
-                cell(r.paper_tacit_j),
-            ])?;
+            let mut record = vec![format!("{}", r.time_s)];
+            record.extend(r.energies.iter().map(|(_, e)| cell(*e)));
+            record.extend([cell(r.paper_pd_j), cell(r.paper_tacit_j)]);
+            w.write_record(&record)?;
         }
         Ok(())
     })

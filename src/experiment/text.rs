@@ -2,25 +2,24 @@
 
 use super::{RunResult, TableRow};
 
-/// Formats Table I for the terminal.
+/// Formats Table I for the terminal: one column per controller, then the
+/// paper's PD and tacit columns.
 pub fn format_table1(rows: &[TableRow]) -> String {
     let cell = |v: Option<f64>| {
         v.map(|x| format!("{x:>9.2}"))
             .unwrap_or(format!("{:>9}", "-"))
     };
-    let mut s = format!(
-        "{:>8} {:>9} {:>9} {:>9} {:>9}\n",
-        "time (s)", "PD (J)", "tacit (J)", "paper PD", "paper tac"
-    );
+    let mut s = format!("{:>8}", "time (s)");
+    for (law, _) in rows.first().map_or(&[][..], |r| &r.energies[..]) {
+        s += &format!(" {:>9}", format!("{} (J)", law.label()));
+    }
+    s += &format!(" {:>9} {:>9}\n", "paper PD", "paper tac");
     for r in rows {
-        s += &format!(
-            "{:>8} {} {} {} {}\n",
-            r.time_s,
-            cell(r.pd_j),
-            cell(r.tacit_j),
-            cell(r.paper_pd_j),
-            cell(r.paper_tacit_j)
-        );
+        s += &format!("{:>8}", r.time_s);
+        for (_, e) in &r.energies {
+            s += &format!(" {}", cell(*e));
+        }
+        s += &format!(" {} {}\n", cell(r.paper_pd_j), cell(r.paper_tacit_j));
     }
     s
 }

@@ -27,7 +27,7 @@ pub use atomic::{
 };
 pub use fileset::FileSet;
 pub use lock::FolderLock;
-pub use series::{SeriesError, SeriesWriter};
+pub use series::{write_series, SeriesError, SeriesWriter};
 pub use staging::StagedFolder;
 
 #[cfg(test)]

@@ -26,7 +26,7 @@ use crate::sim::model::MAX_SEGMENTS;
 use crate::sim::param::quote;
 use crate::sim::series::Series;
 
-/// The time-series CSV header for the paper's 3 joints (a contract: see README).
+/// The time-series CSV header for the paper's 3 joints (a contract: see docs/cli.md).
 pub const CSV_HEADER: &str =
     "t,x,y,target_x,target_y,theta1,theta2,theta3,omega1,omega2,omega3,tau1,tau2,tau3";
 
@@ -360,6 +360,24 @@ impl SeriesWriter {
     pub fn finish_pending(self) -> Result<PendingFile, OutputError> {
         self.file.finish_pending()
     }
+}
+
+/// Writes `series` to `path` as CSV, atomically (the file appears only when
+/// complete): the same bytes as a [`SeriesWriter`] given the run's samples
+/// as it went.
+///
+/// # Errors
+///
+/// An [`OutputError`] naming the file (which then does not appear).
+pub fn write_series(path: &Path, series: &Series) -> Result<(), OutputError> {
+    let mut w = SeriesWriter::create(path, series.joints())?;
+    series
+        .replay(0..series.len(), &mut w)
+        .map_err(|e| OutputError::Write {
+            path: path.to_path_buf(),
+            source: std::io::Error::other(e.to_string()),
+        })?;
+    w.finish()
 }
 
 impl Observer for SeriesWriter {

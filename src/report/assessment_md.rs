@@ -56,7 +56,6 @@ pub fn assessment_markdown(a: &Assessment, h: usize) -> String {
     let hh = "#".repeat(h);
     let mut s = String::new();
     let b = &a.base;
-    let p = &b.plausibility;
     let _ = writeln!(
         s,
         "{hh} Assessment\n\nOn {}; Table I's residuals in the `{}` reading of the energy. The \
@@ -64,6 +63,49 @@ pub fn assessment_markdown(a: &Assessment, h: usize) -> String {
         a.engine,
         a.reading.name()
     );
+    properties_table(&mut s, a);
+    // The table's blank line goes after the levels' rows.
+    s.pop();
+    s.push_str(&super::credibility_md::level_rows(a));
+    s.push('\n');
+    let _ = writeln!(
+        s,
+        "Base: Table I RMS residual {}, {} claims replicated, tacit/PD displacement ratio {}, \
+         C5's tacit/PD shoulder torque {} peak-to-peak, {} RMS, {} peak |τ₁|.\n",
+        abs_pct(a.table_rms),
+        verdict_list(&b.verdicts),
+        format_ratio(b.displacement_ratio),
+        format_ratio(b.shoulder.p2p),
+        format_ratio(b.shoulder.rms),
+        format_ratio(b.shoulder.peak_abs),
+    );
+    range_and_tracking(&mut s, a, &hh);
+    s.push('\n');
+    s.push_str(&super::credibility_md::credibility_sections(a, h));
+    let _ = writeln!(s, "{hh}# Convergence\n");
+    variant_rows(&mut s, &a.convergence);
+    let _ = writeln!(s, "{hh}# Engine agreement\n");
+    variant_rows(&mut s, std::slice::from_ref(&a.other_engine));
+    for x in &a.xval {
+        let _ = writeln!(
+            s,
+            "- `reach xval`, {}: {}",
+            x.controller,
+            match &x.exceeded {
+                Ok(v) if v.is_empty() => "within every tolerance".to_string(),
+                Ok(v) => format!("exceeds {}", v.join("; ")),
+                Err(e) => format!("failed: {e}"),
+            }
+        );
+    }
+    let _ = writeln!(s, "\n{hh}# Robustness\n");
+    variant_rows(&mut s, &a.robustness);
+    s
+}
+
+/// The table of the four properties, with their evidence.
+fn properties_table(s: &mut String, a: &Assessment) {
+    let p = &a.base.plausibility;
     let _ = writeln!(
         s,
         "| property | holds | evidence |\n|---|---|---|\n\
@@ -79,29 +121,7 @@ pub fn assessment_markdown(a: &Assessment, h: usize) -> String {
         100.0 * p.max_rms_m / p.excursion_m,
         p.excursion_m,
         yes(a.converged),
-        a.convergence
-            .iter()
-            .filter(|v| v.judged)
-            .map(|v| match &v.outcome {
-                Ok(o) => format!(
-                    "{}: largest Table I change {}, verdicts changed: {}{}",
-                    v.name,
-                    abs_pct(o.max_cell_change),
-                    if o.changed.is_empty() {
-                        "none".to_string()
-                    } else {
-                        o.changed.join(", ")
-                    },
-                    if o.plausible == a.plausible {
-                        ""
-                    } else {
-                        ", plausibility changed"
-                    }
-                ),
-                Err(e) => format!("{}: failed ({e})", v.name),
-            })
-            .collect::<Vec<_>>()
-            .join("; "),
+        convergence_evidence(a),
         100.0 * rules::CONVERGED_CELL_CHANGE,
         yes(a.agrees),
         a.other_engine.name,
@@ -123,21 +143,40 @@ pub fn assessment_markdown(a: &Assessment, h: usize) -> String {
         100.0 * rules::ROBUST_RMS_GROWTH,
         abs_pct(a.table_rms),
     );
-    // The table's blank line goes after the levels' rows.
-    s.pop();
-    s.push_str(&super::credibility_md::level_rows(a));
-    s.push('\n');
-    let _ = writeln!(
-        s,
-        "Base: Table I RMS residual {}, {} claims replicated, tacit/PD displacement ratio {}, \
-         C5's tacit/PD shoulder torque {} peak-to-peak, {} RMS, {} peak |τ₁|.\n",
-        abs_pct(a.table_rms),
-        verdict_list(&b.verdicts),
-        format_ratio(b.displacement_ratio),
-        format_ratio(b.shoulder.p2p),
-        format_ratio(b.shoulder.rms),
-        format_ratio(b.shoulder.peak_abs),
-    );
+}
+
+/// The convergence variants judged, each with its largest Table I change
+/// and the verdicts it changed.
+fn convergence_evidence(a: &Assessment) -> String {
+    a.convergence
+        .iter()
+        .filter(|v| v.judged)
+        .map(|v| match &v.outcome {
+            Ok(o) => format!(
+                "{}: largest Table I change {}, verdicts changed: {}{}",
+                v.name,
+                abs_pct(o.max_cell_change),
+                if o.changed.is_empty() {
+                    "none".to_string()
+                } else {
+                    o.changed.join(", ")
+                },
+                if o.plausible == a.plausible {
+                    ""
+                } else {
+                    ", plausibility changed"
+                }
+            ),
+            Err(e) => format!("{}: failed ({e})", v.name),
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+/// The range of motion per joint, and the tracking error and feedback
+/// share per cycle.
+fn range_and_tracking(s: &mut String, a: &Assessment, hh: &str) {
+    let (b, p) = (&a.base, &a.base.plausibility);
     let _ = writeln!(
         s,
         "{hh}# Range of motion\n\n| joint | allowed (deg) | PD (deg) | tacit (deg) | beyond (deg) |\n|---|---|---|---|---:|"
@@ -179,25 +218,4 @@ pub fn assessment_markdown(a: &Assessment, h: usize) -> String {
                 .map_or("-".into(), |x| format!("{:.1} %", 100.0 * x)),
         );
     }
-    s.push('\n');
-    s.push_str(&super::credibility_md::credibility_sections(a, h));
-    let _ = writeln!(s, "{hh}# Convergence\n");
-    variant_rows(&mut s, &a.convergence);
-    let _ = writeln!(s, "{hh}# Engine agreement\n");
-    variant_rows(&mut s, std::slice::from_ref(&a.other_engine));
-    for x in &a.xval {
-        let _ = writeln!(
-            s,
-            "- `reach xval`, {}: {}",
-            x.controller,
-            match &x.exceeded {
-                Ok(v) if v.is_empty() => "within every tolerance".to_string(),
-                Ok(v) => format!("exceeds {}", v.join("; ")),
-                Err(e) => format!("failed: {e}"),
-            }
-        );
-    }
-    let _ = writeln!(s, "\n{hh}# Robustness\n");
-    variant_rows(&mut s, &a.robustness);
-    s
 }

@@ -134,6 +134,15 @@ pub fn credibility_sections(a: &Assessment, h: usize) -> String {
             return s;
         }
     };
+    impedance_section(&mut s, c, &hh);
+    phenomenon_section(&mut s, c, &hh);
+    s.push('\n');
+    s
+}
+
+/// Level c: the linearised loop's stiffness, viscosity and modes at the
+/// start posture and at each run's mean posture.
+fn impedance_section(s: &mut String, c: &Credibility, hh: &str) {
     let d = &c.damping;
     let _ = writeln!(
         s,
@@ -165,6 +174,11 @@ pub fn credibility_sections(a: &Assessment, h: usize) -> String {
             modes(z, false)
         );
     }
+}
+
+/// The phenomenon's criteria and measures, C8's readings and the feedback
+/// share's definitions.
+fn phenomenon_section(s: &mut String, c: &Credibility, hh: &str) {
     let p = &c.phenomenon;
     let _ = writeln!(
         s,
@@ -257,6 +271,4 @@ pub fn credibility_sections(a: &Assessment, h: usize) -> String {
             pct(r.settled)
         );
     }
-    s.push('\n');
-    s
 }

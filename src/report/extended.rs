@@ -269,169 +269,184 @@ pub fn markdown(study: &Extended) -> String {
         o.engine
     );
     for p in &study.presets {
-        let m = &p.mechanism;
-        let _ = writeln!(
-            out,
-            "## {}\n\n### Mechanism: interaction torques (C8)\n",
-            p.preset
-        );
-        let _ = writeln!(
-            out,
-            "Decomposition residual max |NET - (MUS + GRAV + INT)|: {:.2e} N m (PD) and {:.2e} N m \
-             (tacit), against torques up to {:.2} N m.\n",
-            m.pd.residual_max_nm, m.tacit.residual_max_nm, m.tacit.torque_max_nm
-        );
-        let _ = writeln!(
-            out,
-            "| joint | PD, last cycle | tacit, first cycle | tacit, last cycle | rule holds |\n|---|---|---|---|---|"
-        );
-        for (j, (_, name)) in C8_JOINTS.iter().enumerate() {
-            let c = m.c8.cancellation[j];
-            let _ = writeln!(
-                out,
-                "| {name} | {} | {} | {} | {} |",
-                num(c[0], 3),
-                num(c[1], 3),
-                num(c[2], 3),
-                if m.c8.holds[j] { "yes" } else { "no" }
-            );
-        }
-        let _ = writeln!(
-            out,
-            "\n**C8 ({}).** Rule: tacit's last-cycle cancellation corr(MUS, -INT) at least {C8_MARGIN} \
-             above PD's and above its own first cycle's, at the shoulder and the elbow \
-             (partly: at one). Figure: `{}_torques.png`.\n",
-            m.c8.verdict, p.preset
-        );
-        let _ = writeln!(
-            out,
-            "C8 in its three declared readings (docs/model.md section 5; shoulder, elbow: PD's \
-             last, tacit's baseline, tacit's last):\n"
-        );
-        for r in &m.c8_readings {
-            let c = r.c8.cancellation;
-            let _ = writeln!(
-                out,
-                "- {}: {} ({}, {}, {}; {}, {}, {})",
-                r.reading,
-                r.c8.verdict,
-                num(c[0][0], 3),
-                num(c[0][1], 3),
-                num(c[0][2], 3),
-                num(c[1][0], 3),
-                num(c[1][1], 3),
-                num(c[1][2], 3)
-            );
-        }
-        let _ = writeln!(out);
-
-        let l = &p.load;
-        let _ = writeln!(
-            out,
-            "### Load: {} kg in the hand at {} s\n\n{HEADER}",
-            l.mass_kg, l.at_s
-        );
-        for r in &l.runs {
-            let name = r.controller.name();
-            let first = r.cycles.iter().find(|c| c.t_end > l.at_s + 1e-9);
-            row_of(
-                &mut out,
-                &format!("{name}, before"),
-                at_or_before(r, l.at_s),
-            );
-            row_of(&mut out, &format!("{name}, first cycle after"), first);
-            row_of(&mut out, &format!("{name}, end"), r.cycles.last());
-        }
-        let tacit = &l.runs[1];
-        let share_before = at_or_before(tacit, l.at_s).map_or(f64::NAN, |c| c.feedback_share);
-        let share_after = tacit.cycles.last().map_or(f64::NAN, |c| c.feedback_share);
-        let _ = writeln!(
-            out,
-            "\nTacit learning's feedback share: {} before the load and {} at the end, against \
-             the journal follow-up's {} without and {} with a 0.5 kg load. Tacit's tracking \
-             error comes back within 5 % of its pre-load value {}. Figure: `{}_load.png`.\n",
-            pct(share_before),
-            pct(share_after),
-            pct(paper::JOURNAL_FEEDBACK_SHARE),
-            pct(paper::JOURNAL_FEEDBACK_SHARE_LOADED),
-            l.tacit_recovery_cycles
-                .map_or("within no cycle of the run".to_string(), |n| format!(
-                    "after {n} cycle{}",
-                    if n == 1 { "" } else { "s" }
-                )),
-            p.preset
-        );
-
-        let _ = writeln!(
-            out,
-            "At matched times, tacit learning's feedback share without a load, with the load \
-             taken at {} s and with it in the hand from 0 s (the journal compares {} with {}, \
-             at times it does not state):\n\n\
-             | at (s) | no load | load taken at {} s | load from 0 s |\n|---:|---:|---:|---:|",
-            l.at_s,
-            pct(paper::JOURNAL_FEEDBACK_SHARE),
-            pct(paper::JOURNAL_FEEDBACK_SHARE_LOADED),
-            l.at_s
-        );
-        let opt = |x: Option<f64>| x.map_or("-".to_string(), pct);
-        for sh in &l.shares {
-            let _ = writeln!(
-                out,
-                "| {} | {} | {} | {} |",
-                sh.t_s,
-                opt(sh.no_load),
-                opt(sh.load_taken),
-                opt(sh.load_from_start)
-            );
-        }
-        let _ = writeln!(out);
-
-        let les = &p.lesion;
-        let _ = writeln!(
-            out,
-            "### Lesion of the learned integral at {} s\n\n{HEADER}",
-            les.at_s
-        );
-        // Before the lesion every tacit run is the intact one.
-        for r in les.runs.iter().take(2) {
-            row_of(
-                &mut out,
-                &format!("{} (before)", r.label),
-                at_or_before(r, les.at_s),
-            );
-        }
-        for r in &les.runs {
-            let after = r.cycles.iter().find(|c| c.t_end > les.at_s + 1e-9);
-            row_of(&mut out, &format!("{} (first cycle after)", r.label), after);
-            row_of(&mut out, &format!("{} (end)", r.label), r.cycles.last());
-        }
-        let _ = writeln!(
-            out,
-            "\n`hold`: learning off, the learned integral kept. `reset`: the integral set to \
-             zero, learning goes on. Path curvature: the largest distance of the hand from the \
-             target's vertical line over the cycle, over the 2 x amplitude excursion. Figure: \
-             `{}_lesion.png`.\n",
-            p.preset
-        );
-
-        let _ = writeln!(
-            out,
-            "### Speed\n\n| frequency | C1 | C2 | C3 | C4 | C5 | C6 | C7 | C8 | E last (PD / tacit) | RMS error last (PD / tacit) |\n|---|---|---|---|---|---|---|---|---|---|---|"
-        );
-        for s in &p.speed {
-            let verdicts: Vec<String> = s.verdicts.iter().map(|(_, v)| v.to_string()).collect();
-            let _ = writeln!(
-                out,
-                "| {} Hz | {} | {} / {} J | {} / {} m |",
-                s.frequency_hz,
-                verdicts.join(" | "),
-                num(s.last_energy_j[0], 2),
-                num(s.last_energy_j[1], 2),
-                num(s.last_rms_error_m[0], 4),
-                num(s.last_rms_error_m[1], 4),
-            );
-        }
-        let _ = writeln!(out);
+        mechanism_section(&mut out, p);
+        load_section(&mut out, p);
+        lesion_section(&mut out, p);
+        speed_section(&mut out, p);
     }
     out
+}
+
+/// A preset's mechanism: the decomposition's residual, C8's cancellations
+/// and verdict, and C8 in its three readings.
+fn mechanism_section(out: &mut String, p: &PresetResult) {
+    let m = &p.mechanism;
+    let _ = writeln!(
+        out,
+        "## {}\n\n### Mechanism: interaction torques (C8)\n",
+        p.preset
+    );
+    let _ = writeln!(
+        out,
+        "Decomposition residual max |NET - (MUS + GRAV + INT)|: {:.2e} N m (PD) and {:.2e} N m \
+         (tacit), against torques up to {:.2} N m.\n",
+        m.pd.residual_max_nm, m.tacit.residual_max_nm, m.tacit.torque_max_nm
+    );
+    let _ = writeln!(
+        out,
+        "| joint | PD, last cycle | tacit, first cycle | tacit, last cycle | rule holds |\n|---|---|---|---|---|"
+    );
+    for (j, (_, name)) in C8_JOINTS.iter().enumerate() {
+        let c = m.c8.cancellation[j];
+        let _ = writeln!(
+            out,
+            "| {name} | {} | {} | {} | {} |",
+            num(c[0], 3),
+            num(c[1], 3),
+            num(c[2], 3),
+            if m.c8.holds[j] { "yes" } else { "no" }
+        );
+    }
+    let _ = writeln!(
+        out,
+        "\n**C8 ({}).** Rule: tacit's last-cycle cancellation corr(MUS, -INT) at least {C8_MARGIN} \
+         above PD's and above its own first cycle's, at the shoulder and the elbow \
+         (partly: at one). Figure: `{}_torques.png`.\n",
+        m.c8.verdict, p.preset
+    );
+    let _ = writeln!(
+        out,
+        "C8 in its three declared readings (docs/model.md section 5; shoulder, elbow: PD's \
+         last, tacit's baseline, tacit's last):\n"
+    );
+    for r in &m.c8_readings {
+        let c = r.c8.cancellation;
+        let _ = writeln!(
+            out,
+            "- {}: {} ({}, {}, {}; {}, {}, {})",
+            r.reading,
+            r.c8.verdict,
+            num(c[0][0], 3),
+            num(c[0][1], 3),
+            num(c[0][2], 3),
+            num(c[1][0], 3),
+            num(c[1][1], 3),
+            num(c[1][2], 3)
+        );
+    }
+    let _ = writeln!(out);
+}
+
+/// A preset's load: each run before, just after and at the end, and tacit
+/// learning's feedback share against the journal's.
+fn load_section(out: &mut String, p: &PresetResult) {
+    let l = &p.load;
+    let _ = writeln!(
+        out,
+        "### Load: {} kg in the hand at {} s\n\n{HEADER}",
+        l.mass_kg, l.at_s
+    );
+    for r in &l.runs {
+        let name = r.controller.name();
+        let first = r.cycles.iter().find(|c| c.t_end > l.at_s + 1e-9);
+        row_of(out, &format!("{name}, before"), at_or_before(r, l.at_s));
+        row_of(out, &format!("{name}, first cycle after"), first);
+        row_of(out, &format!("{name}, end"), r.cycles.last());
+    }
+    let tacit = &l.runs[1];
+    let share_before = at_or_before(tacit, l.at_s).map_or(f64::NAN, |c| c.feedback_share);
+    let share_after = tacit.cycles.last().map_or(f64::NAN, |c| c.feedback_share);
+    let _ = writeln!(
+        out,
+        "\nTacit learning's feedback share: {} before the load and {} at the end, against \
+         the journal follow-up's {} without and {} with a 0.5 kg load. Tacit's tracking \
+         error comes back within 5 % of its pre-load value {}. Figure: `{}_load.png`.\n",
+        pct(share_before),
+        pct(share_after),
+        pct(paper::JOURNAL_FEEDBACK_SHARE),
+        pct(paper::JOURNAL_FEEDBACK_SHARE_LOADED),
+        l.tacit_recovery_cycles
+            .map_or("within no cycle of the run".to_string(), |n| format!(
+                "after {n} cycle{}",
+                if n == 1 { "" } else { "s" }
+            )),
+        p.preset
+    );
+
+    let _ = writeln!(
+        out,
+        "At matched times, tacit learning's feedback share without a load, with the load \
+         taken at {} s and with it in the hand from 0 s (the journal compares {} with {}, \
+         at times it does not state):\n\n\
+         | at (s) | no load | load taken at {} s | load from 0 s |\n|---:|---:|---:|---:|",
+        l.at_s,
+        pct(paper::JOURNAL_FEEDBACK_SHARE),
+        pct(paper::JOURNAL_FEEDBACK_SHARE_LOADED),
+        l.at_s
+    );
+    let opt = |x: Option<f64>| x.map_or("-".to_string(), pct);
+    for sh in &l.shares {
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {} |",
+            sh.t_s,
+            opt(sh.no_load),
+            opt(sh.load_taken),
+            opt(sh.load_from_start)
+        );
+    }
+    let _ = writeln!(out);
+}
+
+/// A preset's lesions: each run before, just after and at the end.
+fn lesion_section(out: &mut String, p: &PresetResult) {
+    let les = &p.lesion;
+    let _ = writeln!(
+        out,
+        "### Lesion of the learned integral at {} s\n\n{HEADER}",
+        les.at_s
+    );
+    // Before the lesion every tacit run is the intact one.
+    for r in les.runs.iter().take(2) {
+        row_of(
+            out,
+            &format!("{} (before)", r.label),
+            at_or_before(r, les.at_s),
+        );
+    }
+    for r in &les.runs {
+        let after = r.cycles.iter().find(|c| c.t_end > les.at_s + 1e-9);
+        row_of(out, &format!("{} (first cycle after)", r.label), after);
+        row_of(out, &format!("{} (end)", r.label), r.cycles.last());
+    }
+    let _ = writeln!(
+        out,
+        "\n`hold`: learning off, the learned integral kept. `reset`: the integral set to \
+         zero, learning goes on. Path curvature: the largest distance of the hand from the \
+         target's vertical line over the cycle, over the 2 x amplitude excursion. Figure: \
+         `{}_lesion.png`.\n",
+        p.preset
+    );
+}
+
+/// A preset's claims at each target frequency.
+fn speed_section(out: &mut String, p: &PresetResult) {
+    let _ = writeln!(
+        out,
+        "### Speed\n\n| frequency | C1 | C2 | C3 | C4 | C5 | C6 | C7 | C8 | E last (PD / tacit) | RMS error last (PD / tacit) |\n|---|---|---|---|---|---|---|---|---|---|---|"
+    );
+    for s in &p.speed {
+        let verdicts: Vec<String> = s.verdicts.iter().map(|(_, v)| v.to_string()).collect();
+        let _ = writeln!(
+            out,
+            "| {} Hz | {} | {} / {} J | {} / {} m |",
+            s.frequency_hz,
+            verdicts.join(" | "),
+            num(s.last_energy_j[0], 2),
+            num(s.last_energy_j[1], 2),
+            num(s.last_rms_error_m[0], 4),
+            num(s.last_rms_error_m[1], 4),
+        );
+    }
+    let _ = writeln!(out);
 }

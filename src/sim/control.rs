@@ -1,4 +1,7 @@
-//! Controllers: PD and tacit learning (the paper's eq. 1).
+//! Controllers: what a control law computes at each control step
+//! ([`Controller`]), and PD and tacit learning (the paper's eq. 1,
+//! [`TacitController`]); the laws that make them from a configuration are
+//! [`crate::config::laws`].
 //!
 //! tau = -J^T(theta) k dx - A (theta - theta_n) - B thetadot + C * integral,
 //! with dx = x - r (fingertip minus target, m). A controller sees only time,
@@ -29,6 +32,23 @@ pub trait Controller {
     /// Writes the joint torques (N m) to hold over the next control period of
     /// `dt` seconds into `tau`, and advances any internal state by `dt`.
     fn torque(&mut self, obs: &Observation<'_>, kin: &Kinematics, dt: f64, tau: &mut [f64]);
+
+    /// Applies `lesion` to what the controller has learned, from the next
+    /// control step on. A controller that learns nothing has nothing to
+    /// lesion: the default leaves it as it is.
+    fn lesion(&mut self, _lesion: Lesion) {}
+}
+
+/// A boxed controller (what a control law makes) is a controller.
+impl<C: Controller + ?Sized> Controller for Box<C> {
+    #[inline]
+    fn torque(&mut self, obs: &Observation<'_>, kin: &Kinematics, dt: f64, tau: &mut [f64]) {
+        (**self).torque(obs, kin, dt, tau);
+    }
+
+    fn lesion(&mut self, lesion: Lesion) {
+        (**self).lesion(lesion);
+    }
 }
 
 /// What the integral term of tacit learning accumulates (docs/model.md section 2).
@@ -42,7 +62,7 @@ pub enum IntegralMode {
 }
 
 /// A lesion of tacit learning's integral, applied part-way through a run
-/// ([`TacitController::lesion`]).
+/// ([`Controller::lesion`]).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Lesion {
@@ -55,29 +75,6 @@ pub enum Lesion {
     /// What was learned is erased: the integral is set to zero and goes on
     /// accumulating from there.
     Reset,
-}
-
-/// Which controller runs: the paper's two.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum ControllerKind {
-    /// Eq. (1) without the integral term.
-    Pd,
-    /// Eq. (1) with the integral term (tacit learning).
-    Tacit,
-}
-
-impl ControllerKind {
-    /// Both controllers, PD first (the order of every comparison).
-    pub const BOTH: [ControllerKind; 2] = [ControllerKind::Pd, ControllerKind::Tacit];
-
-    /// The name used in file names and tables.
-    pub fn name(self) -> &'static str {
-        match self {
-            ControllerKind::Pd => "pd",
-            ControllerKind::Tacit => "tacit",
-        }
-    }
 }
 
 /// Gains of eq. (1), per joint where the paper says so.
@@ -129,16 +126,6 @@ impl TacitController {
         }
     }
 
-    /// Applies `lesion` from the next control step on. PD has no integral,
-    /// so a lesion leaves it as it is.
-    pub fn lesion(&mut self, lesion: Lesion) {
-        match lesion {
-            Lesion::None => {}
-            Lesion::Hold => self.learning = false,
-            Lesion::Reset => self.accumulated.fill(0.0),
-        }
-    }
-
     /// The accumulated integral (N m s) per joint; all zeros for PD.
     pub fn accumulated(&self) -> &[f64] {
         &self.accumulated
@@ -182,6 +169,16 @@ impl Controller for TacitController {
                     IntegralMode::Output => *t,
                 } * dt;
             }
+        }
+    }
+
+    /// Hold stops the integral where it stands, reset zeroes it. PD has no
+    /// integral, so a lesion leaves it as it is.
+    fn lesion(&mut self, lesion: Lesion) {
+        match lesion {
+            Lesion::None => {}
+            Lesion::Hold => self.learning = false,
+            Lesion::Reset => self.accumulated.fill(0.0),
         }
     }
 }

@@ -161,6 +161,29 @@ pub fn lanes(v: [f64; LANES]) -> F64x4 {
     f64x4::new(v)
 }
 
+/// Sets lane `i` of `v` to `x`.
+#[inline(always)]
+pub fn set(v: &mut F64x4, i: usize, x: f64) {
+    v.as_array_mut()[i] = x;
+}
+
+/// All ones or all zeros: a lane of a mask for [`Real::select`].
+#[inline(always)]
+pub fn mask_bits(b: bool) -> f64 {
+    if b {
+        f64::from_bits(u64::MAX)
+    } else {
+        0.0
+    }
+}
+
+/// All ones in the lanes where `m` holds, zeros elsewhere: a mask for
+/// [`Real::select`].
+#[inline(always)]
+pub fn mask(m: [bool; LANES]) -> F64x4 {
+    lanes(m.map(mask_bits))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -20,19 +20,23 @@
 //! - [`param`]: the error of a parameter out of range.
 //!
 //! A controller never knows which engine runs it: the [`driver`] hands it an
-//! observation and hands the engine its torques.
+//! observation and hands the engine its torques. (The batched engine's
+//! lanes, `batched`, `lanes` and `trig`, are internal.)
 
+#[doc(hidden)]
 pub mod batched;
 pub mod control;
 pub mod driver;
 pub mod engine;
 pub mod kinematics;
+#[doc(hidden)]
 pub mod lanes;
 pub mod metrics;
 pub mod model;
 pub mod param;
 pub mod series;
 pub mod target;
+#[doc(hidden)]
 pub mod trig;
 
 pub use param::ParameterError;

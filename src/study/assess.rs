@@ -23,6 +23,7 @@ use super::credibility::{credibility, Credibility};
 use super::evaluation::{evaluate, EnergyReading, Evaluation};
 use super::xval::{compare, Tolerances};
 use crate::analysis::claims::{ratio, Verdict};
+use crate::config::laws::Law;
 use crate::config::{Config, ValidConfig};
 use crate::experiment::RunError;
 use crate::sim::driver::Sampling;
@@ -148,7 +149,7 @@ fn outcome(base: &Evaluation, v: &Evaluation, reading: EnergyReading) -> Variant
     let cells = |e: &Evaluation| {
         e.table
             .iter()
-            .flat_map(|r| [r.pd_j, r.tacit_j])
+            .flat_map(|r| [r.pd_j(), r.tacit_j()])
             .collect::<Vec<_>>()
     };
     let max_cell_change = cells(base)
@@ -362,23 +363,20 @@ pub fn assess(
     let other_engine = variants.pop().expect("the other engine's variant");
     let robustness = variants.split_off(n_grid);
     let convergence = variants;
-    let xval = [
-        crate::sim::control::ControllerKind::Pd,
-        crate::sim::control::ControllerKind::Tacit,
-    ]
-    .par_iter()
-    .map(|&k| XvalSummary {
-        controller: k.name(),
-        exceeded: compare(config, k)
-            .map(|c| {
-                c.exceeded(&Tolerances::default())
-                    .iter()
-                    .map(|x| x.to_string())
-                    .collect()
-            })
-            .map_err(|e| e.to_string()),
-    })
-    .collect();
+    let xval = [Law::PD, Law::TACIT]
+        .par_iter()
+        .map(|&k| XvalSummary {
+            controller: k.name(),
+            exceeded: compare(config, k)
+                .map(|c| {
+                    c.exceeded(&Tolerances::default())
+                        .iter()
+                        .map(|x| x.to_string())
+                        .collect()
+                })
+                .map_err(|e| e.to_string()),
+        })
+        .collect();
     let plausible = base.plausibility.plausible;
     let ok = |v: &Variant, cell: f64| {
         v.outcome.as_ref().is_ok_and(|o| {

@@ -35,9 +35,9 @@ use super::evaluation::{judge, record_of, Evaluation, Plausibility};
 use crate::analysis::compensation::{self, C8Reading, CycleCompensation};
 use crate::analysis::learning::CycleLearning;
 use crate::analysis::torques::decompose;
+use crate::config::laws::Law;
 use crate::config::{Config, ValidConfig};
 use crate::experiment::RunError;
-use crate::sim::control::ControllerKind;
 use crate::sim::engine::EngineKind;
 
 /// One controller's settling: its last cycle of the configuration's run
@@ -124,11 +124,7 @@ struct LongRun {
     record: super::evaluation::RunRecord,
 }
 
-fn long_run(
-    config: &ValidConfig,
-    kind: ControllerKind,
-    engine: EngineKind,
-) -> Result<LongRun, RunError> {
+fn long_run(config: &ValidConfig, kind: Law, engine: EngineKind) -> Result<LongRun, RunError> {
     let (result, s) = super::recorded(config, kind, engine, None)?;
     let compensation = decompose(&s, config)
         .map(|d| compensation::per_cycle(&d, &s, config))
@@ -170,8 +166,8 @@ pub fn credibility(
         .validated()
         .map_err(|e| format!("the long runs: {e}"))?;
     let (pd, tacit) = rayon::join(
-        || long_run(&long, ControllerKind::Pd, engine),
-        || long_run(&long, ControllerKind::Tacit, engine),
+        || long_run(&long, Law::PD, engine),
+        || long_run(&long, Law::TACIT, engine),
     );
     let failed = |e: RunError| format!("the long runs: {e}");
     let (pd, tacit) = (pd.map_err(failed)?, tacit.map_err(failed)?);
@@ -280,7 +276,7 @@ mod tests {
         config.metrics.table_times = vec![2.0, 4.0];
         let short = config.clone().validated().unwrap();
         let long = long_config(&config).validated().unwrap();
-        for kind in ControllerKind::BOTH {
+        for kind in Law::PAPER {
             let (a, _) = crate::study::recorded(&short, kind, EngineKind::Rigid, None).unwrap();
             let (b, _) = crate::study::recorded(&long, kind, EngineKind::Rigid, None).unwrap();
             assert_eq!(b.cycles.len(), 3 * a.cycles.len());

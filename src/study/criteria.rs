@@ -152,19 +152,16 @@ pub fn phenomenon_criteria(
 mod tests {
     use super::*;
     use crate::analysis::learning::per_cycle;
+    use crate::config::laws::Law;
 
     #[test]
     fn pd_is_all_feedback_and_the_paper_path_is_measured() {
         let mut config = Config::paper();
         config.sim.duration = 4.0;
         let valid = config.clone().validated().unwrap();
-        let (_, s) = crate::study::recorded(
-            &valid,
-            crate::sim::control::ControllerKind::Pd,
-            crate::sim::engine::EngineKind::Rigid,
-            None,
-        )
-        .unwrap();
+        let (_, s) =
+            crate::study::recorded(&valid, Law::PD, crate::sim::engine::EngineKind::Rigid, None)
+                .unwrap();
         let c = per_cycle(&s, &config, config.window_steps());
         assert_eq!(c.len(), 2);
         for cycle in &c {
@@ -181,7 +178,7 @@ mod tests {
         // lies between the joints' shares.
         let (_, s) = crate::study::recorded(
             &valid,
-            crate::sim::control::ControllerKind::Tacit,
+            Law::TACIT,
             crate::sim::engine::EngineKind::Rigid,
             None,
         )

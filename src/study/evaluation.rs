@@ -14,10 +14,10 @@ use crate::analysis::margins::{margins, Margins};
 use crate::analysis::measures::RunMeasures;
 use crate::analysis::motion::{joint_ranges, shoulder_torque, JointRange, ShoulderTorque};
 use crate::analysis::stats::rms_of_residuals;
+use crate::config::laws::Law;
 use crate::config::{Config, ValidConfig};
 use crate::experiment::{self, RunError, RunResult, TableRow};
 use crate::paper;
-use crate::sim::control::ControllerKind;
 use crate::sim::engine::EngineKind;
 use crate::sim::metrics::CycleLimits;
 pub use crate::sim::metrics::EnergyReading;
@@ -48,7 +48,7 @@ pub struct RunRecord {
 /// As [`experiment::run`].
 pub fn record(
     config: &ValidConfig,
-    kind: ControllerKind,
+    kind: Law,
     engine: EngineKind,
     limits: Option<CycleLimits>,
 ) -> Result<RunRecord, RunError> {
@@ -62,7 +62,7 @@ pub fn record(
 /// measured as it ends so that only the series in progress are held; the
 /// same records as [`record`] gives.
 pub fn record_all(
-    runs: &[(&ValidConfig, ControllerKind)],
+    runs: &[(&ValidConfig, Law)],
     engine: EngineKind,
     limits: Option<CycleLimits>,
 ) -> Vec<Result<RunRecord, RunError>> {
@@ -193,7 +193,7 @@ impl Evaluation {
             self.table
                 .iter()
                 .find(|r| (r.time_s - t).abs() < 1e-9)
-                .and_then(|r| if pd { r.pd_j } else { r.tacit_j })
+                .and_then(|r| if pd { r.pd_j() } else { r.tacit_j() })
         };
         [true, false]
             .iter()
@@ -216,8 +216,8 @@ impl Evaluation {
         let scale = |v: Option<f64>| v.map(|v| v / self.energy.scale(w) * reading.scale(w));
         self.table
             .iter()
-            .map(|r| scale(r.pd_j))
-            .chain(self.table.iter().map(|r| scale(r.tacit_j)))
+            .map(|r| scale(r.pd_j()))
+            .chain(self.table.iter().map(|r| scale(r.tacit_j())))
             .chain([self.displacement_ratio])
             .collect()
     }
@@ -233,8 +233,9 @@ impl Evaluation {
     }
 }
 
-/// Judges a PD record and a tacit record of `config` together.
-pub fn judge(config: &Config, pd: &RunRecord, tacit: &RunRecord) -> Evaluation {
+/// Range of motion and tracking of a PD record and a tacit record of
+/// `config` against its `[plausibility]`.
+fn plausibility(config: &Config, pd: &RunRecord, tacit: &RunRecord) -> Plausibility {
     const NAMES: [&str; 3] = ["shoulder", "elbow", "wrist"];
     let p = &config.plausibility;
     let n = config.arm.segments.len();
@@ -295,6 +296,24 @@ pub fn judge(config: &Config, pd: &RunRecord, tacit: &RunRecord) -> Evaluation {
     } else {
         (excess / 90.0 + track_excess).max(f64::MIN_POSITIVE)
     };
+    Plausibility {
+        joints,
+        pd_last_rms_m: pd_rms,
+        tacit_last_rms_m: tacit_rms,
+        excursion_m: excursion,
+        max_rms_m: max_rms,
+        within_range,
+        range_margin_deg,
+        tracks,
+        plausible: within_range && tracks,
+        violation,
+    }
+}
+
+/// Judges a PD record and a tacit record of `config` together.
+pub fn judge(config: &Config, pd: &RunRecord, tacit: &RunRecord) -> Evaluation {
+    let plausibility = plausibility(config, pd, tacit);
+    let abandoned = pd.result.abandoned.is_some() || tacit.result.abandoned.is_some();
     let claims = evaluate_claims(&pd.measures, &tacit.measures);
     let (pd_last, tacit_first, tacit_last) = (
         pd.learning.last().cloned(),
@@ -335,18 +354,7 @@ pub fn judge(config: &Config, pd: &RunRecord, tacit: &RunRecord) -> Evaluation {
                 .map(|c| c.vertical_displacement_m),
             pd.measures.last_cycle().map(|c| c.vertical_displacement_m),
         ),
-        plausibility: Plausibility {
-            joints,
-            pd_last_rms_m: pd_rms,
-            tacit_last_rms_m: tacit_rms,
-            excursion_m: excursion,
-            max_rms_m: max_rms,
-            within_range,
-            range_margin_deg,
-            tracks,
-            plausible: within_range && tracks,
-            violation,
-        },
+        plausibility,
         feedback_share: tacit.learning.iter().map(|c| c.shares.absolute).collect(),
         cycle_end_s: tacit.measures.cycles.iter().map(|c| c.t_end).collect(),
         pd_rms_m: pd.measures.cycles.iter().map(|c| c.rms_error_m).collect(),
@@ -378,8 +386,8 @@ pub fn peak_bytes(config: &Config) -> u64 {
 ///
 /// As [`experiment::run`].
 pub fn evaluate(config: &ValidConfig, engine: EngineKind) -> Result<Evaluation, RunError> {
-    let pd = record(config, ControllerKind::Pd, engine, None)?;
-    let tacit = record(config, ControllerKind::Tacit, engine, None)?;
+    let pd = record(config, Law::PD, engine, None)?;
+    let tacit = record(config, Law::TACIT, engine, None)?;
     Ok(judge(config, &pd, &tacit))
 }
 
@@ -402,7 +410,7 @@ mod tests {
         assert!(e.table_rms(EnergyReading::TwoPiIntegral).is_infinite());
         // The mean-power reading halves every cell.
         let half = e.residuals(EnergyReading::TwoPiMeanPower);
-        let e2 = e.table[0].pd_j.unwrap();
+        let e2 = e.table[0].pd_j().unwrap();
         assert!((half[0].unwrap() - (0.5 * e2 / 30.1 - 1.0)).abs() < 1e-12);
         assert!((r[0].unwrap() - (e2 / 30.1 - 1.0)).abs() < 1e-12);
         let p = &e.plausibility;

@@ -27,9 +27,10 @@ use crate::analysis::compensation::{self, C8Reading, CycleCompensation, C8};
 use crate::analysis::measures::RunMeasures;
 use crate::analysis::motion::feedback_share;
 use crate::analysis::torques::{decompose, DecompositionError};
+use crate::config::laws::Law;
 use crate::config::{Config, ConfigError, ValidConfig};
 use crate::experiment::RunError;
-use crate::sim::control::{ControllerKind, Lesion};
+use crate::sim::control::Lesion;
 use crate::sim::engine::EngineKind;
 use crate::sim::series::Series;
 
@@ -119,7 +120,7 @@ pub struct MeasuredRun {
     /// What ran ("tacit, load at 60 s").
     pub label: String,
     /// The controller.
-    pub controller: ControllerKind,
+    pub controller: Law,
     /// Every complete cycle.
     pub cycles: Vec<CycleRow>,
     /// The largest |NET - (MUS + GRAV + INT)| (N m): round-off on the rigid
@@ -235,7 +236,7 @@ const FIGURE_POINTS: usize = 500;
 /// Runs `config` with `controller` and measures it.
 fn measure(
     config: &ValidConfig,
-    controller: ControllerKind,
+    controller: Law,
     engine: EngineKind,
     label: String,
 ) -> Result<MeasuredRun, ExtendedError> {
@@ -245,7 +246,7 @@ fn measure(
 /// [`measure`], returning the run's series too.
 fn measure_series(
     config: &ValidConfig,
-    controller: ControllerKind,
+    controller: Law,
     engine: EngineKind,
     label: String,
 ) -> Result<(MeasuredRun, Series), ExtendedError> {
@@ -302,69 +303,146 @@ fn cancellations(run: &MeasuredRun) -> Vec<[f64; 2]> {
     run.cycles.iter().map(|c| c.cancellation).collect()
 }
 
+/// The configurations of one preset's experiments, made before anything
+/// runs so that a bad option stops the study first.
+struct PresetConfigs {
+    base: ValidConfig,
+    /// The load taken at the end of learning.
+    loaded: ValidConfig,
+    /// As long as `loaded`, with no load or lesion.
+    intact: ValidConfig,
+    /// The load in the hand from 0 s.
+    loaded_from_start: ValidConfig,
+    /// Each lesion's word and configuration.
+    lesioned: Vec<(&'static str, ValidConfig)>,
+    /// Each frequency's configuration.
+    at_speed: Vec<(f64, ValidConfig)>,
+}
+
+impl PresetConfigs {
+    /// The configurations of preset `name` under `opts`.
+    fn of(name: &str, opts: &ExtendedOptions) -> Result<PresetConfigs, ExtendedError> {
+        let with = |sets: &[String]| -> Result<ValidConfig, ExtendedError> {
+            let mut tree = crate::config::preset_tree(name)?;
+            for s in opts.set.iter().chain(sets) {
+                crate::config::apply_override(&mut tree, s)?;
+            }
+            Ok(Config::from_tree(tree)?)
+        };
+        let base = with(&[])?;
+        let period = 1.0 / base.target.frequency;
+        let cycles = opts.learn_s / period;
+        if (cycles - cycles.round()).abs() > 1e-9 * cycles.max(1.0) || cycles.round() < 1.0 {
+            return Err(ExtendedError::Invalid(format!(
+                "--learn {} s must be a whole number of the {name} preset's {period} s task \
+                 cycles, so that the load and the lesion fall between cycles",
+                opts.learn_s
+            )));
+        }
+        let long = format!("sim.duration={}", opts.learn_s + opts.after_s);
+        let at = opts.learn_s;
+        let load = |from: f64| {
+            with(&[
+                long.clone(),
+                format!("load.mass={}", opts.load_kg),
+                format!("load.at={from}"),
+            ])
+        };
+        let loaded = load(at)?;
+        let intact = with(std::slice::from_ref(&long))?;
+        let loaded_from_start = with(&[
+            long.clone(),
+            format!("load.mass={}", opts.load_kg),
+            "load.at=0".into(),
+        ])?;
+        let lesioned = [(Lesion::Hold, "hold"), (Lesion::Reset, "reset")]
+            .into_iter()
+            .map(|(kind, word)| {
+                let c = with(&[
+                    long.clone(),
+                    format!("lesion.kind={word}"),
+                    format!("lesion.at={at}"),
+                ])?;
+                debug_assert_eq!(c.lesion.kind, kind);
+                Ok((word, c))
+            })
+            .collect::<Result<Vec<_>, ExtendedError>>()?;
+        let at_speed = opts
+            .frequencies
+            .iter()
+            .map(|&f| Ok((f, with(&[format!("target.frequency={f}")])?)))
+            .collect::<Result<Vec<_>, ExtendedError>>()?;
+        Ok(PresetConfigs {
+            base,
+            loaded,
+            intact,
+            loaded_from_start,
+            lesioned,
+            at_speed,
+        })
+    }
+}
+
 /// Runs every extended experiment on one preset.
 ///
 /// # Errors
 ///
 /// An [`ExtendedError`] naming the run that failed.
 pub fn run_preset(name: &str, opts: &ExtendedOptions) -> Result<PresetResult, ExtendedError> {
-    let e = opts.engine;
-    let with = |sets: &[String]| -> Result<ValidConfig, ExtendedError> {
-        let mut tree = crate::config::preset_tree(name)?;
-        for s in opts.set.iter().chain(sets) {
-            crate::config::apply_override(&mut tree, s)?;
-        }
-        Ok(Config::from_tree(tree)?)
-    };
-    let base = with(&[])?;
+    let configs = PresetConfigs::of(name, opts)?;
     let label = |what: &str| format!("{name}, {what}");
-
-    // Every configuration first, so that a bad option stops the study
-    // before anything runs.
-    let period = 1.0 / base.target.frequency;
-    let cycles = opts.learn_s / period;
-    if (cycles - cycles.round()).abs() > 1e-9 * cycles.max(1.0) || cycles.round() < 1.0 {
-        return Err(ExtendedError::Invalid(format!(
-            "--learn {} s must be a whole number of the {name} preset's {period} s task cycles, \
-             so that the load and the lesion fall between cycles",
-            opts.learn_s
-        )));
-    }
-    let total = opts.learn_s + opts.after_s;
-    let long = format!("sim.duration={total}");
-    let at = opts.learn_s;
-    let loaded = with(&[
-        long.clone(),
-        format!("load.mass={}", opts.load_kg),
-        format!("load.at={at}"),
-    ])?;
-    let intact = with(std::slice::from_ref(&long))?;
-    let loaded_from_start = with(&[
-        long.clone(),
-        format!("load.mass={}", opts.load_kg),
-        "load.at=0".into(),
-    ])?;
-    let lesioned = [(Lesion::Hold, "hold"), (Lesion::Reset, "reset")]
-        .into_iter()
-        .map(|(kind, word)| {
-            let c = with(&[
-                long.clone(),
-                format!("lesion.kind={word}"),
-                format!("lesion.at={at}"),
-            ])?;
-            debug_assert_eq!(c.lesion.kind, kind);
-            Ok((word, c))
-        })
-        .collect::<Result<Vec<_>, ExtendedError>>()?;
-    let at_speed = opts
-        .frequencies
-        .iter()
-        .map(|&f| Ok((f, with(&[format!("target.frequency={f}")])?)))
-        .collect::<Result<Vec<_>, ExtendedError>>()?;
-
+    let e = opts.engine;
     // The mechanism on the preset's own runs.
-    let (pd, pd_series) = measure_series(&base, ControllerKind::Pd, e, label("pd"))?;
-    let (tacit, tacit_series) = measure_series(&base, ControllerKind::Tacit, e, label("tacit"))?;
+    let (pd, pd_series) = measure_series(&configs.base, Law::PD, e, label("pd"))?;
+    let (tacit, tacit_series) = measure_series(&configs.base, Law::TACIT, e, label("tacit"))?;
+    let mechanism = mechanism_of(pd, tacit);
+    // Learning, then the load or the lesion, then more.
+    let at = opts.learn_s;
+    let what = |c: &str| label(&format!("{c} with {} kg at {at} s", opts.load_kg));
+    let load_runs = [
+        measure(&configs.loaded, Law::PD, e, what("pd"))?,
+        measure(&configs.loaded, Law::TACIT, e, what("tacit"))?,
+    ];
+    let from_start = measure(
+        &configs.loaded_from_start,
+        Law::TACIT,
+        e,
+        label(&format!("tacit with {} kg from 0 s", opts.load_kg)),
+    )?;
+    let mut runs = vec![
+        measure(&configs.intact, Law::PD, e, label("pd"))?,
+        measure(&configs.intact, Law::TACIT, e, label("tacit, intact"))?,
+    ];
+    let load = load_result(opts, load_runs, from_start, &runs[1]);
+    for (word, c) in &configs.lesioned {
+        let what = label(&format!("tacit, {word} at {at} s"));
+        runs.push(measure(c, Law::TACIT, e, what)?);
+    }
+    let lesion = LesionResult { at_s: at, runs };
+    let mut speed = Vec::new();
+    for (f, c) in &configs.at_speed {
+        if *c == configs.base {
+            // The preset's own frequency: the mechanism's runs are these.
+            let (m, pd_s, tacit_s) = (&mechanism, &pd_series, &tacit_series);
+            speed.push(speed_result(c, *f, (&m.pd, pd_s), (&m.tacit, tacit_s)));
+            continue;
+        }
+        let pd = measure_series(c, Law::PD, e, label(&format!("pd at {f} Hz")))?;
+        let tacit = measure_series(c, Law::TACIT, e, label(&format!("tacit at {f} Hz")))?;
+        speed.push(speed_result(c, *f, (&pd.0, &pd.1), (&tacit.0, &tacit.1)));
+    }
+    Ok(PresetResult {
+        preset: name.to_string(),
+        mechanism,
+        load,
+        lesion,
+        speed,
+    })
+}
+
+/// The mechanism of PD's and tacit learning's runs: C8 in its reading and
+/// in its three readings.
+fn mechanism_of(pd: MeasuredRun, tacit: MeasuredRun) -> Mechanism {
     let c8 = compensation::judge_c8(&cancellations(&pd), &cancellations(&tacit));
     let beyond = |r: &MeasuredRun| -> Vec<[f64; 2]> {
         r.cycles
@@ -376,41 +454,32 @@ pub fn run_preset(name: &str, opts: &ExtendedOptions) -> Result<PresetResult, Ex
         (&cancellations(&pd), &cancellations(&tacit)),
         (&beyond(&pd), &beyond(&tacit)),
     );
-    let mechanism = Mechanism {
+    Mechanism {
         pd,
         tacit,
         c8,
         c8_readings,
-    };
+    }
+}
 
-    // Learning, then the load or the lesion, then more.
-    let what = |c: &str| label(&format!("{c} with {} kg at {at} s", opts.load_kg));
-    let load_runs = [
-        measure(&loaded, ControllerKind::Pd, e, what("pd"))?,
-        measure(&loaded, ControllerKind::Tacit, e, what("tacit"))?,
-    ];
-    let before = load_runs[1]
-        .cycles
-        .iter()
-        .rev()
-        .find(|c| c.t_end <= at + 1e-9);
-    let first_after = load_runs[1].cycles.iter().position(|c| c.t_end > at + 1e-9);
-    let errors: Vec<f64> = load_runs[1].cycles.iter().map(|c| c.rms_error_m).collect();
+/// The load experiment from its runs: PD's and tacit's with the load taken,
+/// tacit's with the load from the start, and intact tacit's (`no_load`):
+/// tacit's recovery and its feedback share at matched times.
+fn load_result(
+    opts: &ExtendedOptions,
+    runs: [MeasuredRun; 2],
+    from_start: MeasuredRun,
+    no_load: &MeasuredRun,
+) -> LoadResult {
+    let at = opts.learn_s;
+    let total = opts.learn_s + opts.after_s;
+    let before = runs[1].cycles.iter().rev().find(|c| c.t_end <= at + 1e-9);
+    let first_after = runs[1].cycles.iter().position(|c| c.t_end > at + 1e-9);
+    let errors: Vec<f64> = runs[1].cycles.iter().map(|c| c.rms_error_m).collect();
     let tacit_recovery_cycles = match (before, first_after) {
         (Some(b), Some(from)) => compensation::cycles_to_recover(&errors, from, b.rms_error_m),
         _ => None,
     };
-    let from_start = measure(
-        &loaded_from_start,
-        ControllerKind::Tacit,
-        e,
-        label(&format!("tacit with {} kg from 0 s", opts.load_kg)),
-    )?;
-
-    let mut runs = vec![
-        measure(&intact, ControllerKind::Pd, e, label("pd"))?,
-        measure(&intact, ControllerKind::Tacit, e, label("tacit, intact"))?,
-    ];
     let share_at = |r: &MeasuredRun, t: f64| {
         r.cycles
             .iter()
@@ -421,53 +490,19 @@ pub fn run_preset(name: &str, opts: &ExtendedOptions) -> Result<PresetResult, Ex
         .iter()
         .map(|&t| LoadShare {
             t_s: t,
-            no_load: share_at(&runs[1], t),
-            load_taken: share_at(&load_runs[1], t),
+            no_load: share_at(no_load, t),
+            load_taken: share_at(&runs[1], t),
             load_from_start: share_at(&from_start, t),
         })
         .collect();
-    let load = LoadResult {
+    LoadResult {
         mass_kg: opts.load_kg,
         at_s: at,
-        runs: load_runs,
+        runs,
         tacit_recovery_cycles,
         from_start,
         shares,
-    };
-    for (word, c) in &lesioned {
-        runs.push(measure(
-            c,
-            ControllerKind::Tacit,
-            e,
-            label(&format!("tacit, {word} at {at} s")),
-        )?);
     }
-    let lesion = LesionResult { at_s: at, runs };
-
-    let mut speed = Vec::new();
-    for (f, c) in &at_speed {
-        if *c == base {
-            // The preset's own frequency: the mechanism's runs are these.
-            let (m, pd_s, tacit_s) = (&mechanism, &pd_series, &tacit_series);
-            speed.push(speed_result(c, *f, (&m.pd, pd_s), (&m.tacit, tacit_s)));
-            continue;
-        }
-        let pd = measure_series(c, ControllerKind::Pd, e, label(&format!("pd at {f} Hz")))?;
-        let tacit = measure_series(
-            c,
-            ControllerKind::Tacit,
-            e,
-            label(&format!("tacit at {f} Hz")),
-        )?;
-        speed.push(speed_result(c, *f, (&pd.0, &pd.1), (&tacit.0, &tacit.1)));
-    }
-    Ok(PresetResult {
-        preset: name.to_string(),
-        mechanism,
-        load,
-        lesion,
-        speed,
-    })
 }
 
 /// The claims C1-C7 and C8 at one frequency, from PD's and tacit's runs

@@ -9,9 +9,9 @@
 //! `reach replicate`'s). What they hold in memory is estimated before they
 //! run ([`memory`]). Writing their reports is [`crate::report`]'s.
 
+use crate::config::laws::Law;
 use crate::config::ValidConfig;
 use crate::experiment::{self, RunError, RunOptions, RunResult};
-use crate::sim::control::ControllerKind;
 use crate::sim::engine::EngineKind;
 use crate::sim::metrics::CycleLimits;
 use crate::sim::series::Series;
@@ -35,7 +35,7 @@ pub mod xval;
 /// As [`experiment::run`].
 pub fn recorded(
     config: &ValidConfig,
-    kind: ControllerKind,
+    kind: Law,
     engine: EngineKind,
     limits: Option<CycleLimits>,
 ) -> Result<(RunResult, Series), RunError> {

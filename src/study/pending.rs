@@ -4,10 +4,10 @@
 
 use std::path::Path;
 
+use crate::config::laws::Law;
 use crate::config::ValidConfig;
 use crate::experiment::{self, RunError, RunOptions, RunResult};
 use crate::io::{PendingFile, SeriesWriter};
-use crate::sim::control::ControllerKind;
 use crate::sim::engine::EngineKind;
 
 /// The run of `config` with `kind` on `engine`, its series written to
@@ -20,7 +20,7 @@ use crate::sim::engine::EngineKind;
 /// simulation that stopped.
 pub fn run_pending(
     config: &ValidConfig,
-    kind: ControllerKind,
+    kind: Law,
     engine: EngineKind,
     csv: &Path,
 ) -> Result<(RunResult, PendingFile), RunError> {

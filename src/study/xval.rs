@@ -14,9 +14,9 @@ use serde::Serialize;
 use thiserror::Error;
 
 use super::memory;
+use crate::config::laws::Law;
 use crate::config::{Config, ValidConfig};
 use crate::experiment::{self, RunError, RunOptions, RunResult};
-use crate::sim::control::ControllerKind;
 use crate::sim::driver::{Observer, ObserverError, Sample};
 use crate::sim::engine::{EngineKind, Integrator};
 use crate::sim::series::Series;
@@ -116,7 +116,7 @@ impl Accum {
 #[derive(Debug, Clone, Serialize)]
 pub struct Comparison {
     /// The controller.
-    pub controller: ControllerKind,
+    pub controller: Law,
     /// The rigid engine's integrator.
     pub integrator: Integrator,
     /// Endpoint distance (m).
@@ -137,7 +137,7 @@ pub struct Comparison {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Exceeded {
     /// The controller.
-    pub controller: ControllerKind,
+    pub controller: Law,
     /// What differed: "endpoint", "angle", "torque" or "energy".
     pub quantity: &'static str,
     /// Its largest difference.
@@ -351,7 +351,7 @@ pub fn compare_energy(a: &RunResult, b: &RunResult) -> Result<DiffStat, XvalErro
 /// # Errors
 ///
 /// [`XvalError::Run`] when either run fails.
-pub fn compare(config: &ValidConfig, controller: ControllerKind) -> Result<Comparison, XvalError> {
+pub fn compare(config: &ValidConfig, controller: Law) -> Result<Comparison, XvalError> {
     let (ode, ta) = super::recorded(config, controller, EngineKind::Ode, None)?;
     let mut against = Against::new(&ta);
     let rigid = experiment::run(

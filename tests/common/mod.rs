@@ -4,7 +4,9 @@
 //! (Each test binary uses some of them.)
 #![allow(dead_code)]
 
+pub mod folders;
 pub mod python;
+pub mod source;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -100,7 +102,7 @@ pub fn reference_params<'a>(arm: &'a Arm, settings: &OdeSettings) -> ChainParams
 /// configuration's fields runs it.
 pub fn run_observed(
     config: &tacit_reach::Config,
-    kind: tacit_reach::ControllerKind,
+    kind: tacit_reach::Law,
     engine: tacit_reach::EngineKind,
     observer: &mut dyn tacit_reach::sim::driver::Observer,
 ) -> Result<tacit_reach::RunResult, tacit_reach::RunError> {
@@ -116,7 +118,7 @@ pub fn run_observed(
 /// to `csv` when given.
 pub fn run_to(
     config: &tacit_reach::Config,
-    kind: tacit_reach::ControllerKind,
+    kind: tacit_reach::Law,
     engine: tacit_reach::EngineKind,
     csv: Option<&Path>,
 ) -> Result<tacit_reach::RunResult, tacit_reach::RunError> {
@@ -131,7 +133,7 @@ pub fn run_to(
 /// `config`, checked here, run with `kind` on `engine` with `options`.
 fn checked_run(
     config: &tacit_reach::Config,
-    kind: tacit_reach::ControllerKind,
+    kind: tacit_reach::Law,
     engine: tacit_reach::EngineKind,
     options: tacit_reach::RunOptions<'_>,
 ) -> Result<tacit_reach::RunResult, tacit_reach::RunError> {

@@ -51,12 +51,13 @@ pub use verdict::{assess_reported, format_assessment, ReportedAssessment, Verdic
 
 use crate::batch::rng::{round_sig, SplitMix64};
 use crate::batch::search::optimiser::nelder_mead;
-use crate::batch::search::space::{base_point, candidate_at, config_at, params, Space};
+use crate::batch::search::space::{base_point, candidate_at, config_at, params, Param, Space};
 use crate::batch::search::{check_reaches_table1, search_pool, SearchError};
+use crate::config::laws::Law;
 use crate::config::{Config, ValidConfig};
 use crate::io::{write_atomic, write_csv, OutputError};
 use crate::paper::{self, DISPLACEMENT_RATIO};
-use crate::sim::control::{ControllerKind, IntegralMode};
+use crate::sim::control::IntegralMode;
 use crate::sim::engine::EngineKind;
 use crate::sim::lanes::LANES;
 use crate::sim::metrics::CycleLimits;
@@ -207,6 +208,179 @@ pub fn peak_bytes(opts: &Options) -> u64 {
         .saturating_add(runs)
 }
 
+/// The three runs of a random point: PD, tacit learning in feedback mode
+/// and in output mode.
+type Triple = (ObjectiveInputs, ObjectiveInputs, ObjectiveInputs);
+
+/// What the calibration's phases share: the options, the base
+/// configuration on the search engine, its parameters, and the counts of
+/// runs made and abandoned.
+struct Search<'a> {
+    opts: &'a Options,
+    base: ValidConfig,
+    ps: Vec<Param>,
+    counter: Mutex<Counter>,
+    abandoned: AtomicUsize,
+}
+
+impl Search<'_> {
+    /// Counts `runs`, and those of them abandoned at the limits.
+    fn count(&self, runs: &[&ObjectiveInputs]) {
+        let n = runs.iter().filter(|r| r.abandoned).count();
+        self.abandoned.fetch_add(n, Ordering::Relaxed);
+        self.counter
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .add(runs.len());
+    }
+
+    /// The random phase's points: the base's own, then draws uniform in the
+    /// parameters' (logarithmic) bounds, `budget / 6` in all.
+    fn random_points(&self) -> Vec<Vec<f64>> {
+        let random_points = (self.opts.budget / 2 / 3).max(1);
+        let mut rng = SplitMix64::new(self.opts.seed);
+        let mut points = vec![base_point(&self.base, &self.ps)];
+        while points.len() < random_points {
+            points.push(
+                self.ps
+                    .iter()
+                    .map(|p| p.lo + rng.next_f64() * (p.hi - p.lo))
+                    .collect(),
+            );
+        }
+        points
+    }
+
+    /// Every random point's three runs, measured, in order (on the current
+    /// pool's workers).
+    fn random_phase(&self, points: &[Vec<f64>]) -> Vec<Triple> {
+        let (base, ps) = (&self.base, &self.ps[..]);
+        // Sixteen points at a time: 48 runs streamed through the rigid
+        // engine's lanes, a lane whose run ends early taking the next.
+        points
+            .par_chunks(CHUNK_POINTS)
+            .with_max_len(1)
+            .flat_map_iter(|chunk| {
+                let candidates: Vec<_> = chunk
+                    .iter()
+                    .map(|x| {
+                        (
+                            candidate_at(base, ps, x, IntegralMode::Feedback),
+                            candidate_at(base, ps, x, IntegralMode::Output),
+                        )
+                    })
+                    .collect();
+                let runs: Vec<_> = candidates
+                    .iter()
+                    .flat_map(|(fb, out)| [(fb, Law::PD), (fb, Law::TACIT), (out, Law::TACIT)])
+                    .collect();
+                let mut m = measure_all(&runs, self.opts.engine, self.opts.limits).into_iter();
+                let triples: Vec<Triple> = (0..chunk.len())
+                    .map(|_| {
+                        let mut next = || m.next().expect("three runs a point");
+                        let r = (next(), next(), next());
+                        self.count(&[&r.0, &r.1, &r.2]);
+                        r
+                    })
+                    .collect();
+                triples
+            })
+            .collect()
+    }
+
+    /// The local phase of `reading`: Nelder-Mead from its best random point
+    /// (the first of equal losses), `local_evals` evaluations; the reported
+    /// point run again on the confirmation engine.
+    fn local_phase(
+        &self,
+        reading: Reading,
+        points: &[Vec<f64>],
+        measured: &[Triple],
+        local_evals: usize,
+    ) -> ReadingResult {
+        let (base, ps, opts) = (&self.base, &self.ps[..], self.opts);
+        // The best point scored as it goes: a vector of every point's fit,
+        // per reading at once, would hold 4 kB a point.
+        let baseline = score(reading, &measured[0]);
+        let (i0, f0) =
+            measured
+                .iter()
+                .enumerate()
+                .skip(1)
+                .fold((0, baseline.clone()), |best, (i, m)| {
+                    let f = score(reading, m);
+                    if f.loss.total_cmp(&best.1.loss).is_lt() {
+                        (i, f)
+                    } else {
+                        best
+                    }
+                });
+        let mut best = (points[i0].clone(), f0.clone());
+        let mut objective = |x: &[f64]| -> f64 {
+            let c = candidate_at(base, ps, x, reading.integral);
+            let both = [(&c, Law::PD), (&c, Law::TACIT)];
+            let mut m = measure_all(&both, opts.engine, opts.limits).into_iter();
+            let (pd, tacit) = (m.next().expect("PD"), m.next().expect("tacit"));
+            self.count(&[&pd, &tacit]);
+            let f = fit(reading.measure, &pd, &tacit);
+            let loss = f.loss;
+            if loss < best.1.loss {
+                best = (x.to_vec(), f);
+            }
+            loss
+        };
+        let (_, _, used) = nelder_mead(&mut objective, &points[i0], f0.loss, 0.5, local_evals);
+        let (x, best_fit) = best;
+        let config = config_at(base, ps, &x, reading.integral);
+        let params = ps
+            .iter()
+            .zip(&x)
+            .map(|(p, &xi)| {
+                let v = match p.name.as_str() {
+                    "sim.control_period" => config.sim.control_period,
+                    _ => round_sig(xi.clamp(p.lo, p.hi).exp(), 6),
+                };
+                (p.name.clone(), v)
+            })
+            .collect();
+        // The reported point, run again to the end on the confirmation
+        // engine.
+        let (config, confirmed) = match opts.confirm {
+            None => (config, None),
+            Some(other) => {
+                let mut c = config;
+                c.sim.engine = other;
+                let valid = c.clone().validated();
+                let pd = measure(&valid, Law::PD, other, None);
+                let tacit = measure(&valid, Law::TACIT, other, None);
+                let f = fit(reading.measure, &pd, &tacit);
+                (c, Some(f))
+            }
+        };
+        ReadingResult {
+            reading,
+            name: reading.name(),
+            baseline,
+            best: best_fit,
+            confirmed,
+            params,
+            local_evaluations: used,
+            assessment: None,
+            config,
+        }
+    }
+}
+
+/// The fit of a random point's runs under `r`: PD with tacit learning in
+/// the reading's integral mode.
+fn score(r: Reading, m: &Triple) -> Fit {
+    let tacit = match r.integral {
+        IntegralMode::Feedback => &m.1,
+        IntegralMode::Output => &m.2,
+    };
+    fit(r.measure, &m.0, tacit)
+}
+
 /// Runs the calibration.
 ///
 /// # Errors
@@ -226,178 +400,46 @@ pub fn calibrate(opts: &Options) -> Result<Calibration, CalibrateError> {
     let base = opts.base.with_engine(opts.engine);
     let ps = params(opts.space, base.arm.segments.len());
     let pool = search_pool(opts.jobs)?;
-    let counter = Mutex::new(Counter {
-        runs: 0,
-        budget: opts.budget,
-        start: Instant::now(),
-        last: Instant::now(),
-        show: opts.progress,
-    });
-    let count = |n: usize| counter.lock().unwrap_or_else(|e| e.into_inner()).add(n);
-    let limits = opts.limits;
-    let abandoned = AtomicUsize::new(0);
-    let abandon = |runs: &[&ObjectiveInputs]| {
-        let n = runs.iter().filter(|r| r.abandoned).count();
-        abandoned.fetch_add(n, Ordering::Relaxed);
+    let search = Search {
+        opts,
+        base,
+        ps,
+        counter: Mutex::new(Counter {
+            runs: 0,
+            budget: opts.budget,
+            start: Instant::now(),
+            last: Instant::now(),
+            show: opts.progress,
+        }),
+        abandoned: AtomicUsize::new(0),
     };
-
-    // Random phase.
-    let random_points = (opts.budget / 2 / 3).max(1);
-    let mut rng = SplitMix64::new(opts.seed);
-    let mut points = vec![base_point(&base, &ps)];
-    while points.len() < random_points {
-        points.push(
-            ps.iter()
-                .map(|p| p.lo + rng.next_f64() * (p.hi - p.lo))
-                .collect(),
-        );
-    }
-    let engine = opts.engine;
-    type Triple = (ObjectiveInputs, ObjectiveInputs, ObjectiveInputs);
-    let measured: Vec<Triple> = pool.install(|| {
-        // Sixteen points at a time: 48 runs streamed through the rigid
-        // engine's lanes, a lane whose run ends early taking the next.
-        points
-            .par_chunks(CHUNK_POINTS)
-            .with_max_len(1)
-            .flat_map_iter(|chunk| {
-                let candidates: Vec<_> = chunk
-                    .iter()
-                    .map(|x| {
-                        (
-                            candidate_at(&base, &ps, x, IntegralMode::Feedback),
-                            candidate_at(&base, &ps, x, IntegralMode::Output),
-                        )
-                    })
-                    .collect();
-                let runs: Vec<_> = candidates
-                    .iter()
-                    .flat_map(|(fb, out)| {
-                        [
-                            (fb, ControllerKind::Pd),
-                            (fb, ControllerKind::Tacit),
-                            (out, ControllerKind::Tacit),
-                        ]
-                    })
-                    .collect();
-                let mut m = measure_all(&runs, engine, limits).into_iter();
-                let triples: Vec<Triple> = (0..chunk.len())
-                    .map(|_| {
-                        let mut next = || m.next().expect("three runs a point");
-                        let r = (next(), next(), next());
-                        abandon(&[&r.0, &r.1, &r.2]);
-                        count(3);
-                        r
-                    })
-                    .collect();
-                triples
-            })
-            .collect()
-    });
-    let score = |r: Reading, m: &Triple| -> Fit {
-        let tacit = match r.integral {
-            IntegralMode::Feedback => &m.1,
-            IntegralMode::Output => &m.2,
-        };
-        fit(r.measure, &m.0, tacit)
-    };
-
-    // Local phase, the readings in parallel.
+    let points = search.random_points();
+    let measured = pool.install(|| search.random_phase(&points));
+    // The local phase, the readings in parallel.
     let spent = 3 * points.len();
     let local_evals = opts.budget.saturating_sub(spent) / Reading::ALL.len() / 2;
     let results: Vec<ReadingResult> = pool.install(|| {
         Reading::ALL
             .par_iter()
-            .map(|&reading| {
-                // The best point scored as it goes (the first of equal
-                // losses, as `min_by` chose): a vector of every point's fit,
-                // per reading at once, held 4 kB a point.
-                let baseline = score(reading, &measured[0]);
-                let (i0, f0) = measured.iter().enumerate().skip(1).fold(
-                    (0, baseline.clone()),
-                    |best, (i, m)| {
-                        let f = score(reading, m);
-                        if f.loss.total_cmp(&best.1.loss).is_lt() {
-                            (i, f)
-                        } else {
-                            best
-                        }
-                    },
-                );
-                let mut best = (points[i0].clone(), f0.clone());
-                let mut objective = |x: &[f64]| -> f64 {
-                    let c = candidate_at(&base, &ps, x, reading.integral);
-                    let both = [(&c, ControllerKind::Pd), (&c, ControllerKind::Tacit)];
-                    let mut m = measure_all(&both, engine, limits).into_iter();
-                    let (pd, tacit) = (m.next().expect("PD"), m.next().expect("tacit"));
-                    abandon(&[&pd, &tacit]);
-                    count(2);
-                    let f = fit(reading.measure, &pd, &tacit);
-                    let loss = f.loss;
-                    if loss < best.1.loss {
-                        best = (x.to_vec(), f);
-                    }
-                    loss
-                };
-                let (_, _, used) =
-                    nelder_mead(&mut objective, &points[i0], f0.loss, 0.5, local_evals);
-                let (x, best_fit) = best;
-                let config = config_at(&base, &ps, &x, reading.integral);
-                let params = ps
-                    .iter()
-                    .map(|p| {
-                        let v = match p.name.as_str() {
-                            "sim.control_period" => config.sim.control_period,
-                            _ => round_sig(
-                                x[ps.iter().position(|q| q.name == p.name).unwrap()]
-                                    .clamp(p.lo, p.hi)
-                                    .exp(),
-                                6,
-                            ),
-                        };
-                        (p.name.clone(), v)
-                    })
-                    .collect();
-                // The reported point, run again to the end on the
-                // confirmation engine.
-                let (config, confirmed) = match opts.confirm {
-                    None => (config, None),
-                    Some(other) => {
-                        let mut c = config;
-                        c.sim.engine = other;
-                        let valid = c.clone().validated();
-                        let pd = measure(&valid, ControllerKind::Pd, other, None);
-                        let tacit = measure(&valid, ControllerKind::Tacit, other, None);
-                        let f = fit(reading.measure, &pd, &tacit);
-                        (c, Some(f))
-                    }
-                };
-                ReadingResult {
-                    reading,
-                    name: reading.name(),
-                    baseline,
-                    best: best_fit,
-                    confirmed,
-                    params,
-                    local_evaluations: used,
-                    assessment: None,
-                    config,
-                }
-            })
+            .map(|&reading| search.local_phase(reading, &points, &measured, local_evals))
             .collect()
     });
-    let runs = counter.lock().unwrap_or_else(|e| e.into_inner()).runs;
+    let runs = search
+        .counter
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .runs;
     Ok(Calibration {
         seed: opts.seed,
         budget: opts.budget,
         runs,
         random_points: points.len(),
-        engine,
+        engine: opts.engine,
         confirm: opts.confirm,
-        limits,
-        abandoned: abandoned.into_inner(),
+        limits: opts.limits,
+        abandoned: search.abandoned.into_inner(),
         space: opts.space,
-        parameters: ps.iter().map(|p| p.name.clone()).collect(),
+        parameters: search.ps.iter().map(|p| p.name.clone()).collect(),
         readings: results,
     })
 }

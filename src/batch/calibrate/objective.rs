@@ -5,11 +5,12 @@
 use serde::Serialize;
 
 use crate::batch::search::CandidateConfig;
+use crate::config::laws::Law;
 
 use crate::analysis::stats::mean_square_of_residuals;
 use crate::experiment::{self, RunError};
 use crate::paper::{self, DISPLACEMENT_RATIO};
-use crate::sim::control::{ControllerKind, IntegralMode};
+use crate::sim::control::IntegralMode;
 use crate::sim::engine::EngineKind;
 use crate::sim::metrics::{window_ending_at, CycleLimits};
 
@@ -90,7 +91,7 @@ pub struct ObjectiveInputs {
 /// reason: all score infinity.
 pub fn measure(
     config: &CandidateConfig,
-    kind: ControllerKind,
+    kind: Law,
     engine: EngineKind,
     limits: Option<CycleLimits>,
 ) -> ObjectiveInputs {
@@ -103,7 +104,7 @@ pub fn measure(
 /// so that the rigid engine's go batched ([`experiment::run_all`]): the
 /// same inputs, in order.
 pub fn measure_all(
-    runs: &[(&CandidateConfig, ControllerKind)],
+    runs: &[(&CandidateConfig, Law)],
     engine: EngineKind,
     limits: Option<CycleLimits>,
 ) -> Vec<ObjectiveInputs> {

@@ -8,7 +8,8 @@
 
 use serde::Serialize;
 
-use super::{Point, Reading, Scored};
+use super::objective::{Reading, Scored};
+use super::study::Point;
 use crate::study::evaluation::EnergyReading;
 
 /// Table I "within" means every cell within this relative error.

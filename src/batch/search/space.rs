@@ -1,12 +1,15 @@
-//! The space the searches explore: k, A, B and C (shared by the joints or
-//! per joint), optionally the inertia scale and the control period, each
-//! bounded in its logarithm; and the configuration at a point of it.
+//! The space the searches explore: the gains the compared laws declare
+//! ([`crate::config::laws::ControlLaw::axes`]: k, A, B and C for PD and
+//! tacit learning), shared by the joints or per joint, optionally the
+//! inertia scale and the control period, each bounded in its logarithm;
+//! and the configuration at a point of it.
 
 use serde::Serialize;
 
 use super::CandidateConfig;
 use crate::analysis::stats::mean;
 use crate::batch::rng::round_sig;
+use crate::config::laws::{GainAxis, Lineup};
 use crate::config::Config;
 use crate::sim::control::IntegralMode;
 
@@ -31,54 +34,78 @@ pub(crate) struct Param {
     pub(crate) name: String,
     pub(crate) lo: f64,
     pub(crate) hi: f64,
+    slot: Slot,
 }
 
+/// Where a parameter's value lives in a configuration.
+#[derive(Debug, Clone, Copy)]
+enum Slot {
+    /// A law's gain: all its values (k, or a per-joint gain shared by the
+    /// joints), or one joint's.
+    Gain(GainAxis, Option<usize>),
+    /// arm.inertia_scale.
+    InertiaScale,
+    /// sim.control_period, snapped to [`STEPS`].
+    ControlPeriod,
+}
+
+/// The parameters of `space` for an arm of `joints` joints, for the
+/// paper's comparison: PD's and tacit learning's gains.
 pub(crate) fn params(space: Space, joints: usize) -> Vec<Param> {
-    let p = |name: String, lo: f64, hi: f64| Param {
+    params_of(space, joints, &Lineup::paper().axes())
+}
+
+/// The parameters of `space` over the gain `axes` (a lineup's,
+/// [`Lineup::axes`]) for an arm of `joints` joints.
+pub(crate) fn params_of(space: Space, joints: usize, axes: &[GainAxis]) -> Vec<Param> {
+    let p = |name: String, lo: f64, hi: f64, slot: Slot| Param {
         name,
         lo: lo.ln(),
         hi: hi.ln(),
+        slot,
     };
-    // Bounds: k in N/m, A in N m/rad, B in N m s/rad, C in 1/s.
-    let mut v = vec![p("controller.k".into(), 5.0, 5000.0)];
-    for (g, lo, hi) in [("a", 0.001, 50.0), ("b", 0.005, 50.0), ("c", 0.001, 30.0)] {
-        if space.per_joint {
-            v.extend((0..joints).map(|i| p(format!("controller.{g}[{i}]"), lo, hi)));
+    let mut v = Vec::new();
+    for &a in axes {
+        if a.per_joint && space.per_joint {
+            v.extend((0..joints).map(|i| {
+                p(
+                    format!("{}[{i}]", a.key),
+                    a.lo,
+                    a.hi,
+                    Slot::Gain(a, Some(i)),
+                )
+            }));
         } else {
-            v.push(p(format!("controller.{g}"), lo, hi));
+            v.push(p(a.key.to_string(), a.lo, a.hi, Slot::Gain(a, None)));
         }
     }
     if space.inertia {
-        v.push(p("arm.inertia_scale".into(), 0.1, 3.0));
+        v.push(p("arm.inertia_scale".into(), 0.1, 3.0, Slot::InertiaScale));
     }
     if space.step {
         v.push(p(
             "sim.control_period".into(),
             STEPS[0],
             STEPS[STEPS.len() - 1],
+            Slot::ControlPeriod,
         ));
     }
     v
 }
 
-/// The base configuration's own point (clamped to the bounds).
+/// The base configuration's own point (clamped to the bounds): a gain
+/// shared by the joints starts at their mean.
 pub(crate) fn base_point(base: &Config, ps: &[Param]) -> Vec<f64> {
     ps.iter()
         .map(|p| {
-            let c = &base.controller;
-            let joint = |v: &[f64], name: &str| -> f64 {
-                match name.split_once('[') {
-                    Some((_, i)) => v[i.trim_end_matches(']').parse::<usize>().unwrap_or(0)],
-                    None => mean(v),
-                }
-            };
-            let x = match p.name.as_str() {
-                "controller.k" => c.k,
-                "arm.inertia_scale" => base.arm.inertia_scale,
-                "sim.control_period" => base.sim.control_period,
-                n if n.starts_with("controller.a") => joint(&c.a, n),
-                n if n.starts_with("controller.b") => joint(&c.b, n),
-                _ => joint(&c.c, &p.name),
+            let x = match p.slot {
+                Slot::Gain(a, Some(i)) => (a.values)(base)[i],
+                Slot::Gain(a, None) => match (a.values)(base) {
+                    [one] => *one,
+                    many => mean(many),
+                },
+                Slot::InertiaScale => base.arm.inertia_scale,
+                Slot::ControlPeriod => base.sim.control_period,
             };
             x.max(1e-300).ln().clamp(p.lo, p.hi)
         })
@@ -92,25 +119,16 @@ pub(crate) fn config_at(base: &Config, ps: &[Param], x: &[f64], integral: Integr
     c.controller.integral = integral;
     for (p, &xi) in ps.iter().zip(x) {
         let v = round_sig(xi.clamp(p.lo, p.hi).exp(), 6);
-        let set = |vec: &mut Vec<f64>, name: &str| match name.split_once('[') {
-            Some((_, i)) => {
-                let i: usize = i.trim_end_matches(']').parse().expect("a joint index");
-                vec[i] = v;
-            }
-            None => vec.iter_mut().for_each(|e| *e = v),
-        };
-        match p.name.as_str() {
-            "controller.k" => c.controller.k = v,
-            "arm.inertia_scale" => c.arm.inertia_scale = v,
-            "sim.control_period" => {
+        match p.slot {
+            Slot::Gain(a, Some(i)) => (a.values_mut)(&mut c)[i] = v,
+            Slot::Gain(a, None) => (a.values_mut)(&mut c).iter_mut().for_each(|e| *e = v),
+            Slot::InertiaScale => c.arm.inertia_scale = v,
+            Slot::ControlPeriod => {
                 c.sim.control_period = *STEPS
                     .iter()
                     .min_by(|a, b| (a.ln() - xi).abs().total_cmp(&(b.ln() - xi).abs()))
                     .expect("STEPS is not empty");
             }
-            n if n.starts_with("controller.a") => set(&mut c.controller.a, n),
-            n if n.starts_with("controller.b") => set(&mut c.controller.b, n),
-            n => set(&mut c.controller.c, n),
         }
     }
     c

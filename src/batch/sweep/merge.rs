@@ -4,11 +4,11 @@
 use std::collections::{BTreeMap, HashSet};
 use std::path::{Path, PathBuf};
 
+use super::error::SweepError;
 use super::plan::Plan;
 use super::record::{read_plan, read_record, record_path, write_plan};
 use super::shard::Shard;
 use super::summary::write_summary;
-use super::SweepError;
 use crate::io::staging::Owned;
 use crate::io::{write_atomic, OutputError, StagedFolder};
 

@@ -6,14 +6,14 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use super::error::{in_context, SweepError};
 use super::points::{check_every_axis_has_values, grid_points, sampled_points};
 use super::spec::{
     axis_domain, parse_controllers, value_text, AxisSpec, BaseSpec, Domain, SweepSpec,
 };
-use super::{in_context, SweepError};
 use crate::batch::rng::fnv1a64;
+use crate::config::laws::Law;
 use crate::config::{self, Config, ValidConfig};
-use crate::sim::control::ControllerKind;
 use crate::sim::engine::EngineKind;
 use crate::sim::metrics::CycleLimits;
 use crate::sim::param::{clip_message, float, quote};
@@ -49,7 +49,7 @@ pub struct PlannedRun {
     /// [`run_id`] of the configuration.
     pub id: String,
     /// The controller (the configuration's controller.kind).
-    pub controller: ControllerKind,
+    pub controller: Law,
     /// The engine (the configuration's sim.engine).
     pub engine: EngineKind,
     /// The axis values, as text, in axis order.
@@ -79,7 +79,7 @@ impl Recipe {
     fn config(
         &self,
         point: usize,
-        controller: Option<ControllerKind>,
+        controller: Option<Law>,
         engine: Option<EngineKind>,
     ) -> Result<ValidConfig, config::ConfigError> {
         let mut t = self.tree.clone();
@@ -105,7 +105,7 @@ impl Recipe {
     /// configuration built once, to hash it into the run's id, and dropped.
     /// A configuration that cannot be built is named by its run and axis
     /// values; two different configurations with one id are refused.
-    fn runs(&self, controllers: &[Option<ControllerKind>]) -> Result<Vec<PlannedRun>, SweepError> {
+    fn runs(&self, controllers: &[Option<Law>]) -> Result<Vec<PlannedRun>, SweepError> {
         let mut runs = Vec::with_capacity(self.points.len() * controllers.len());
         // Each id with a second, independent hash of its configuration's
         // text: two different configurations with one id are caught without
@@ -378,7 +378,7 @@ fn axis_domains(axes: &[AxisSpec], tree: &toml::Value) -> Result<Vec<Domain>, Sw
 /// The controllers each point is run with: `None` (the point's own
 /// controller.kind) when an axis sweeps controller.kind, which cannot be
 /// combined with `controllers`; otherwise those `controllers` names.
-fn controllers(spec: &SweepSpec) -> Result<Vec<Option<ControllerKind>>, SweepError> {
+fn controllers(spec: &SweepSpec) -> Result<Vec<Option<Law>>, SweepError> {
     let kind_axis = spec.axes.iter().any(|a| a.key == "controller.kind");
     Ok(if kind_axis {
         if spec.controllers.is_some() {
@@ -427,7 +427,7 @@ mod tests {
         assert_eq!(p.runs.len(), 12);
         let r = &p.runs[3];
         assert_eq!(r.params, vec!["50", "1"]);
-        assert_eq!(r.controller, ControllerKind::Tacit);
+        assert_eq!(r.controller, Law::TACIT);
         let c = &p.config(r).unwrap();
         assert_eq!(c.controller.c, vec![1.0; 3]);
         assert_eq!(c.controller.k, 50.0);

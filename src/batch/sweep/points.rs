@@ -4,8 +4,8 @@
 //! number of controllers bounds how many points a sweep may have
 //! ([`MAX_RUNS`]).
 
+use super::error::SweepError;
 use super::spec::{AxisSpec, Domain, SampleSpec, MAX_RUNS};
-use super::SweepError;
 use crate::batch::rng::{round_sig, SplitMix64};
 
 /// The points of a sweep without `[sample]`: every combination of the axes'

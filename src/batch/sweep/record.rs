@@ -8,14 +8,14 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
+use super::error::SweepError;
 use super::plan::{id_of, Plan, PlannedRun};
 use super::shard::Shard;
-use super::SweepError;
 use crate::batch::rng::fnv1a64;
+use crate::config::laws::Law;
 use crate::config::{Config, ValidConfig};
 use crate::experiment::{self, RunOptions};
 use crate::io::{AtomicFile, OutputError};
-use crate::sim::control::ControllerKind;
 use crate::sim::driver::DriverError;
 use crate::sim::engine::EngineKind;
 use crate::sim::metrics::{CycleLimits, CycleMetrics};
@@ -23,7 +23,7 @@ use crate::sim::metrics::{CycleLimits, CycleMetrics};
 /// What a completed run leaves in `runs/<id>.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunRecord {
-    /// The run id ([`super::run_id`] of `config`).
+    /// The run id ([`super::plan::run_id`] of `config`).
     pub id: String,
     /// The crate version that ran it.
     pub crate_version: String,
@@ -37,7 +37,7 @@ pub struct RunRecord {
     #[serde(default)]
     pub engine_identity: String,
     /// The controller.
-    pub controller: ControllerKind,
+    pub controller: Law,
     /// The engine.
     pub engine: EngineKind,
     /// `ok`, or the error that stopped the run.
@@ -337,7 +337,7 @@ mod tests {
             crate_version: "test".into(),
             code_version: code_version(),
             engine_identity: "ode test".into(),
-            controller: ControllerKind::Tacit,
+            controller: Law::TACIT,
             engine: EngineKind::Ode,
             status: "ok".into(),
             wall_s: 0.0,

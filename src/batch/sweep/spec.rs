@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use serde::Deserialize;
 
-use super::SweepError;
+use super::error::SweepError;
 
 /// The most runs one sweep may expand to. Planning builds each run's
 /// configuration once, to hash it, and keeps only its description (about
@@ -15,7 +15,7 @@ use super::SweepError;
 /// several sweeps.
 pub const MAX_RUNS: usize = 1_000_000;
 use crate::batch::rng::round_sig;
-use crate::sim::control::ControllerKind;
+use crate::config::laws::Law;
 use crate::sim::metrics::CycleLimits;
 use crate::sim::param::{clip_message, float, quote, quoted};
 
@@ -75,7 +75,8 @@ pub struct SampleSpec {
 pub struct SweepSpec {
     /// Free text.
     pub description: Option<String>,
-    /// `"pd"`, `"tacit"`, `"both"` or a list (default both).
+    /// A registered law's name (`"pd"`, `"tacit"`), `"both"` or a list of
+    /// names (default both).
     pub controllers: Option<toml::Value>,
     /// The base configuration.
     #[serde(default)]
@@ -147,7 +148,7 @@ pub(super) fn axis_domain(a: &AxisSpec) -> Result<Domain, SweepError> {
         spec_bail!("axis {k}: a range needs `start` and `stop`");
     };
     let (start, stop) = (finite("start", start)?, finite("stop", stop)?);
-    let values: Vec<f64> = match (a.step, a.count) {
+    let values = match (a.step, a.count) {
         (Some(_), Some(_)) | (None, None) => {
             spec_bail!("axis {k}: a range needs exactly one of `step` and `count`")
         }
@@ -169,50 +170,7 @@ pub(super) fn axis_domain(a: &AxisSpec) -> Result<Domain, SweepError> {
                 }
             })
             .collect(),
-        (Some(step), None) => {
-            let step = finite("step", step)?;
-            let (span, unit) = if a.log {
-                if step == 1.0 {
-                    spec_bail!("axis {k}: step (a ratio, with log) must not be 1");
-                }
-                (stop.ln() - start.ln(), step.ln())
-            } else {
-                if step == 0.0 {
-                    spec_bail!("axis {k}: step must not be 0");
-                }
-                (stop - start, step)
-            };
-            let steps = span / unit;
-            if !steps.is_finite() || steps + 1.0 > MAX_RUNS as f64 {
-                spec_bail!(
-                    "axis {k}: more than {MAX_RUNS} values from start = {} to stop = {} by step = {}",
-                    float(start),
-                    float(stop),
-                    float(step)
-                );
-            }
-            if steps < -1e-9 {
-                spec_bail!(
-                    "axis {k}: stop = {} cannot be reached from start = {} by step = {}",
-                    float(stop),
-                    float(start),
-                    float(step)
-                );
-            }
-            let n = (steps + 1e-9).floor() as usize + 1;
-            if n > MAX_RUNS {
-                spec_bail!("axis {k}: {n} values, more than {MAX_RUNS}");
-            }
-            (0..n)
-                .map(|i| {
-                    if a.log {
-                        start * step.powi(i as i32)
-                    } else {
-                        start + i as f64 * step
-                    }
-                })
-                .collect()
-        }
+        (Some(step), None) => stepped(a, &k, (start, stop), finite("step", step)?)?,
     };
     Ok(Domain::Discrete(
         values
@@ -220,6 +178,57 @@ pub(super) fn axis_domain(a: &AxisSpec) -> Result<Domain, SweepError> {
             .map(|v| toml::Value::Float(round_sig(v, 12)))
             .collect(),
     ))
+}
+
+/// The values of a range from `start` to `stop` (inclusive) by `step` (a
+/// ratio with `log`), as many as fit, at most [`MAX_RUNS`].
+fn stepped(
+    a: &AxisSpec,
+    k: &str,
+    (start, stop): (f64, f64),
+    step: f64,
+) -> Result<Vec<f64>, SweepError> {
+    let (span, unit) = if a.log {
+        if step == 1.0 {
+            spec_bail!("axis {k}: step (a ratio, with log) must not be 1");
+        }
+        (stop.ln() - start.ln(), step.ln())
+    } else {
+        if step == 0.0 {
+            spec_bail!("axis {k}: step must not be 0");
+        }
+        (stop - start, step)
+    };
+    let steps = span / unit;
+    if !steps.is_finite() || steps + 1.0 > MAX_RUNS as f64 {
+        spec_bail!(
+            "axis {k}: more than {MAX_RUNS} values from start = {} to stop = {} by step = {}",
+            float(start),
+            float(stop),
+            float(step)
+        );
+    }
+    if steps < -1e-9 {
+        spec_bail!(
+            "axis {k}: stop = {} cannot be reached from start = {} by step = {}",
+            float(stop),
+            float(start),
+            float(step)
+        );
+    }
+    let n = (steps + 1e-9).floor() as usize + 1;
+    if n > MAX_RUNS {
+        spec_bail!("axis {k}: {n} values, more than {MAX_RUNS}");
+    }
+    Ok((0..n)
+        .map(|i| {
+            if a.log {
+                start * step.powi(i as i32)
+            } else {
+                start + i as f64 * step
+            }
+        })
+        .collect())
 }
 
 /// The text of a parameter value in the summary: strings bare, other values
@@ -232,21 +241,21 @@ pub(super) fn value_text(v: &toml::Value) -> String {
     }
 }
 
-pub(super) fn parse_controllers(
-    v: Option<&toml::Value>,
-) -> Result<Vec<ControllerKind>, SweepError> {
-    let word = |s: &str| -> Result<Vec<ControllerKind>, SweepError> {
-        Ok(match s {
-            "pd" => vec![ControllerKind::Pd],
-            "tacit" => vec![ControllerKind::Tacit],
-            "both" => vec![ControllerKind::Pd, ControllerKind::Tacit],
-            other => {
-                spec_bail!(
-                    "controllers: unknown controller {}: expected pd, tacit or both",
-                    quoted(other)
-                )
-            }
-        })
+/// The controllers of a specification: a registered law's name, `"both"`
+/// (the paper's PD and tacit learning) or a list of names; both by default.
+pub(super) fn parse_controllers(v: Option<&toml::Value>) -> Result<Vec<Law>, SweepError> {
+    let word = |s: &str| -> Result<Vec<Law>, SweepError> {
+        if s == "both" {
+            return Ok(Law::PAPER.to_vec());
+        }
+        match Law::named(s) {
+            Some(l) => Ok(vec![l]),
+            None => spec_bail!(
+                "controllers: unknown controller {}: expected {} or both",
+                quoted(s),
+                Law::names_listed()
+            ),
+        }
     };
     match v {
         None => word("both"),
@@ -254,11 +263,12 @@ pub(super) fn parse_controllers(
         Some(toml::Value::Array(a)) => {
             let mut out = Vec::new();
             for e in a {
-                match e.as_str() {
-                    Some(s @ ("pd" | "tacit")) => out.extend(word(s)?),
-                    _ => spec_bail!(
-                        "controllers: {} is not \"pd\" or \"tacit\"",
-                        clip_message(&e.to_string())
+                match e.as_str().and_then(Law::named) {
+                    Some(l) => out.push(l),
+                    None => spec_bail!(
+                        "controllers: {} is not a registered controller ({})",
+                        clip_message(&e.to_string()),
+                        Law::names_listed()
                     ),
                 }
             }

@@ -6,10 +6,10 @@
 use std::collections::HashMap;
 use std::path::Path;
 
+use super::error::SweepError;
 use super::plan::Plan;
 use super::record::{read_record, RunRecord};
 use super::shard::Shard;
-use super::SweepError;
 use crate::config::Config;
 use crate::io::write_csv;
 use crate::sim::metrics::{window_ending_at, CycleMetrics};

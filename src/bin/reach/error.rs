@@ -113,14 +113,15 @@ impl From<ReplicateError> for CliError {
                 ..
             } => CliError::Input(e.into()),
             // Checked before anything runs: an arm the figures cannot draw.
-            ReplicateError::Report(ReportError::Figure(FigureError::Runs(_))) => {
-                CliError::Input(e.into())
-            }
+            ReplicateError::Report(ReportError::Figure(FigureError::Runs(_)))
+            | ReplicateError::NoEngine => CliError::Input(e.into()),
             ReplicateError::Output(e) => e.into(),
             ReplicateError::Run { .. }
             | ReplicateError::Ode(_)
             | ReplicateError::Series(_)
-            | ReplicateError::Report(_) => CliError::Failure(e.into()),
+            | ReplicateError::Report(_)
+            | ReplicateError::Decomposition(_)
+            | ReplicateError::NoOutput => CliError::Failure(e.into()),
         }
     }
 }

@@ -1,27 +1,10 @@
 //! A [`Config`]'s arm, world and time grid written as a MatODE/odesim
 //! model file (the format of the parent module).
 
-use std::fmt::Write as _;
-
 use super::MatodeError;
+use crate::config::xml::{joint_names, Xml};
 use crate::config::Config;
 use crate::sim::engine::Stepper;
-
-/// The joint names an export gives an arm of `n` segments.
-fn joint_names(n: usize) -> Vec<String> {
-    if n == 3 {
-        ["shoulder", "elbow", "wrist"].map(String::from).to_vec()
-    } else {
-        (1..=n).map(|i| format!("joint{i}")).collect()
-    }
-}
-
-fn escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
 
 /// Writes `config`'s arm, world and time grid as a model file: every body
 /// unrotated in the straight-down posture (hinge angle zero), its virtual
@@ -62,89 +45,65 @@ pub fn export(config: &Config) -> Result<String, MatodeError> {
         }
     }
     let names = joint_names(n);
-    let mut x = String::new();
-    let w = &mut x;
-    let _ = writeln!(w, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>");
-    let _ = writeln!(
-        w,
-        "<!-- The arm of tacit-reach as an odesim/MatODE model (docs/model-files.md). -->"
-    );
-    let _ = writeln!(w, "<ode>");
-    let _ = writeln!(w, "  <steptime>{:?}</steptime>", config.sim.control_period);
-    let _ = writeln!(
-        w,
-        "  <subsamplingfactor>{}</subsamplingfactor>",
-        config.sim.substeps
-    );
-    let _ = writeln!(w, "  <gravityX>{:?}</gravityX>", config.world.gravity[0]);
-    let _ = writeln!(w, "  <gravityY>{:?}</gravityY>", config.world.gravity[1]);
-    let _ = writeln!(w, "  <gravityZ>0.0</gravityZ>");
-    let _ = writeln!(w, "  <globalERP>{:?}</globalERP>", config.world.erp);
-    let _ = writeln!(w, "  <globalCFM>{:?}</globalCFM>", config.world.cfm);
-    let _ = writeln!(w, "  <object name=\"arm\">");
-    for i in 0..n {
-        let name = escape(&arm.config().segments[i].name);
-        let inertia = arm.inertias()[i];
-        let _ = writeln!(w, "    <body name=\"{name}\">");
-        let _ = writeln!(w, "      <mass>{:?}</mass>", arm.masses()[i]);
-        let _ = writeln!(
-            w,
-            "      <IXX>{inertia:?}</IXX><IYY>{inertia:?}</IYY><IZZ>{inertia:?}</IZZ>"
-        );
-        let _ = writeln!(
-            w,
-            "      <CMX>0.0</CMX><CMY>{:?}</CMY><CMZ>0.0</CMZ>",
-            -(arm.com_fractions()[i] * arm.lengths()[i])
-        );
-        let _ = writeln!(w, "    </body>");
+    let f = |v: f64| format!("{v:?}");
+    let w = &config.world;
+    let mut x = Xml::new();
+    x.raw("<?xml version=\"1.0\" encoding=\"UTF-8\"?>");
+    x.comment("The arm of tacit-reach as an odesim/MatODE model (docs/model-files.md).");
+    x.open("ode", &[]);
+    x.leaf("steptime", &f(config.sim.control_period));
+    x.leaf("subsamplingfactor", &config.sim.substeps.to_string());
+    x.leaf("gravityX", &f(w.gravity[0]));
+    x.leaf("gravityY", &f(w.gravity[1]));
+    x.leaf("gravityZ", "0.0");
+    x.leaf("globalERP", &f(w.erp));
+    x.leaf("globalCFM", &f(w.cfm));
+    x.open("object", &[("name", "arm")]);
+    let segments = &arm.config().segments;
+    for (i, s) in segments.iter().enumerate() {
+        let inertia = f(arm.inertias()[i]);
+        x.open("body", &[("name", &s.name)]);
+        x.leaf("mass", &f(arm.masses()[i]));
+        x.leaves(&[("IXX", &inertia), ("IYY", &inertia), ("IZZ", &inertia)]);
+        let cmy = f(-(arm.com_fractions()[i] * arm.lengths()[i]));
+        x.leaves(&[("CMX", "0.0"), ("CMY", &cmy), ("CMZ", "0.0")]);
+        x.close("body");
     }
     for i in 0..n {
         let (parent, py) = if i == 0 {
-            ("world".to_string(), 0.0)
+            ("world", 0.0)
         } else {
-            (
-                escape(&arm.config().segments[i - 1].name),
-                -arm.lengths()[i - 1],
-            )
+            (segments[i - 1].name.as_str(), -arm.lengths()[i - 1])
         };
-        let child = escape(&arm.config().segments[i].name);
-        let _ = writeln!(w, "    <joint type=\"hinge\" name=\"{}\">", names[i]);
-        let _ = writeln!(
-            w,
-            "      <anchor1><body>{parent}</body><x>0.0</x><y>{py:?}</y><z>0.0</z></anchor1>"
-        );
-        let _ = writeln!(
-            w,
-            "      <anchor2><body>{child}</body><x>0.0</x><y>0.0</y><z>0.0</z></anchor2>"
-        );
-        let _ = writeln!(
-            w,
-            "      <axisX>0.0</axisX><axisY>0.0</axisY><axisZ>1.0</axisZ>"
-        );
-        let _ = writeln!(
-            w,
-            "      <motor><type>torque</type><lineardamping>0.0</lineardamping></motor>"
-        );
-        let _ = writeln!(w, "    </joint>");
+        x.open("joint", &[("type", "hinge"), ("name", &names[i])]);
+        let py = f(py);
+        let anchor = |body| [("body", body), ("x", "0.0"), ("y", &py), ("z", "0.0")];
+        x.group("anchor1", &anchor(parent));
+        let here = [
+            ("body", segments[i].name.as_str()),
+            ("x", "0.0"),
+            ("y", "0.0"),
+            ("z", "0.0"),
+        ];
+        x.group("anchor2", &here);
+        x.leaves(&[("axisX", "0.0"), ("axisY", "0.0"), ("axisZ", "1.0")]);
+        x.group("motor", &[("type", "torque"), ("lineardamping", "0.0")]);
+        x.close("joint");
     }
-    let last = escape(&arm.config().segments[n - 1].name);
-    let _ = writeln!(
-        w,
-        "    <tip><body>{last}</body><x>0.0</x><y>{:?}</y><z>0.0</z></tip>",
-        -arm.lengths()[n - 1]
+    let tip_y = f(-arm.lengths()[n - 1]);
+    let last = segments[n - 1].name.as_str();
+    x.group(
+        "tip",
+        &[("body", last), ("x", "0.0"), ("y", &tip_y), ("z", "0.0")],
     );
-    let _ = writeln!(w, "  </object>");
-    let _ = writeln!(w, "  <initialcondition>");
+    x.close("object");
+    x.open("initialcondition", &[]);
     for i in 0..n {
         // ODE's sign: body 1 (the parent) relative to body 2 (the child).
-        let _ = writeln!(
-            w,
-            "    <joint><name>{}</name><angle>{:?}</angle></joint>",
-            names[i],
-            -arm.initial_angles()[i]
-        );
+        let angle = f(-arm.initial_angles()[i]);
+        x.group("joint", &[("name", &names[i]), ("angle", &angle)]);
     }
-    let _ = writeln!(w, "  </initialcondition>");
-    let _ = writeln!(w, "</ode>");
-    Ok(x)
+    x.close("initialcondition");
+    x.close("ode");
+    Ok(x.finish())
 }

@@ -9,9 +9,10 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
+use super::error::FigureError;
+use super::font::init_font;
 use super::gif_palette::{blend, Palette, Rgb};
 use super::panel::{font, DESC_PX, LABEL_PX};
-use super::{init_font, FigureError};
 use crate::io::{AtomicFile, OutputError};
 use crate::sim::model::Arm;
 use crate::sim::series::Series;

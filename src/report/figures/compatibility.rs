@@ -4,9 +4,10 @@
 
 use plotters::prelude::*;
 
+use super::error::FigureError;
+use super::figure::{Area, Detail, Figure};
 use super::legend::*;
 use super::panel::*;
-use super::{Detail, Figure, FigureError};
 
 /// One point of the figure.
 #[derive(Debug, Clone, Copy, PartialEq)]

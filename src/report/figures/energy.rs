@@ -3,9 +3,10 @@
 use plotters::prelude::*;
 
 use super::colormap::Colormap;
+use super::error::FigureError;
+use super::figure::{Area, Detail, Figure};
 use super::legend::*;
 use super::panel::*;
-use super::{Detail, Figure, FigureError};
 
 /// One run's energy per cycle: (window end (s), E (J)).
 pub struct EnergyCurve<'a> {

@@ -7,7 +7,7 @@ use std::sync::OnceLock;
 
 use plotters::style::FontStyle;
 
-use super::FigureError;
+use super::error::FigureError;
 
 /// Where a sans-serif TrueType font is looked for, in order (after the file
 /// named by the `REACH_FONT` environment variable).

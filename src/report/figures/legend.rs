@@ -9,8 +9,8 @@
 use plotters::coord::CoordTranslate;
 use plotters::prelude::*;
 
+use super::error::FigureError;
 use super::panel::font;
-use super::FigureError;
 
 /// Where in a chart's plotting area a legend may go: a corner, or the
 /// middle of a side.

@@ -5,9 +5,10 @@
 
 use plotters::prelude::*;
 
+use super::error::FigureError;
+use super::figure::{Area, Detail, Figure};
 use super::legend::*;
 use super::panel::*;
-use super::{Detail, Figure, FigureError};
 
 /// One labelled curve.
 #[derive(Debug, Clone)]

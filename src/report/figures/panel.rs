@@ -3,17 +3,15 @@
 //! split of a figure into one column per run.
 
 use plotters::coord::types::RangedCoordf64;
-use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::colormap::Colormap;
+use super::error::FigureError;
+use super::figure::{Area, Detail, PlotRun};
 use super::font::FONT;
-use super::{Detail, FigureError, PlotRun};
 use crate::analysis::measures::decimate;
 use crate::sim::series::Series;
 
-/// A drawing area of any backend.
-pub(super) type Area<DB> = DrawingArea<DB, Shift>;
 /// A chart with f64 axes.
 pub(super) type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 

@@ -3,8 +3,9 @@
 
 use plotters::prelude::*;
 
+use super::error::FigureError;
+use super::figure::{Area, Detail, Figure, PlotRun};
 use super::panel::*;
-use super::{Detail, Figure, FigureError, PlotRun};
 use crate::analysis::measures::decimate;
 
 pub(super) struct PathFigure<'a> {

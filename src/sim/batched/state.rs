@@ -1,21 +1,16 @@
 //! The lanes' state for [`super::run_stream`]: each lane's run (its step,
-//! open window and recorder), the per-run constants of eq. (1) and the
-//! arm's state as four lanes, each set from its run when the run takes the
-//! lane, and the tabulated targets.
+//! open window and recorder), the arm's state and constants as four lanes
+//! and the controller's ([`Eq1Lanes`]), each set from its run when the run
+//! takes the lane, and the tabulated targets.
 
-use super::super::control::IntegralMode;
 use super::super::driver::Timing;
 use super::super::engine::planar3::Planar3;
-use super::super::lanes::{lane, lanes, F64x4, LANES};
+use super::super::lanes::{lane, set, F64x4, LANES};
 use super::super::metrics::{Extent, MetricsRecorder, Window};
 use super::super::model::Arm;
 use super::super::target::{Target, VerticalSine};
+use super::eq1::Eq1Lanes;
 use super::{LaneOutcome, LaneRun, LaneStream};
-
-/// All ones where `m` holds (a lane mask for [`Real::select`]).
-pub(super) fn mask(m: [bool; LANES]) -> F64x4 {
-    lanes(m.map(|b| if b { f64::from_bits(u64::MAX) } else { 0.0 }))
-}
 
 /// The open window's sums, in lanes (see [`Window`]).
 #[derive(Clone, Copy)]
@@ -82,7 +77,6 @@ pub(super) struct Slot {
     /// Steps in its open window.
     pub(super) count: usize,
     pub(super) recorder: MetricsRecorder,
-    pub(super) learning: bool,
     /// Its target's table in [`Lanes::tables`], if tabulated.
     pub(super) table: Option<usize>,
 }
@@ -95,36 +89,15 @@ pub(super) struct Lanes {
     pub(super) model: Planar3<F64x4>,
     pub(super) q: [F64x4; 3],
     pub(super) qd: [F64x4; 3],
-    pub(super) accumulated: [F64x4; 3],
     pub(super) initial: [F64x4; 3],
-    // The controller's constants: -k, the lengths and -l, -A, B, C,
-    // theta_n; PD and output-mode lanes as masks.
-    pub(super) neg_k: F64x4,
+    /// The segment lengths l and -l (m).
     pub(super) len: [F64x4; 3],
     pub(super) neg_len: [F64x4; 3],
-    pub(super) neg_a: [F64x4; 3],
-    pub(super) gain_b: [F64x4; 3],
-    pub(super) gain_c: [F64x4; 3],
-    pub(super) neutral: [F64x4; 3],
-    pub(super) pd: F64x4,
-    pub(super) output: F64x4,
+    /// The controller's constants and state.
+    pub(super) law: Eq1Lanes,
     pub(super) window: LaneWindow,
     /// Each tabulated target and its position at every control step.
     pub(super) tables: Vec<(VerticalSine, Vec<[f64; 2]>)>,
-}
-
-/// Sets lane `i` of `v` to `x`.
-pub(super) fn set(v: &mut F64x4, i: usize, x: f64) {
-    v.as_array_mut()[i] = x;
-}
-
-/// All ones or all zeros, a lane of a mask.
-pub(super) fn mask_bits(b: bool) -> f64 {
-    if b {
-        f64::from_bits(u64::MAX)
-    } else {
-        0.0
-    }
 }
 
 pub(super) fn chain(arm: &Arm, g: [f64; 2]) -> Planar3 {
@@ -147,17 +120,10 @@ impl Lanes {
             model,
             q: zero,
             qd: zero,
-            accumulated: zero,
             initial: zero,
-            neg_k: F64x4::splat(0.0),
             len: zero,
             neg_len: zero,
-            neg_a: zero,
-            gain_b: zero,
-            gain_c: zero,
-            neutral: zero,
-            pd: F64x4::splat(0.0),
-            output: F64x4::splat(0.0),
+            law: Eq1Lanes::new(),
             window: LaneWindow::new(),
             tables: Vec::new(),
         }
@@ -175,25 +141,15 @@ impl Lanes {
     ) {
         assert!(run.batchable(), "a stream's run must be batchable");
         self.chains[i] = chain(&run.arm, run.gravity);
-        let (g, arm) = (&run.gains, &run.arm);
+        let arm = &run.arm;
         let start = arm.initial_angles();
-        set(&mut self.neg_k, i, -g.k);
         for j in 0..3 {
             set(&mut self.len[j], i, arm.lengths()[j]);
             set(&mut self.neg_len[j], i, -arm.lengths()[j]);
-            set(&mut self.neg_a[j], i, -g.a[j]);
-            set(&mut self.gain_b[j], i, g.b[j]);
-            set(&mut self.gain_c[j], i, g.c[j]);
-            set(&mut self.neutral[j], i, g.neutral[j]);
             set(&mut self.initial[j], i, start[j]);
         }
-        set(&mut self.pd, i, mask_bits(run.integral.is_none()));
-        set(
-            &mut self.output,
-            i,
-            mask_bits(run.integral == Some(IntegralMode::Output)),
-        );
         self.rest(i);
+        self.law.load(i, &run.law);
         self.reset_window(i);
         let steps = timing.steps();
         let table = if steps < TABLE_MAX_STEPS {
@@ -212,7 +168,6 @@ impl Lanes {
             k: 0,
             count: 0,
             recorder,
-            learning: true,
             table,
         });
     }
@@ -224,8 +179,8 @@ impl Lanes {
             let start = lane(self.initial[j], i);
             set(&mut self.q[j], i, start);
             set(&mut self.qd[j], i, 0.0);
-            set(&mut self.accumulated[j], i, 0.0);
         }
+        self.law.free(i);
     }
 
     /// Empties lane `i`'s open window.

@@ -6,8 +6,11 @@ use std::collections::BTreeMap;
 use rayon::prelude::*;
 
 use super::super::objective::{self, Objective, Reading, Scored};
-use super::super::{point_config, Candidate, Fold, Phase, Point, Study, INTERIOR_MARGIN_DEG};
-use super::{local_search, Context};
+use super::super::study::{
+    point_config, Candidate, Fold, Phase, Point, Study, INTERIOR_MARGIN_DEG,
+};
+use super::context::Context;
+use super::local::local_search;
 use crate::experiment::RunError;
 use crate::study::assess::{assess, gain_moves, grid_variants};
 use crate::study::evaluation::EnergyReading;

@@ -14,19 +14,14 @@
 
 use cmaes::restart::{RestartOptions, RestartStrategy, IPOP};
 use cmaes::{CMAESOptions, DVector};
-use serde::Serialize;
 
 use super::super::objective::{Objective, Reading, Scored};
-use super::super::{Phase, Point};
+use super::super::study::{Phase, PlantedTrial, Point, Power, PLANTED_TOLERANCE};
+use super::context::Context;
 use super::runner::Runner;
-use super::Context;
 use crate::batch::rng::{fnv1a64, SplitMix64};
 use crate::batch::search::optimiser::nelder_mead;
 use crate::study::evaluation::EnergyReading;
-
-/// A planted target is reached when the search finds a point within this
-/// RMS relative residual of every planted cell: the map's "within 5 %".
-pub const PLANTED_TOLERANCE: f64 = 0.05;
 
 /// The seed of a search in regime `ri`: `index` (the reading of a study's
 /// search, the trial of the power test) and `salt`, which tells the study's
@@ -164,46 +159,6 @@ pub(super) fn global_phase(ctx: &Context, points: &[Point]) -> Vec<Point> {
     .into_iter()
     .flatten()
     .collect()
-}
-
-/// One planted target and what the search found.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct PlantedTrial {
-    /// Index into the study's regimes.
-    pub regime: usize,
-    /// The planted point (the parameters' logarithms), never shown to the
-    /// search.
-    pub planted: Vec<f64>,
-    /// Evaluations the search spent (Nelder-Mead and CMA-ES; the random
-    /// phase's, shared with the study, not counted).
-    pub evals: usize,
-    /// The best planted RMS residual it found.
-    pub best_rms: f64,
-    /// Whether that is within [`PLANTED_TOLERANCE`].
-    pub reached: bool,
-}
-
-/// The power test's outcome.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Power {
-    /// The evaluations each trial had (shared gains, per-joint gains): the
-    /// global phase's own budgets.
-    pub budgets: [usize; 2],
-    /// Every trial.
-    pub trials: Vec<PlantedTrial>,
-}
-
-impl Power {
-    /// The trials in regimes with (`per_joint`) or without per-joint gains,
-    /// and how many of them reached their target.
-    pub fn reached(&self, regimes: &[super::super::Regime], per_joint: bool) -> (usize, usize) {
-        let t: Vec<&PlantedTrial> = self
-            .trials
-            .iter()
-            .filter(|t| regimes[t.regime].per_joint == per_joint)
-            .collect();
-        (t.iter().filter(|t| t.reached).count(), t.len())
-    }
 }
 
 /// The power test: in each of `regimes` (indices into the study's),

@@ -11,10 +11,10 @@
 use std::collections::{HashMap, VecDeque};
 use std::sync::{Condvar, Mutex};
 
+use crate::config::laws::Law;
 use crate::config::ValidConfig;
 use crate::experiment::batched::{lane_job, run_lane_jobs, LaneJob};
 use crate::experiment::RunError;
-use crate::sim::control::ControllerKind;
 use crate::sim::engine::EngineKind;
 use crate::sim::lanes::LANES;
 use crate::sim::metrics::CycleLimits;
@@ -24,7 +24,7 @@ use crate::study::evaluation::{record_all, record_of, RunRecord};
 /// can have a lane, and its ticket.
 struct Request {
     config: ValidConfig,
-    kind: ControllerKind,
+    kind: Law,
     job: Option<LaneJob>,
     ticket: usize,
 }
@@ -74,10 +74,7 @@ impl Runner {
     /// # Panics
     ///
     /// If a worker's runs panicked.
-    pub(super) fn record(
-        &self,
-        runs: &[(&ValidConfig, ControllerKind)],
-    ) -> Vec<Result<RunRecord, RunError>> {
+    pub(super) fn record(&self, runs: &[(&ValidConfig, Law)]) -> Vec<Result<RunRecord, RunError>> {
         // The lane jobs made here, outside the lock; their ids (tickets)
         // given under it.
         let mut requests: Vec<Request> = runs

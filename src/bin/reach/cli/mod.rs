@@ -3,17 +3,17 @@
 //! applies them to the configuration as typed values.
 
 mod beyond;
+mod values;
 
 use std::path::PathBuf;
 
-use clap::{Args, Parser, Subcommand, ValueEnum};
+use clap::{Args, Parser, Subcommand};
 
 pub use beyond::{AnimateArgs, ExtendedArgs, ModelCommand, ModelFormat};
+pub use values::{ColormapArg, EngineArg, EngineChoice, IntegratorArg, Laws, ReadingArg};
 
 use tacit_reach::batch::sweep::Shard;
-use tacit_reach::report::figures::Colormap;
-use tacit_reach::sim::control::ControllerKind;
-use tacit_reach::sim::engine::{EngineKind, Integrator};
+use tacit_reach::config::laws::{Law, Lineup};
 
 #[derive(Parser)]
 #[command(
@@ -233,33 +233,14 @@ pub struct AssessArgs {
     pub out: Option<PathBuf>,
 }
 
-/// `--reading` of `reach assess`.
-#[derive(Clone, Copy, ValueEnum)]
-pub enum ReadingArg {
-    /// E = 2 pi times the integral of |tau thetadot| over the window.
-    #[value(name = "2pi-integral")]
-    TwoPiIntegral,
-    /// 2 pi times the mean power over the window (pi times the integral).
-    #[value(name = "2pi-mean-power")]
-    TwoPiMeanPower,
-}
-
-impl From<ReadingArg> for tacit_reach::study::evaluation::EnergyReading {
-    fn from(r: ReadingArg) -> Self {
-        match r {
-            ReadingArg::TwoPiIntegral => Self::TwoPiIntegral,
-            ReadingArg::TwoPiMeanPower => Self::TwoPiMeanPower,
-        }
-    }
-}
-
 #[derive(Args)]
 pub struct RunArgs {
     #[command(flatten)]
     pub cfg: ConfigArgs,
-    /// The controller (default: the configuration's controller.kind).
-    #[arg(long, value_enum)]
-    pub controller: Option<ControllerArg>,
+    /// The controller, a registered law (default: the configuration's
+    /// controller.kind).
+    #[arg(long, value_parser = values::law_parser())]
+    pub controller: Option<Law>,
     /// The physics engine (default: the configuration's sim.engine).
     #[arg(long, value_enum)]
     pub engine: Option<EngineArg>,
@@ -294,6 +275,23 @@ pub struct ReplicateArgs {
     /// The rigid engine's integrator, overriding sim.integrator.
     #[arg(long, value_enum)]
     pub integrator: Option<IntegratorArg>,
+    #[arg(
+        long,
+        value_name = "BASELINE,LEARNER,...",
+        default_value = "pd,tacit",
+        value_parser = values::lineup_parser,
+        help = "The controllers compared, comma-separated: the baseline first, then one or more \
+                learners, each judged against it (claims.md for the first, claims_NAME.md for \
+                each further one), a column of Table I and a panel of each figure per controller",
+        long_help = format!(
+            "The controllers compared, comma-separated: the baseline first, then one or more \
+             learners, each judged against it (claims.md for the first, claims_NAME.md for each \
+             further one), a column of Table I and a panel of each figure per controller. The \
+             registered laws: {}.",
+            values::laws_help()
+        )
+    )]
+    pub controllers: Lineup,
     /// Skip the assessment (`reach assess`: range of motion, convergence,
     /// engine agreement, robustness, feedback share), which otherwise
     /// follows the simulations into report.md and summary.json.
@@ -305,9 +303,10 @@ pub struct ReplicateArgs {
 pub struct XvalArgs {
     #[command(flatten)]
     pub cfg: ConfigArgs,
-    /// The controller(s) to compare.
-    #[arg(long, value_enum, default_value = "both")]
-    pub controller: ControllerChoice,
+    /// The controller(s) to compare: a registered law, or both of the
+    /// paper's.
+    #[arg(long, default_value = "both", value_parser = values::laws_parser())]
+    pub controller: Laws,
     /// Simulated time (s), overriding sim.duration.
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub duration: Option<f64>,
@@ -437,124 +436,4 @@ pub struct CalibrateArgs {
     /// No progress output.
     #[arg(long, short)]
     pub quiet: bool,
-}
-
-/// `--controller` of `reach run`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum ControllerArg {
-    /// Eq. (1) without the integral term.
-    Pd,
-    /// Eq. (1) with the integral term (tacit learning).
-    Tacit,
-}
-
-impl From<ControllerArg> for ControllerKind {
-    fn from(c: ControllerArg) -> ControllerKind {
-        match c {
-            ControllerArg::Pd => ControllerKind::Pd,
-            ControllerArg::Tacit => ControllerKind::Tacit,
-        }
-    }
-}
-
-/// `--controller` of `reach xval`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum ControllerChoice {
-    /// PD control.
-    Pd,
-    /// Tacit learning.
-    Tacit,
-    /// PD, then tacit learning.
-    Both,
-}
-
-impl ControllerChoice {
-    /// The controllers chosen, in order.
-    pub fn kinds(self) -> &'static [ControllerKind] {
-        match self {
-            ControllerChoice::Pd => &[ControllerKind::Pd],
-            ControllerChoice::Tacit => &[ControllerKind::Tacit],
-            ControllerChoice::Both => &ControllerKind::BOTH,
-        }
-    }
-}
-
-/// `--engine` of `reach run` and `reach calibrate`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum EngineArg {
-    /// The Open Dynamics Engine, as MatODE used it.
-    Ode,
-    /// The pure-Rust reduced-coordinate rigid-body engine, with the
-    /// integrator of `sim.integrator`.
-    Rigid,
-}
-
-impl From<EngineArg> for EngineKind {
-    fn from(e: EngineArg) -> EngineKind {
-        match e {
-            EngineArg::Ode => EngineKind::Ode,
-            EngineArg::Rigid => EngineKind::Rigid,
-        }
-    }
-}
-
-/// `--engine` of `reach replicate`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum EngineChoice {
-    /// ODE only.
-    Ode,
-    /// The rigid engine only.
-    Rigid,
-    /// ODE, then the rigid engine.
-    Both,
-}
-
-impl EngineChoice {
-    /// The engines chosen, in order.
-    pub fn kinds(self) -> &'static [EngineKind] {
-        match self {
-            EngineChoice::Ode => &[EngineKind::Ode],
-            EngineChoice::Rigid => &[EngineKind::Rigid],
-            EngineChoice::Both => &EngineKind::ALL,
-        }
-    }
-}
-
-/// `--integrator`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum IntegratorArg {
-    /// Semi-implicit (symplectic) Euler: qd += h qdd(q, qd), then q += h qd
-    /// with the new rate. First order; the integrator that matches ODE's
-    /// `dWorldStep`.
-    Sie,
-    /// Classic fourth-order Runge-Kutta on (q, qd), the torque held constant
-    /// over the step.
-    Rk4,
-}
-
-impl From<IntegratorArg> for Integrator {
-    fn from(i: IntegratorArg) -> Integrator {
-        match i {
-            IntegratorArg::Sie => Integrator::Sie,
-            IntegratorArg::Rk4 => Integrator::Rk4,
-        }
-    }
-}
-
-/// `--colormap`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum ColormapArg {
-    /// Matlab's "cool": cyan to magenta (the paper's PD).
-    Cool,
-    /// Matlab's "jet": dark blue, cyan, yellow, red (the paper's tacit).
-    Jet,
-}
-
-impl From<ColormapArg> for Colormap {
-    fn from(c: ColormapArg) -> Colormap {
-        match c {
-            ColormapArg::Cool => Colormap::Cool,
-            ColormapArg::Jet => Colormap::Jet,
-        }
-    }
 }

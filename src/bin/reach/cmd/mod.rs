@@ -122,6 +122,17 @@ pub fn load(args: &ConfigArgs, adjust: impl FnOnce(&mut Config)) -> Result<Valid
     Ok(config)
 }
 
+/// What a configuration is called in a verdict column: the preset's name,
+/// `(modified)` when a model file, a configuration file or an override
+/// changed it.
+pub fn label(args: &ConfigArgs) -> String {
+    if args.model.is_none() && args.config.is_none() && args.set.is_empty() {
+        args.preset.clone()
+    } else {
+        format!("{} (modified)", args.preset)
+    }
+}
+
 /// `--integrator` where no rigid engine runs: ODE integrates with its own
 /// step function, so the flag could only be ignored.
 pub fn integrator_without_rigid() -> CliError {

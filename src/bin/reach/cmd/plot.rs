@@ -27,7 +27,7 @@ pub fn main(args: PlotArgs, session: &mut Session) -> Result<(), CliError> {
     };
     for f in report::figures::RUN_FIGURES {
         for ext in ["png", "svg"] {
-            session.check_output(&dir.join(format!("{prefix}{f}.{ext}")))?;
+            session.check_output(&dir.join(format!("{prefix}{}.{ext}", f.name)))?;
         }
     }
     let series = Series::read(&args.csv)?;

@@ -25,53 +25,57 @@ pub fn main(args: ReplicateArgs, session: &mut Session) -> Result<(), CliError> 
         return Err(super::integrator_without_rigid());
     }
     // Refused before any folder is made or anything runs.
-    replication::check_outputs(&config, &engines, &args.out, !args.no_assess)?;
+    let plan = replication::Plan::new(
+        config,
+        args.controllers.clone(),
+        engines,
+        !args.no_assess,
+        &super::label(&args.cfg),
+    )?
+    .writing_to(&args.out)?;
+    let config = plan.config();
     let jobs = rayon::current_num_threads();
+    let (laws, engines) = (plan.lineup().laws().len(), plan.engines().len());
     super::check_memory(
         "sim.duration",
         config.sim.duration,
         "s",
         format!(
-            "two series read back for the report{}, {}",
+            "{} series held until they are written{}, {}",
+            laws * engines,
             if args.no_assess {
                 String::new()
             } else {
-                format!(", or the assessment's on {jobs} workers")
+                format!(", and the assessment's on {jobs} workers")
             },
-            tacit_reach::study::memory::per_series(&config)
+            tacit_reach::study::memory::per_series(config)
         ),
         |d| {
-            let c = tacit_reach::study::memory::with_duration(&config, d);
-            replication::peak_bytes(&c, &engines, !args.no_assess, jobs)
+            let c = tacit_reach::study::memory::with_duration(config, d);
+            replication::peak_bytes(&c, laws, engines, !args.no_assess, jobs)
         },
     )?;
     session.prepare_dir(&args.out)?;
     if !args.no_assess {
         errln!("the assessment runs after the simulations (--no-assess skips it)");
     }
-    let rep = replication::replicate(
-        &config,
-        &engines,
-        &args.out,
-        !args.no_assess,
-        &mut |progress| match progress {
-            Progress::Run { controller, engine } => errln!(
-                "running {} on {} ({} s)...",
-                controller.name(),
-                text::engine_label(engine, &config),
-                config.sim.duration
-            ),
-            Progress::Assessing { engine, runs } => errln!(
-                "assessing on {}: {runs} runs (physics step halved, time grid halved and \
-                 doubled, the other engine, every gain +-10 %, two {}-s runs for the credibility \
-                 levels)...",
-                text::engine_label(engine, &config),
-                tacit_reach::study::credibility::long_config(&config)
-                    .sim
-                    .duration
-            ),
-        },
-    )?;
+    let rep = replication::replicate(&plan, &mut |progress| match progress {
+        Progress::Run { controller, engine } => errln!(
+            "running {} on {} ({} s)...",
+            controller.name(),
+            text::engine_label(engine, config),
+            config.sim.duration
+        ),
+        Progress::Assessing { engine, runs } => errln!(
+            "assessing on {}: {runs} runs (physics step halved, time grid halved and \
+             doubled, the other engine, every gain +-10 %, two {}-s runs for the credibility \
+             levels)...",
+            text::engine_label(engine, config),
+            tacit_reach::study::credibility::long_config(config)
+                .sim
+                .duration
+        ),
+    })?;
     for e in &rep.engines {
         match e.engine {
             EngineKind::Ode => {
@@ -79,19 +83,24 @@ pub fn main(args: ReplicateArgs, session: &mut Session) -> Result<(), CliError> 
             }
             EngineKind::Rigid => outln!(
                 "Table I on {}: energy per cycle (J), the 2-s window ending at each time",
-                text::engine_label(e.engine, &config)
+                text::engine_label(e.engine, config)
             ),
         }
         out!("{}", text::format_table1(&e.table));
-        for r in &e.results {
+        for r in e.results() {
             out!("{}: ", r.controller.name());
             if let Some(line) = text::last_cycle_line(r) {
                 outln!("{line}");
             }
         }
     }
-    for c in &rep.claims {
-        outln!("{}: {} ({})", c.id, c.verdict, c.reason);
+    for j in &rep.judged {
+        if rep.judged.len() > 1 {
+            outln!("{} against {}:", j.laws[1].name(), j.laws[0].name());
+        }
+        for c in &j.claims {
+            outln!("{}: {} ({})", c.id, c.verdict, c.reason);
+        }
     }
     if let Some(a) = &rep.assessment {
         let yes = |b: bool| if b { "yes" } else { "no" };

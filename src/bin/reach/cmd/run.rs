@@ -23,7 +23,7 @@ pub fn main(args: RunArgs, session: &mut Session) -> Result<(), CliError> {
             c.sim.integrator = i.into();
         }
         if let Some(k) = args.controller {
-            c.controller.kind = k.into();
+            c.controller.kind = k;
         }
         if let Some(e) = args.engine {
             c.sim.engine = e.into();

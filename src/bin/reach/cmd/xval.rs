@@ -23,7 +23,7 @@ pub fn main(args: XvalArgs) -> Result<(), CliError> {
     )?;
     let tol = Tolerances::default();
     let mut exceeded = Vec::new();
-    for &kind in args.controller.kinds() {
+    for &kind in &args.controller.0 {
         errln!(
             "cross-validating {} on ode and {} ({} s)...",
             kind.name(),

@@ -1,0 +1,232 @@
+//! The replication's answer in one column: for a learner against its
+//! baseline, each claim's verdict and the number it rests on (C1-C7 as
+//! judged by [`super::claims`], C8 by [`super::compensation`]), and Table
+//! I's verdict by the rule here ([`table1_verdict`], its thresholds in
+//! [`crate::paper::thresholds`]). The report renders columns side by side
+//! (verdict.md; README's table is two of them).
+
+use serde::Serialize;
+
+use super::claims::{Claim, Verdict};
+use super::compensation::C8;
+use super::judged::JudgedRuns;
+use crate::config::laws::Law;
+use crate::paper::thresholds::{TABLE1_CELL_WITHIN, TABLE1_PARTLY_RMS};
+use crate::paper::{self, DISPLACEMENT_RATIO};
+
+/// One row: a claim (or Table I), its verdict, and the number it rests on.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct VerdictRow {
+    /// `C1` ... `C8`, or `Table I`.
+    pub id: &'static str,
+    /// What the paper claims, in a few words.
+    pub claim: &'static str,
+    /// The verdict.
+    pub verdict: Verdict,
+    /// The measured number the verdict rests on, in words.
+    pub measure: String,
+}
+
+/// The verdicts of one learner against its baseline, of one configuration.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct VerdictColumn {
+    /// What the column is (the preset's name).
+    pub label: String,
+    /// The baseline's and the learner's laws.
+    #[serde(skip)]
+    pub laws: [Law; 2],
+    /// C1-C8, then Table I.
+    pub rows: Vec<VerdictRow>,
+}
+
+/// The claims in a few words, in order (C1-C8, then Table I).
+pub const CLAIMS: [(&str, &str); 9] = [
+    ("C1", "PD's excursion falls short"),
+    ("C2", "tacit learning corrects the path"),
+    ("C3", "tacit's phase portraits close"),
+    ("C4", "tacit's torque pairs align"),
+    ("C5", "tacit's shoulder torque is much smaller"),
+    ("C6", "tacit's energy falls below PD's"),
+    ("C7", "tacit's excursion 25 % longer"),
+    ("C8", "tacit cancels interaction torques"),
+    ("Table I", "the energies of Table I"),
+];
+
+/// Our Table I at the paper's times ([`paper::TABLE1`]'s rows, in order):
+/// the baseline's and the learner's energy (J), where their runs reached
+/// the time.
+pub type Table1Cells = Vec<[Option<f64>; 2]>;
+
+/// The verdict column of `judged` (C1-C7), `c8` and Table I's `cells`, all
+/// of one configuration, labelled `label`.
+pub fn column(label: &str, judged: &JudgedRuns, c8: &C8, cells: &Table1Cells) -> VerdictColumn {
+    let laws = judged.laws;
+    let mut out: Vec<VerdictRow> = judged
+        .claims
+        .iter()
+        .zip(CLAIMS)
+        .map(|(c, (id, claim))| VerdictRow {
+            id,
+            claim,
+            verdict: c.verdict,
+            measure: claim_measure(c, laws),
+        })
+        .collect();
+    out.push(VerdictRow {
+        id: CLAIMS[7].0,
+        claim: CLAIMS[7].1,
+        verdict: c8.verdict,
+        measure: c8_measure(c8, laws),
+    });
+    let (verdict, measure) = table1_verdict(cells);
+    out.push(VerdictRow {
+        id: CLAIMS[8].0,
+        claim: CLAIMS[8].1,
+        verdict,
+        measure,
+    });
+    VerdictColumn {
+        label: label.to_string(),
+        laws,
+        rows: out,
+    }
+}
+
+/// The comparison `i` of a claim, if measured.
+fn cmp(c: &Claim, i: usize) -> Option<f64> {
+    c.comparisons.get(i).and_then(|k| k.value)
+}
+
+/// The number a claim's verdict rests on, in words.
+fn claim_measure(c: &Claim, laws: [Law; 2]) -> String {
+    let (b, l) = (laws[0].label(), laws[1].label());
+    let pct = |v: f64| format!("{:.0} %", 100.0 * v);
+    let text = match c.id {
+        "C1" => {
+            cmp(c, 0).map(|f| format!("{b} reaches {:.1} % of the target's excursion", 100.0 * f))
+        }
+        "C2" => cmp(c, 0).zip(cmp(c, 1)).map(|(f, v)| {
+            format!(
+                "{l}'s last-cycle error {} of its first, {} of {b}'s",
+                pct(f),
+                pct(v)
+            )
+        }),
+        "C3" => {
+            let total = |side: fn(&super::claims::Quantity) -> Option<f64>| {
+                c.quantities.iter().map(side).sum::<Option<f64>>()
+            };
+            total(|q| q.learner)
+                .zip(total(|q| q.baseline))
+                .map(|(t, p)| format!("self-intersections: {l} {t}, {b} {p}"))
+        }
+        "C4" => cmp(c, 0).zip(cmp(c, 1)).map(|(a, w)| {
+            format!(
+                "{l}'s alignment ratio {} (shoulder-elbow) and {} (wrist-elbow) of {b}'s",
+                pct(a),
+                pct(w)
+            )
+        }),
+        "C5" => cmp(c, 0).map(|r| format!("{l}'s shoulder torque {} of {b}'s", pct(r))),
+        "C6" => cmp(c, 0).zip(cmp(c, 2)).map(|(fall, end)| {
+            format!(
+                "{l}'s energy {:+.1} % from 10 s, ending at {} of {b}'s",
+                100.0 * fall,
+                pct(end)
+            )
+        }),
+        "C7" => cmp(c, 0).map(|r| format!("{l} / {b} = {r:.3} (paper {DISPLACEMENT_RATIO})")),
+        _ => None,
+    };
+    text.unwrap_or_else(|| "not measured".to_string())
+}
+
+/// C8's numbers in words: the cancellation corr(MUS, -INT) at the shoulder
+/// and the elbow, the baseline's last cycle against the learner's first
+/// and last.
+fn c8_measure(c8: &C8, laws: [Law; 2]) -> String {
+    if c8.verdict == Verdict::NotMeasured {
+        return "not measured".to_string();
+    }
+    let (b, l) = (laws[0].label(), laws[1].label());
+    let joint = |name: &str, [p, first, last]: [f64; 3]| {
+        format!("{name} {b} {p:.2}, {l} {first:.2} to {last:.2}")
+    };
+    format!(
+        "cancellation {}; {}",
+        joint("shoulder", c8.cancellation[0]),
+        joint("elbow", c8.cancellation[1])
+    )
+}
+
+/// Table I judged against the paper's by a rule fixed with the verdict
+/// table, before any of its columns was computed: **replicated** if every
+/// cell (the baseline's energy against the paper's PD, the learner's
+/// against the paper's tacit, at the paper's seven times) is within
+/// [`TABLE1_CELL_WITHIN`] of the paper's value; **partly** if the RMS of the
+/// cells' relative residuals is at most [`TABLE1_PARTLY_RMS`]; otherwise
+/// **not replicated**; **not measured** when a cell is missing. Also the
+/// measure in words: the RMS residual and the cells within.
+pub fn table1_verdict(cells: &Table1Cells) -> (Verdict, String) {
+    let mut residuals = Vec::new();
+    for side in 0..2 {
+        for (row, cell) in paper::TABLE1.iter().zip(cells) {
+            let theirs = if side == 0 { row.1 } else { row.2 };
+            residuals.push(cell[side].map(|e| (e - theirs) / theirs));
+        }
+    }
+    if cells.len() < paper::TABLE1.len() {
+        residuals.push(None);
+    }
+    let Some(r) = residuals.iter().copied().collect::<Option<Vec<f64>>>() else {
+        return (
+            Verdict::NotMeasured,
+            "not measured: the runs do not reach every time of Table I".to_string(),
+        );
+    };
+    let rms = (r.iter().map(|x| x * x).sum::<f64>() / r.len() as f64).sqrt();
+    let within = r.iter().filter(|x| x.abs() <= TABLE1_CELL_WITHIN).count();
+    let verdict = if within == r.len() {
+        Verdict::Replicated
+    } else if rms <= TABLE1_PARTLY_RMS {
+        Verdict::Partly
+    } else {
+        Verdict::NotReplicated
+    };
+    let text = format!(
+        "RMS residual {:.1} %, {within} of {} cells within {:.0} %",
+        100.0 * rms,
+        r.len(),
+        100.0 * TABLE1_CELL_WITHIN
+    );
+    (verdict, text)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cells(scale_pd: f64, scale_tacit: f64) -> Table1Cells {
+        paper::TABLE1
+            .iter()
+            .map(|&(_, pd, tacit)| [Some(scale_pd * pd), Some(scale_tacit * tacit)])
+            .collect()
+    }
+
+    #[test]
+    fn the_table1_rule() {
+        let v = |a, b| table1_verdict(&cells(a, b)).0;
+        assert_eq!(v(1.0, 1.0), Verdict::Replicated);
+        assert_eq!(v(1.04, 0.96), Verdict::Replicated);
+        // 6 % off in every cell: none within 5 %, RMS 6 %.
+        assert_eq!(v(1.06, 1.06), Verdict::Partly);
+        assert_eq!(v(0.55, 0.55), Verdict::NotReplicated);
+        let (verdict, text) = table1_verdict(&cells(0.5, 0.5));
+        assert_eq!(verdict, Verdict::NotReplicated);
+        assert_eq!(text, "RMS residual 50.0 %, 0 of 14 cells within 5 %");
+        let mut short = cells(1.0, 1.0);
+        short[6][1] = None;
+        assert_eq!(table1_verdict(&short).0, Verdict::NotMeasured);
+        assert_eq!(table1_verdict(&short[..3].to_vec()).0, Verdict::NotMeasured);
+    }
+}

@@ -1,0 +1,44 @@
+//! verdict.md: the replication's answer as one table, a row per claim
+//! (C1-C8) and one for Table I, a column per configuration or learner,
+//! each cell the verdict and the number it rests on. README's verdict
+//! table is this table of the paper and paper-calibrated presets.
+
+use std::fmt::Write as _;
+
+use crate::analysis::verdict::{VerdictColumn, CLAIMS};
+
+/// The table of `columns` side by side (Markdown), under a one-line key.
+pub fn verdict_table(columns: &[VerdictColumn]) -> String {
+    let mut s = String::from("| | the paper claims |");
+    let mut rule = String::from("|---|---|");
+    for c in columns {
+        let _ = write!(s, " {} |", c.label);
+        rule += "---|";
+    }
+    let _ = writeln!(s, "\n{rule}");
+    for (i, (id, claim)) in CLAIMS.iter().enumerate() {
+        let _ = write!(s, "| {id} | {claim} |");
+        for c in columns {
+            match c.rows.get(i) {
+                Some(r) => {
+                    let _ = write!(s, " **{}**: {} |", r.verdict, r.measure);
+                }
+                None => s += " - |",
+            }
+        }
+        s += "\n";
+    }
+    s
+}
+
+/// verdict.md: a title, the key to the verdicts, and [`verdict_table`].
+pub fn verdict_markdown(columns: &[VerdictColumn]) -> String {
+    let mut s = String::from("# Does the paper hold? The verdicts\n\n");
+    s += "Each claim judged by its written rule (claims.md; C8 in docs/extended.md; Table I's \
+          rule: every cell within 5 % of the paper's, or partly an RMS residual of at most \
+          10 %), with the number it rests on. **replicated**: the rule holds in full; \
+          **partly**: the effect goes the paper's way but falls short; **not replicated**: \
+          absent or reversed; **not measured**: the runs are too short.\n\n";
+    s += &verdict_table(columns);
+    s
+}
