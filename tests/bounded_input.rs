@@ -69,7 +69,8 @@ fn a_deep_or_huge_model_file_is_refused_short() {
 }
 
 /// Item 8: `--config /dev/zero` read until the memory ran out. Every input
-/// file is read to a cap of 16 MiB, a device or a pipe as a file.
+/// file is read to a cap of 16 MiB, a pipe as a file; a device is refused
+/// by its kind before it is opened (tests/hostile_edges.rs).
 #[test]
 fn input_files_are_read_to_a_cap() {
     let dir = tempfile::tempdir().unwrap();
@@ -90,7 +91,7 @@ fn input_files_are_read_to_a_cap() {
         ),
     ] {
         let o = reach_in(args, d);
-        refused_short(&o, &[flag, "/dev/zero", "16 MiB"]);
+        refused_short(&o, &[flag, "/dev/zero", "a device"]);
     }
     // A file one byte over the cap; the same text within it is only
     // malformed.

@@ -73,6 +73,7 @@ fn recovery_never_carries_a_temporary_into_the_results() {
     // back, and a temporary that must stay out.
     let old = dir.path().join(".results.4000000001.abcdefgh.reach-new");
     std::fs::create_dir(&old).unwrap();
+    std::fs::write(old.join(".reach-old"), "").unwrap();
     std::fs::write(old.join("notes.txt"), "mine").unwrap();
     std::fs::write(old.join(".tacit.csv.4000000001.abcdefgh.reach-tmp"), "half").unwrap();
     ok(&replicate(dir.path(), "results"));

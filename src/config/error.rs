@@ -14,7 +14,7 @@ use super::PRESETS;
 #[derive(Debug, Error)]
 pub enum ConfigError {
     /// The configuration file could not be read.
-    #[error("cannot read configuration file {}: {source}", path.display())]
+    #[error("cannot read configuration file {}: {source}", crate::sim::param::shown(&path))]
     Read {
         /// The file.
         path: PathBuf,
@@ -22,7 +22,7 @@ pub enum ConfigError {
         source: std::io::Error,
     },
     /// The text is not TOML.
-    #[error("malformed TOML{}: {message}", origin.as_ref().map(|p| format!(" in {}", p.display())).unwrap_or_default())]
+    #[error("malformed TOML{}: {message}", origin.as_ref().map(|p| format!(" in {}", crate::sim::param::shown(&p))).unwrap_or_default())]
     Malformed {
         /// The file, if the text came from one.
         origin: Option<PathBuf>,

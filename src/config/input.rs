@@ -28,7 +28,7 @@ pub const MAX_CONFIG_BYTES: u64 = 16 << 20;
 /// over the cap or not UTF-8.
 pub fn read_capped(path: &Path, cap: u64, what: &str) -> std::io::Result<String> {
     let mut bytes = Vec::new();
-    std::fs::File::open(path)?
+    crate::io::kinds::open_input(path)?
         .take(cap.saturating_add(1))
         .read_to_end(&mut bytes)?;
     if bytes.len() as u64 > cap {

@@ -38,13 +38,20 @@ const SITE_SIZE: f64 = 0.025;
 /// the paper's posture, on the forearm).
 const TARGET_RADIUS: f64 = 0.03;
 
+/// The names a segment (a body and its geom) may not take: MuJoCo's world
+/// body, and the elements this export adds (the target's mocap body and
+/// geom, the fingertip's site, the light, the floor). MuJoCo refuses a
+/// name given twice within one kind of element ("repeated name").
+const MJCF_RESERVED: &[&str] = &["world", "target", "fingertip", "above", "plane"];
+
 /// Writes `config`'s arm, gravity and physics step as MJCF.
 ///
 /// # Errors
 ///
 /// The arm's [`ParameterError`](crate::sim::ParameterError) as text, for an
 /// invalid arm; a message for a load (which MJCF cannot take part-way
-/// through a run) and for a segment named `target` (the target's body).
+/// through a run) and for segment names MuJoCo would refuse (given twice,
+/// or one of the reserved names: `world`, `target`, ...), naming the key.
 pub fn export(config: &Config) -> Result<String, String> {
     if config.load.is_active() {
         return Err(
@@ -53,16 +60,13 @@ pub fn export(config: &Config) -> Result<String, String> {
         );
     }
     let arm = config.arm().map_err(|e| e.to_string())?;
-    if let Some(i) = arm
+    let segment_names: Vec<&str> = arm
         .config()
         .segments
         .iter()
-        .position(|s| s.name == "target")
-    {
-        return Err(format!(
-            "arm.segments[{i}].name = \"target\": the MJCF's mocap body of the target has that name"
-        ));
-    }
+        .map(|s| s.name.as_str())
+        .collect();
+    super::xml::check_segment_names(&segment_names, MJCF_RESERVED, "MJCF")?;
     let names = joint_names(arm.len());
     let h = config.timing().physics_step();
     let g = config.world.gravity;

@@ -47,7 +47,8 @@ pub fn coordinate_name(i: usize) -> String {
 /// The arm's [`ParameterError`](crate::sim::ParameterError) as text, for an
 /// invalid arm; a message for a load (which a model file cannot take
 /// part-way through a run) and for a segment name OpenSim cannot take
-/// (empty, `ground`, given twice, or with one of `\ / * +` or white space),
+/// (empty, `ground`, `.`, `..`, given twice, or with one of `\ / * +` or
+/// white space),
 /// naming the key.
 pub fn export(config: &Config) -> Result<String, String> {
     if config.load.is_active() {
@@ -61,10 +62,18 @@ pub fn export(config: &Config) -> Result<String, String> {
     for (i, s) in segments.iter().enumerate() {
         let name = &s.name;
         let clash = segments[..i].iter().any(|o| o.name == *name);
-        if name.is_empty() || name == "ground" || name.contains(INVALID_NAME_CHARS) || clash {
+        // OpenSim 4 reads `.` and `..` in a component path as this and the
+        // parent component, and refuses them as names.
+        let dotted = name == "." || name == "..";
+        if name.is_empty()
+            || name == "ground"
+            || dotted
+            || name.contains(INVALID_NAME_CHARS)
+            || clash
+        {
             return Err(format!(
                 "arm.segments[{i}].name = {}: an OpenSim body needs a name of its own, other \
-                 than \"ground\", without white space or any of \\ / * +",
+                 than \"ground\", \".\" or \"..\", without white space or any of \\ / * +",
                 crate::sim::param::quoted(name)
             ));
         }

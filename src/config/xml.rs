@@ -13,13 +13,68 @@ pub(crate) fn joint_names(n: usize) -> Vec<String> {
     }
 }
 
-/// `s` with the characters XML gives a meaning escaped (`&`, `<`, `>`,
-/// `"`), for an attribute value or an element's text.
+/// `s` as an attribute value or an element's text: the characters XML
+/// gives a meaning escaped (`&`, `<`, `>`, `"`); tab, line feed and
+/// carriage return as character references, which a reader's attribute
+/// normalisation keeps (written raw, each would be read back as a space);
+/// and a character XML 1.0 cannot carry at all (the other control
+/// characters, U+FFFE, U+FFFF) as U+FFFD. No exported name holds one of
+/// those: [`crate::sim::param::check_name`] refuses them in every segment
+/// name before an arm is built, so the replacement only keeps a document
+/// well formed whatever text reaches it.
 pub(crate) fn escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\t' => out.push_str("&#9;"),
+            '\n' => out.push_str("&#10;"),
+            '\r' => out.push_str("&#13;"),
+            c if !is_xml_char(c) => out.push('\u{FFFD}'),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// Whether XML 1.0 can carry `c` (its production `Char`).
+fn is_xml_char(c: char) -> bool {
+    matches!(u32::from(c), 0x9 | 0xA | 0xD | 0x20..=0xD7FF | 0xE000..=0xFFFD | 0x10000..=0x10FFFF)
+}
+
+/// Refuses a segment name that an export's reader would refuse or take
+/// for another element: given twice, or one of `reserved` (the names the
+/// export gives elements of its own, and its reader's). `format` names the
+/// export in the message, `why` says what the reader needs.
+pub(crate) fn check_segment_names(
+    names: &[&str],
+    reserved: &[&str],
+    format: &str,
+) -> Result<(), String> {
+    for (i, name) in names.iter().enumerate() {
+        let twice = names[..i].contains(name);
+        if twice || reserved.contains(name) {
+            let why = if twice {
+                "is given to an earlier segment too".to_string()
+            } else {
+                format!("is a name the {format} gives its own elements")
+            };
+            return Err(format!(
+                "arm.segments[{i}].name = {} {why}: every segment needs a name of its own \
+                 in the {format}, other than {}",
+                crate::sim::param::quoted(name),
+                reserved
+                    .iter()
+                    .map(|r| format!("\"{r}\""))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// An XML document being written, one element or comment a line.

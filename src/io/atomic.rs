@@ -182,7 +182,11 @@ fn temp_in(dir: &Path, name: &str) -> Result<tempfile::NamedTempFile, OutputErro
     use std::os::unix::fs::PermissionsExt;
     crate::io::cleanup::guarded(|| loop {
         let temp = tempfile::Builder::new()
-            .prefix(&format!(".{name}.{}.", std::process::id()))
+            .prefix(&format!(
+                ".{}.{}.",
+                super::kinds::embedded_name(name),
+                std::process::id()
+            ))
             .suffix(TEMP_SUFFIX)
             .rand_bytes(8)
             .permissions(std::fs::Permissions::from_mode(0o644))

@@ -17,6 +17,11 @@ use super::kinds::{check_destination, OutputError};
 /// The prefix of every file set's hidden folder.
 const PREFIX: &str = ".reach-set.";
 
+/// The file every set's hidden folder holds from its making: a folder of a
+/// set's name without it is not this machinery's (a user's), and is left
+/// alone unless empty.
+const MARKER: &str = ".reach-set-marker";
+
 /// A set of files being completed before they replace their namesakes in
 /// a folder.
 pub struct FileSet {
@@ -29,7 +34,17 @@ pub struct FileSet {
 fn remove_stale_sets(dir: &Path) -> Vec<PathBuf> {
     stale_folders(dir, PREFIX)
         .into_iter()
-        .filter(|p| super::cleanup::guarded(|| std::fs::remove_dir_all(p)).is_ok())
+        .filter(|p| {
+            let marked = std::fs::symlink_metadata(p.join(MARKER)).is_ok_and(|m| m.is_file());
+            super::cleanup::guarded(|| {
+                if marked {
+                    std::fs::remove_dir_all(p)
+                } else {
+                    std::fs::remove_dir(p)
+                }
+            })
+            .is_ok()
+        })
         .collect()
 }
 
@@ -42,9 +57,16 @@ impl FileSet {
     /// [`OutputError::CreateDir`] when the hidden folder cannot be made.
     pub fn create(dir: &Path) -> Result<FileSet, OutputError> {
         remove_stale_sets(dir);
+        // Made and marked with no signal's clean-up in between.
+        let staging = super::cleanup::guarded(|| {
+            let staging = HiddenFolder::create(dir, PREFIX)?;
+            super::hidden::create_marker(&staging.path().join(MARKER))
+                .map_err(|e| OutputError::create_dir(staging.path(), e))?;
+            Ok::<_, OutputError>(staging)
+        })?;
         Ok(FileSet {
             dir: dir.to_path_buf(),
-            staging: HiddenFolder::create(dir, PREFIX)?,
+            staging,
         })
     }
 
@@ -81,6 +103,7 @@ impl FileSet {
             .map(|e| e.map(|e| e.file_name()))
             .collect::<Result<_, _>>()
             .map_err(read_err)?;
+        names.retain(|n| n != MARKER);
         names.sort();
         let finals: Vec<PathBuf> = names.iter().map(|n| self.dir.join(n)).collect();
         for f in &finals {
@@ -140,6 +163,7 @@ mod tests {
         );
         let stale = dir.path().join(".reach-set.4000000000.abcdefgh.reach-new");
         std::fs::create_dir(&stale).unwrap();
+        std::fs::write(stale.join(MARKER), "").unwrap();
         std::fs::write(stale.join("a.png"), "half").unwrap();
         // A live set, of a process whose id means nothing here (another
         // PID namespace): its lock keeps it.

@@ -51,6 +51,28 @@ pub(crate) fn stale_folders(parent: &Path, prefix: &str) -> Vec<PathBuf> {
         .collect()
 }
 
+/// Makes the empty marker file `path` (never through a link: `O_NOFOLLOW`),
+/// or leaves the one there.
+///
+/// # Errors
+///
+/// The system's error, for a link or another kind of object at `path` too.
+pub(crate) fn create_marker(path: &Path) -> std::io::Result<()> {
+    use std::os::unix::fs::OpenOptionsExt;
+    let flags = rustix::fs::OFlags::NOFOLLOW | rustix::fs::OFlags::CLOEXEC;
+    let file = std::fs::OpenOptions::new()
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .custom_flags(flags.bits() as i32)
+        .open(path)?;
+    if file.metadata()?.is_file() {
+        Ok(())
+    } else {
+        Err(std::io::Error::from(std::io::ErrorKind::AlreadyExists))
+    }
+}
+
 /// A hidden folder that a set of files is completed in (a staging folder,
 /// a file set's): locked as live ([`super::cleanup::hold`]) and registered
 /// for the signal handlers from its creation, and removed when dropped

@@ -12,11 +12,11 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 pub enum OutputError {
     /// The path names no file (it ends in `..` or is empty).
-    #[error("{} is not a file path (it ends in /, . or ..): give a file name, e.g. {}", .0.display(), .0.join("out.csv").display())]
+    #[error("{} is not a file path (it ends in /, . or ..): give a file name, e.g. {}", crate::sim::param::shown(.0), crate::sim::param::shown(.0.join("out.csv")))]
     NotAFilePath(PathBuf),
     /// The destination exists and is not a regular file (nothing was
     /// written).
-    #[error("{} is {kind}, not a regular file: refusing to write over it", path.display())]
+    #[error("{} is {kind}, not a regular file: refusing to write over it", crate::sim::param::shown(&path))]
     NotRegular {
         /// The destination.
         path: PathBuf,
@@ -24,7 +24,7 @@ pub enum OutputError {
         kind: &'static str,
     },
     /// The temporary file could not be created in the folder.
-    #[error("cannot write in {}: {source}", dir.display())]
+    #[error("cannot write in {}: {source}", crate::sim::param::shown(&dir))]
     Create {
         /// The destination folder.
         dir: PathBuf,
@@ -32,7 +32,7 @@ pub enum OutputError {
         source: std::io::Error,
     },
     /// Writing, flushing or syncing the file failed.
-    #[error("cannot write {}: {source}", path.display())]
+    #[error("cannot write {}: {source}", crate::sim::param::shown(&path))]
     Write {
         /// The file.
         path: PathBuf,
@@ -40,7 +40,7 @@ pub enum OutputError {
         source: std::io::Error,
     },
     /// The finished file could not be renamed into place.
-    #[error("cannot create {}: {source}", path.display())]
+    #[error("cannot create {}: {source}", crate::sim::param::shown(&path))]
     Rename {
         /// The file.
         path: PathBuf,
@@ -48,7 +48,7 @@ pub enum OutputError {
         source: std::io::Error,
     },
     /// An output folder could not be created.
-    #[error("cannot create output folder {}: {source}", dir.display())]
+    #[error("cannot create output folder {}: {source}", crate::sim::param::shown(&dir))]
     CreateDir {
         /// The folder.
         dir: PathBuf,
@@ -57,7 +57,7 @@ pub enum OutputError {
     },
     /// An output folder exists as something else (a link among them:
     /// every command refuses a link as its output folder, or inside it).
-    #[error("{} is {kind}, not a folder: refusing to write in it", path.display())]
+    #[error("{} is {kind}, not a folder: refusing to write in it", crate::sim::param::shown(&path))]
     NotAFolder {
         /// The path.
         path: PathBuf,
@@ -66,11 +66,11 @@ pub enum OutputError {
     },
     /// An output folder to be replaced whole is named by `.` or `..`,
     /// which name no entry of a parent that could be swapped.
-    #[error("{} names no folder by its name (it is or ends in . or ..): give the folder's name, e.g. {}", .0.display(), suggest_name(.0))]
+    #[error("{} names no folder by its name (it is or ends in . or ..): give the folder's name, e.g. {}", crate::sim::param::shown(.0), suggest_name(.0))]
     NoFolderName(PathBuf),
     /// The parent of a folder replaced whole is not writable: its lock and
     /// its staging folder are made there.
-    #[error("{} must be writable to replace {} as a whole (its lock and staging folder are made beside it): {source}", parent.display(), target.display())]
+    #[error("{} must be writable to replace {} as a whole (its lock and staging folder are made beside it): {source}", crate::sim::param::shown(&parent), crate::sim::param::shown(&target))]
     ParentNotWritable {
         /// The folder replaced whole.
         target: PathBuf,
@@ -81,7 +81,7 @@ pub enum OutputError {
     },
     /// A mount point inside a folder replaced whole: its entries are
     /// carried across by renaming, which a mount point refuses.
-    #[error("{} is a mount point inside {}: a folder replaced whole carries its other entries across by renaming, which a mount point refuses; unmount it or write the results elsewhere", entry.display(), folder.display())]
+    #[error("{} is a mount point inside {}: a folder replaced whole carries its other entries across by renaming, which a mount point refuses; unmount it or write the results elsewhere", crate::sim::param::shown(&entry), crate::sim::param::shown(&folder))]
     MountInside {
         /// The folder.
         folder: PathBuf,
@@ -89,7 +89,7 @@ pub enum OutputError {
         entry: PathBuf,
     },
     /// Another process is writing the output folder (its lock is held).
-    #[error("{} is being written by another command ({holder}): wait for it to end, or write elsewhere", folder.display())]
+    #[error("{} is being written by another command ({holder}): wait for it to end, or write elsewhere", crate::sim::param::shown(&folder))]
     Busy {
         /// The folder.
         folder: PathBuf,
@@ -97,10 +97,10 @@ pub enum OutputError {
         holder: String,
     },
     /// The output folder is a mount point, which cannot be replaced whole.
-    #[error("{} is a mount point: a folder of results is swapped in whole, which a mount point cannot be; write to a folder inside it (e.g. {})", .0.display(), .0.join("results").display())]
+    #[error("{} is a mount point: a folder of results is swapped in whole, which a mount point cannot be; write to a folder inside it (e.g. {})", crate::sim::param::shown(.0), crate::sim::param::shown(.0.join("results")))]
     MountPoint(PathBuf),
     /// An output folder exists but cannot be written in.
-    #[error("output folder {} is not writable: {source}", dir.display())]
+    #[error("output folder {} is not writable: {source}", crate::sim::param::shown(&dir))]
     NotWritable {
         /// The folder.
         dir: PathBuf,
@@ -113,7 +113,7 @@ pub enum OutputError {
 /// `results/`), for [`OutputError::NoFolderName`].
 fn suggest_name(path: &Path) -> String {
     std::fs::canonicalize(path)
-        .map(|p| p.display().to_string())
+        .map(|p| crate::sim::param::shown(&p).to_string())
         .unwrap_or_else(|_| "results".to_string())
 }
 
@@ -124,6 +124,92 @@ pub fn parent_of(path: &Path) -> &Path {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     }
+}
+
+/// The longest name, in bytes, that the output machinery's own names embed
+/// whole: a temporary `.NAME.PID.XXXXXXXX.reach-tmp`, a staging folder
+/// `.NAME.PID.XXXXXXXX.reach-new` and a lock `.NAME.reach-lock` add at
+/// most 34 bytes to it, well inside `NAME_MAX` (255 bytes on Linux).
+pub const EMBEDDED_NAME_BYTES: usize = 128;
+
+/// `name` as the machinery's names embed it: whole when at most
+/// [`EMBEDDED_NAME_BYTES`] long; else its first 100 bytes (cut at a
+/// character) and `~` and a 64-bit FNV-1a hash of the whole name in hex.
+/// A final name that fits `NAME_MAX` thus never fails for its temporary's
+/// name only after the work, and the form is the same in every process,
+/// as the staging folders' recovery and the locks need.
+pub fn embedded_name(name: &str) -> std::borrow::Cow<'_, str> {
+    if name.len() <= EMBEDDED_NAME_BYTES {
+        return name.into();
+    }
+    let mut cut = 100;
+    while !name.is_char_boundary(cut) {
+        cut -= 1;
+    }
+    let hash = name.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    });
+    format!("{}~{hash:016x}", &name[..cut]).into()
+}
+
+/// How long an input that is a FIFO may wait for its writer (s): a pipe a
+/// shell hands over (`--config <(...)`) has one at once; a FIFO no process
+/// writes is refused after this instead of blocking the command forever.
+pub const FIFO_WAIT_S: i64 = 5;
+
+/// Opens an input file the user names, never blocking: a regular file as
+/// it is; a pipe (a FIFO, a shell's `<(...)`) opened without waiting for a
+/// writer, then given [`FIFO_WAIT_S`] for its first bytes or end; a
+/// device, a socket or a folder refused by its kind before it is opened (a
+/// terminal or a tape would block, `/dev/zero` never ends).
+///
+/// # Errors
+///
+/// [`std::io::ErrorKind::InvalidInput`] naming the kind refused, or the
+/// FIFO without a writer; the system's error opening it.
+pub fn open_input(path: &Path) -> std::io::Result<std::fs::File> {
+    use rustix::fs::{fcntl_getfl, fcntl_setfl, FileType, Mode, OFlags};
+    let refuse = |what: &str| {
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!("{what}, not a file to read"),
+        )
+    };
+    // The kind, followed through links, before opening: opening a FIFO or
+    // a terminal may itself block.
+    let kind = FileType::from_raw_mode(rustix::fs::stat(path)?.st_mode);
+    match kind {
+        FileType::RegularFile | FileType::Fifo => {}
+        FileType::Directory => return Err(refuse("a folder")),
+        FileType::CharacterDevice | FileType::BlockDevice => return Err(refuse("a device")),
+        FileType::Socket => return Err(refuse("a socket")),
+        _ => return Err(refuse("not a regular file")),
+    }
+    let flags = OFlags::RDONLY | OFlags::NONBLOCK | OFlags::CLOEXEC | OFlags::NOCTTY;
+    let fd = rustix::fs::open(path, flags, Mode::empty())?;
+    // Checked again on what was opened: the name may have changed since.
+    let kind = FileType::from_raw_mode(rustix::fs::fstat(&fd)?.st_mode);
+    if kind == FileType::Fifo {
+        let mut polled = [rustix::event::PollFd::new(
+            &fd,
+            rustix::event::PollFlags::IN,
+        )];
+        let wait = rustix::event::Timespec {
+            tv_sec: FIFO_WAIT_S,
+            tv_nsec: 0,
+        };
+        if rustix::event::poll(&mut polled, Some(&wait))? == 0 {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                format!("a FIFO that no process wrote to within {FIFO_WAIT_S} s"),
+            ));
+        }
+    } else if kind != FileType::RegularFile {
+        return Err(refuse("not a regular file"));
+    }
+    // Reads block again as a file's do (a pipe's writer may be slower).
+    fcntl_setfl(&fd, fcntl_getfl(&fd)? - OFlags::NONBLOCK)?;
+    Ok(std::fs::File::from(fd))
 }
 
 impl OutputError {

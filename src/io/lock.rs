@@ -28,13 +28,29 @@ const HOLDER_BYTES: u64 = 200;
 #[derive(Debug)]
 pub struct FolderLock {
     path: PathBuf,
-    _file: File,
+    file: File,
+    access: Access,
+}
+
+/// How a command writes a folder, which decides who else may.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Access {
+    /// Replaces the folder whole, or a set of files in it that must stay
+    /// together (a replication, a sweep, an assessment's two files, a
+    /// plot's figures): no other writer at the same time (`LOCK_EX`).
+    Whole,
+    /// Writes single files of its own into it, each atomically (a run's
+    /// series, an animation, an exported model): any number of these at
+    /// once, but none while a [`Access::Whole`] writer holds it
+    /// (`LOCK_SH`), so that a run's file is never swept away by a swap.
+    Files,
 }
 
 /// The lock file of an output folder: `PARENT/.NAME.reach-lock`.
 pub fn beside(target: &Path) -> Result<PathBuf, OutputError> {
     let name = super::kinds::folder_name(target)?;
-    Ok(super::kinds::parent_of(target).join(format!(".{}{LOCK_SUFFIX}", name.to_string_lossy())))
+    let name = super::kinds::embedded_name(&name.to_string_lossy()).into_owned();
+    Ok(super::kinds::parent_of(target).join(format!(".{name}{LOCK_SUFFIX}")))
 }
 
 /// The lock file of a folder that has no name in a parent (`/`): `DIR/.reach-lock`.
@@ -70,8 +86,53 @@ fn holder_of(file: &mut File) -> String {
     }
 }
 
+/// The lock of the folder `dir` that a command writes files into: the one
+/// a command replacing it whole takes (`PARENT/.NAME.reach-lock`, the
+/// folder spelled through its real path, so that `.` and `results/..` are
+/// named too); inside it where it has no name (`/`) or where its parent
+/// cannot be written (no command can replace such a folder whole, since
+/// its staging folder would live in that parent).
+///
+/// # Errors
+///
+/// As [`FolderLock::acquire_for`].
+pub fn of_folder(dir: &Path, access: Access) -> Result<FolderLock, OutputError> {
+    let named = std::fs::canonicalize(dir).unwrap_or_else(|_| dir.to_path_buf());
+    let Ok(path) = beside(&named) else {
+        return FolderLock::acquire_for(&inside(dir), dir, access);
+    };
+    match FolderLock::acquire_for(&path, dir, access) {
+        Err(OutputError::Create { source, .. })
+            if matches!(
+                source.raw_os_error(),
+                Some(libc_errno::EACCES | libc_errno::EPERM | libc_errno::EROFS)
+            ) =>
+        {
+            FolderLock::acquire_for(&inside(dir), dir, access)
+        }
+        held => held,
+    }
+}
+
+/// The error numbers of a parent that cannot be written.
+mod libc_errno {
+    pub const EPERM: i32 = rustix::io::Errno::PERM.raw_os_error();
+    pub const EACCES: i32 = rustix::io::Errno::ACCESS.raw_os_error();
+    pub const EROFS: i32 = rustix::io::Errno::ROFS.raw_os_error();
+}
+
 impl FolderLock {
-    /// Takes the lock `lock_path` for `folder`, without waiting.
+    /// Takes the lock `lock_path` for `folder` for a writer of the whole
+    /// folder ([`Access::Whole`]), without waiting.
+    ///
+    /// # Errors
+    ///
+    /// As [`FolderLock::acquire_for`].
+    pub fn acquire(lock_path: &Path, folder: &Path) -> Result<FolderLock, OutputError> {
+        FolderLock::acquire_for(lock_path, folder, Access::Whole)
+    }
+
+    /// Takes the lock `lock_path` for `folder` for `access`, without waiting.
     ///
     /// # Errors
     ///
@@ -79,7 +140,11 @@ impl FolderLock {
     /// [`OutputError::NotRegular`] when the lock file's name is taken by
     /// something other than a regular file; [`OutputError::Create`] when it
     /// cannot be made (the folder is not writable).
-    pub fn acquire(lock_path: &Path, folder: &Path) -> Result<FolderLock, OutputError> {
+    pub fn acquire_for(
+        lock_path: &Path,
+        folder: &Path,
+        access: Access,
+    ) -> Result<FolderLock, OutputError> {
         use rustix::fs::{flock, fstat, FlockOperation, OFlags};
         use std::os::unix::fs::{MetadataExt, OpenOptionsExt};
         let dir = lock_path.parent().unwrap_or(Path::new("."));
@@ -97,7 +162,11 @@ impl FolderLock {
                     dir: dir.to_path_buf(),
                     source,
                 })?;
-            if flock(&file, FlockOperation::NonBlockingLockExclusive).is_err() {
+            let operation = match access {
+                Access::Whole => FlockOperation::NonBlockingLockExclusive,
+                Access::Files => FlockOperation::NonBlockingLockShared,
+            };
+            if flock(&file, operation).is_err() {
                 return Err(OutputError::Busy {
                     folder: folder.to_path_buf(),
                     holder: holder_of(&mut file),
@@ -114,30 +183,53 @@ impl FolderLock {
             if !same {
                 continue;
             }
+            // Sharers each write their line at the start: the last one
+            // written names a holder, which is all a refusal needs.
             let text = format!("{}\n", describe_self());
             let written = file
                 .set_len(0)
-                .and_then(|()| file.write_all(text.as_bytes()));
+                .and_then(|()| (&file).write_all(text.as_bytes()));
             written.map_err(|source| OutputError::Write {
                 path: lock_path.to_path_buf(),
                 source,
             })?;
-            super::cleanup::guarded(|| super::cleanup::register(lock_path));
+            // A signal removes a whole holder's file; a sharer's stays
+            // (other sharers may hold it), for the next holder to take over.
+            if access == Access::Whole {
+                super::cleanup::guarded(|| super::cleanup::register(lock_path));
+            }
             return Ok(FolderLock {
                 path: lock_path.to_path_buf(),
-                _file: file,
+                file,
+                access,
             });
         }
+    }
+}
+
+impl FolderLock {
+    /// How this lock holds its folder.
+    pub fn access(&self) -> Access {
+        self.access
     }
 }
 
 impl Drop for FolderLock {
     /// Removes the lock file while still holding it (a process that opened
     /// it meanwhile sees that its name leads elsewhere, and tries again).
+    ///
+    /// A sharer removes it only if it can take it whole at once, i.e. it
+    /// is the last holder (the conversion is not atomic: whoever takes the
+    /// lock in between keeps the file).
     fn drop(&mut self) {
+        use rustix::fs::{flock, FlockOperation};
         super::cleanup::guarded(|| {
-            super::cleanup::unregister(&self.path);
-            let _ = std::fs::remove_file(&self.path);
+            let last = self.access == Access::Whole
+                || flock(&self.file, FlockOperation::NonBlockingLockExclusive).is_ok();
+            if last {
+                super::cleanup::unregister(&self.path);
+                let _ = std::fs::remove_file(&self.path);
+            }
         });
     }
 }

@@ -26,7 +26,7 @@ pub use atomic::{
     OutputError, PendingFile,
 };
 pub use fileset::FileSet;
-pub use lock::FolderLock;
+pub use lock::{Access, FolderLock};
 pub use series::{write_series, SeriesError, SeriesWriter};
 pub use staging::StagedFolder;
 

@@ -148,8 +148,8 @@ impl Series {
     /// A [`SeriesError`] naming the file, and the line and column of what
     /// is malformed.
     pub fn read(path: &Path) -> Result<Series, SeriesError> {
-        let name = path.display().to_string();
-        let file = std::fs::File::open(path).map_err(|error| SeriesError::Io {
+        let name = crate::sim::param::shown(&path).to_string();
+        let file = super::kinds::open_input(path).map_err(|error| SeriesError::Io {
             source_name: name.clone(),
             error,
         })?;

@@ -19,7 +19,6 @@
 //! kill leaves it too, and the next command staging the same target
 //! finishes what the killed one began.
 
-use std::fs::File;
 use std::path::{Path, PathBuf};
 
 use super::hidden::{stale_folders, HiddenFolder, STAGING_SUFFIX};
@@ -31,6 +30,14 @@ use super::lock::{self, FolderLock};
 /// whole); one left without it holds an old folder a kill cut off between
 /// the exchange and the carrying over.
 const UNSWAPPED: &str = ".reach-unswapped";
+
+/// The file put in the target just before the swap, so that the old
+/// folder carries it out to the staging name: a staging-named folder with
+/// it is an old folder a kill cut off after the exchange. A folder of that
+/// name with neither marker is not this machinery's (a user's folder
+/// named `.results.1.ABCDEFGH.reach-new`): recovery leaves it alone,
+/// unless it is empty.
+const SWAPPED_OUT: &str = ".reach-old";
 
 /// The names a command writes in its folder: the old folder's entries of
 /// these names are replaced, every other entry is kept.
@@ -76,7 +83,10 @@ pub struct StagedFolder {
 /// The prefix of the staging folders of `target`: `.NAME.`.
 fn prefix_of(target: &Path) -> Result<String, OutputError> {
     let name = super::kinds::folder_name(target)?;
-    Ok(format!(".{}.", name.to_string_lossy()))
+    Ok(format!(
+        ".{}.",
+        super::kinds::embedded_name(&name.to_string_lossy())
+    ))
 }
 
 /// Whether `name` is a temporary, a hidden folder's or a lock's: the
@@ -117,12 +127,16 @@ fn carry_over(
     for e in entries.flatten() {
         let name = e.file_name();
         let name_s = name.to_string_lossy();
-        if owned.is_some_and(|o| o.owns(&name_s)) || name_s == UNSWAPPED {
+        if owned.is_some_and(|o| o.owns(&name_s)) || name_s == UNSWAPPED || name_s == SWAPPED_OUT {
             continue;
         }
+        // A temporary no one holds, and anything of a temporary's or a
+        // hidden folder's name that is neither a file nor a folder (a FIFO
+        // planted as `x.reach-tmp`), stays out of the results.
         if machinery == Machinery::DropAbandoned
             && is_machinery(&name_s)
-            && super::cleanup::abandoned(&e.path()).is_some()
+            && (!e.file_type().is_ok_and(|t| t.is_file() || t.is_dir())
+                || super::cleanup::abandoned(&e.path()).is_some())
         {
             continue;
         }
@@ -159,8 +173,19 @@ pub fn recover_stale(target: &Path, owned: &Owned) -> Vec<PathBuf> {
         return Vec::new();
     };
     let mut done = Vec::new();
+    let marked = |dir: &Path, name: &str| {
+        std::fs::symlink_metadata(dir.join(name)).is_ok_and(|m| m.is_file())
+    };
     for path in stale_folders(parent_of(target), &prefix) {
-        let swapped = std::fs::symlink_metadata(path.join(UNSWAPPED)).is_err();
+        let swapped = !marked(&path, UNSWAPPED);
+        if swapped && !marked(&path, SWAPPED_OUT) {
+            // Neither marker: not provably ours. Only an empty one (a kill
+            // between its making and its marking) is removed.
+            if super::cleanup::guarded(|| std::fs::remove_dir(&path)).is_ok() {
+                done.push(path);
+            }
+            continue;
+        }
         let target_there = std::fs::symlink_metadata(target).is_ok();
         if swapped && !target_there {
             if super::cleanup::guarded(|| std::fs::rename(&path, target)).is_ok() {
@@ -177,10 +202,12 @@ pub fn recover_stale(target: &Path, owned: &Owned) -> Vec<PathBuf> {
         }
     }
     // A kill between the exchange and the marker's removal leaves the
-    // marker in the new folder.
-    let marker = target.join(UNSWAPPED);
-    if std::fs::symlink_metadata(&marker).is_ok_and(|m| m.is_file()) {
-        let _ = std::fs::remove_file(marker);
+    // marker in the new folder; one before the exchange, the old folder's
+    // marker in the target.
+    for name in [UNSWAPPED, SWAPPED_OUT] {
+        if marked(target, name) {
+            let _ = std::fs::remove_file(target.join(name));
+        }
     }
     done
 }
@@ -281,7 +308,7 @@ impl StagedFolder {
         // Made and marked with no signal's clean-up in between.
         let staging = super::cleanup::guarded(|| {
             let staging = HiddenFolder::create(parent_of(target), &prefix).map_err(parent_err)?;
-            File::create(staging.path().join(UNSWAPPED))
+            super::hidden::create_marker(&staging.path().join(UNSWAPPED))
                 .map_err(|e| OutputError::create_dir(staging.path(), e))?;
             Ok::<_, OutputError>(staging)
         })?;
@@ -337,6 +364,15 @@ impl StagedFolder {
                         .map_err(|e| OutputError::create_dir(&self.target, e))
                 });
         }
+        // The old folder's mark, which it carries out at the exchange.
+        let swapped_out = self.target.join(SWAPPED_OUT);
+        if let Err(e) = super::hidden::create_marker(&swapped_out) {
+            let _ = std::fs::remove_dir_all(&staging);
+            return Err(OutputError::create_dir(&self.target, e));
+        }
+        let unmark = || {
+            let _ = std::fs::remove_file(&swapped_out);
+        };
         let old = match exchange(&staging, &self.target) {
             Ok(()) => staging,
             Err(_) => {
@@ -345,16 +381,19 @@ impl StagedFolder {
                 let aside =
                     HiddenFolder::create(parent_of(&self.target), &prefix_of(&self.target)?)
                         .inspect_err(|_| {
+                            unmark();
                             let _ = std::fs::remove_dir_all(&staging);
                         })?
                         .release();
                 std::fs::rename(&self.target, &aside).map_err(|e| {
+                    unmark();
                     let _ = std::fs::remove_dir(&aside);
                     let _ = std::fs::remove_dir_all(&staging);
                     rename_err(e)
                 })?;
                 if let Err(e) = std::fs::rename(&staging, &self.target) {
                     let _ = std::fs::rename(&aside, &self.target);
+                    unmark();
                     let _ = std::fs::remove_dir_all(&staging);
                     return Err(rename_err(e));
                 }

@@ -123,6 +123,7 @@ impl Arm {
         }
         for (i, s) in config.segments.iter().enumerate() {
             let f = |name: &str| format!("arm.segments[{i}].{name}");
+            crate::sim::param::check_name(&f("name"), &s.name)?;
             check_range(&f("length"), s.length, 0.0, 100.0, true)?;
             check_range(&f("mass"), s.mass, 0.0, 1e6, true)?;
             check_range(&f("inertia"), s.inertia, 0.0, 1e6, true)?;

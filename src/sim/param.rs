@@ -57,6 +57,42 @@ pub fn check_range(
     }
 }
 
+/// The most characters a name may have (a segment's): a label, which
+/// every export and every message quotes whole.
+pub const MAX_NAME_CHARS: usize = 64;
+
+/// Whether `c` is a character no name may hold: a control character
+/// (U+0000-U+001F, U+007F-U+009F), which XML 1.0 cannot carry or
+/// normalises to a space, and a terminal would obey; or a noncharacter
+/// (U+FDD0-U+FDEF and the last two of every plane, U+FFFE and U+FFFF
+/// among them), which XML 1.0 refuses.
+pub fn is_refused_in_name(c: char) -> bool {
+    let u = u32::from(c);
+    c.is_control() || (0xFDD0..=0xFDEF).contains(&u) || u & 0xFFFE == 0xFFFE
+}
+
+/// Checks a name: 1 to [`MAX_NAME_CHARS`] characters, none of them
+/// refused ([`is_refused_in_name`]).
+///
+/// # Errors
+///
+/// A [`ParameterError`] naming `field`, the value quoted ([`quoted`]).
+pub fn check_name(field: &str, name: &str) -> Result<(), ParameterError> {
+    let chars = name.chars().take(MAX_NAME_CHARS + 1).count();
+    let refused = name.chars().find(|&c| is_refused_in_name(c));
+    if (1..=MAX_NAME_CHARS).contains(&chars) && refused.is_none() {
+        return Ok(());
+    }
+    let why = match refused {
+        Some(c) => format!(
+            "a name without control characters or noncharacters (it holds U+{:04X})",
+            u32::from(c)
+        ),
+        None => format!("a name of 1 to {MAX_NAME_CHARS} characters"),
+    };
+    Err(ParameterError::new(field, quoted(name), why))
+}
+
 /// The most characters of user text an error quotes: enough to recognise
 /// a key, a value or a name, while an error about a 100 MB key stays short.
 pub const QUOTE_CHARS: usize = 60;
@@ -84,25 +120,43 @@ pub fn quoted(s: &str) -> String {
     }
 }
 
-/// The escaped first [`QUOTE_CHARS`] characters of `s`, and its length in
+/// The most characters of a path a message shows: a long path in full
+/// (they are seldom longer), a hostile one cut.
+pub const PATH_CHARS: usize = 240;
+
+/// A path as every message shows it: as [`quote`] shows text (control
+/// characters escaped, so that a file name cannot send a terminal escape
+/// sequence or forge a line), at most [`PATH_CHARS`] characters, bytes
+/// that are not UTF-8 as U+FFFD. Unquoted, as `Path::display` was.
+pub fn shown(path: impl AsRef<std::path::Path>) -> String {
+    let lossy = path.as_ref().to_string_lossy();
+    let (head, total) = cut_at(&lossy, PATH_CHARS);
+    match total {
+        Some(n) => format!("{head}... ({n} characters)"),
+        None => head,
+    }
+}
+
+/// [`cut_at`] at [`QUOTE_CHARS`].
+fn cut(s: &str) -> (String, Option<usize>) {
+    cut_at(s, QUOTE_CHARS)
+}
+
+/// The escaped first `limit` characters of `s`, and its length in
 /// characters when it is longer (counted only then: a short text costs
 /// nothing more).
-fn cut(s: &str) -> (String, Option<usize>) {
+fn cut_at(s: &str, limit: usize) -> (String, Option<usize>) {
     // As `{:?}` escapes a string: a single quote stays as it is.
     let head = s
         .chars()
-        .take(QUOTE_CHARS)
+        .take(limit)
         .flat_map(|c| {
             let plain = (c == '\'').then_some(c);
             let escaped = (c != '\'').then(|| c.escape_debug());
             plain.into_iter().chain(escaped.into_iter().flatten())
         })
         .collect();
-    let total = s
-        .chars()
-        .nth(QUOTE_CHARS)
-        .is_some()
-        .then(|| s.chars().count());
+    let total = s.chars().nth(limit).is_some().then(|| s.chars().count());
     (head, total)
 }
 

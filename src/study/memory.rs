@@ -231,9 +231,10 @@ pub fn parse_size(text: &str) -> Result<u64, String> {
     }
     let bad = || {
         format!(
-            "{LIMIT_VAR}={text:?} is not a size: give bytes or a number with k, M, G or T \
+            "{LIMIT_VAR}={} is not a size: give bytes or a number with k, M, G or T \
              (powers of 1000) or Ki, Mi, Gi or Ti (of 1024), such as 8G or 512MiB, from 1 MB, \
-             or `unlimited`"
+             or `unlimited`",
+            crate::sim::param::quoted(text)
         )
     };
     let t = t.strip_suffix(['B', 'b']).unwrap_or(t);

@@ -48,8 +48,8 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<MergeReport, SweepError> 
             Some(p) if *p != file.plan => {
                 return Err(SweepError::Records(format!(
                     "{} holds a different sweep from {}: only shards of one sweep merge",
-                    dir.display(),
-                    inputs[0].display()
+                    crate::sim::param::shown(&dir),
+                    crate::sim::param::shown(&inputs[0])
                 )))
             }
             Some(_) => {}
@@ -79,7 +79,7 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<MergeReport, SweepError> 
                 return Err(SweepError::Records(format!(
                     "merge: {} does not match its checksum (changed since it was written): run \
                      its shard again with --resume; nothing was written",
-                    record_path(src, &r.id).display()
+                    crate::sim::param::shown(&record_path(src, &r.id))
                 )));
             }
             versions.entry(rec.code_version).or_insert(src);
@@ -90,7 +90,7 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<MergeReport, SweepError> 
         let listed: Vec<String> = versions
             .iter()
             .take(3)
-            .map(|(v, dir)| format!("{v} (in {})", dir.display()))
+            .map(|(v, dir)| format!("{v} (in {})", crate::sim::param::shown(&dir)))
             .collect();
         return Err(SweepError::Records(format!(
             "merge: the records were made by {} versions of the code: {}; rerun the older \
@@ -130,8 +130,12 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<MergeReport, SweepError> 
     })?;
     for (src, id) in records {
         let from = record_path(src, id);
-        let bytes = std::fs::read(&from)
-            .map_err(|e| SweepError::Records(format!("cannot read {}: {e}", from.display())))?;
+        let bytes = std::fs::read(&from).map_err(|e| {
+            SweepError::Records(format!(
+                "cannot read {}: {e}",
+                crate::sim::param::shown(&from)
+            ))
+        })?;
         write_atomic(&record_path(new, id), &bytes)?;
     }
     write_plan(new, &plan, Shard::ALL)?;

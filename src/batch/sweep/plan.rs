@@ -174,13 +174,13 @@ impl Plan {
             .map_err(|e| {
                 SweepError::Spec(format!(
                     "cannot read sweep specification {}: {e}",
-                    path.display()
+                    crate::sim::param::shown(&path)
                 ))
             })?;
         let bad = |m: String| {
             SweepError::Spec(format!(
                 "invalid sweep specification {}: {m}",
-                path.display()
+                crate::sim::param::shown(&path)
             ))
         };
         // Parsed as TOML first (syntax errors keep their line), then read as
@@ -194,8 +194,12 @@ impl Plan {
             ))
         })?;
         let dir = path.parent().unwrap_or(Path::new("."));
-        Plan::from_spec(&spec, dir)
-            .map_err(|e| in_context(&format!("in sweep specification {}", path.display()), e))
+        Plan::from_spec(&spec, dir).map_err(|e| {
+            in_context(
+                &format!("in sweep specification {}", crate::sim::param::shown(&path)),
+                e,
+            )
+        })
     }
 
     /// Expands a specification; relative paths are taken from `dir`.
@@ -320,7 +324,7 @@ fn base_tree(b: &BaseSpec, dir: &Path) -> Result<toml::Value, SweepError> {
             .map_err(|e| {
                 SweepError::Spec(format!(
                     "base.file: cannot read configuration file {}: {e}",
-                    path.display()
+                    crate::sim::param::shown(&path)
                 ))
             })?;
         let user = config::overrides::parse_toml(&text, Some(&path))

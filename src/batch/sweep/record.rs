@@ -291,15 +291,19 @@ pub fn read_plan(dir: &Path) -> Result<PlanFile, SweepError> {
     let bytes = std::fs::read(&path).map_err(|e| {
         SweepError::Records(format!(
             "cannot read {} (is it a sweep folder?): {e}",
-            path.display()
+            crate::sim::param::shown(&path)
         ))
     })?;
-    let file: PlanFile = serde_json::from_slice(&bytes)
-        .map_err(|e| SweepError::Records(format!("malformed {}: {e}", path.display())))?;
+    let file: PlanFile = serde_json::from_slice(&bytes).map_err(|e| {
+        SweepError::Records(format!(
+            "malformed {}: {e}",
+            crate::sim::param::shown(&path)
+        ))
+    })?;
     if file.format != PLAN_FORMAT {
         return Err(SweepError::Records(format!(
             "{}: format {} is not the supported {PLAN_FORMAT}",
-            path.display(),
+            crate::sim::param::shown(&path),
             file.format
         )));
     }

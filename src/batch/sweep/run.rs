@@ -174,7 +174,7 @@ fn completed(plan: &Plan, opts: &Options, runs: &[&PlannedRun]) -> Result<Vec<bo
                         crate::io::console::note_line!(
                             "note: {} does not match its checksum (changed since it was written); \
                              running it again",
-                            record::record_path(out, &r.id).display()
+                            crate::sim::param::shown(&record::record_path(out, &r.id))
                         );
                     }
                     same && intact

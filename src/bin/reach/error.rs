@@ -18,6 +18,67 @@ use tacit_reach::sim::ParameterError;
 use tacit_reach::study::extended::ExtendedError;
 use tacit_reach::study::xval::XvalError;
 
+/// `message` (the argument parser's) with every echo of an argument that is
+/// long or holds a control character replaced by its quote
+/// ([`tacit_reach::sim::param::quote`]: bounded, escaped): the whole
+/// argument, and its value after `=` (`--duration=...`) or after a short
+/// flag (`-j...`), longest first. What control characters are left (none
+/// the parser adds but its line breaks) are escaped too.
+pub fn bounded_echoes(message: &str, args: &[String]) -> String {
+    use tacit_reach::sim::param::{quote, QUOTE_CHARS};
+    let unsafe_echo =
+        |s: &str| s.chars().any(char::is_control) || s.chars().nth(QUOTE_CHARS).is_some();
+    let mut echoes: Vec<&str> = Vec::new();
+    for a in args {
+        echoes.push(a);
+        if let Some((_, value)) = a.split_once('=').filter(|_| a.starts_with('-')) {
+            echoes.push(value);
+        }
+        if a.starts_with('-') && !a.starts_with("--") && a.len() > 2 && a.is_char_boundary(2) {
+            echoes.push(&a[2..]);
+        }
+    }
+    echoes.retain(|s| !s.is_empty() && unsafe_echo(s));
+    echoes.sort_by_key(|s| std::cmp::Reverse(s.len()));
+    let mut text = message.to_string();
+    for e in echoes {
+        if text.contains(e) {
+            text = text.replace(e, &quote(e));
+        }
+    }
+    without_styles(&text)
+        .chars()
+        .flat_map(|c| {
+            let keep = c == '\n' || !c.is_control();
+            let raw = keep.then_some(c);
+            let escaped = (!keep).then(|| c.escape_debug());
+            raw.into_iter().chain(escaped.into_iter().flatten())
+        })
+        .collect()
+}
+
+/// `text` without the parser's styles (`ESC [ digits ; ... m`); every other
+/// escape is left for [`bounded_echoes`] to escape.
+fn without_styles(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(i) = rest.find("\x1b[") {
+        out.push_str(&rest[..i]);
+        let after = &rest[i + 2..];
+        let params = after
+            .find(|c: char| !(c.is_ascii_digit() || c == ';'))
+            .unwrap_or(after.len());
+        if after[params..].starts_with('m') {
+            rest = &after[params + 1..];
+        } else {
+            out.push('\x1b');
+            rest = &rest[i + 1..];
+        }
+    }
+    out.push_str(rest);
+    out
+}
+
 /// A command's failure, with its class.
 pub enum CliError {
     /// What the user asked for is wrong (exit status 2).

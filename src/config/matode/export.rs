@@ -39,8 +39,9 @@ pub fn export(config: &Config) -> Result<String, MatodeError> {
         let clash = arm.config().segments[..i].iter().any(|o| o.name == *name);
         if name.is_empty() || name == "world" || name.trim() != name || clash {
             return Err(MatodeError::Export(format!(
-                "arm.segments[{i}].name = {name:?}: a body needs a name of its own, other than \
-                 \"world\", without leading or trailing spaces"
+                "arm.segments[{i}].name = {}: a body needs a name of its own, other than \
+                 \"world\", without leading or trailing spaces",
+                crate::sim::param::quoted(name)
             )));
         }
     }

@@ -3,6 +3,7 @@
 
 use super::*;
 use crate::io::testing::names;
+use std::fs::File;
 
 #[test]
 fn a_new_set_replaces_the_old_and_keeps_what_is_not_its_own() {
@@ -61,6 +62,7 @@ fn a_swap_cut_off_by_a_kill_is_finished_by_the_next_command() {
     let stale = root.path().join(".results.4000000000.abcdefgh.reach-new");
     std::fs::create_dir_all(stale.join("calibrated")).unwrap();
     std::fs::write(stale.join("pd.csv"), "old").unwrap();
+    std::fs::write(stale.join(SWAPPED_OUT), "").unwrap();
     let owned = vec!["pd.csv".to_string()];
     assert_eq!(recover_stale(&target, &owned.into()), vec![stale.clone()]);
     assert_eq!(names(&target), vec!["calibrated", "pd.csv"]);
@@ -108,6 +110,7 @@ fn recovery_never_moves_a_temporary_into_place() {
     // temporary too.
     let old = root.path().join(".results.4000000001.abcdefgh.reach-new");
     std::fs::create_dir(&old).unwrap();
+    std::fs::write(old.join(SWAPPED_OUT), "").unwrap();
     std::fs::write(old.join(".tacit.csv.4000000001.abcdefgh.reach-tmp"), "half").unwrap();
     std::fs::write(old.join("notes.txt"), "user's").unwrap();
     let owned: Owned = vec!["pd.csv".to_string(), "table1.csv".to_string()].into();
@@ -202,9 +205,11 @@ fn an_old_folder_set_aside_with_its_target_gone_is_put_back() {
     let root = tempfile::tempdir().unwrap();
     let target = root.path().join("merged");
     // A kill between the two renames where there is no exchange: the
-    // old folder aside (unmarked), the target absent.
+    // old folder aside (not marked unswapped, but carrying the old
+    // folder's mark), the target absent.
     let aside = root.path().join(".merged.4000000000.abcdefgh.reach-new");
     std::fs::create_dir(&aside).unwrap();
+    std::fs::write(aside.join(SWAPPED_OUT), "").unwrap();
     std::fs::write(aside.join("notes.txt"), "precious").unwrap();
     assert_eq!(recover_stale(&target, &Owned::default()), vec![aside]);
     assert_eq!(

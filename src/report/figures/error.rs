@@ -17,7 +17,7 @@ pub enum FigureError {
     #[error("{0}")]
     Runs(String),
     /// The drawing library failed.
-    #[error("drawing{}: {message}", file.as_ref().map(|f| format!(" {}", f.display())).unwrap_or_default())]
+    #[error("drawing{}: {message}", file.as_ref().map(|f| format!(" {}", crate::sim::param::shown(&f))).unwrap_or_default())]
     Draw {
         /// The file being drawn, when known.
         file: Option<PathBuf>,

@@ -51,7 +51,7 @@ pub fn init_font() -> Result<(), FigureError> {
              or set REACH_FONT to a .ttf file)",
             candidates
                 .iter()
-                .map(|p| p.display().to_string())
+                .map(|p| crate::sim::param::shown(&p).to_string())
                 .collect::<Vec<_>>()
                 .join(", ")
         ))

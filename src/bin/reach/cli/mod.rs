@@ -61,6 +61,17 @@ pub struct ConfigArgs {
     pub set: Vec<String>,
 }
 
+impl ConfigArgs {
+    /// The files these options read (`--model`, `--config`).
+    pub fn inputs(&self) -> Vec<&std::path::Path> {
+        self.model
+            .iter()
+            .chain(&self.config)
+            .map(PathBuf::as_path)
+            .collect()
+    }
+}
+
 #[derive(Subcommand)]
 pub enum Command {
     /// Run one controller and print the per-cycle energy table and summary metrics.

@@ -17,6 +17,10 @@ pub fn main(args: AnimateArgs, session: &mut Session) -> Result<(), CliError> {
     let arm = config.arm()?;
     let out = args.out.unwrap_or_else(|| args.csv.with_extension("gif"));
     session.check_output(&out)?;
+    let mut read = args.cfg.inputs();
+    read.push(&args.csv);
+    read.extend(args.compare.as_deref());
+    session.check_not_input(&out, &read)?;
     let series = Series::read(&args.csv)?;
     let other = args.compare.as_deref().map(Series::read).transpose()?;
     let inputs: Vec<(&std::path::Path, &Series)> = std::iter::once((args.csv.as_path(), &series))
@@ -29,13 +33,16 @@ pub fn main(args: AnimateArgs, session: &mut Session) -> Result<(), CliError> {
         if s.joints() != arm.len() {
             return Err(CliError::input(format!(
                 "{} has {} joints; the configuration's arm has {} (give its --preset, --config or --set)",
-                path.display(),
+                tacit_reach::sim::param::shown(&path),
                 s.joints(),
                 arm.len()
             )));
         }
         let (Some(&a), Some(&b)) = (s.t.first(), s.t.last()) else {
-            return Err(CliError::input(format!("{} has no rows", path.display())));
+            return Err(CliError::input(format!(
+                "{} has no rows",
+                tacit_reach::sim::param::shown(&path)
+            )));
         };
         start = start.max(a);
         end = end.min(b);
@@ -47,10 +54,10 @@ pub fn main(args: AnimateArgs, session: &mut Session) -> Result<(), CliError> {
         if start > end {
             return Err(CliError::input(format!(
                 "{} ({} .. {} s) and {} ({} .. {} s) share no time to animate",
-                first.display(),
+                tacit_reach::sim::param::shown(&first),
                 float(a.t[0]),
                 float(a.t[a.len() - 1]),
-                second.display(),
+                tacit_reach::sim::param::shown(&second),
                 float(b.t[0]),
                 float(b.t[b.len() - 1])
             )));
@@ -58,8 +65,8 @@ pub fn main(args: AnimateArgs, session: &mut Session) -> Result<(), CliError> {
         if a.t.first() != b.t.first() || a.t.last() != b.t.last() {
             errln!(
                 "note: {} and {} cover other times; drawing the span they share, {} .. {} s",
-                first.display(),
-                second.display(),
+                tacit_reach::sim::param::shown(&first),
+                tacit_reach::sim::param::shown(&second),
                 float(start),
                 float(end)
             );
@@ -79,6 +86,17 @@ pub fn main(args: AnimateArgs, session: &mut Session) -> Result<(), CliError> {
                 float(start),
                 float(run_end),
                 float(v)
+            )));
+        }
+    }
+    // As given, before either is clamped to the last row (`--from 3.9999
+    // --to 3.999` of a run ending at 3.999 s would clamp to one frame).
+    if let (Some(from), Some(to)) = (args.from, args.to) {
+        if from > to {
+            return Err(CliError::input(format!(
+                "--from ({} s) must not be after --to ({} s)",
+                float(from),
+                float(to)
             )));
         }
     }
@@ -108,6 +126,7 @@ pub fn main(args: AnimateArgs, session: &mut Session) -> Result<(), CliError> {
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         session.prepare_dir(dir)?;
     }
+    session.hold_for_file(&out)?;
     let labels: Vec<String> = inputs
         .iter()
         .map(|(p, _)| tacit_reach::report::run_stem(p))
@@ -126,7 +145,11 @@ pub fn main(args: AnimateArgs, session: &mut Session) -> Result<(), CliError> {
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    outln!("wrote {} ({} frames)", out.display(), n?);
+    outln!(
+        "wrote {} ({} frames)",
+        tacit_reach::sim::param::shown(&out),
+        n?
+    );
     Ok(())
 }
 

@@ -30,6 +30,7 @@ pub fn main(args: AssessArgs, session: &mut Session) -> Result<(), CliError> {
             session.check_output(&dir.join(f))?;
         }
         session.prepare_dir(dir)?;
+        session.hold_folder(dir)?;
     }
     let engine = args.engine.map_or(config.sim.engine, Into::into);
     let pool = rayon::ThreadPoolBuilder::new()

@@ -86,7 +86,8 @@ pub fn main(args: CalibrateArgs, session: &mut Session) -> Result<(), CliError> 
         out!("{}", calibrate::format_fit(r, &cal));
         out!(
             "{}",
-            calibrate::format_assessment(r, &path.display().to_string()).unwrap_or_default()
+            calibrate::format_assessment(r, &tacit_reach::sim::param::shown(&path))
+                .unwrap_or_default()
         );
         outln!();
     }
@@ -101,7 +102,7 @@ pub fn main(args: CalibrateArgs, session: &mut Session) -> Result<(), CliError> 
         assessed.map_or(String::new(), |s| format!(
             ", then the assessment in {s:.1} s"
         )),
-        args.out.display()
+        tacit_reach::sim::param::shown(&args.out)
     );
     Ok(())
 }

@@ -95,7 +95,7 @@ pub fn main(args: ExtendedArgs, session: &mut Session) -> Result<(), CliError> {
     }
     outln!(
         "wrote {} in {:.1} s",
-        args.out.join("extended.md").display(),
+        tacit_reach::sim::param::shown(&args.out.join("extended.md")),
         start.elapsed().as_secs_f64()
     );
     Ok(())

@@ -46,25 +46,25 @@ pub fn main(args: FidelityArgs, session: &mut Session) -> Result<(), CliError> {
                 i + 1,
                 c.value,
                 study.confirm,
-                args.out.join("chosen.toml").display()
+                tacit_reach::sim::param::shown(&args.out.join("chosen.toml"))
             );
         }
         None if study.candidates.is_empty() => outln!(
             "no point was plausible and complete: nothing was shortlisted (see {})",
-            args.out.join("fidelity.md").display()
+            tacit_reach::sim::param::shown(&args.out.join("fidelity.md"))
         ),
         None => outln!(
             "no shortlisted point passes every rule, level and criterion at once (see {}); \
              the best is in {}",
-            args.out.join("fidelity.md").display(),
-            args.out.join("best.toml").display()
+            tacit_reach::sim::param::shown(&args.out.join("fidelity.md")),
+            tacit_reach::sim::param::shown(&args.out.join("best.toml"))
         ),
     }
     outln!(
         "{} points, {} runs in {wall:.0} s; wrote {}",
         study.points.len(),
         study.runs,
-        args.out.join("fidelity.md").display()
+        tacit_reach::sim::param::shown(&args.out.join("fidelity.md"))
     );
     Ok(())
 }

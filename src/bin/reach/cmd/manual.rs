@@ -23,6 +23,7 @@ pub fn completions(args: CompletionsArgs) -> Result<(), CliError> {
 /// One page for `reach` and one per subcommand (`reach-run.1`, ...).
 pub fn man(args: ManArgs, session: &mut Session) -> Result<(), CliError> {
     session.prepare_dir(&args.out)?;
+    session.hold_folder(&args.out)?;
     let root = Cli::command();
     let mut pages = vec![("reach".to_string(), root.clone())];
     for sub in root.get_subcommands() {
@@ -44,7 +45,7 @@ pub fn man(args: ManArgs, session: &mut Session) -> Result<(), CliError> {
         write_atomic(&set.path().join(format!("{name}.1")), &roff)?;
     }
     for path in set.commit()? {
-        outln!("wrote {}", path.display());
+        outln!("wrote {}", tacit_reach::sim::param::shown(&path));
     }
     Ok(())
 }

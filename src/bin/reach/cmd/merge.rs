@@ -15,7 +15,7 @@ pub fn main(args: MergeArgs, session: &mut Session) -> Result<(), CliError> {
         "{} runs, {} failed: {}",
         r.runs,
         r.failed,
-        args.out.join("summary.csv").display()
+        tacit_reach::sim::param::shown(&args.out.join("summary.csv"))
     );
     Ok(())
 }

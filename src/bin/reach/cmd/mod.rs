@@ -29,6 +29,9 @@ use crate::error::CliError;
 /// temporaries on SIGINT, SIGTERM and SIGHUP.
 pub struct Session {
     created: Vec<PathBuf>,
+    /// The folders this command writes in, by their real path, and their
+    /// locks (released when the command ends).
+    held: Vec<(PathBuf, io::FolderLock)>,
 }
 
 impl Default for Session {
@@ -38,6 +41,7 @@ impl Default for Session {
         }
         Session {
             created: Vec::new(),
+            held: Vec::new(),
         }
     }
 }
@@ -49,6 +53,26 @@ impl Session {
         Ok(io::check_destination(path)?)
     }
 
+    /// Refuses an output that is one of the command's inputs (the same file,
+    /// by any name), which writing it would replace.
+    pub fn check_not_input(&self, out: &Path, inputs: &[&Path]) -> Result<(), CliError> {
+        use std::os::unix::fs::MetadataExt;
+        let Ok(o) = std::fs::metadata(out) else {
+            return Ok(());
+        };
+        for input in inputs {
+            if std::fs::metadata(input).is_ok_and(|i| i.dev() == o.dev() && i.ino() == o.ino()) {
+                return Err(CliError::input(format!(
+                    "the output {} is the input {}: writing it would replace what is read; \
+                     name another output",
+                    tacit_reach::sim::param::shown(out),
+                    tacit_reach::sim::param::shown(input)
+                )));
+            }
+        }
+        Ok(())
+    }
+
     /// Makes sure `dir` exists and can be written in, before anything runs
     /// (a folder that cannot be is bad input), remembering the folders made.
     pub fn prepare_dir(&mut self, dir: &Path) -> Result<(), CliError> {
@@ -56,6 +80,37 @@ impl Session {
         // A signal removes them too, where still empty.
         io::cleanup::register_created(&made);
         self.created.extend(made);
+        Ok(())
+    }
+
+    /// Takes the lock of the folder the output file `path` lies in, shared
+    /// with other writers of single files ([`io::Access::Files`]), before
+    /// anything runs: a command replacing that folder whole is refused
+    /// while this one runs, and this one while it does. Call it once the
+    /// folder exists ([`Session::prepare_dir`]).
+    pub fn hold_for_file(&mut self, path: &Path) -> Result<(), CliError> {
+        self.hold(io::kinds::parent_of(path), io::Access::Files)
+    }
+
+    /// Takes the lock of `dir` for a set of files that must replace their
+    /// namesakes together ([`io::Access::Whole`]): no other command writes
+    /// in it meanwhile. Call it once the folder exists.
+    pub fn hold_folder(&mut self, dir: &Path) -> Result<(), CliError> {
+        self.hold(dir, io::Access::Whole)
+    }
+
+    fn hold(&mut self, dir: &Path, access: io::Access) -> Result<(), CliError> {
+        let real = std::fs::canonicalize(dir).unwrap_or_else(|_| dir.to_path_buf());
+        if let Some(i) = self.held.iter().position(|(p, _)| *p == real) {
+            if access == io::Access::Files || self.held[i].1.access() == io::Access::Whole {
+                return Ok(());
+            }
+            // A lock file's second lock in one process would be refused as
+            // another's: the shared lock goes first.
+            self.held.remove(i);
+        }
+        let lock = io::lock::of_folder(dir, access)?;
+        self.held.push((real, lock));
         Ok(())
     }
 

@@ -20,11 +20,15 @@ pub fn read_matode(path: &Path, flag: &str) -> Result<MatodeModel, CliError> {
         .map_err(|e| {
             CliError::input(format!(
                 "{flag}: cannot read model file {}: {e}",
-                path.display()
+                tacit_reach::sim::param::shown(&path)
             ))
         })?;
-    matode::import(&text)
-        .map_err(|e| CliError::input(format!("model file {}: {e}", path.display())))
+    matode::import(&text).map_err(|e| {
+        CliError::input(format!(
+            "model file {}: {e}",
+            tacit_reach::sim::param::shown(&path)
+        ))
+    })
 }
 
 fn emit(text: &str, out: Option<&Path>, session: &mut Session) -> Result<(), CliError> {
@@ -35,8 +39,9 @@ fn emit(text: &str, out: Option<&Path>, session: &mut Session) -> Result<(), Cli
             if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
                 session.prepare_dir(dir)?;
             }
+            session.hold_for_file(path)?;
             write_atomic(path, text.as_bytes())?;
-            errln!("wrote {}", path.display());
+            errln!("wrote {}", tacit_reach::sim::param::shown(&path));
         }
     }
     Ok(())
@@ -50,6 +55,9 @@ pub fn main(command: ModelCommand, session: &mut Session) -> Result<(), CliError
             set,
             out,
         } => {
+            if let Some(out) = &out {
+                session.check_not_input(out, &[&file])?;
+            }
             let model = read_matode(&file, "FILE")?;
             let config = Config::load_adjusted(&preset, &[model.to_tree()], None, &set, |_| {})?;
             emit(&config.to_toml(), out.as_deref(), session)
@@ -60,6 +68,11 @@ pub fn main(command: ModelCommand, session: &mut Session) -> Result<(), CliError
             series,
             out,
         } => {
+            if let Some(out) = &out {
+                let mut read = cfg.inputs();
+                read.extend(series.as_deref());
+                session.check_not_input(out, &read)?;
+            }
             let config = super::load(&cfg, |_| {})?;
             let text = match (format, series) {
                 (ModelFormat::Mot, Some(csv)) => motion_file(&config, &csv)?,
@@ -95,7 +108,7 @@ fn motion_file(config: &Config, csv: &Path) -> Result<String, CliError> {
         return Err(CliError::input(format!(
             "--series: {} has {} joints; the configuration's arm has {joints} (give its \
              --preset, --config or --set)",
-            csv.display(),
+            tacit_reach::sim::param::shown(&csv),
             series.joints()
         )));
     }

@@ -39,14 +39,15 @@ pub fn main(args: PlotArgs, session: &mut Session) -> Result<(), CliError> {
         if (a - b).abs() > 1e-9 * a.abs().max(b.abs()) {
             return Err(CliError::input(format!(
                 "{} is sampled every {} s, {} every {} s: --compare needs runs of one time step",
-                path.display(),
+                tacit_reach::sim::param::shown(&path),
                 tacit_reach::sim::param::float(b),
-                args.csv.display(),
+                tacit_reach::sim::param::shown(&args.csv),
                 tacit_reach::sim::param::float(a)
             )));
         }
     }
     session.prepare_dir(&dir)?;
+    session.hold_folder(&dir)?;
     // Every figure is drawn before any replaces its namesake: a figure that
     // fails leaves the old set whole.
     let set = FileSet::create(&dir)?;
@@ -58,7 +59,7 @@ pub fn main(args: PlotArgs, session: &mut Session) -> Result<(), CliError> {
         _ => report::plot_series(&series, &stem, set.path(), period, cmap)?,
     };
     for f in set.commit()? {
-        outln!("wrote {}", f.display());
+        outln!("wrote {}", tacit_reach::sim::param::shown(&f));
     }
     Ok(())
 }

@@ -122,6 +122,6 @@ pub fn main(args: ReplicateArgs, session: &mut Session) -> Result<(), CliError> 
                 .map_or("-".into(), |s| format!("{:.1} %", 100.0 * s))
         );
     }
-    outln!("wrote {}", args.out.display());
+    outln!("wrote {}", tacit_reach::sim::param::shown(&args.out));
     Ok(())
 }

@@ -42,6 +42,7 @@ pub fn main(args: RunArgs, session: &mut Session) -> Result<(), CliError> {
     }
     if let Some(out) = &args.out {
         session.check_output(out)?;
+        session.check_not_input(out, &args.cfg.inputs())?;
     }
     if let Some(dir) = args
         .out
@@ -50,6 +51,9 @@ pub fn main(args: RunArgs, session: &mut Session) -> Result<(), CliError> {
         .filter(|d| !d.as_os_str().is_empty())
     {
         session.prepare_dir(dir)?;
+    }
+    if let Some(out) = &args.out {
+        session.hold_for_file(out)?;
     }
     let mut alive = Alive::new(config.timing().samples(), config.sim.duration);
     let options = RunOptions::new()

@@ -47,7 +47,7 @@ pub fn main(args: SweepArgs, session: &mut Session) -> Result<(), CliError> {
         r.kept,
         r.ran,
         r.failed,
-        out.join("summary.csv").display()
+        tacit_reach::sim::param::shown(&out.join("summary.csv"))
     );
     Ok(())
 }
