@@ -212,9 +212,11 @@ fn table_array<'py>(
 /// controller, such as `table1(pd, tacit)`: the energy E (J) of the cycle
 /// ending at each of `metrics.table_times`, beside the paper's, as a numpy
 /// record array with fields time_s, one NAME_j per run (pd_j, tacit_j),
-/// paper_pd_j, paper_tacit_j (NaN where there is no value). Raises
-/// ValueError for two runs of one controller or runs of different
-/// configurations.
+/// paper_pd_j, paper_tacit_j (NaN where the paper has no value). Raises
+/// ValueError for two runs of one controller, runs of different
+/// configurations (naming the keys that differ, such as sim.duration), or
+/// runs that lack a window of the table (a time past their end, or no
+/// cycle ending there: set metrics.table_times to times they reach).
 #[pyfunction]
 #[pyo3(signature = (*runs))]
 pub fn table1<'py>(py: Python<'py>, runs: Vec<PyRef<'py, PyRun>>) -> PyResult<Bound<'py, PyAny>> {
@@ -232,15 +234,61 @@ pub fn table1<'py>(py: Python<'py>, runs: Vec<PyRef<'py, PyRun>>) -> PyResult<Bo
                 r.controller()
             )));
         }
-        if r.config.inner.for_run(Law::PD, r.result.engine) != base {
-            return Err(PyValueError::new_err(
-                "table1 takes runs of one configuration (the controller aside)",
-            ));
+        let other = r.config.inner.for_run(Law::PD, r.result.engine);
+        if other != base {
+            return Err(PyValueError::new_err(format!(
+                "table1 takes runs of one configuration (the controller aside): {} and {} differ in {}",
+                first.controller(),
+                r.controller(),
+                differing_keys(&base, &other).join(", ")
+            )));
         }
     }
     let results: Vec<&RunResult> = runs.iter().map(|r| &r.result).collect();
     let rows = tacit_reach::experiment::table1_of(&first.config.inner, &results);
+    let missing = tacit_reach::experiment::unmeasured_times(&rows);
+    if !missing.is_empty() {
+        let times: Vec<String> = missing.iter().map(|t| format!("{t}")).collect();
+        return Err(PyValueError::new_err(format!(
+            "table1: the runs (sim.duration = {} s) have no complete cycle ending at {} s, so \
+             those cells cannot be measured; set metrics.table_times to times the runs reach",
+            first.config.inner.sim.duration,
+            times.join(", ")
+        )));
+    }
     table_array(py, &rows)
+}
+
+/// The dotted keys (such as `sim.duration`) where two configurations
+/// differ, each with both values.
+fn differing_keys(a: &ValidConfig, b: &ValidConfig) -> Vec<String> {
+    fn walk(path: &str, a: &serde_json::Value, b: &serde_json::Value, out: &mut Vec<String>) {
+        use serde_json::Value::Object;
+        match (a, b) {
+            (Object(x), Object(y)) => {
+                for (k, v) in x {
+                    let key = if path.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{path}.{k}")
+                    };
+                    walk(&key, v, y.get(k).unwrap_or(&serde_json::Value::Null), out);
+                }
+                for (k, v) in y.iter().filter(|(k, _)| !x.contains_key(*k)) {
+                    walk(&format!("{path}.{k}"), &serde_json::Value::Null, v, out);
+                }
+            }
+            _ if a != b => out.push(format!("{path} ({a} and {b})")),
+            _ => {}
+        }
+    }
+    let json = |c: &ValidConfig| serde_json::to_value(&**c).unwrap_or_default();
+    let mut out = Vec::new();
+    walk("", &json(a), &json(b), &mut out);
+    if out.is_empty() {
+        out.push("their configuration".to_string());
+    }
+    out
 }
 
 /// The controllers of a call: the registered laws named, the baseline

@@ -132,6 +132,27 @@ def test_table1_and_replication_as_the_cli(reach, tmp_path):
         tr.table1(rep["tacit"], rep["tacit"])
 
 
+def test_table1_refuses_runs_it_cannot_measure():
+    # Issue 37, class E: table1 of a 4-s run and a 6-s run returned NaN
+    # cells without an error; runs that lack the table's windows (the
+    # default times reach 60 s) did too.
+    def run(controller, duration, times=(2, 4)):
+        config = tr.Config.preset(
+            "paper", {"sim.duration": duration, "metrics.table_times": list(times)}
+        )
+        return tr.run(config, controller=controller, engine="rigid")
+
+    with pytest.raises(ValueError, match=r"sim\.duration \(4\.0 and 6\.0\)"):
+        tr.table1(run("pd", 4), run("tacit", 6))
+    with pytest.raises(ValueError, match=r"no complete cycle ending at 6 s"):
+        tr.table1(run("pd", 4, (2, 6)), run("tacit", 4, (2, 6)))
+    short = tr.Config.preset("paper", {"sim.duration": 4})
+    with pytest.raises(ValueError, match=r"10, 20, 30, 40, 50, 60 s"):
+        tr.table1(tr.run(short, controller="pd", engine="rigid"))
+    table = tr.table1(run("pd", 4), run("tacit", 4))
+    assert not np.isnan(table["pd_j"]).any() and not np.isnan(table["tacit_j"]).any()
+
+
 def test_decomposition_closes():
     config = tr.Config.preset("paper", {"sim.duration": 2})
     run = tr.run(config, controller="tacit", engine="rigid")

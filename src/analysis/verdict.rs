@@ -97,8 +97,12 @@ fn cmp(c: &Claim, i: usize) -> Option<f64> {
     c.comparisons.get(i).and_then(|k| k.value)
 }
 
-/// The number a claim's verdict rests on, in words.
+/// The number a claim's verdict rests on, in words; for a claim not
+/// measured, its reason (the window the runs lack).
 fn claim_measure(c: &Claim, laws: [Law; 2]) -> String {
+    if c.verdict == Verdict::NotMeasured {
+        return c.reason.clone();
+    }
     let (b, l) = (laws[0].label(), laws[1].label());
     let pct = |v: f64| format!("{:.0} %", 100.0 * v);
     let text = match c.id {
@@ -165,8 +169,10 @@ fn c8_measure(c8: &C8, laws: [Law; 2]) -> String {
 /// against the paper's tacit, at the paper's seven times) is within
 /// [`TABLE1_CELL_WITHIN`] of the paper's value; **partly** if the RMS of the
 /// cells' relative residuals is at most [`TABLE1_PARTLY_RMS`]; otherwise
-/// **not replicated**; **not measured** when a cell is missing. Also the
-/// measure in words: the RMS residual and the cells within.
+/// **not replicated**; **not measured** when a cell is missing (the runs
+/// lack its window), never judged on the cells that remain. Also the
+/// measure in words: the RMS residual and the cells within, or the times
+/// not measured.
 pub fn table1_verdict(cells: &Table1Cells) -> (Verdict, String) {
     let mut residuals = Vec::new();
     for side in 0..2 {
@@ -175,13 +181,24 @@ pub fn table1_verdict(cells: &Table1Cells) -> (Verdict, String) {
             residuals.push(cell[side].map(|e| (e - theirs) / theirs));
         }
     }
-    if cells.len() < paper::TABLE1.len() {
-        residuals.push(None);
-    }
-    let Some(r) = residuals.iter().copied().collect::<Option<Vec<f64>>>() else {
+    let Some(r) = residuals
+        .iter()
+        .copied()
+        .collect::<Option<Vec<f64>>>()
+        .filter(|_| cells.len() >= paper::TABLE1.len())
+    else {
+        let missing: Vec<String> = paper::TABLE1
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| !cells.get(*i).is_some_and(|c| c.iter().all(Option::is_some)))
+            .map(|(_, row)| format!("{}", row.0))
+            .collect();
         return (
             Verdict::NotMeasured,
-            "not measured: the runs do not reach every time of Table I".to_string(),
+            format!(
+                "no window ending at {} s in the runs: Table I is not judged on the rest",
+                missing.join(", ")
+            ),
         );
     };
     let rms = (r.iter().map(|x| x * x).sum::<f64>() / r.len() as f64).sqrt();
@@ -227,6 +244,15 @@ mod tests {
         let mut short = cells(1.0, 1.0);
         short[6][1] = None;
         assert_eq!(table1_verdict(&short).0, Verdict::NotMeasured);
-        assert_eq!(table1_verdict(&short[..3].to_vec()).0, Verdict::NotMeasured);
+        assert_eq!(
+            table1_verdict(&short).1,
+            "no window ending at 60 s in the runs: Table I is not judged on the rest"
+        );
+        let (verdict, text) = table1_verdict(&short[..3].to_vec());
+        assert_eq!(verdict, Verdict::NotMeasured);
+        assert!(
+            text.starts_with("no window ending at 30, 40, 50, 60 s"),
+            "{text}"
+        );
     }
 }

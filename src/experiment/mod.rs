@@ -14,7 +14,10 @@ use serde::Serialize;
 use thiserror::Error;
 
 pub use batched::{run_all, run_all_recorded, run_all_recorded_with};
-pub use table1::{column as table1_column, table1, table1_of, write_table1, TableRow};
+pub use table1::{
+    column as table1_column, table1, table1_of, unmeasured_times, write_table1, TableRow,
+    NOT_MEASURED,
+};
 
 use crate::config::intervention::step_of;
 use crate::config::laws::Law;

@@ -96,15 +96,33 @@ pub fn table1_of(config: &Config, runs: &[&RunResult]) -> Vec<TableRow> {
         .collect()
 }
 
+/// The times of `rows` at which some run has no energy: the windows the
+/// runs lack (a run shorter than the time, or no cycle ending there),
+/// whose cells read [`NOT_MEASURED`].
+pub fn unmeasured_times(rows: &[TableRow]) -> Vec<f64> {
+    rows.iter()
+        .filter(|r| r.energies.iter().any(|(_, e)| e.is_none()))
+        .map(|r| r.time_s)
+        .collect()
+}
+
 /// Table I from a PD run and a tacit run: the paper's comparison
 /// ([`table1_of`] of the two).
 pub fn table1(config: &Config, pd: &RunResult, tacit: &RunResult) -> Vec<TableRow> {
     table1_of(config, &[pd, tacit])
 }
 
+/// The text of a Table I cell a run did not measure: its window (the
+/// complete cycle ending at the row's time) is not in the run, which ends
+/// before the time or has no cycle ending there. A window only partly
+/// inside the run is not measured either.
+pub const NOT_MEASURED: &str = "not measured";
+
 /// Writes Table I of the runs of `laws` as CSV: `time_s`, one `NAME_j`
-/// column per controller (`pd_j,tacit_j`), `paper_pd_j,paper_tacit_j`; a
-/// missing value is an empty field.
+/// column per controller (`pd_j,tacit_j`), `paper_pd_j,paper_tacit_j`. A
+/// controller's energy the run did not measure is the text
+/// [`NOT_MEASURED`]; a time the paper's table lacks is an empty field in
+/// its columns. Every other field is a number.
 ///
 /// # Errors
 ///
@@ -116,9 +134,10 @@ pub fn write_table1(path: &Path, laws: &[Law], rows: &[TableRow]) -> Result<(), 
         header.extend(["paper_pd_j".to_string(), "paper_tacit_j".to_string()]);
         w.write_record(&header)?;
         let cell = |v: Option<f64>| v.map(|x| format!("{x:.4}")).unwrap_or_default();
+        let ours = |v: Option<f64>| v.map_or(NOT_MEASURED.to_string(), |x| format!("{x:.4}"));
         for r in rows {
             let mut record = vec![format!("{}", r.time_s)];
-            record.extend(r.energies.iter().map(|(_, e)| cell(*e)));
+            record.extend(r.energies.iter().map(|(_, e)| ours(*e)));
             record.extend([cell(r.paper_pd_j), cell(r.paper_tacit_j)]);
             w.write_record(&record)?;
         }

@@ -11,10 +11,15 @@ use crate::analysis::claims::Verdict;
 use crate::analysis::JudgedRuns;
 use crate::config::laws::Law;
 use crate::config::Config;
-use crate::experiment::TableRow;
+use crate::experiment::{unmeasured_times, TableRow, NOT_MEASURED};
 
 fn cell(v: Option<f64>) -> String {
     v.map_or("-".to_string(), |x| format!("{x:.2}"))
+}
+
+/// Our energy: [`NOT_MEASURED`] where the run lacks the window.
+fn ours(v: Option<f64>) -> String {
+    v.map_or(NOT_MEASURED.to_string(), |x| format!("{x:.2}"))
 }
 
 fn list(v: &[f64]) -> String {
@@ -51,7 +56,7 @@ pub fn report_markdown(r: &ReplicationReport<'_>) -> String {
         prose_list(&files)
     );
     s += &setup(r.config);
-    s += &table1_section(r.table, laws);
+    s += &table1_section(r.table, laws, r.config.sim.duration);
     for (i, judged) in r.judged.iter().enumerate() {
         s += &claims_section(i, judged, r.judged.len());
     }
@@ -87,8 +92,9 @@ fn setup(config: &Config) -> String {
 }
 
 /// Table I: our column of each law, with the paper's beside PD's and tacit
-/// learning's.
-fn table1_section(rows: &[TableRow], laws: &[Law]) -> String {
+/// learning's; a cell whose window the runs (of `duration` s) lack says
+/// "not measured", and a line under the table says why.
+fn table1_section(rows: &[TableRow], laws: &[Law], duration: f64) -> String {
     let mut s = String::from("## Table I: energy per cycle\n\n");
     s += "E = 2π Σᵢ ∫ |τᵢ θ̇ᵢ| dt over the 2-s window ending at each time (J).\n\n";
     let paper = |law: Law, r: &TableRow| {
@@ -113,12 +119,22 @@ fn table1_section(rows: &[TableRow], laws: &[Law]) -> String {
     for r in rows {
         let _ = write!(s, "| {} |", r.time_s);
         for &law in laws {
-            let _ = write!(s, " {} |", cell(r.energy(law)));
+            let _ = write!(s, " {} |", ours(r.energy(law)));
             if let Some(p) = paper(law, r) {
                 let _ = write!(s, " {} |", cell(p));
             }
         }
         s += "\n";
+    }
+    let missing = unmeasured_times(rows);
+    if !missing.is_empty() {
+        let times: Vec<String> = missing.iter().map(|t| format!("{t}")).collect();
+        let _ = writeln!(
+            s,
+            "\nNot measured at {} s: the runs ({duration} s) have no complete cycle ending \
+             there (a window must lie wholly within the run).",
+            prose_list(&times)
+        );
     }
     let last = rows.iter().rev().find(|r| r.pd_j().is_some());
     if let Some(r) = last {

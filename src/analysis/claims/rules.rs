@@ -43,10 +43,12 @@ fn cmp(name: &str, value: Option<f64>, paper: Option<f64>) -> Comparison {
     }
 }
 
+/// The verdict of a claim whose measure needs `what`, a window the runs
+/// lack: never judged, and the reason says which window.
 fn not_measured(what: &str) -> (Verdict, String) {
     (
         Verdict::NotMeasured,
-        format!("not measurable: {what} missing (the runs are too short)"),
+        format!("no {what}: the runs are too short"),
     )
 }
 
@@ -77,7 +79,7 @@ pub(super) fn c1(x: &Sides<'_>) -> Claim {
                 )
             }
         }
-        _ => not_measured("a complete cycle"),
+        _ => not_measured("complete cycle"),
     };
     Claim {
         id: "C1",
@@ -104,7 +106,8 @@ pub(super) fn c2(x: &Sides<'_>) -> Claim {
     let e_last = tacit.last_cycle().map(|c| c.rms_error_m);
     let pd_first = pd.first_cycle().map(|c| c.rms_error_m);
     let pd_last = pd.last_cycle().map(|c| c.rms_error_m);
-    let fall = ratio(e_last, e_first);
+    // With one cycle the first is the last: no change over time to judge.
+    let fall = ratio(e_last, e_first).filter(|_| tacit.cycles.len() >= 2);
     let vs_pd = ratio(e_last, pd_last);
     let (verdict, reason) = match (fall, vs_pd) {
         (Some(f), Some(v)) => {
@@ -123,7 +126,7 @@ pub(super) fn c2(x: &Sides<'_>) -> Claim {
                 (Verdict::NotReplicated, text)
             }
         }
-        _ => not_measured("a complete cycle"),
+        _ => not_measured("second complete cycle (the first cycle is the last)"),
     };
     Claim {
         id: "C2",
@@ -188,7 +191,7 @@ pub(super) fn c3(x: &Sides<'_>) -> Claim {
                 (Verdict::NotReplicated, text)
             }
         }
-        _ => not_measured("a complete cycle"),
+        _ => not_measured("complete cycle"),
     };
     Claim {
         id: "C3",
@@ -233,7 +236,7 @@ pub(super) fn c4(x: &Sides<'_>) -> Claim {
                 (Verdict::NotReplicated, text)
             }
         }
-        _ => not_measured("a complete cycle with torque variance"),
+        _ => not_measured("complete cycle with torque variance"),
     };
     Claim {
         id: "C4",
@@ -275,7 +278,7 @@ pub(super) fn c5(x: &Sides<'_>) -> Claim {
                 (Verdict::NotReplicated, text)
             }
         }
-        None => not_measured("a complete cycle"),
+        None => not_measured("complete cycle"),
     };
     Claim {
         id: "C5",
@@ -298,10 +301,18 @@ pub(super) fn c6(x: &Sides<'_>) -> Claim {
     let e = |m: &RunMeasures, t: f64| m.cycle_ending_at(t).map(|c| c.energy_j);
     let p_from = e(pd, C6_FROM_S);
     let t_from = e(tacit, C6_FROM_S);
-    let p_end = pd.last_cycle().map(|c| c.energy_j);
-    let t_end = tacit.last_cycle().map(|c| c.energy_j);
-    let end_time = tacit.last_cycle().map(|c| c.t_end);
-    let end_label = end_time.map_or("last window".to_string(), |t| {
+    // The last window, if it ends after the one ending at C6_FROM_S: a run
+    // that ends there has no change to measure (never the window against
+    // itself).
+    let after = |m: &RunMeasures| {
+        m.last_cycle()
+            .filter(|c| c.t_end > C6_FROM_S + 0.5 * m.dt)
+            .map(|c| (c.t_end, c.energy_j))
+    };
+    let p_end = after(pd).map(|c| c.1);
+    let t_end = after(tacit).map(|c| c.1);
+    let end_time = after(tacit).map(|c| c.0);
+    let end_label = end_time.map_or(format!("E, last window after {C6_FROM_S} s"), |t| {
         format!("E, window ending at {t} s")
     });
     let mut q_from = x.q(
@@ -342,7 +353,16 @@ pub(super) fn c6(x: &Sides<'_>) -> Claim {
                 (Verdict::NotReplicated, text)
             }
         }
-        _ => not_measured(&format!("the window ending at {C6_FROM_S} s")),
+        _ if p_from.is_none() || t_from.is_none() => {
+            not_measured(&format!("window ending at {C6_FROM_S} s"))
+        }
+        _ if p_end.is_none() || t_end.is_none() => {
+            not_measured(&format!("window after the one ending at {C6_FROM_S} s"))
+        }
+        _ => (
+            Verdict::NotMeasured,
+            "an energy of 0 J: the changes and the ratio are undefined".to_string(),
+        ),
     };
     let paper_fall = paper(C6_FROM_S)
         .zip(paper(60.0))
@@ -389,7 +409,7 @@ pub(super) fn c7(x: &Sides<'_>) -> Claim {
                 (Verdict::NotReplicated, text)
             }
         }
-        None => not_measured("a complete cycle"),
+        None => not_measured("complete cycle"),
     };
     Claim {
         id: "C7",

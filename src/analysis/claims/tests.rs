@@ -99,4 +99,18 @@ fn short_runs_are_not_measured() {
     let c = evaluate(&pd, &tacit);
     assert_eq!(c[5].verdict, Verdict::NotMeasured);
     assert_eq!(c[0].verdict, Verdict::Replicated);
+    // A 10-s run's last window is the one ending at 10 s: C6 has no change
+    // to measure (it compared the window with itself, "partly").
+    let pd = RunMeasures::new(&synthetic(0.16, true, 1.0, 0.3, false, 10.0), 2000, 0.001);
+    let tacit = RunMeasures::new(&synthetic(0.2, false, 0.4, 0.01, true, 10.0), 2000, 0.001);
+    let c = evaluate(&pd, &tacit);
+    assert_eq!(c[5].verdict, Verdict::NotMeasured, "{}", c[5].reason);
+    assert!(c[5].reason.contains("after the one ending at 10 s"));
+    assert_eq!(c[1].verdict, Verdict::Replicated, "{}", c[1].reason);
+    // One complete cycle (3 s): C2's first cycle is its last.
+    let pd = RunMeasures::new(&synthetic(0.16, true, 1.0, 0.3, false, 3.0), 2000, 0.001);
+    let tacit = RunMeasures::new(&synthetic(0.2, false, 0.4, 0.01, true, 3.0), 2000, 0.001);
+    let c = evaluate(&pd, &tacit);
+    assert_eq!(c[1].verdict, Verdict::NotMeasured, "{}", c[1].reason);
+    assert_eq!(c[0].verdict, Verdict::Replicated);
 }
