@@ -2,7 +2,6 @@
 //! forever, outputs that would replace their own input, an animation span
 //! given backwards, and recoveries that took what was not theirs.
 
-#[allow(dead_code)]
 mod common;
 
 use std::path::Path;

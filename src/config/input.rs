@@ -15,6 +15,66 @@ use super::ConfigError;
 /// its text).
 pub const MAX_CONFIG_BYTES: u64 = 16 << 20;
 
+/// How long an input that is a FIFO may wait for its writer (s): a pipe a
+/// shell hands over (`--config <(...)`) has one at once; a FIFO no process
+/// writes is refused after this instead of blocking the command forever.
+pub const FIFO_WAIT_S: i64 = 5;
+
+/// Opens an input file the user names, never blocking: a regular file as
+/// it is; a pipe (a FIFO, a shell's `<(...)`) opened without waiting for a
+/// writer, then given [`FIFO_WAIT_S`] for its first bytes or end; a
+/// device, a socket or a folder refused by its kind before it is opened (a
+/// terminal or a tape would block, `/dev/zero` never ends).
+///
+/// # Errors
+///
+/// [`std::io::ErrorKind::InvalidInput`] naming the kind refused, or the
+/// FIFO without a writer; the system's error opening it.
+pub fn open_input(path: &Path) -> std::io::Result<std::fs::File> {
+    use rustix::fs::{fcntl_getfl, fcntl_setfl, FileType, Mode, OFlags};
+    let refuse = |what: &str| {
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!("{what}, not a file to read"),
+        )
+    };
+    // The kind, followed through links, before opening: opening a FIFO or
+    // a terminal may itself block.
+    let kind = FileType::from_raw_mode(rustix::fs::stat(path)?.st_mode);
+    match kind {
+        FileType::RegularFile | FileType::Fifo => {}
+        FileType::Directory => return Err(refuse("a folder")),
+        FileType::CharacterDevice | FileType::BlockDevice => return Err(refuse("a device")),
+        FileType::Socket => return Err(refuse("a socket")),
+        _ => return Err(refuse("not a regular file")),
+    }
+    let flags = OFlags::RDONLY | OFlags::NONBLOCK | OFlags::CLOEXEC | OFlags::NOCTTY;
+    let fd = rustix::fs::open(path, flags, Mode::empty())?;
+    // Checked again on what was opened: the name may have changed since.
+    let kind = FileType::from_raw_mode(rustix::fs::fstat(&fd)?.st_mode);
+    if kind == FileType::Fifo {
+        let mut polled = [rustix::event::PollFd::new(
+            &fd,
+            rustix::event::PollFlags::IN,
+        )];
+        let wait = rustix::event::Timespec {
+            tv_sec: FIFO_WAIT_S,
+            tv_nsec: 0,
+        };
+        if rustix::event::poll(&mut polled, Some(&wait))? == 0 {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                format!("a FIFO that no process wrote to within {FIFO_WAIT_S} s"),
+            ));
+        }
+    } else if kind != FileType::RegularFile {
+        return Err(refuse("not a regular file"));
+    }
+    // Reads block again as a file's do (a pipe's writer may be slower).
+    fcntl_setfl(&fd, fcntl_getfl(&fd)? - OFlags::NONBLOCK)?;
+    Ok(std::fs::File::from(fd))
+}
+
 /// The text of the file at `path`, refused if it holds more than `cap`
 /// bytes (`what` names the kind of file in that error): at most `cap + 1`
 /// bytes are read, so that a device or a pipe without end (`/dev/zero`) is
@@ -28,7 +88,7 @@ pub const MAX_CONFIG_BYTES: u64 = 16 << 20;
 /// over the cap or not UTF-8.
 pub fn read_capped(path: &Path, cap: u64, what: &str) -> std::io::Result<String> {
     let mut bytes = Vec::new();
-    crate::io::kinds::open_input(path)?
+    open_input(path)?
         .take(cap.saturating_add(1))
         .read_to_end(&mut bytes)?;
     if bytes.len() as u64 > cap {

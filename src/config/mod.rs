@@ -26,7 +26,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 pub use error::ConfigError;
-pub use input::{read_capped, MAX_CONFIG_BYTES};
+pub use input::{open_input, read_capped, FIFO_WAIT_S, MAX_CONFIG_BYTES};
 pub use intervention::{LesionConfig, LoadConfig};
 pub use overrides::{adapt, apply_override, key_slot, merge, set_key};
 pub use plausibility::PlausibilityConfig;

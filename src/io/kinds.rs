@@ -12,7 +12,7 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 pub enum OutputError {
     /// The path names no file (it ends in `..` or is empty).
-    #[error("{} is not a file path (it ends in /, . or ..): give a file name, e.g. {}", crate::sim::param::shown(.0), crate::sim::param::shown(.0.join("out.csv")))]
+    #[error("{} is not a file path (it ends in /, . or ..): give a file name, e.g. {}", crate::sim::param::shown(.0), crate::sim::param::shown(&.0.join("out.csv")))]
     NotAFilePath(PathBuf),
     /// The destination exists and is not a regular file (nothing was
     /// written).
@@ -97,7 +97,7 @@ pub enum OutputError {
         holder: String,
     },
     /// The output folder is a mount point, which cannot be replaced whole.
-    #[error("{} is a mount point: a folder of results is swapped in whole, which a mount point cannot be; write to a folder inside it (e.g. {})", crate::sim::param::shown(.0), crate::sim::param::shown(.0.join("results")))]
+    #[error("{} is a mount point: a folder of results is swapped in whole, which a mount point cannot be; write to a folder inside it (e.g. {})", crate::sim::param::shown(.0), crate::sim::param::shown(&.0.join("results")))]
     MountPoint(PathBuf),
     /// An output folder exists but cannot be written in.
     #[error("output folder {} is not writable: {source}", crate::sim::param::shown(&dir))]
@@ -150,66 +150,6 @@ pub fn embedded_name(name: &str) -> std::borrow::Cow<'_, str> {
         (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
     });
     format!("{}~{hash:016x}", &name[..cut]).into()
-}
-
-/// How long an input that is a FIFO may wait for its writer (s): a pipe a
-/// shell hands over (`--config <(...)`) has one at once; a FIFO no process
-/// writes is refused after this instead of blocking the command forever.
-pub const FIFO_WAIT_S: i64 = 5;
-
-/// Opens an input file the user names, never blocking: a regular file as
-/// it is; a pipe (a FIFO, a shell's `<(...)`) opened without waiting for a
-/// writer, then given [`FIFO_WAIT_S`] for its first bytes or end; a
-/// device, a socket or a folder refused by its kind before it is opened (a
-/// terminal or a tape would block, `/dev/zero` never ends).
-///
-/// # Errors
-///
-/// [`std::io::ErrorKind::InvalidInput`] naming the kind refused, or the
-/// FIFO without a writer; the system's error opening it.
-pub fn open_input(path: &Path) -> std::io::Result<std::fs::File> {
-    use rustix::fs::{fcntl_getfl, fcntl_setfl, FileType, Mode, OFlags};
-    let refuse = |what: &str| {
-        std::io::Error::new(
-            std::io::ErrorKind::InvalidInput,
-            format!("{what}, not a file to read"),
-        )
-    };
-    // The kind, followed through links, before opening: opening a FIFO or
-    // a terminal may itself block.
-    let kind = FileType::from_raw_mode(rustix::fs::stat(path)?.st_mode);
-    match kind {
-        FileType::RegularFile | FileType::Fifo => {}
-        FileType::Directory => return Err(refuse("a folder")),
-        FileType::CharacterDevice | FileType::BlockDevice => return Err(refuse("a device")),
-        FileType::Socket => return Err(refuse("a socket")),
-        _ => return Err(refuse("not a regular file")),
-    }
-    let flags = OFlags::RDONLY | OFlags::NONBLOCK | OFlags::CLOEXEC | OFlags::NOCTTY;
-    let fd = rustix::fs::open(path, flags, Mode::empty())?;
-    // Checked again on what was opened: the name may have changed since.
-    let kind = FileType::from_raw_mode(rustix::fs::fstat(&fd)?.st_mode);
-    if kind == FileType::Fifo {
-        let mut polled = [rustix::event::PollFd::new(
-            &fd,
-            rustix::event::PollFlags::IN,
-        )];
-        let wait = rustix::event::Timespec {
-            tv_sec: FIFO_WAIT_S,
-            tv_nsec: 0,
-        };
-        if rustix::event::poll(&mut polled, Some(&wait))? == 0 {
-            return Err(std::io::Error::new(
-                std::io::ErrorKind::InvalidInput,
-                format!("a FIFO that no process wrote to within {FIFO_WAIT_S} s"),
-            ));
-        }
-    } else if kind != FileType::RegularFile {
-        return Err(refuse("not a regular file"));
-    }
-    // Reads block again as a file's do (a pipe's writer may be slower).
-    fcntl_setfl(&fd, fcntl_getfl(&fd)? - OFlags::NONBLOCK)?;
-    Ok(std::fs::File::from(fd))
 }
 
 impl OutputError {

@@ -149,7 +149,7 @@ impl Series {
     /// is malformed.
     pub fn read(path: &Path) -> Result<Series, SeriesError> {
         let name = crate::sim::param::shown(&path).to_string();
-        let file = super::kinds::open_input(path).map_err(|error| SeriesError::Io {
+        let file = crate::config::open_input(path).map_err(|error| SeriesError::Io {
             source_name: name.clone(),
             error,
         })?;

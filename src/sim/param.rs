@@ -128,7 +128,7 @@ pub const PATH_CHARS: usize = 240;
 /// characters escaped, so that a file name cannot send a terminal escape
 /// sequence or forge a line), at most [`PATH_CHARS`] characters, bytes
 /// that are not UTF-8 as U+FFFD. Unquoted, as `Path::display` was.
-pub fn shown(path: impl AsRef<std::path::Path>) -> String {
+pub fn shown<P: AsRef<std::path::Path> + ?Sized>(path: &P) -> String {
     let lossy = path.as_ref().to_string_lossy();
     let (head, total) = cut_at(&lossy, PATH_CHARS);
     match total {

@@ -261,3 +261,37 @@ impl From<ExtendedError> for CliError {
         }
     }
 }
+
+/// The command line, or its error printed and the process ended (status
+/// 2). The argument parser quotes what it refuses whole; its message is
+/// printed with every argument it echoes bounded and escaped
+/// ([`bounded_echoes`]), so that a 100 kB value is not printed back
+/// and a newline in a value cannot forge a line.
+pub fn parse_arguments() -> crate::cli::Cli {
+    use clap::error::ErrorKind;
+    use clap::Parser;
+    match crate::cli::Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let shown = matches!(
+                e.kind(),
+                ErrorKind::DisplayHelp
+                    | ErrorKind::DisplayVersion
+                    | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+            );
+            if shown {
+                e.exit();
+            }
+            let args: Vec<String> = std::env::args_os()
+                .skip(1)
+                .map(|a| a.to_string_lossy().into_owned())
+                .collect();
+            // Styled, where the echoes are still whole (the plain
+            // rendering strips what looks like a terminal sequence from
+            // them); the styles go after.
+            let text = bounded_echoes(&e.render().ansi().to_string(), &args);
+            errln!("{}", text.trim_end());
+            std::process::exit(e.exit_code());
+        }
+    }
+}

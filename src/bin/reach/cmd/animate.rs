@@ -77,29 +77,7 @@ pub fn main(args: AnimateArgs, session: &mut Session) -> Result<(), CliError> {
     } else {
         "the run's"
     };
-    for (flag, v) in [("--from", args.from), ("--to", args.to)] {
-        if let Some(v) =
-            v.filter(|v| !(v.is_finite() && *v >= start - 1e-9 && *v <= run_end + 1e-9))
-        {
-            return Err(CliError::input(format!(
-                "{flag} must be within {within} {} .. {} s, got {}",
-                float(start),
-                float(run_end),
-                float(v)
-            )));
-        }
-    }
-    // As given, before either is clamped to the last row (`--from 3.9999
-    // --to 3.999` of a run ending at 3.999 s would clamp to one frame).
-    if let (Some(from), Some(to)) = (args.from, args.to) {
-        if from > to {
-            return Err(CliError::input(format!(
-                "--from ({} s) must not be after --to ({} s)",
-                float(from),
-                float(to)
-            )));
-        }
-    }
+    check_span(args.from, args.to, (start, run_end), within)?;
     let spec = AnimationSpec {
         from_s: args.from.map_or((end - 4.0).max(start), |v| v.min(end)),
         to_s: args.to.map_or(end, |v| v.min(end)),
@@ -165,4 +143,38 @@ fn frame_bar(frames: usize) -> Option<indicatif::ProgressBar> {
         }
         bar
     })
+}
+
+/// Refuses `--from` or `--to` outside `start ..= run_end` (s), the span
+/// `within` names, and `--from` after `--to` as given, before either is
+/// clamped to the last row (`--from 3.9999 --to 3.999` of a run ending at
+/// 3.999 s would clamp to one frame).
+fn check_span(
+    from: Option<f64>,
+    to: Option<f64>,
+    (start, run_end): (f64, f64),
+    within: &str,
+) -> Result<(), CliError> {
+    for (flag, v) in [("--from", from), ("--to", to)] {
+        if let Some(v) =
+            v.filter(|v| !(v.is_finite() && *v >= start - 1e-9 && *v <= run_end + 1e-9))
+        {
+            return Err(CliError::input(format!(
+                "{flag} must be within {within} {} .. {} s, got {}",
+                float(start),
+                float(run_end),
+                float(v)
+            )));
+        }
+    }
+    if let (Some(from), Some(to)) = (from, to) {
+        if from > to {
+            return Err(CliError::input(format!(
+                "--from ({} s) must not be after --to ({} s)",
+                float(from),
+                float(to)
+            )));
+        }
+    }
+    Ok(())
 }
