@@ -129,3 +129,35 @@ fn paths_are_shown_escaped() {
         assert!(text.contains("\\u{1b}"), "the path is shown: {text}");
     }
 }
+
+/// Only what could harm is escaped: a path's backslash, quote and accent
+/// are shown as they are, once (a review found them escaped, twice in a
+/// series' error); an argument that is one control character leaves the
+/// parser's own lines alone.
+#[test]
+fn harmless_characters_are_shown_as_they_are() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let name = "we\\ird \"Résumé\".csv";
+    common::ok(&reach_in(
+        &["run", "--engine", "rigid", "--duration", "1", "--out", name],
+        d,
+    ));
+    let o = reach_in(&["plot", name], d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let shown = format!("{}{}", stderr(&o), String::from_utf8_lossy(&o.stdout));
+    assert!(
+        shown.contains("we\\ird \"Résumé\"_fig3_path.png"),
+        "{shown}"
+    );
+    std::fs::write(d.join("bad.csv"), "bogus\n").unwrap();
+    let bad = format!("{}.csv", "x\\y");
+    std::fs::copy(d.join("bad.csv"), d.join(&bad)).unwrap();
+    let e = refused(&["plot", &d.join(&bad).to_string_lossy()]);
+    assert!(e.contains("x\\y.csv: line 1"), "{e}");
+    let e = refused(&["run", "\n"]);
+    assert!(
+        e.contains("'\\n'") && e.lines().any(|l| l.starts_with("Usage:")),
+        "{e}"
+    );
+}

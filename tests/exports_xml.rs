@@ -70,7 +70,7 @@ fn names_with_characters_xml_cannot_carry_are_refused_by_every_export() {
 /// What each reader refuses although XML carries it: MuJoCo a name given
 /// twice within a kind of element, and its world body's name; OpenSim `.`
 /// and `..` (a path's own and parent), `ground`. Held out: the names the
-/// MJCF gives its own elements.
+/// MJCF gives its own bodies and geoms, a name given twice further down.
 #[test]
 fn names_a_reader_refuses_are_refused_by_its_export() {
     let dir = tempfile::tempdir().unwrap();
@@ -79,7 +79,7 @@ fn names_a_reader_refuses_are_refused_by_its_export() {
         ("mjcf", "world"),
         ("mjcf", "target"),
         ("mjcf", "plane"),
-        ("mjcf", "fingertip"),
+        ("mjcf", "hand"),
         ("osim", "."),
         ("osim", ".."),
         ("osim", "ground"),

@@ -60,6 +60,27 @@ fn inputs_that_would_block_are_refused() {
     );
 }
 
+/// A shell's pipe is read however slow its writer (a review found a 6-s
+/// writer refused as a FIFO without one).
+#[test]
+fn a_slow_pipe_is_read_as_it_comes() {
+    use std::io::Write;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_reach"))
+        .args(["config", "--config", "/dev/stdin"])
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdin = child.stdin.take().unwrap();
+    std::thread::sleep(std::time::Duration::from_secs(7));
+    stdin.write_all(b"[controller]\nk = 81.0\n").unwrap();
+    drop(stdin);
+    let o = child.wait_with_output().unwrap();
+    ok(&o);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("k = 81.0"));
+}
+
 /// An output that is the input is refused before anything is written:
 /// the animation over its own series and motion file over its
 /// run, then held out: the same file by another name (a hard link), a

@@ -1,10 +1,11 @@
 //! Every command that writes in a folder takes its lock, and every name
 //! the output machinery makes fits `NAME_MAX` whenever the final name does.
 //!
-//! - A command replacing a folder whole (replicate, a sweep) and one
-//!   writing a set of files in it (assess, plot, man) hold it alone; a
-//!   command writing one file of its own (run, animate, a model export)
-//!   shares it with others of its kind, but with neither of the first.
+//! - A command replacing a folder whole (replicate, merge, a sweep) holds
+//!   it alone; a command writing files of its own in it, one by one or as
+//!   a set renamed in together (run, animate, a model export, plot,
+//!   assess, man), shares it with others of its kind, but not with the
+//!   first. Every lock is let go, and its file removed, by the exit.
 //! - A 250-byte file or folder name is written, not refused after the work
 //!   for its temporary's or staging folder's name.
 
@@ -67,11 +68,25 @@ fn writers_in_a_folder_held_whole_are_refused() {
     assert_eq!(common::files_in(&m), before, "nothing written in M");
     drop(held);
     ok(&reach_in(&["plot", "M/pd.csv"], dir.path()));
+    ok(&reach_in(&["man", "--out", "M"], dir.path()));
+    assert_eq!(
+        lock_files(dir.path()),
+        Vec::<String>::new(),
+        "every lock let go"
+    );
 }
 
-/// While a writer of single files holds M (shared), another writer of
-/// single files may write there too, but nothing that replaces M whole or
-/// writes a set in it; the folder named `.` is the same lock.
+/// The lock files under `dir`.
+fn lock_files(dir: &Path) -> Vec<String> {
+    common::files_in(dir)
+        .into_iter()
+        .filter(|n| n.ends_with(".reach-lock"))
+        .collect()
+}
+
+/// While a writer of its own files holds M (shared), others may write
+/// there too (a run named from outside, a run and a plot in `.`, which is
+/// the same lock), but nothing that replaces M whole.
 #[test]
 fn writers_of_single_files_share_a_folder_and_keep_out_whole_writers() {
     let dir = tempfile::tempdir().unwrap();
@@ -80,17 +95,17 @@ fn writers_of_single_files_share_a_folder_and_keep_out_whole_writers() {
     let held = lock::of_folder(&m, Access::Files).unwrap();
     ok(&run_into(dir.path(), "M/pd.csv"));
     ok(&run_into(&m, "tacit.csv"));
+    ok(&reach_in(&["plot", "pd.csv"], &m));
     let o = reach_in(&["replicate", "--no-assess", "--out", "M"], dir.path());
     busy(&o, "replicate");
-    busy(&reach_in(&["plot", "pd.csv"], &m), "plot in .");
+    let o = reach_in(&["merge", "M", "--out", "M"], dir.path());
+    busy(&o, "merge");
     assert!(m.join("pd.csv").is_file() && m.join("tacit.csv").is_file());
+    // The sharers that ended left the file to the one still holding it.
+    assert_eq!(lock_files(dir.path()), vec![".M.reach-lock".to_string()]);
     drop(held);
     // The last sharer takes its lock file away.
-    let locks: Vec<String> = common::files_in(dir.path())
-        .into_iter()
-        .filter(|n| n.ends_with(".reach-lock"))
-        .collect();
-    assert_eq!(locks, Vec::<String>::new());
+    assert_eq!(lock_files(dir.path()), Vec::<String>::new());
 }
 
 /// A final name of 250 bytes (`NAME_MAX` is 255): a run's series, a

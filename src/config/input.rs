@@ -15,14 +15,18 @@ use super::ConfigError;
 /// its text).
 pub const MAX_CONFIG_BYTES: u64 = 16 << 20;
 
-/// How long an input that is a FIFO may wait for its writer (s): a pipe a
-/// shell hands over (`--config <(...)`) has one at once; a FIFO no process
-/// writes is refused after this instead of blocking the command forever.
+/// How long an input that is a named FIFO may wait for its first bytes (s):
+/// a FIFO no process writes is refused after this instead of blocking the
+/// command forever (a shell's anonymous pipe, `--config <(...)`, always has
+/// had a writer, and is read however slow).
 pub const FIFO_WAIT_S: i64 = 5;
 
+/// The file system of anonymous pipes (Linux's `PIPEFS_MAGIC`).
+const PIPEFS_MAGIC: i64 = 0x5049_5045;
+
 /// Opens an input file the user names, never blocking: a regular file as
-/// it is; a pipe (a FIFO, a shell's `<(...)`) opened without waiting for a
-/// writer, then given [`FIFO_WAIT_S`] for its first bytes or end; a
+/// it is; a named FIFO opened without waiting for a writer, then given
+/// [`FIFO_WAIT_S`] for its first bytes or end; a shell's pipe as it is; a
 /// device, a socket or a folder refused by its kind before it is opened (a
 /// terminal or a tape would block, `/dev/zero` never ends).
 ///
@@ -52,7 +56,12 @@ pub fn open_input(path: &Path) -> std::io::Result<std::fs::File> {
     let fd = rustix::fs::open(path, flags, Mode::empty())?;
     // Checked again on what was opened: the name may have changed since.
     let kind = FileType::from_raw_mode(rustix::fs::fstat(&fd)?.st_mode);
-    if kind == FileType::Fifo {
+    // A shell's pipe (`<(...)`, `cmd | reach ... /dev/stdin`) has had its
+    // writer from the start: it is read as it comes, however slow. Only a
+    // named FIFO may have none.
+    let anonymous =
+        rustix::fs::fstatfs(&fd).is_ok_and(|s| i128::from(s.f_type) == i128::from(PIPEFS_MAGIC));
+    if kind == FileType::Fifo && !anonymous {
         let mut polled = [rustix::event::PollFd::new(
             &fd,
             rustix::event::PollFlags::IN,
@@ -64,10 +73,13 @@ pub fn open_input(path: &Path) -> std::io::Result<std::fs::File> {
         if rustix::event::poll(&mut polled, Some(&wait))? == 0 {
             return Err(std::io::Error::new(
                 std::io::ErrorKind::InvalidInput,
-                format!("a FIFO that no process wrote to within {FIFO_WAIT_S} s"),
+                format!(
+                    "a named FIFO that gave nothing to read within {FIFO_WAIT_S} s (does a \
+                     process write to it?)"
+                ),
             ));
         }
-    } else if kind != FileType::RegularFile {
+    } else if !matches!(kind, FileType::RegularFile | FileType::Fifo) {
         return Err(refuse("not a regular file"));
     }
     // Reads block again as a file's do (a pipe's writer may be slower).

@@ -39,10 +39,11 @@ const SITE_SIZE: f64 = 0.025;
 const TARGET_RADIUS: f64 = 0.03;
 
 /// The names a segment (a body and its geom) may not take: MuJoCo's world
-/// body, and the elements this export adds (the target's mocap body and
-/// geom, the fingertip's site, the light, the floor). MuJoCo refuses a
-/// name given twice within one kind of element ("repeated name").
-const MJCF_RESERVED: &[&str] = &["world", "target", "fingertip", "above", "plane"];
+/// body, and the bodies and geoms this export adds (the target's mocap
+/// body and geom, the floor). MuJoCo refuses a name given twice within one
+/// kind of element ("repeated name"); the fingertip's site and the light
+/// are of other kinds, and do not clash.
+const MJCF_RESERVED: &[&str] = &["world", "target", "plane"];
 
 /// Writes `config`'s arm, gravity and physics step as MJCF.
 ///

@@ -71,7 +71,7 @@ pub fn remove_registered() {
         let _ = std::fs::remove_file(p);
     }
     for d in std::mem::take(&mut *live_dirs()) {
-        let _ = std::fs::remove_dir_all(d);
+        let _ = super::hidden::remove_marked_last(&d);
     }
     let created = std::mem::take(&mut *CREATED.lock().unwrap_or_else(|e| e.into_inner()));
     for d in created {

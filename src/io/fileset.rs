@@ -17,10 +17,10 @@ use super::kinds::{check_destination, OutputError};
 /// The prefix of every file set's hidden folder.
 const PREFIX: &str = ".reach-set.";
 
-/// The file every set's hidden folder holds from its making: a folder of a
-/// set's name without it is not this machinery's (a user's), and is left
-/// alone unless empty.
-const MARKER: &str = ".reach-set-marker";
+// The file every set's hidden folder holds from its making: a folder of a
+// set's name without it is not this machinery's (a user's), and is left
+// alone unless empty.
+use super::hidden::SET_MARKER as MARKER;
 
 /// A set of files being completed before they replace their namesakes in
 /// a folder.
@@ -38,7 +38,7 @@ fn remove_stale_sets(dir: &Path) -> Vec<PathBuf> {
             let marked = std::fs::symlink_metadata(p.join(MARKER)).is_ok_and(|m| m.is_file());
             super::cleanup::guarded(|| {
                 if marked {
-                    std::fs::remove_dir_all(p)
+                    super::hidden::remove_marked_last(p)
                 } else {
                     std::fs::remove_dir(p)
                 }

@@ -35,14 +35,15 @@ pub struct FolderLock {
 /// How a command writes a folder, which decides who else may.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Access {
-    /// Replaces the folder whole, or a set of files in it that must stay
-    /// together (a replication, a sweep, an assessment's two files, a
-    /// plot's figures): no other writer at the same time (`LOCK_EX`).
+    /// Replaces the folder whole, or writes it as a whole in place (a
+    /// replication, a merge, a sweep): no other writer at the same time
+    /// (`LOCK_EX`).
     Whole,
-    /// Writes single files of its own into it, each atomically (a run's
-    /// series, an animation, an exported model): any number of these at
-    /// once, but none while a [`Access::Whole`] writer holds it
-    /// (`LOCK_SH`), so that a run's file is never swept away by a swap.
+    /// Writes files of its own into it, each atomically or as a set renamed
+    /// in together (a run's series, an animation, an exported model, a
+    /// plot's figures, an assessment): any number of these at once, but
+    /// none while an [`Access::Whole`] writer holds it (`LOCK_SH`), so that
+    /// none is swept away by a swap or mixed into another command's folder.
     Files,
 }
 
@@ -98,27 +99,14 @@ fn holder_of(file: &mut File) -> String {
 /// As [`FolderLock::acquire_for`].
 pub fn of_folder(dir: &Path, access: Access) -> Result<FolderLock, OutputError> {
     let named = std::fs::canonicalize(dir).unwrap_or_else(|_| dir.to_path_buf());
-    let Ok(path) = beside(&named) else {
-        return FolderLock::acquire_for(&inside(dir), dir, access);
+    let parent_writable = |path: &Path| {
+        let parent = super::kinds::parent_of(path);
+        rustix::fs::access(parent, rustix::fs::Access::WRITE_OK).is_ok()
     };
-    match FolderLock::acquire_for(&path, dir, access) {
-        Err(OutputError::Create { source, .. })
-            if matches!(
-                source.raw_os_error(),
-                Some(libc_errno::EACCES | libc_errno::EPERM | libc_errno::EROFS)
-            ) =>
-        {
-            FolderLock::acquire_for(&inside(dir), dir, access)
-        }
-        held => held,
+    match beside(&named) {
+        Ok(path) if parent_writable(&path) => FolderLock::acquire_for(&path, dir, access),
+        _ => FolderLock::acquire_for(&inside(dir), dir, access),
     }
-}
-
-/// The error numbers of a parent that cannot be written.
-mod libc_errno {
-    pub const EPERM: i32 = rustix::io::Errno::PERM.raw_os_error();
-    pub const EACCES: i32 = rustix::io::Errno::ACCESS.raw_os_error();
-    pub const EROFS: i32 = rustix::io::Errno::ROFS.raw_os_error();
 }
 
 impl FolderLock {
@@ -150,23 +138,49 @@ impl FolderLock {
         let dir = lock_path.parent().unwrap_or(Path::new("."));
         loop {
             check_destination(lock_path)?;
-            let mut file = std::fs::OpenOptions::new()
-                .read(true)
-                .write(true)
-                .create(true)
-                .truncate(false)
-                .mode(0o644)
-                .custom_flags((OFlags::NOFOLLOW | OFlags::CLOEXEC).bits() as i32)
-                .open(lock_path)
-                .map_err(|source| OutputError::Create {
-                    dir: dir.to_path_buf(),
-                    source,
-                })?;
+            let open = |write: bool| {
+                std::fs::OpenOptions::new()
+                    .read(true)
+                    .write(write)
+                    .create(write)
+                    .truncate(false)
+                    .mode(0o644)
+                    .custom_flags((OFlags::NOFOLLOW | OFlags::CLOEXEC).bits() as i32)
+                    .open(lock_path)
+            };
+            // Another user's lock file (0644) can still be locked: `flock`
+            // needs no write access; its holder line is then left as is.
+            let (mut file, writable) = match open(true) {
+                Ok(f) => (f, true),
+                Err(e) if e.kind() == std::io::ErrorKind::PermissionDenied => (
+                    open(false).map_err(|_| OutputError::Create {
+                        dir: dir.to_path_buf(),
+                        source: e,
+                    })?,
+                    false,
+                ),
+                Err(source) => {
+                    return Err(OutputError::Create {
+                        dir: dir.to_path_buf(),
+                        source,
+                    })
+                }
+            };
             let operation = match access {
                 Access::Whole => FlockOperation::NonBlockingLockExclusive,
                 Access::Files => FlockOperation::NonBlockingLockShared,
             };
-            if flock(&file, operation).is_err() {
+            // A sharer letting go takes the lock whole for an instant (to
+            // see whether it is the last): a sharer arriving then tries a
+            // few times before it takes the folder for held.
+            let tries = if access == Access::Files { 20 } else { 1 };
+            let locked = (0..tries).any(|i| {
+                if i > 0 {
+                    std::thread::sleep(std::time::Duration::from_millis(5));
+                }
+                flock(&file, operation).is_ok()
+            });
+            if !locked {
                 return Err(OutputError::Busy {
                     folder: folder.to_path_buf(),
                     holder: holder_of(&mut file),
@@ -186,9 +200,12 @@ impl FolderLock {
             // Sharers each write their line at the start: the last one
             // written names a holder, which is all a refusal needs.
             let text = format!("{}\n", describe_self());
-            let written = file
-                .set_len(0)
-                .and_then(|()| (&file).write_all(text.as_bytes()));
+            let written = if writable {
+                file.set_len(0)
+                    .and_then(|()| (&file).write_all(text.as_bytes()))
+            } else {
+                Ok(())
+            };
             written.map_err(|source| OutputError::Write {
                 path: lock_path.to_path_buf(),
                 source,

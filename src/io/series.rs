@@ -148,12 +148,13 @@ impl Series {
     /// A [`SeriesError`] naming the file, and the line and column of what
     /// is malformed.
     pub fn read(path: &Path) -> Result<Series, SeriesError> {
-        let name = crate::sim::param::shown(&path).to_string();
+        // As every message shows a path: escaped, bounded.
+        let name = crate::sim::param::shown(path);
         let file = crate::config::open_input(path).map_err(|error| SeriesError::Io {
             source_name: name.clone(),
             error,
         })?;
-        Series::parse(file, &name)
+        Series::parse_shown(file, &name)
     }
 
     /// Parses a time series from `reader`; `source_name` names it in errors.
@@ -162,6 +163,12 @@ impl Series {
     ///
     /// As [`Series::read`].
     pub fn parse(reader: impl Read, source_name: &str) -> Result<Series, SeriesError> {
+        Series::parse_shown(reader, &excerpt(source_name))
+    }
+
+    /// [`Series::parse`], `shown` naming the source in errors as it is
+    /// (already escaped and bounded).
+    fn parse_shown(reader: impl Read, shown: &str) -> Result<Series, SeriesError> {
         // Parsed by hand, not with the csv crate (a dependency, for writing
         // the tables): csv 1.4's Reader (no quoting, `\n` as terminator,
         // flexible, behind a Read adapter for the line bound), giving the
@@ -176,7 +183,7 @@ impl Series {
         // that a record's position names the first of them rather than its
         // own line, and grows a record without bound; each needed a
         // workaround.
-        let src = || excerpt(source_name);
+        let src = || shown.to_string();
         let mut reader = BufReader::with_capacity(1 << 16, reader);
         let mut line_no = 0;
         let mut next_line = || -> Result<Option<String>, SeriesError> {

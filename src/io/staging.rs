@@ -21,23 +21,19 @@
 
 use std::path::{Path, PathBuf};
 
-use super::hidden::{stale_folders, HiddenFolder, STAGING_SUFFIX};
+use super::hidden::{stale_folders, HiddenFolder, STAGING_SUFFIX, SWAPPED_OUT, UNSWAPPED};
 use super::kinds::{check_destination, check_folder, parent_of, OutputError};
 use super::lock::{self, FolderLock};
 
-/// The file a staging folder holds until it is swapped in: a staging
-/// folder left with it was never swapped (a partial new set, removed
-/// whole); one left without it holds an old folder a kill cut off between
-/// the exchange and the carrying over.
-const UNSWAPPED: &str = ".reach-unswapped";
-
-/// The file put in the target just before the swap, so that the old
-/// folder carries it out to the staging name: a staging-named folder with
-/// it is an old folder a kill cut off after the exchange. A folder of that
-/// name with neither marker is not this machinery's (a user's folder
-/// named `.results.1.ABCDEFGH.reach-new`): recovery leaves it alone,
-/// unless it is empty.
-const SWAPPED_OUT: &str = ".reach-old";
+// The markers (`hidden::UNSWAPPED`, `hidden::SWAPPED_OUT`): a staging
+// folder holds `.reach-unswapped` until it is swapped in, so one left with
+// it was never swapped (a partial new set, removed whole); the target gets
+// `.reach-old` just before the swap, which the old folder carries out, so
+// a staging-named folder with it holds an old folder a kill cut off
+// between the exchange and the carrying over. A folder of that name with
+// neither marker is not this machinery's (a user's folder named
+// `.results.1.ABCDEFGH.reach-new`): recovery leaves it alone, unless it
+// is empty.
 
 /// The names a command writes in its folder: the old folder's entries of
 /// these names are replaced, every other entry is kept.
@@ -197,7 +193,7 @@ pub fn recover_stale(target: &Path, owned: &Owned) -> Vec<PathBuf> {
         if swapped && target.is_dir() && back().is_err() {
             continue;
         }
-        if super::cleanup::guarded(|| std::fs::remove_dir_all(&path)).is_ok() {
+        if super::cleanup::guarded(|| super::hidden::remove_marked_last(&path)).is_ok() {
             done.push(path);
         }
     }
@@ -356,7 +352,7 @@ impl StagedFolder {
         if std::fs::symlink_metadata(&self.target).is_err() {
             return std::fs::rename(&staging, &self.target)
                 .map_err(|e| {
-                    let _ = std::fs::remove_dir_all(&staging);
+                    let _ = super::hidden::remove_marked_last(&staging);
                     rename_err(e)
                 })
                 .and_then(|()| {
@@ -367,7 +363,7 @@ impl StagedFolder {
         // The old folder's mark, which it carries out at the exchange.
         let swapped_out = self.target.join(SWAPPED_OUT);
         if let Err(e) = super::hidden::create_marker(&swapped_out) {
-            let _ = std::fs::remove_dir_all(&staging);
+            let _ = super::hidden::remove_marked_last(&staging);
             return Err(OutputError::create_dir(&self.target, e));
         }
         let unmark = || {
@@ -382,19 +378,19 @@ impl StagedFolder {
                     HiddenFolder::create(parent_of(&self.target), &prefix_of(&self.target)?)
                         .inspect_err(|_| {
                             unmark();
-                            let _ = std::fs::remove_dir_all(&staging);
+                            let _ = super::hidden::remove_marked_last(&staging);
                         })?
                         .release();
                 std::fs::rename(&self.target, &aside).map_err(|e| {
                     unmark();
                     let _ = std::fs::remove_dir(&aside);
-                    let _ = std::fs::remove_dir_all(&staging);
+                    let _ = super::hidden::remove_marked_last(&staging);
                     rename_err(e)
                 })?;
                 if let Err(e) = std::fs::rename(&staging, &self.target) {
                     let _ = std::fs::rename(&aside, &self.target);
                     unmark();
-                    let _ = std::fs::remove_dir_all(&staging);
+                    let _ = super::hidden::remove_marked_last(&staging);
                     return Err(rename_err(e));
                 }
                 aside
@@ -405,7 +401,7 @@ impl StagedFolder {
         // old folder, which the next command's recovery tries again: the
         // old folder is removed only once nothing of it is left to move.
         carry_over(&old, &self.target, Some(&self.owned), Machinery::Move)?;
-        std::fs::remove_dir_all(&old).map_err(|source| OutputError::Write {
+        super::hidden::remove_marked_last(&old).map_err(|source| OutputError::Write {
             path: old.clone(),
             source,
         })?;

@@ -120,21 +120,35 @@ pub fn quoted(s: &str) -> String {
     }
 }
 
-/// The most characters of a path a message shows: a long path in full
-/// (they are seldom longer), a hostile one cut.
-pub const PATH_CHARS: usize = 240;
+/// The most characters of a path a message shows: `PATH_MAX` (4096
+/// bytes), so that every path the system can open is shown whole, and only
+/// a path no command could have used is cut.
+pub const PATH_CHARS: usize = 4096;
 
-/// A path as every message shows it: as [`quote`] shows text (control
-/// characters escaped, so that a file name cannot send a terminal escape
-/// sequence or forge a line), at most [`PATH_CHARS`] characters, bytes
-/// that are not UTF-8 as U+FFFD. Unquoted, as `Path::display` was.
+/// A path as every message shows it, unquoted as `Path::display` was: its
+/// control characters and the bidirectional controls (U+202A-U+202E,
+/// U+2066-U+2069) escaped as `\u{1b}`, `\n`, so that a file name cannot
+/// send a terminal escape sequence, forge a line or reorder what is shown;
+/// every other character as it is (a backslash, a quote, a combining
+/// accent); bytes that are not UTF-8 as U+FFFD; at most [`PATH_CHARS`]
+/// characters.
 pub fn shown<P: AsRef<std::path::Path> + ?Sized>(path: &P) -> String {
     let lossy = path.as_ref().to_string_lossy();
-    let (head, total) = cut_at(&lossy, PATH_CHARS);
-    match total {
-        Some(n) => format!("{head}... ({n} characters)"),
-        None => head,
+    let bidi = |c: char| matches!(c, '\u{202A}'..='\u{202E}' | '\u{2066}'..='\u{2069}');
+    let mut out = String::with_capacity(lossy.len());
+    for (i, c) in lossy.chars().enumerate() {
+        if i == PATH_CHARS {
+            return format!("{out}... ({} characters)", lossy.chars().count());
+        }
+        if c.is_control() {
+            out.extend(c.escape_debug());
+        } else if bidi(c) {
+            out.extend(c.escape_unicode());
+        } else {
+            out.push(c);
+        }
     }
+    out
 }
 
 /// [`cut_at`] at [`QUOTE_CHARS`].

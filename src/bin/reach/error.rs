@@ -40,14 +40,23 @@ pub fn bounded_echoes(message: &str, args: &[String]) -> String {
     }
     echoes.retain(|s| !s.is_empty() && unsafe_echo(s));
     echoes.sort_by_key(|s| std::cmp::Reverse(s.len()));
-    let mut text = message.to_string();
+    // The parser's styles first (an echo is searched for as the styles'
+    // removal left it too); then each echo where the parser quotes it
+    // ('...'), and elsewhere too unless it is a single character, which
+    // would match the parser's own text (a lone newline argument): the
+    // last pass escapes that.
+    let mut text = without_styles(message);
     for e in echoes {
-        if text.contains(e) {
-            text = text.replace(e, &quote(e));
+        let e = without_styles(e);
+        let quoted = format!("'{e}'");
+        if text.contains(&quoted) {
+            text = text.replace(&quoted, &format!("'{}'", quote(&e)));
+        }
+        if e.chars().nth(1).is_some() && text.contains(&e) {
+            text = text.replace(&e, &quote(&e));
         }
     }
-    without_styles(&text)
-        .chars()
+    text.chars()
         .flat_map(|c| {
             let keep = c == '\n' || !c.is_control();
             let raw = keep.then_some(c);

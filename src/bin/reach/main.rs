@@ -31,5 +31,5 @@ fn main() {
         Command::Completions(args) => cmd::manual::completions(args),
         Command::Man(args) => cmd::manual::man(args, &mut session),
     };
-    cmd::finish(result, &session)
+    cmd::finish(result, &mut session)
 }

@@ -92,22 +92,22 @@ impl Session {
         self.hold(io::kinds::parent_of(path), io::Access::Files)
     }
 
-    /// Takes the lock of `dir` for a set of files that must replace their
-    /// namesakes together ([`io::Access::Whole`]): no other command writes
-    /// in it meanwhile. Call it once the folder exists.
+    /// Takes the lock of `dir` for files of this command's own written in
+    /// it ([`io::Access::Files`], as [`Session::hold_for_file`]): a set of
+    /// files (a plot's, an assessment's, the manual's) is made whole in its
+    /// hidden folder and renamed in, so two sets of other names may be
+    /// written at once; a command replacing the folder whole may not. Call
+    /// it once the folder exists.
     pub fn hold_folder(&mut self, dir: &Path) -> Result<(), CliError> {
-        self.hold(dir, io::Access::Whole)
+        self.hold(dir, io::Access::Files)
     }
 
     fn hold(&mut self, dir: &Path, access: io::Access) -> Result<(), CliError> {
         let real = std::fs::canonicalize(dir).unwrap_or_else(|_| dir.to_path_buf());
-        if let Some(i) = self.held.iter().position(|(p, _)| *p == real) {
-            if access == io::Access::Files || self.held[i].1.access() == io::Access::Whole {
-                return Ok(());
-            }
-            // A lock file's second lock in one process would be refused as
-            // another's: the shared lock goes first.
-            self.held.remove(i);
+        // A lock file's second lock in one process would be refused as
+        // another's: one lock a folder.
+        if self.held.iter().any(|(p, _)| *p == real) {
+            return Ok(());
         }
         let lock = io::lock::of_folder(dir, access)?;
         self.held.push((real, lock));
@@ -124,8 +124,11 @@ impl Session {
 /// printing it and removing the folders the command made); a failed
 /// standard output turns a success into status 1 (141 for a closed pipe).
 /// A signal that has arrived takes precedence: its status is the
-/// process's, and an error its clean-up caused is not reported.
-pub fn finish(result: Result<(), CliError>, session: &Session) -> ! {
+/// process's, and an error its clean-up caused is not reported. The
+/// folders' locks are let go first (the process exits without dropping
+/// what it holds), so that their files go with them.
+pub fn finish(result: Result<(), CliError>, session: &mut Session) -> ! {
+    session.held.clear();
     let code = match result {
         Ok(()) => match tacit_reach::io::console::stdout_failure() {
             None => 0,
