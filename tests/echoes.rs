@@ -160,4 +160,11 @@ fn harmless_characters_are_shown_as_they_are() {
         e.contains("'\\n'") && e.lines().any(|l| l.starts_with("Usage:")),
         "{e}"
     );
+    for arg in [">\n", ".\n", "\nU", "\n\n"] {
+        let e = refused(&["run", arg]);
+        assert!(
+            e.lines().any(|l| l == "Usage: reach run [OPTIONS]"),
+            "{arg:?}: {e}"
+        );
+    }
 }

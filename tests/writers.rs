@@ -149,3 +149,38 @@ fn names_near_name_max_are_written() {
         .collect();
     assert_eq!(machinery, Vec::<String>::new());
 }
+
+/// A command ended by a signal lets go of its share of the folder's lock,
+/// and the file goes with it when it was the last holder, so that the
+/// folders it made can be removed too (a review found a plot's lock file
+/// left by Ctrl-C, and with it the folders).
+#[test]
+fn a_signalled_sharer_leaves_no_lock_file() {
+    use common::folders::{signal, spawn_in, wait_until};
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for (sig, code) in [
+        (rustix::process::Signal::INT, 130),
+        (rustix::process::Signal::TERM, 143),
+    ] {
+        let child = spawn_in(
+            &[
+                "run",
+                "--engine",
+                "rigid",
+                "--duration",
+                "3000",
+                "--out",
+                "a/b/x.csv",
+            ],
+            d,
+        );
+        wait_until("the run takes its folder's lock", || {
+            d.join("a/.b.reach-lock").exists()
+        });
+        signal(&child, sig);
+        let o = child.wait_with_output().unwrap();
+        assert_eq!(o.status.code(), Some(code), "{}", stderr(&o));
+        assert_eq!(common::files_in(d), Vec::<String>::new(), "{sig:?}");
+    }
+}

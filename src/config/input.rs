@@ -147,10 +147,19 @@ mod tests {
         );
         std::fs::write(&p, [0xff, 0xfe]).unwrap();
         assert!(read_capped(&p, 5, "a file").is_err());
+        // A device is refused by its kind, before it is read at all.
         let zero = read_capped(Path::new("/dev/zero"), 1 << 20, "a file").unwrap_err();
-        assert!(
-            zero.to_string().contains("more than 1048576 bytes"),
-            "{zero}"
-        );
+        assert!(zero.to_string().contains("a device"), "{zero}");
+        // A pipe past the cap is refused once it passes it.
+        let (r, w) = rustix::pipe::pipe().unwrap();
+        let writer = std::thread::spawn(move || {
+            let mut w = std::fs::File::from(w);
+            let _ = std::io::Write::write_all(&mut w, &[b'#'; 4096]);
+        });
+        let path = format!("/proc/self/fd/{}", std::os::fd::AsRawFd::as_raw_fd(&r));
+        let over = read_capped(Path::new(&path), 1000, "a file").unwrap_err();
+        assert!(over.to_string().contains("more than 1000 bytes"), "{over}");
+        drop(r);
+        writer.join().unwrap();
     }
 }

@@ -26,6 +26,25 @@ fn live_dirs() -> std::sync::MutexGuard<'static, BTreeSet<PathBuf>> {
 
 static CREATED: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 
+/// The lock files this process holds shared, each with a duplicate of its
+/// descriptor (the same open file, so the same `flock`): a signal removes
+/// one only if this process can take it whole, i.e. it is the last holder.
+static SHARED_LOCKS: Mutex<Vec<(PathBuf, std::fs::File)>> = Mutex::new(Vec::new());
+
+fn shared_locks() -> std::sync::MutexGuard<'static, Vec<(PathBuf, std::fs::File)>> {
+    SHARED_LOCKS.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Records a lock file held shared, with a duplicate of its descriptor.
+pub fn register_shared_lock(path: &Path, file: std::fs::File) {
+    shared_locks().push((path.to_path_buf(), file));
+}
+
+/// Forgets a lock file held shared (let go).
+pub fn unregister_shared_lock(path: &Path) {
+    shared_locks().retain(|(p, _)| p != path);
+}
+
 /// Records folders a command created for its outputs (innermost first),
 /// to be removed on a signal where they are still empty.
 pub fn register_created(dirs: &[PathBuf]) {
@@ -70,13 +89,64 @@ pub fn remove_registered() {
     for p in std::mem::take(&mut *live()) {
         let _ = std::fs::remove_file(p);
     }
+    for (p, file) in std::mem::take(&mut *shared_locks()) {
+        let flock = rustix::fs::FlockOperation::NonBlockingLockExclusive;
+        if rustix::fs::flock(&file, flock).is_ok() {
+            let _ = std::fs::remove_file(p);
+        }
+    }
     for d in std::mem::take(&mut *live_dirs()) {
-        let _ = super::hidden::remove_marked_last(&d);
+        let _ = remove_marked_last(&d);
     }
     let created = std::mem::take(&mut *CREATED.lock().unwrap_or_else(|e| e.into_inner()));
     for d in created {
         let _ = std::fs::remove_dir(d);
     }
+}
+
+/// The file a staging folder holds until it is swapped in (see
+/// `super::staging`).
+pub(crate) const UNSWAPPED: &str = ".reach-unswapped";
+
+/// The file an old folder carries out of its target at a swap (see
+/// `super::staging`).
+pub(crate) const SWAPPED_OUT: &str = ".reach-old";
+
+/// The file a file set's hidden folder holds from its making (see
+/// `super::fileset`).
+pub(crate) const SET_MARKER: &str = ".reach-set-marker";
+
+/// Removes the hidden folder `dir` and what it holds, its markers
+/// ([`UNSWAPPED`], [`SWAPPED_OUT`], [`SET_MARKER`]) last: a kill part-way
+/// through leaves a folder still marked, which the next command's recovery
+/// knows for its own and finishes removing (`remove_dir_all` takes
+/// entries in the folder's order, the marker often first, and would leave
+/// an unmarked folder no recovery may touch).
+///
+/// # Errors
+///
+/// The first error removing an entry or the folder.
+pub(crate) fn remove_marked_last(dir: &Path) -> std::io::Result<()> {
+    const MARKERS: [&str; 3] = [UNSWAPPED, SWAPPED_OUT, SET_MARKER];
+    for e in std::fs::read_dir(dir)? {
+        let e = e?;
+        if MARKERS.iter().any(|m| e.file_name() == *m) {
+            continue;
+        }
+        // A link is removed, never followed.
+        if e.file_type()?.is_dir() {
+            std::fs::remove_dir_all(e.path())?;
+        } else {
+            std::fs::remove_file(e.path())?;
+        }
+    }
+    for m in MARKERS {
+        match std::fs::remove_file(dir.join(m)) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(e),
+            _ => {}
+        }
+    }
+    std::fs::remove_dir(dir)
 }
 
 /// The gate between the signal thread's clean-up and every operation that

@@ -20,7 +20,7 @@ const PREFIX: &str = ".reach-set.";
 // The file every set's hidden folder holds from its making: a folder of a
 // set's name without it is not this machinery's (a user's), and is left
 // alone unless empty.
-use super::hidden::SET_MARKER as MARKER;
+use super::cleanup::SET_MARKER as MARKER;
 
 /// A set of files being completed before they replace their namesakes in
 /// a folder.
@@ -38,7 +38,7 @@ fn remove_stale_sets(dir: &Path) -> Vec<PathBuf> {
             let marked = std::fs::symlink_metadata(p.join(MARKER)).is_ok_and(|m| m.is_file());
             super::cleanup::guarded(|| {
                 if marked {
-                    super::hidden::remove_marked_last(p)
+                    super::cleanup::remove_marked_last(p)
                 } else {
                     std::fs::remove_dir(p)
                 }
@@ -105,6 +105,31 @@ impl FileSet {
             .map_err(read_err)?;
         names.retain(|n| n != MARKER);
         names.sort();
+        // Two sets renamed into one folder at once (two plots of one run)
+        // never interleave: each set's renames hold the folder's own
+        // `flock`, waiting for it up to 2 s (renames take microseconds; a
+        // folder another holds that long, such as a live command's hidden
+        // folder given as the output, is refused rather than waited on).
+        let refused = |source: std::io::Error| OutputError::Rename {
+            path: self.dir.clone(),
+            source,
+        };
+        let folder = std::fs::File::open(&self.dir).map_err(refused)?;
+        let locked = (0..2000).any(|i| {
+            if i > 0 {
+                std::thread::sleep(std::time::Duration::from_millis(1));
+            }
+            rustix::fs::flock(
+                &folder,
+                rustix::fs::FlockOperation::NonBlockingLockExclusive,
+            )
+            .is_ok()
+        });
+        if !locked {
+            return Err(refused(std::io::Error::from(
+                std::io::ErrorKind::WouldBlock,
+            )));
+        }
         let finals: Vec<PathBuf> = names.iter().map(|n| self.dir.join(n)).collect();
         for f in &finals {
             check_destination(f)?;

@@ -51,51 +51,6 @@ pub(crate) fn stale_folders(parent: &Path, prefix: &str) -> Vec<PathBuf> {
         .collect()
 }
 
-/// The file a staging folder holds until it is swapped in (see
-/// `super::staging`).
-pub(crate) const UNSWAPPED: &str = ".reach-unswapped";
-
-/// The file an old folder carries out of its target at a swap (see
-/// `super::staging`).
-pub(crate) const SWAPPED_OUT: &str = ".reach-old";
-
-/// The file a file set's hidden folder holds from its making (see
-/// `super::fileset`).
-pub(crate) const SET_MARKER: &str = ".reach-set-marker";
-
-/// Removes the hidden folder `dir` and what it holds, its markers
-/// ([`UNSWAPPED`], [`SWAPPED_OUT`], [`SET_MARKER`]) last: a kill part-way
-/// through leaves a folder still marked, which the next command's recovery
-/// knows for its own and finishes removing (`remove_dir_all` takes
-/// entries in the folder's order, the marker often first, and would leave
-/// an unmarked folder no recovery may touch).
-///
-/// # Errors
-///
-/// The first error removing an entry or the folder.
-pub(crate) fn remove_marked_last(dir: &Path) -> std::io::Result<()> {
-    const MARKERS: [&str; 3] = [UNSWAPPED, SWAPPED_OUT, SET_MARKER];
-    for e in std::fs::read_dir(dir)? {
-        let e = e?;
-        if MARKERS.iter().any(|m| e.file_name() == *m) {
-            continue;
-        }
-        // A link is removed, never followed.
-        if e.file_type()?.is_dir() {
-            std::fs::remove_dir_all(e.path())?;
-        } else {
-            std::fs::remove_file(e.path())?;
-        }
-    }
-    for m in MARKERS {
-        match std::fs::remove_file(dir.join(m)) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(e),
-            _ => {}
-        }
-    }
-    std::fs::remove_dir(dir)
-}
-
 /// Makes the empty marker file `path` (never through a link: `O_NOFOLLOW`),
 /// or leaves the one there.
 ///
@@ -156,10 +111,10 @@ impl HiddenFolder {
                 // Another command's clean-up took it for abandoned in the
                 // instant before the lock: it is made again.
                 Ok((_, false)) => {
-                    let _ = remove_marked_last(&dir);
+                    let _ = super::cleanup::remove_marked_last(&dir);
                 }
                 Err(e) => {
-                    let _ = remove_marked_last(&dir);
+                    let _ = super::cleanup::remove_marked_last(&dir);
                     return Err(OutputError::create_dir(parent, e));
                 }
             }
@@ -196,7 +151,7 @@ impl Drop for HiddenFolder {
         if let Some(dir) = self.dir.take() {
             super::cleanup::guarded(|| {
                 super::cleanup::unregister_dir(&dir);
-                let _ = remove_marked_last(&dir);
+                let _ = super::cleanup::remove_marked_last(&dir);
             });
         }
     }

@@ -104,7 +104,12 @@ pub fn of_folder(dir: &Path, access: Access) -> Result<FolderLock, OutputError> 
         rustix::fs::access(parent, rustix::fs::Access::WRITE_OK).is_ok()
     };
     match beside(&named) {
-        Ok(path) if parent_writable(&path) => FolderLock::acquire_for(&path, dir, access),
+        // A lock file already there is locked even where the parent cannot
+        // be written (a sweep's, a killed command's), so that every writer
+        // of the folder meets on the one file.
+        Ok(path) if parent_writable(&path) || std::fs::symlink_metadata(&path).is_ok() => {
+            FolderLock::acquire_for(&path, dir, access)
+        }
         _ => FolderLock::acquire_for(&inside(dir), dir, access),
     }
 }
@@ -151,10 +156,16 @@ impl FolderLock {
             // Another user's lock file (0644) can still be locked: `flock`
             // needs no write access; its holder line is then left as is.
             let (mut file, writable) = match open(true) {
-                Ok(f) => (f, true),
+                Ok(f) => {
+                    // Readable by every user whatever the umask, so that
+                    // another's command can lock it (a file not ours stays).
+                    use std::os::unix::fs::PermissionsExt;
+                    let _ = f.set_permissions(std::fs::Permissions::from_mode(0o644));
+                    (f, true)
+                }
                 Err(e) if e.kind() == std::io::ErrorKind::PermissionDenied => (
                     open(false).map_err(|_| OutputError::Create {
-                        dir: dir.to_path_buf(),
+                        dir: lock_path.to_path_buf(),
                         source: e,
                     })?,
                     false,
@@ -171,10 +182,9 @@ impl FolderLock {
                 Access::Files => FlockOperation::NonBlockingLockShared,
             };
             // A sharer letting go takes the lock whole for an instant (to
-            // see whether it is the last): a sharer arriving then tries a
-            // few times before it takes the folder for held.
-            let tries = if access == Access::Files { 20 } else { 1 };
-            let locked = (0..tries).any(|i| {
+            // see whether it is the last): a command arriving then tries a
+            // few times (0.1 s) before it takes the folder for held.
+            let locked = (0..20).any(|i| {
                 if i > 0 {
                     std::thread::sleep(std::time::Duration::from_millis(5));
                 }
@@ -210,10 +220,17 @@ impl FolderLock {
                 path: lock_path.to_path_buf(),
                 source,
             })?;
-            // A signal removes a whole holder's file; a sharer's stays
-            // (other sharers may hold it), for the next holder to take over.
-            if access == Access::Whole {
-                super::cleanup::guarded(|| super::cleanup::register(lock_path));
+            // A signal removes a whole holder's file, and a sharer's if it
+            // is the last holder.
+            match access {
+                Access::Whole => super::cleanup::guarded(|| super::cleanup::register(lock_path)),
+                Access::Files => {
+                    if let Ok(dup) = file.try_clone() {
+                        super::cleanup::guarded(|| {
+                            super::cleanup::register_shared_lock(lock_path, dup)
+                        });
+                    }
+                }
             }
             return Ok(FolderLock {
                 path: lock_path.to_path_buf(),
@@ -241,6 +258,7 @@ impl Drop for FolderLock {
     fn drop(&mut self) {
         use rustix::fs::{flock, FlockOperation};
         super::cleanup::guarded(|| {
+            super::cleanup::unregister_shared_lock(&self.path);
             let last = self.access == Access::Whole
                 || flock(&self.file, FlockOperation::NonBlockingLockExclusive).is_ok();
             if last {

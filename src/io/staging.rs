@@ -21,11 +21,12 @@
 
 use std::path::{Path, PathBuf};
 
-use super::hidden::{stale_folders, HiddenFolder, STAGING_SUFFIX, SWAPPED_OUT, UNSWAPPED};
+use super::cleanup::{SWAPPED_OUT, UNSWAPPED};
+use super::hidden::{stale_folders, HiddenFolder, STAGING_SUFFIX};
 use super::kinds::{check_destination, check_folder, parent_of, OutputError};
 use super::lock::{self, FolderLock};
 
-// The markers (`hidden::UNSWAPPED`, `hidden::SWAPPED_OUT`): a staging
+// The markers (`cleanup::UNSWAPPED`, `cleanup::SWAPPED_OUT`): a staging
 // folder holds `.reach-unswapped` until it is swapped in, so one left with
 // it was never swapped (a partial new set, removed whole); the target gets
 // `.reach-old` just before the swap, which the old folder carries out, so
@@ -193,7 +194,7 @@ pub fn recover_stale(target: &Path, owned: &Owned) -> Vec<PathBuf> {
         if swapped && target.is_dir() && back().is_err() {
             continue;
         }
-        if super::cleanup::guarded(|| super::hidden::remove_marked_last(&path)).is_ok() {
+        if super::cleanup::guarded(|| super::cleanup::remove_marked_last(&path)).is_ok() {
             done.push(path);
         }
     }
@@ -352,7 +353,7 @@ impl StagedFolder {
         if std::fs::symlink_metadata(&self.target).is_err() {
             return std::fs::rename(&staging, &self.target)
                 .map_err(|e| {
-                    let _ = super::hidden::remove_marked_last(&staging);
+                    let _ = super::cleanup::remove_marked_last(&staging);
                     rename_err(e)
                 })
                 .and_then(|()| {
@@ -363,7 +364,7 @@ impl StagedFolder {
         // The old folder's mark, which it carries out at the exchange.
         let swapped_out = self.target.join(SWAPPED_OUT);
         if let Err(e) = super::hidden::create_marker(&swapped_out) {
-            let _ = super::hidden::remove_marked_last(&staging);
+            let _ = super::cleanup::remove_marked_last(&staging);
             return Err(OutputError::create_dir(&self.target, e));
         }
         let unmark = || {
@@ -378,19 +379,19 @@ impl StagedFolder {
                     HiddenFolder::create(parent_of(&self.target), &prefix_of(&self.target)?)
                         .inspect_err(|_| {
                             unmark();
-                            let _ = super::hidden::remove_marked_last(&staging);
+                            let _ = super::cleanup::remove_marked_last(&staging);
                         })?
                         .release();
                 std::fs::rename(&self.target, &aside).map_err(|e| {
                     unmark();
                     let _ = std::fs::remove_dir(&aside);
-                    let _ = super::hidden::remove_marked_last(&staging);
+                    let _ = super::cleanup::remove_marked_last(&staging);
                     rename_err(e)
                 })?;
                 if let Err(e) = std::fs::rename(&staging, &self.target) {
                     let _ = std::fs::rename(&aside, &self.target);
                     unmark();
-                    let _ = super::hidden::remove_marked_last(&staging);
+                    let _ = super::cleanup::remove_marked_last(&staging);
                     return Err(rename_err(e));
                 }
                 aside
@@ -401,7 +402,7 @@ impl StagedFolder {
         // old folder, which the next command's recovery tries again: the
         // old folder is removed only once nothing of it is left to move.
         carry_over(&old, &self.target, Some(&self.owned), Machinery::Move)?;
-        super::hidden::remove_marked_last(&old).map_err(|source| OutputError::Write {
+        super::cleanup::remove_marked_last(&old).map_err(|source| OutputError::Write {
             path: old.clone(),
             source,
         })?;

@@ -126,15 +126,15 @@ pub fn quoted(s: &str) -> String {
 pub const PATH_CHARS: usize = 4096;
 
 /// A path as every message shows it, unquoted as `Path::display` was: its
-/// control characters and the bidirectional controls (U+202A-U+202E,
-/// U+2066-U+2069) escaped as `\u{1b}`, `\n`, so that a file name cannot
+/// control characters and the bidirectional controls and marks
+/// (U+202A-U+202E, U+2066-U+2069, U+200E, U+200F, U+061C) escaped as `\u{1b}`, `\n`, so that a file name cannot
 /// send a terminal escape sequence, forge a line or reorder what is shown;
 /// every other character as it is (a backslash, a quote, a combining
 /// accent); bytes that are not UTF-8 as U+FFFD; at most [`PATH_CHARS`]
 /// characters.
 pub fn shown<P: AsRef<std::path::Path> + ?Sized>(path: &P) -> String {
     let lossy = path.as_ref().to_string_lossy();
-    let bidi = |c: char| matches!(c, '\u{202A}'..='\u{202E}' | '\u{2066}'..='\u{2069}');
+    let bidi = |c: char| matches!(c, '\u{202A}'..='\u{202E}' | '\u{2066}'..='\u{2069}' | '\u{200E}' | '\u{200F}' | '\u{061C}');
     let mut out = String::with_capacity(lossy.len());
     for (i, c) in lossy.chars().enumerate() {
         if i == PATH_CHARS {

@@ -80,9 +80,7 @@ fn claim_folder(out: &Path, plan: &Plan, opts: &Options) -> Result<FolderLock, S
     mkdir(out.to_path_buf())?;
     // The same lock as a command replacing the folder whole takes (beside
     // it), so that neither can write while the other does.
-    let named = std::fs::canonicalize(out).unwrap_or_else(|_| out.to_path_buf());
-    let lock_path = lock::beside(&named).unwrap_or_else(|_| lock::inside(out));
-    let lock = FolderLock::acquire(&lock_path, out)?;
+    let lock = lock::of_folder(out, lock::Access::Whole)?;
     for name in ["sweep.json", "summary.csv"] {
         check_destination(&out.join(name))?;
     }

@@ -42,9 +42,9 @@ pub fn bounded_echoes(message: &str, args: &[String]) -> String {
     echoes.sort_by_key(|s| std::cmp::Reverse(s.len()));
     // The parser's styles first (an echo is searched for as the styles'
     // removal left it too); then each echo where the parser quotes it
-    // ('...'), and elsewhere too unless it is a single character, which
-    // would match the parser's own text (a lone newline argument): the
-    // last pass escapes that.
+    // ('...'), and elsewhere too unless it is a single character or holds
+    // a line break, which could match the parser's own text (its only
+    // control character): the last pass escapes what is left.
     let mut text = without_styles(message);
     for e in echoes {
         let e = without_styles(e);
@@ -52,7 +52,7 @@ pub fn bounded_echoes(message: &str, args: &[String]) -> String {
         if text.contains(&quoted) {
             text = text.replace(&quoted, &format!("'{}'", quote(&e)));
         }
-        if e.chars().nth(1).is_some() && text.contains(&e) {
+        if e.chars().nth(1).is_some() && !e.contains('\n') && text.contains(&e) {
             text = text.replace(&e, &quote(&e));
         }
     }
