@@ -147,13 +147,15 @@ assess: release
 # The fidelity study (docs/fidelity.md): gains, control periods and readings
 # searched on the rigid engine (random points, Nelder-Mead, CMA-ES on the
 # credibility-first objective, the search's power test), the shortlist
-# assessed on ODE, out-of-sample fits and the compatibility map, into
-# $(OUT)/fidelity/ (610 s of CPU time: 5.4 minutes on 2 idle cores).
-# Its first pass chose presets/paper-calibrated.toml; the second pass finds
-# no point that passes every level and criterion (docs/fidelity.md).
+# assessed on ODE, the chosen point by the declared order, out-of-sample
+# fits, the mass sensitivity, P2's trade-off and the compatibility map; under
+# the mass reading M1 (arm.mass_scale = 0.3) into $(OUT)/fidelity/, then M2
+# (0.7, "reduced by 30 %") into $(OUT)/fidelity-m07/. M1's chosen point is
+# presets/paper-calibrated.toml (docs/fidelity.md).
 FIDELITY_FLAGS ?= --seed 1
 fidelity: release
 	./target/release/reach fidelity $(FIDELITY_FLAGS) --out $(OUT)/fidelity
+	./target/release/reach fidelity $(FIDELITY_FLAGS) --set arm.mass_scale=0.7 --out $(OUT)/fidelity-m07
 
 # Cross-validation: ODE against the pure-Rust engine (semi-implicit Euler) on
 # the paper preset, PD and tacit; fails when a difference exceeds its tolerance.

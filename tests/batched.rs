@@ -35,7 +35,7 @@ fn drawn() -> Vec<(String, ValidConfig)> {
         }
     };
     add("paper", config("paper", &[]));
-    add("calibrated", config("paper-calibrated", &[]));
+    add("table1-level", config("table1-level", &[]));
     add("table1-fit", config("table1-fit", &[]));
     add(
         "per-joint gains",
@@ -67,10 +67,7 @@ fn drawn() -> Vec<(String, ValidConfig)> {
     );
     add(
         "reset",
-        config(
-            "paper-calibrated",
-            &["lesion.kind=\"reset\"", "lesion.at=1"],
-        ),
+        config("table1-level", &["lesion.kind=\"reset\"", "lesion.at=1"]),
     );
     add("amplitude", config("paper", &["target.amplitude=0.15"]));
     add("frequency", config("paper", &["target.frequency=1"]));
@@ -87,7 +84,7 @@ fn describe(r: &Result<RunResult, experiment::RunError>) -> String {
     }
 }
 
-/// The limits of a search: the calibrated and table1-fit runs (about 30 J
+/// The limits of a search: the table1-level and table1-fit runs (about 30 J
 /// a cycle) abandoned at their first cycle while the paper's (11 J) go on.
 const LIMITS: CycleLimits = CycleLimits {
     max_energy_j: 20.0,

@@ -108,9 +108,10 @@ fn divergence_stops_with_step_and_time() {
 fn sampling_every_physics_step_measures_the_same_motion_finer() {
     use tacit_reach::sim::driver::Sampling;
     use tacit_reach::sim::series::Series;
-    // The calibrated preset's gains: stable at a 20-ms control period.
+    // The first pass's calibrated gains (table1-level): stable at a
+    // 20-ms control period.
     let record = |sampling: Sampling, period: f64, substeps: u32| {
-        let mut c = Config::preset("paper-calibrated").unwrap().into_inner();
+        let mut c = Config::preset("table1-level").unwrap().into_inner();
         c.sim.duration = 4.0;
         c.sim.control_period = period;
         c.sim.substeps = substeps;

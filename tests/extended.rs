@@ -32,7 +32,7 @@ fn short() -> ExtendedOptions {
 /// new dynamics from the step the load is taken.
 #[test]
 fn the_decomposition_holds_through_a_load_on_the_rigid_engine() {
-    let mut config = Config::preset("paper-calibrated").unwrap().into_inner();
+    let mut config = Config::preset("table1-level").unwrap().into_inner();
     config.sim.duration = 6.0;
     config.load.mass = 0.5;
     config.load.at = 3.0;

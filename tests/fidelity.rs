@@ -118,46 +118,63 @@ fn tiny(jobs: usize) -> Options {
     // No 1-ms regime here: the power test plants nothing.
     o.power_plants = 1;
     o.shortlist = 1;
+    o.mass_scales = vec![0.3, 0.7];
     o.jobs = jobs;
     o
 }
 
 /// The search's power on a small case: 6-s runs of the paper preset (Table
-/// I at 2, 4 and 6 s), the 1-ms regime with shared gains (4 parameters),
-/// three targets planted at random points and searched for as the study
-/// does: from the best of a 20-point random phase, Nelder-Mead (80
-/// evaluations, the study's) and CMA-ES (150, where the study gives 200).
-/// Its targets are its own: nothing here is the paper's.
-#[test]
-fn the_global_search_reaches_planted_targets() {
+/// I at 2, 4 and 6 s) in a 1-ms regime, three targets planted at random
+/// points and searched for as the study does: from the best of a 20-point
+/// random phase, Nelder-Mead and CMA-ES with `budgets` (local, global)
+/// evaluations. Its targets are its own: nothing here is the paper's.
+/// Returns (reached, trials).
+fn small_power_case(per_joint: bool, budgets: (usize, usize)) -> (usize, usize) {
     let mut base = Config::paper();
     base.sim.duration = 6.0;
     base.metrics.table_times = vec![2.0, 4.0, 6.0];
     let mut o = Options::standard(base.validated().unwrap());
     o.regimes = vec![Regime {
         control_period_s: 0.001,
-        per_joint: false,
+        per_joint,
     }];
     o.points = 20;
-    o.global_evals = 150;
+    if per_joint {
+        (o.local_evals_per_joint, o.global_evals_per_joint) = budgets;
+    } else {
+        (o.local_evals, o.global_evals) = budgets;
+    }
     o.power_plants = 3;
     o.jobs = 2;
     let power = fidelity::power_test(&o).unwrap();
     assert_eq!(power.trials.len(), 3);
     for t in &power.trials {
-        assert!(
-            t.evals > 0 && t.evals <= o.local_evals + o.global_evals,
-            "{t:?}"
-        );
+        assert!(t.evals > 0 && t.evals <= budgets.0 + budgets.1, "{t:?}");
         assert_eq!(t.reached, t.best_rms <= fidelity::PLANTED_TOLERANCE);
-        assert_eq!(t.planted.len(), 4);
+        assert_eq!(t.planted.len(), if per_joint { 10 } else { 4 });
     }
-    let (hit, n) = power.reached(&o.regimes, false);
+    let (hit, n) = power.reached(&o.regimes, per_joint);
     assert_eq!(n, 3);
     assert!(
         hit >= 2,
-        "only {hit} of 3 planted targets reached: {power:?}"
+        "only {hit} of 3 planted targets reached (per joint: {per_joint}): {power:?}"
     );
+    (hit, n)
+}
+
+/// Shared gains (4 parameters): Nelder-Mead's 80 evaluations (the
+/// study's) and CMA-ES's 150 (the study gives 200).
+#[test]
+fn the_global_search_reaches_planted_targets() {
+    small_power_case(false, (80, 150));
+}
+
+/// Per-joint gains (10 parameters), where the third pass looks for the
+/// credible points (issue 33): Nelder-Mead's 160 evaluations (the study's)
+/// and CMA-ES's 300 (the study gives 600).
+#[test]
+fn the_global_search_reaches_planted_targets_with_per_joint_gains() {
+    small_power_case(true, (160, 300));
 }
 
 #[test]
@@ -216,13 +233,31 @@ fn a_tiny_study_is_deterministic_and_writes_its_map() {
     ] {
         assert!(names.iter().any(|x| x == n), "{n} not written: {names:?}");
     }
-    let toml = if a.chosen.is_some() {
-        "chosen.toml"
-    } else {
-        "best.toml"
-    };
-    let config = Config::load(Some(&dir.path().join(toml)), &[]).unwrap();
+    // The third pass chooses whatever the best point fails: always a
+    // chosen.toml with a shortlist, never best.toml.
+    assert_eq!(a.chosen, Some(0));
+    assert!(!dir.path().join("best.toml").exists());
+    let config = Config::load(Some(&dir.path().join("chosen.toml")), &[]).unwrap();
     assert_eq!(config, c.config);
+    assert_eq!(c.standing.tiers.len(), 9);
+    assert_eq!(
+        c.standing.passes_all(),
+        c.credible_and_phenomenon,
+        "{:?}",
+        c.standing
+    );
+    // The mass sensitivity: the chosen point at each scale, on ODE, the
+    // gains kept; at the point's own scale the same scores as its own runs.
+    let scales: Vec<f64> = a.mass_sensitivity.iter().map(|m| m.mass_scale).collect();
+    assert_eq!(scales, vec![0.3, 0.7]);
+    assert_eq!(
+        a.mass_sensitivity[0].scored.residuals,
+        c.confirmed.residuals
+    );
+    assert_ne!(
+        a.mass_sensitivity[1].scored.residuals,
+        c.confirmed.residuals
+    );
     let csv = std::fs::read_to_string(dir.path().join("points.csv")).unwrap();
     assert_eq!(csv.lines().count(), a.points.len() + 1);
     let md = std::fs::read_to_string(dir.path().join("fidelity.md")).unwrap();
@@ -234,7 +269,14 @@ fn a_tiny_study_is_deterministic_and_writes_its_map() {
         "## Out of sample",
         "Leave one out",
         "| Table I 5 % |",
+        "## The chosen point",
+        "## Per regime: the best point at each tier",
+        "## P2 against tracking: a measured trade-off",
+        "## Mass sensitivity at the chosen point",
     ] {
         assert!(md.contains(part), "{part} missing");
+    }
+    for n in ["p2_tradeoff.png", "p2_tradeoff.svg"] {
+        assert!(names.iter().any(|x| x == n), "{n} not written: {names:?}");
     }
 }

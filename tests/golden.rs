@@ -110,14 +110,19 @@ fn reach_replicate_on_the_paper_preset() {
     }
 }
 
-/// The calibrated preset became the fidelity study's chosen point (the
-/// paper preset's readings with other shared gains); the former calibrated
-/// preset, now `table1-fit`, keeps its pins.
+/// The calibrated preset became the fidelity study's first-pass point (the
+/// paper preset's readings with other shared gains), then, in the third
+/// pass, its choice by the declared order; the earlier calibrated presets,
+/// now `table1-level` and `table1-fit`, keep their pins.
 #[test]
 fn the_calibrated_preset_on_ode() {
     assert_eq!(
-        replicate_hashes("paper-calibrated", EngineKind::Ode),
+        replicate_hashes("table1-level", EngineKind::Ode),
         ["fc78a16f1d7eb43b", "c59b413c376bda93", "3f493e7ac653e23b"]
+    );
+    assert_eq!(
+        replicate_hashes("paper-calibrated", EngineKind::Ode),
+        ["4f040950d26ea28d", "aabb65248be57828", "0ce9eea8d11ddc99"]
     );
     assert_eq!(
         replicate_hashes("table1-fit", EngineKind::Ode),

@@ -17,7 +17,7 @@ fn series(config: &Config, engine: EngineKind) -> Series {
 }
 
 fn short() -> Config {
-    let mut c = Config::preset("paper-calibrated").unwrap().into_inner();
+    let mut c = Config::preset("table1-level").unwrap().into_inner();
     c.sim.duration = 4.0;
     c
 }

@@ -19,7 +19,7 @@ fn series(config: &Config) -> Series {
 
 #[test]
 fn the_paper_arm_round_trips_to_the_same_arm_and_run() {
-    for preset in ["paper", "paper-calibrated"] {
+    for preset in ["paper", "table1-level"] {
         let mut config = Config::preset(preset).unwrap().into_inner();
         config.sim.duration = 2.0;
         let xml = export(&config).unwrap();
@@ -372,7 +372,7 @@ fn the_mjcf_replays_a_rigid_engine_run_in_mujoco() {
         return;
     };
     let dir = tempfile::tempdir().unwrap();
-    for preset in ["paper", "paper-calibrated"] {
+    for preset in ["paper", "table1-level"] {
         let mut c = Config::preset(preset).unwrap().into_inner();
         c.sim.duration = 2.0;
         let model = dir.path().join("arm.xml");
@@ -407,7 +407,7 @@ fn the_mjcf_draws_the_arm_its_fingertip_and_the_target() {
         tip, target = d.site('fingertip').xpos, d.body('target').xpos\n\
         print(m.ngeom, m.nsite, m.nq, m.nu, m.nmocap, *(repr(float(x)) for x in [*tip, *target]))\n";
     let dir = tempfile::tempdir().unwrap();
-    for preset in ["paper", "paper-calibrated"] {
+    for preset in ["paper", "table1-level"] {
         let c = Config::preset(preset).unwrap().into_inner();
         let model = dir.path().join("arm.xml");
         std::fs::write(&model, tacit_reach::config::mjcf::export(&c).unwrap()).unwrap();

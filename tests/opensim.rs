@@ -61,7 +61,7 @@ fn opensim_holds_the_arm_with_the_rigid_engine_s_gravity_torques() {
     let file = dir.path().join("arm.osim");
     let postures: [Option<[f64; 3]>; 3] =
         [None, Some([30.0, 45.0, -20.0]), Some([-60.0, 120.0, 170.0])];
-    for preset in ["paper", "paper-calibrated"] {
+    for preset in ["paper", "table1-level"] {
         for posture in postures {
             let mut c = Config::preset(preset).unwrap().into_inner();
             if let Some(p) = posture {
@@ -106,7 +106,7 @@ fn opensim_holds_the_arm_with_the_rigid_engine_s_gravity_torques() {
 /// agreement by less than its own size) and by how fast the open loop
 /// amplifies any difference (the torques are a closed loop's): measured
 /// over the 2 s, 1.1e-12 rad for the paper preset and 1.4e-9 rad for
-/// paper-calibrated, whose difference grows about fourfold every 0.25 s.
+/// table1-level, whose difference grows about fourfold every 0.25 s.
 /// The tolerances are about ten times those: 1e-11 and 1e-8 rad.
 #[test]
 fn the_osim_replays_a_rigid_engine_rk4_run_in_opensim() {
@@ -115,7 +115,7 @@ fn the_osim_replays_a_rigid_engine_rk4_run_in_opensim() {
     };
     let dir = tempfile::tempdir().unwrap();
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/opensim_replay.py");
-    for (preset, tolerance) in [("paper", 1e-11), ("paper-calibrated", 1e-8)] {
+    for (preset, tolerance) in [("paper", 1e-11), ("table1-level", 1e-8)] {
         let mut c = Config::preset(preset).unwrap().into_inner();
         c.sim.duration = 2.0;
         c.sim.control_period = 0.25e-3;

@@ -93,6 +93,16 @@ pub fn per_cycle(s: &Series, config: &Config, window_steps: usize) -> Vec<CycleL
     let line_x = config.target.center[0];
     let mut pose = kin.new_pose();
     let (mut theta, mut jt) = (vec![0.0; n], vec![0.0; n]);
+    // The controller computes u at each control instant and holds it over
+    // the period; a series sampled at every physics step has `held` rows a
+    // period, the first of them (row 0, then every `held`-th) the instant.
+    // u is rebuilt there and held, so that PD's share is 1 whatever the
+    // sampling.
+    let held = match config.sim.sampling {
+        crate::sim::driver::Sampling::Physics => config.sim.substeps.max(1) as usize,
+        crate::sim::driver::Sampling::Control => 1,
+    };
+    let mut u_held = vec![0.0; n];
     windows(s.len(), window_steps)
         .into_iter()
         .map(|rows| {
@@ -103,17 +113,25 @@ pub fn per_cycle(s: &Series, config: &Config, window_steps: usize) -> Vec<CycleL
             let mut u = vec![Vec::with_capacity(rows.len()); n];
             let (mut fb, mut learned) = (0.0, 0.0);
             for k in rows.clone() {
-                for i in 0..n {
-                    theta[i] = s.theta[i][k];
+                let instant = k - k % held;
+                if k == instant || k == rows.start {
+                    for i in 0..n {
+                        theta[i] = s.theta[i][instant];
+                    }
+                    kin.set_pose(&theta, &mut pose);
+                    let force = [
+                        -g.k * (s.x[instant] - s.target_x[instant]),
+                        -g.k * (s.y[instant] - s.target_y[instant]),
+                    ];
+                    kin.jacobian_transpose_at(&pose, force, &mut jt);
+                    for i in 0..n {
+                        u_held[i] = jt[i]
+                            - g.a[i] * (theta[i] - g.neutral[i])
+                            - g.b[i] * s.omega[i][instant];
+                    }
                 }
-                kin.set_pose(&theta, &mut pose);
-                let force = [
-                    -g.k * (s.x[k] - s.target_x[k]),
-                    -g.k * (s.y[k] - s.target_y[k]),
-                ];
-                kin.jacobian_transpose_at(&pose, force, &mut jt);
                 for i in 0..n {
-                    let ui = jt[i] - g.a[i] * (theta[i] - g.neutral[i]) - g.b[i] * s.omega[i][k];
+                    let ui = u_held[i];
                     fb += ui.abs();
                     learned += (s.tau[i][k] - ui).abs();
                     u[i].push(ui);

@@ -37,7 +37,27 @@ pub struct VerdictColumn {
     pub laws: [Law; 2],
     /// C1-C8, then Table I.
     pub rows: Vec<VerdictRow>,
+    /// Whether the runs are those of a credible arm showing the paper's
+    /// phenomenon, as far as the runs themselves can tell (levels a and c,
+    /// P1-P3; docs/fidelity.md); none where not judged.
+    pub credibility: Option<CredibilityRow>,
 }
+
+/// The verdict table's last row: levels a and c and the phenomenon's
+/// P1-P3, judged on the column's own runs.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CredibilityRow {
+    /// Whether every one holds.
+    pub holds: bool,
+    /// What fails, each with its value and threshold, or that all hold.
+    pub measure: String,
+}
+
+/// The credibility row's name and what it asks, in a few words.
+pub const CREDIBILITY: (&str, &str) = (
+    "credible",
+    "a plausible, damped arm showing P1-P3, judged on these runs (convergence, robustness, settling: the assessment)",
+);
 
 /// The claims in a few words, in order (C1-C8, then Table I).
 pub const CLAIMS: [(&str, &str); 9] = [
@@ -89,6 +109,7 @@ pub fn column(label: &str, judged: &JudgedRuns, c8: &C8, cells: &Table1Cells) ->
         label: label.to_string(),
         laws,
         rows: out,
+        credibility: None,
     }
 }
 

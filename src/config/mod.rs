@@ -199,7 +199,10 @@ impl Config {
     /// A built-in preset by name (one of [`PRESETS`]): `paper`, the readings
     /// of docs/model.md with section 4's preliminary gains;
     /// `paper-calibrated`, the fidelity study's chosen point
-    /// (presets/paper-calibrated.toml, docs/fidelity.md); or `table1-fit`,
+    /// (presets/paper-calibrated.toml, docs/fidelity.md); `table1-level`,
+    /// its first pass's choice (presets/table1-level.toml);
+    /// `table1-level-m07`, the same rule's point with the masses x 0.7
+    /// (presets/table1-level-m07.toml); or `table1-fit`,
     /// the gains `reach calibrate` fitted to Table I alone
     /// (presets/table1-fit.toml).
     ///
@@ -484,10 +487,21 @@ mod tests {
         assert_eq!(cal.arm, paper.arm);
         let c = Config::load_preset("paper-calibrated", None, &["sim.duration=4".into()]).unwrap();
         assert_eq!(c.controller, cal.controller);
-        // The chosen point's regime is the paper preset's: only gains differ.
-        assert_eq!(cal.sim, paper.sim);
+        // The third pass's point: a 2-ms control period of two 1-ms steps,
+        // every physics step sampled.
+        assert_eq!(
+            (cal.sim.control_period, cal.sim.substeps, cal.sim.sampling),
+            (0.002, 2, crate::sim::driver::Sampling::Physics)
+        );
+        // The first pass's point's regime is the paper preset's: only gains
+        // differ.
+        let level = Config::preset("table1-level").unwrap();
+        assert_eq!(level.sim, paper.sim);
+        assert_eq!(level.arm, paper.arm);
+        assert_ne!(level.controller, cal.controller);
         let fit = Config::preset("table1-fit").unwrap();
         assert_ne!(fit.controller, cal.controller);
+        assert_ne!(fit.controller, level.controller);
         assert_eq!(fit.sim, paper.sim);
         // Every preset can be overridden by its default-hidden keys too.
         for name in PRESETS {

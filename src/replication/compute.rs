@@ -153,7 +153,9 @@ pub fn compute(
             } else {
                 format!("{}: {}", plan.label(), j.learner_law().label())
             };
-            verdict::column(&label, j, c8, &table1_cells(&first.table, j.laws))
+            let mut column = verdict::column(&label, j, c8, &table1_cells(&first.table, j.laws));
+            column.credibility = credibility_of(config, first, j.laws);
+            column
         })
         .collect();
     Ok(Replication {
@@ -165,6 +167,24 @@ pub fn compute(
         assessment,
         provenance,
     })
+}
+
+/// Levels a and c and P1-P3 of the baseline's and the learner's runs of
+/// `runs` ([`study::credibility::credibility_row`]), from the runs themselves.
+fn credibility_of(
+    config: &Config,
+    runs: &EngineRuns,
+    laws: [Law; 2],
+) -> Option<verdict::CredibilityRow> {
+    let record = |law: Law| {
+        runs.runs
+            .iter()
+            .find(|r| r.law == law)
+            .map(|r| study::evaluation::record_of(config, r.result.clone(), &r.series))
+    };
+    let (baseline, learner) = (record(laws[0])?, record(laws[1])?);
+    let e = study::evaluation::judge(config, &baseline, &learner);
+    Some(study::credibility::credibility_row(&e))
 }
 
 /// Runs every law of the plan's lineup on `engine`, each series recorded.

@@ -8,6 +8,9 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 
 use super::assessment_md::assessment_markdown;
+use super::fidelity_choice::{
+    choice_section, failures, mass_section, tiers_table, tradeoff_figure, tradeoff_section,
+};
 use super::fidelity_map::{claims_of, compatibility_map, map_pairs, points_csv};
 use super::figures::{write_compatibility_figure, CompatibilityPoint};
 use super::format::{format_change as pct, format_percent as rms_pct};
@@ -53,6 +56,7 @@ struct StudyFile<'a> {
     first_pass_choice: Option<usize>,
     power: &'a fidelity::Power,
     folds: &'a [Fold],
+    mass_sensitivity: &'a [fidelity::MassPoint],
     map: &'a Map,
 }
 
@@ -95,13 +99,17 @@ fn markdown(study: &Study, m: &Map, figure: &str) -> String {
     regime_bests_table(&mut s, study);
     table_only_table(&mut s, study);
     shortlist_table(&mut s, study);
-    let reported = study.chosen.or((!study.candidates.is_empty()).then_some(0));
+    let reported = study.chosen;
+    choice_section(&mut s, study);
     reported_point(&mut s, study, reported);
     if !study.folds.is_empty() {
         let full = reported.map(|i| &study.candidates[i].confirmed);
         out_of_sample(&mut s, study, full);
         leave_one_out(&mut s, study, full);
     }
+    tiers_table(&mut s, study);
+    tradeoff_section(&mut s, study, "p2_tradeoff.png");
+    mass_section(&mut s, study);
     compatibility_map(&mut s, m, figure);
     map_pairs(&mut s, m);
     s
@@ -126,9 +134,9 @@ fn intro(s: &mut String, study: &Study) {
          come after. The phases: the random phase, Nelder-Mead on the full objective and on \
          Table I alone, and CMA-ES with IPOP restarts on `credible first` ({} evaluations per \
          regime and integral mode with shared gains, {} per joint, from the best point so far; \
-         the tiers do not depend on the energy reading). The chosen point is the best \
-         shortlisted point by `credible first` that passes every rule, every level and P1-P3 on \
-         {}.\n",
+         the tiers do not depend on the energy reading). The chosen point (the third pass's \
+         rule) is the shortlisted point first in the declared order on {}, whatever it fails: \
+         see The chosen point below.\n",
         study.points.len(),
         study.engine,
         study.seed,
@@ -276,8 +284,10 @@ fn table_only_table(s: &mut String, study: &Study) {
 /// The shortlist as the confirmation engine assessed it, best confirmed
 /// objective first, with each test it passes or fails.
 fn shortlist_table(s: &mut String, study: &Study) {
-    *s += "\n## Shortlist, assessed on the confirmation engine\n\n";
-    *s += "| # | regime | reading | credible first | Table I RMS | claims replicated | plausible (level a) | settles (level b) | damped (level c) | P1-P3 | converged | engines agree | robust | feedback share |\n|---:|---|---|---:|---:|---|---|---|---|---|---|---|---|---:|\n";
+    *s += "\n## Shortlist, assessed on the confirmation engine\n\nIn the declared order \
+          (The chosen point, below): failed tests with their shortfalls, then claims, then \
+          Table I.\n\n";
+    *s += "| # | regime | reading | fails (shortfall) | credible first | Table I RMS | claims replicated | plausible (level a) | settles (level b) | damped (level c) | P1-P3 | converged | engines agree | robust | feedback share |\n|---:|---|---|---|---:|---:|---|---|---|---|---|---|---|---|---:|\n";
     use super::format::yes_or_bold_no as yes;
     for (i, c) in study.candidates.iter().enumerate() {
         let p = &study.points[c.point];
@@ -300,10 +310,11 @@ fn shortlist_table(s: &mut String, study: &Study) {
             .join(", ");
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {:.4} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {:.4} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             i + 1,
             study.regimes[p.regime].name(),
             Reading::ALL[p.reading].name(),
+            failures(&c.standing),
             c.credible_value,
             rms_pct(c.confirmed.table_rms()),
             claims_of(&c.confirmed),
@@ -326,33 +337,9 @@ fn shortlist_table(s: &mut String, study: &Study) {
     s.push('\n');
 }
 
-/// The chosen point, or that none is credible; then the `reported` point's
-/// gains (where not chosen) and its full assessment.
+/// The first pass's choice beside the chosen point, then the `reported`
+/// (chosen) point's gains and its full assessment.
 fn reported_point(s: &mut String, study: &Study, reported: Option<usize>) {
-    match study.chosen {
-        Some(i) => {
-            let c = &study.candidates[i];
-            let _ = writeln!(
-                s,
-                "## The chosen point\n\nShortlist #{}: the best confirmed point by `credible \
-                 first` that is plausible, converged, agrees between the engines, is robust, \
-                 settles, is damped and shows P1, P2 and P3. {}; control period {} s \
-                 ({} sub-steps); reading {}. Its configuration is chosen.toml.\n",
-                i + 1,
-                gains(&c.config),
-                c.config.sim.control_period,
-                c.config.sim.substeps,
-                Reading::ALL[study.points[c.point].reading].name()
-            );
-        }
-        None => {
-            *s += "## No point passes every level and criterion\n\nNo shortlisted point is \
-                  plausible, converged, agrees between the engines, is robust, settles, is damped \
-                  and shows P1, P2 and P3 at once. The best shortlisted point by `credible first` \
-                  is reported below as it is (best.toml), with what it fails; the compatibility \
-                  map says which properties were never found together.\n\n";
-        }
-    }
     match study.first_pass_choice {
         Some(i) => {
             let c = &study.candidates[i];
@@ -360,26 +347,26 @@ fn reported_point(s: &mut String, study: &Study, reported: Option<usize>) {
                 s,
                 "The first pass's rule (the best full objective among the plausible, converged, \
                  agreeing and robust, levels and phenomenon not asked) picks shortlist #{}: {}; \
-                 control period {} s; Table I RMS {}.\n",
+                 control period {} s; Table I RMS {}; it fails {}.\n",
                 i + 1,
                 gains(&c.config),
                 c.config.sim.control_period,
-                rms_pct(c.confirmed.table_rms())
+                rms_pct(c.confirmed.table_rms()),
+                failures(&c.standing)
             );
         }
-        None => *s += "No shortlisted point passes the first pass's rules either.\n\n",
+        None => *s += "No shortlisted point passes the first pass's rules.\n\n",
     }
     if let Some(i) = reported {
         let c = &study.candidates[i];
-        if study.chosen.is_none() {
-            let _ = writeln!(
-                s,
-                "{}; control period {} s ({} sub-steps).\n",
-                gains(&c.config),
-                c.config.sim.control_period,
-                c.config.sim.substeps
-            );
-        }
+        let _ = writeln!(
+            s,
+            "The chosen point: {}; control period {} s ({} sub-steps); reading {}.\n",
+            gains(&c.config),
+            c.config.sim.control_period,
+            c.config.sim.substeps,
+            Reading::ALL[study.points[c.point].reading].name()
+        );
         if let Ok(a) = &c.assessment {
             *s += &assessment_markdown(a, 3);
         }
@@ -453,6 +440,7 @@ pub fn write(dir: &Path, study: &Study, base: &Config) -> Result<Vec<PathBuf>, W
     let m = map::map(&study.points);
     let mut files = vec![points_csv(dir, study, base)?];
     files.extend(compatibility_figure(dir, study)?);
+    files.extend(tradeoff_figure(dir, study)?);
     files.extend(reported_toml(dir, study)?);
     files.push(study_json(dir, study, &m)?);
     let md = markdown(study, &m, "compatibility.png") + &Provenance::current()?.markdown_line();
@@ -485,17 +473,10 @@ fn compatibility_figure(dir: &Path, study: &Study) -> Result<Vec<PathBuf>, Write
     )?)
 }
 
-/// chosen.toml (the chosen point) or, when none is credible, best.toml (the
-/// best shortlisted one); nothing without a shortlist.
+/// chosen.toml (the chosen point); nothing without a shortlist.
 fn reported_toml(dir: &Path, study: &Study) -> Result<Option<PathBuf>, WriteError> {
-    let reported = study.chosen.or((!study.candidates.is_empty()).then_some(0));
-    if let Some(i) = reported {
-        let name = if study.chosen.is_some() {
-            "chosen.toml"
-        } else {
-            "best.toml"
-        };
-        let path = dir.join(name);
+    if let Some(i) = study.chosen {
+        let path = dir.join("chosen.toml");
         write_atomic(&path, study.candidates[i].config.to_toml().as_bytes())?;
         return Ok(Some(path));
     }
@@ -517,6 +498,7 @@ fn study_json(dir: &Path, study: &Study, m: &Map) -> Result<PathBuf, WriteError>
         first_pass_choice: study.first_pass_choice,
         power: &study.power,
         folds: &study.folds,
+        mass_sensitivity: &study.mass_sensitivity,
         map: m,
     };
     let mut json = serde_json::to_vec_pretty(&file).expect("the study serialises");

@@ -133,6 +133,7 @@ pub(super) fn points_csv(dir: &Path, study: &Study, base: &Config) -> Result<Pat
                 "least_damping",
                 "pd_bend",
                 "learned_dynamic",
+                "bend_ratio",
                 "p1",
                 "p2",
                 "p3",
@@ -174,6 +175,7 @@ pub(super) fn points_csv(dir: &Path, study: &Study, base: &Config) -> Result<Pat
             row.push(finite(p.scored.least_damping));
             row.push(finite(p.scored.pd_bend));
             row.push(finite(p.scored.learned_dynamic));
+            row.push(finite(p.scored.bend_ratio));
             row.extend(p.scored.phenomenon.iter().map(|h| format!("{h}")));
             w.write_record(&row)?;
         }

@@ -11,6 +11,7 @@ pub mod claims_md;
 pub mod credibility_md;
 pub mod extended;
 pub mod fidelity;
+mod fidelity_choice;
 mod fidelity_map;
 pub mod figures;
 pub mod format;

@@ -5,7 +5,7 @@
 
 use std::fmt::Write as _;
 
-use crate::analysis::verdict::{VerdictColumn, CLAIMS};
+use crate::analysis::verdict::{VerdictColumn, CLAIMS, CREDIBILITY};
 
 /// The table of `columns` side by side (Markdown), under a one-line key.
 pub fn verdict_table(columns: &[VerdictColumn]) -> String {
@@ -22,6 +22,23 @@ pub fn verdict_table(columns: &[VerdictColumn]) -> String {
             match c.rows.get(i) {
                 Some(r) => {
                     let _ = write!(s, " **{}**: {} |", r.verdict, r.measure);
+                }
+                None => s += " - |",
+            }
+        }
+        s += "\n";
+    }
+    if columns.iter().any(|c| c.credibility.is_some()) {
+        let _ = write!(s, "| {} | {} |", CREDIBILITY.0, CREDIBILITY.1);
+        for c in columns {
+            match &c.credibility {
+                Some(r) => {
+                    let _ = write!(
+                        s,
+                        " **{}**: {} |",
+                        if r.holds { "yes" } else { "no" },
+                        r.measure
+                    );
                 }
                 None => s += " - |",
             }

@@ -264,6 +264,90 @@ pub fn credibility(
     })
 }
 
+/// The credibility a replication's own runs can tell (levels a and c and
+/// P1-P3; levels b, convergence, agreement and robustness need runs of
+/// their own, `reach assess`'s) as one verdict-table row: whether all hold,
+/// and in words each that fails with its value against its threshold, or
+/// that all hold.
+pub fn credibility_row(
+    e: &super::evaluation::Evaluation,
+) -> crate::analysis::verdict::CredibilityRow {
+    let mut failed: Vec<String> = Vec::new();
+    let p = &e.plausibility;
+    if !p.within_range {
+        failed.push(format!(
+            "level a: a joint {:.1} deg beyond its range",
+            (-p.range_margin_deg).max(0.0)
+        ));
+    }
+    if !p.tracks {
+        let worst = p
+            .pd_last_rms_m
+            .into_iter()
+            .chain(p.tacit_last_rms_m)
+            .fold(f64::NAN, f64::max);
+        failed.push(format!(
+            "level a: RMS error {worst:.3} m (at most {:.3} m)",
+            p.max_rms_m
+        ));
+    }
+    match &e.damping {
+        Some(d) if d.damped => {}
+        Some(d) => failed.push(format!(
+            "level c: least damping ratio {:.2} (at least {})",
+            d.least,
+            rules::MIN_DAMPING_RATIO
+        )),
+        None => failed.push("level c: not measured".into()),
+    }
+    let thresholds = [
+        ("PD's bend", rules::PD_BENT_CURVATURE, "at least"),
+        (
+            "bend ratio tacit / PD",
+            rules::CORRECTED_CURVATURE_FRACTION,
+            "at most",
+        ),
+        (
+            "learned / feedback within the cycle",
+            rules::LEARNED_DYNAMIC_MIN,
+            "at least",
+        ),
+    ];
+    if e.criteria.is_empty() {
+        failed.push("P1-P3: not measured".into());
+    }
+    for (c, (what, threshold, side)) in e.criteria.iter().zip(thresholds) {
+        if c.holds {
+            continue;
+        }
+        let within = if side == "at least" {
+            c.value >= threshold
+        } else {
+            c.value <= threshold
+        };
+        failed.push(if within {
+            // P2 with its ratio met: C2, or the bend not falling below
+            // tacit's first cycle's, is what fails.
+            format!(
+                "{}: C2 not replicated or the bend not below tacit's first cycle's ({what} {:.2})",
+                c.id, c.value
+            )
+        } else {
+            format!("{}: {what} {:.2} ({side} {threshold})", c.id, c.value)
+        });
+    }
+    let holds = failed.is_empty();
+    crate::analysis::verdict::CredibilityRow {
+        holds,
+        measure: if holds {
+            let least = e.damping.as_ref().map_or(f64::NAN, |d| d.least);
+            format!("plausible, least damping ratio {least:.2}, P1-P3 hold")
+        } else {
+            format!("fails {}", failed.join("; "))
+        },
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -154,6 +154,28 @@ mod tests {
     use crate::analysis::learning::per_cycle;
     use crate::config::laws::Law;
 
+    /// With several physics steps a period sampled, u is rebuilt at each
+    /// control instant and held, as the controller holds it: PD's share is
+    /// 1 to round-off (rebuilt at every physics step instead, the
+    /// intermediate rows would read a state the controller never saw).
+    #[test]
+    fn pd_is_all_feedback_when_every_physics_step_is_sampled() {
+        let mut config = Config::paper();
+        config.sim.duration = 4.0;
+        config.sim.control_period = 0.002;
+        config.sim.substeps = 2;
+        config.sim.sampling = crate::sim::driver::Sampling::Physics;
+        let valid = config.clone().validated().unwrap();
+        let (_, s) =
+            crate::study::recorded(&valid, Law::PD, crate::sim::engine::EngineKind::Rigid, None)
+                .unwrap();
+        assert_eq!(s.len(), 4000);
+        for cycle in per_cycle(&s, &config, config.window_steps()) {
+            assert!((cycle.shares.absolute - 1.0).abs() < 1e-12);
+            assert!(cycle.learned_dynamic < 1e-9, "{}", cycle.learned_dynamic);
+        }
+    }
+
     #[test]
     fn pd_is_all_feedback_and_the_paper_path_is_measured() {
         let mut config = Config::paper();

@@ -35,12 +35,15 @@ pub mod map;
 pub mod objective;
 mod run;
 mod search;
+pub mod standing;
 mod study;
+pub mod tradeoff;
 
 pub use objective::{Objective, Reading, Scored};
 pub use run::{power_test, study};
+pub use standing::Standing;
 pub use study::{
     point_config, regime_bests, regime_config, table_only_bests, Candidate, FidelityError, Fold,
-    Options, Phase, PlantedTrial, Point, Power, Regime, Study, CONTROL_PERIODS,
-    INTERIOR_MARGIN_DEG, OUTPUT_NAMES, PHYSICS_STEP, PLANTED_TOLERANCE,
+    MassPoint, Options, Phase, PlantedTrial, Point, Power, Regime, Study, CONTROL_PERIODS,
+    INTERIOR_MARGIN_DEG, OUTPUT_NAMES, PHYSICS_STEP, PLANTED_TOLERANCE, STANDARD_MASS_SCALES,
 };

@@ -295,6 +295,20 @@ impl Scored {
     /// a), damped (level c), P1, P2 and P3 that fails, [`TIER`] plus
     /// [`TIER_SLOPE`] times its shortfall in [0, 1] (1 when not measured).
     pub fn credibility_penalty(&self) -> f64 {
+        self.tiers()
+            .iter()
+            .filter(|(holds, _)| !holds)
+            .map(|(_, shortfall)| TIER + TIER_SLOPE * shortfall)
+            .sum()
+    }
+
+    /// Plausible (level a), damped (level c), P1, P2 and P3, each as
+    /// (holds, shortfall in [0, 1]): how far below its threshold, as a
+    /// fraction of it (1 when not measured); plausibility's violation; for
+    /// P2 the larger of C2's negative margin and the bend ratio's excess
+    /// over 0.5, at least 0.1. The shortfall is given whether or not the
+    /// test holds.
+    pub fn tiers(&self) -> [(bool, f64); 5] {
         use crate::study::criteria::rules;
         // A shortfall below `threshold` as a fraction of it; 1 for NaN.
         let below = |value: f64, threshold: f64| {
@@ -313,7 +327,7 @@ impl Scored {
         } else {
             bend.clamp(0.0, 1.0)
         };
-        let tiers = [
+        [
             (self.plausible, self.violation.clamp(0.0, 1.0)),
             (
                 self.damped(),
@@ -330,12 +344,7 @@ impl Scored {
                 self.phenomenon[2],
                 below(self.learned_dynamic, rules::LEARNED_DYNAMIC_MIN),
             ),
-        ];
-        tiers
-            .iter()
-            .filter(|(holds, _)| !holds)
-            .map(|(_, shortfall)| TIER + TIER_SLOPE * shortfall)
-            .sum()
+        ]
     }
 
     /// The RMS relative residual of the cells against a planted `target`

@@ -16,6 +16,7 @@ mod global;
 mod local;
 mod random;
 mod runner;
+mod sensitivity;
 mod steps;
 
 pub(super) use steps::{run_power_test, run_study};

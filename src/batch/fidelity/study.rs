@@ -5,6 +5,7 @@
 use serde::Serialize;
 
 use super::objective::{Objective, Reading, Scored};
+use super::standing::Standing;
 use crate::batch::search::space::{config_at, params, Space};
 use crate::batch::search::SearchError;
 use crate::config::{Config, ValidConfig};
@@ -19,11 +20,15 @@ pub const CONTROL_PERIODS: [f64; 5] = [0.001, 0.002, 0.005, 0.010, 0.020];
 /// PHYSICS_STEP sub-steps.
 pub const PHYSICS_STEP: f64 = 0.001;
 
-/// Every file the study writes in its folder ([`crate::report::fidelity::write`]).
-pub const OUTPUT_NAMES: [&str; 7] = [
+/// Every file the study writes in its folder ([`crate::report::fidelity::write`]),
+/// and `best.toml`, which the second pass wrote when no point passed every
+/// test: an old folder's is not carried over.
+pub const OUTPUT_NAMES: [&str; 9] = [
     "points.csv",
     "compatibility.png",
     "compatibility.svg",
+    "p2_tradeoff.png",
+    "p2_tradeoff.svg",
     "chosen.toml",
     "best.toml",
     "study.json",
@@ -75,6 +80,10 @@ pub struct Options {
     pub power_plants: usize,
     /// Points assessed in full on the confirmation engine.
     pub shortlist: usize,
+    /// The mass scales (`arm.mass_scale`) the chosen point is run at on the
+    /// confirmation engine afterwards: a sensitivity, not a fit (none when
+    /// empty).
+    pub mass_scales: Vec<f64>,
     /// The seed of the random phase.
     pub seed: u64,
     /// Worker threads.
@@ -109,6 +118,7 @@ impl Options {
             global_evals_per_joint: 600,
             power_plants: 4,
             shortlist: 20,
+            mass_scales: STANDARD_MASS_SCALES.to_vec(),
             seed: 1,
             jobs: 1,
             progress: false,
@@ -213,6 +223,9 @@ pub struct Candidate {
     pub credible_and_phenomenon: bool,
     /// [`Objective::credible`] there.
     pub credible_value: f64,
+    /// Its place in the third pass's declared order ([`Standing`]): what
+    /// the study chooses by.
+    pub standing: Standing,
 }
 
 /// An out-of-sample fit.
@@ -246,11 +259,12 @@ pub struct Study {
     pub parameters: Vec<Vec<String>>,
     /// Every evaluated point.
     pub points: Vec<Point>,
-    /// The shortlist, best confirmed objective first.
+    /// The shortlist, best [`Standing`] first.
     pub candidates: Vec<Candidate>,
-    /// The index in `candidates` of the chosen point: the best by
-    /// [`Objective::credible`] that is credible and shows the phenomenon
-    /// ([`Candidate::credible_and_phenomenon`]), if any.
+    /// The index in `candidates` of the chosen point: the best by the
+    /// declared order ([`Standing`]) whatever it fails, so 0 whenever there
+    /// is a shortlist. Whether it passes every test is
+    /// [`Standing::passes_all`].
     pub chosen: Option<usize>,
     /// The first pass's choice, kept for comparison: the best by the full
     /// objective among the candidates plausible, converged, agreeing and
@@ -262,6 +276,8 @@ pub struct Study {
     /// The out-of-sample fits, in the regime and reading of the chosen (or
     /// the best shortlisted) point.
     pub folds: Vec<Fold>,
+    /// The chosen point at every mass scale of [`Options::mass_scales`].
+    pub mass_sensitivity: Vec<MassPoint>,
     /// Runs spent (search engine and confirmation engine).
     pub runs: usize,
     /// The points of the per-regime tables ([`regime_bests`],
@@ -392,4 +408,21 @@ impl Power {
             .collect();
         (t.iter().filter(|t| t.reached).count(), t.len())
     }
+}
+
+/// The mass scales of the standard study: 0.2 to 1.0 in steps of 0.1.
+pub const STANDARD_MASS_SCALES: [f64; 9] = [0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0];
+
+/// The chosen point at one mass scale ([`Study::mass_sensitivity`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MassPoint {
+    /// `arm.mass_scale`.
+    pub mass_scale: f64,
+    /// PD and tacit learning scored there, on the confirmation engine in
+    /// the chosen point's energy reading.
+    pub scored: Scored,
+    /// PD's and tacit's E in Table I's last cell (J), where measured.
+    pub last_cells_j: [Option<f64>; 2],
+    /// Why it could not run, if it did not.
+    pub error: Option<String>,
 }

@@ -29,6 +29,7 @@ mod shoulder_torque;
 #[cfg(test)]
 mod tests;
 mod torque_phase;
+mod tradeoff;
 mod write;
 
 pub use colormap::Colormap;
@@ -39,6 +40,8 @@ pub use figure::PlotRun;
 pub use font::{init_font, FONT_PATHS};
 pub use lines::{Line, LinePanel, LinesFigure};
 pub use registry::{replication_figures, FigureSpec, ENERGY_FIGURE, RUN_FIGURES};
+pub use tradeoff::TradeoffFigurePoint;
 pub use write::{
     write_compatibility_figure, write_energy_figure, write_lines_figure, write_run_figures,
+    write_tradeoff_figure,
 };

@@ -11,6 +11,7 @@ use super::figure::{save, PlotRun};
 use super::lines::LinesFigure;
 use super::panel::{check_runs, AXIS_LIMIT};
 use super::registry::{RunsInput, ENERGY_FIGURE, RUN_FIGURES};
+use super::tradeoff::{TradeoffFigure, TradeoffFigurePoint};
 use crate::sim::series::Series;
 
 /// Draws figs. 3-6 for `runs` (one or several, side by side) into `dir`, as
@@ -125,4 +126,32 @@ pub fn write_compatibility_figure(
 /// No font, or a file that cannot be written.
 pub fn write_lines_figure(figure: &LinesFigure, base: &Path) -> Result<Vec<PathBuf>, FigureError> {
     save(figure, base)
+}
+
+/// Draws the fidelity study's P2 trade-off figure as `base.png` and
+/// `base.svg`: the `points`, the least ratio of each band (lower edge m,
+/// upper edge m, ratio), the `chosen` point, level a's tracking cap
+/// `cap_m` (m) and P2's `threshold`. Returns the files written.
+///
+/// # Errors
+///
+/// No font, or a file that cannot be written.
+pub fn write_tradeoff_figure(
+    points: &[TradeoffFigurePoint],
+    bands: &[(f64, f64, f64)],
+    chosen: Option<TradeoffFigurePoint>,
+    cap_m: f64,
+    threshold: f64,
+    base: &Path,
+) -> Result<Vec<PathBuf>, FigureError> {
+    save(
+        &TradeoffFigure {
+            points,
+            bands,
+            chosen,
+            cap_m,
+            threshold,
+        },
+        base,
+    )
 }

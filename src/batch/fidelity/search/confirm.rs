@@ -6,6 +6,7 @@ use std::collections::BTreeMap;
 use rayon::prelude::*;
 
 use super::super::objective::{self, Objective, Reading, Scored};
+use super::super::standing::Standing;
 use super::super::study::{
     point_config, Candidate, Fold, Phase, Point, Study, INTERIOR_MARGIN_DEG,
 };
@@ -15,8 +16,9 @@ use crate::experiment::RunError;
 use crate::study::assess::{assess, gain_moves, grid_variants};
 use crate::study::evaluation::EnergyReading;
 
-/// The shortlist, by index into `points`: half from the best points by
-/// [`Objective::credible`] ([`credible_bests`]), a quarter from the best
+/// The shortlist, by index into `points`: half (at least one per regime)
+/// from the best points by [`Objective::credible`] ([`credible_bests`]), a
+/// quarter from the best
 /// plausible points for Table I alone ([`table_bests`]), then half from
 /// each regime and reading's best interior point (every joint at least
 /// [`INTERIOR_MARGIN_DEG`] inside its range), then the rest from its best
@@ -33,9 +35,11 @@ pub(super) fn shortlist(ctx: &Context, points: &[Point]) -> Vec<usize> {
     let shortlist = ctx.opts.shortlist;
     let quarter = shortlist.div_ceil(4);
     let half = shortlist.div_ceil(2);
+    // Every regime's most credible point, even where that is more than
+    // half of the shortlist (10 regimes, 16 places by default).
     let picks = credible_best
         .iter()
-        .take(half)
+        .take(half.max(ctx.opts.regimes.len()))
         .chain(table_best.iter().take(quarter))
         .chain(interior.iter().take(half))
         .chain(plain.iter());
@@ -94,17 +98,35 @@ fn search_bests(ctx: &Context, points: &[Point], interior: bool) -> Vec<usize> {
     )
 }
 
-/// Per regime and reading, the best point of `points` by
-/// [`Objective::credible`], where finite; best first (then by index).
+/// Per regime, the best point of `points` by [`Objective::credible`] under
+/// the default energy reading (either integral mode), where finite; best
+/// first (then by index). One per regime, so that every regime's most
+/// credible point is shortlisted before any regime's second (the third
+/// pass, issue 33: the 1-ms per-joint regime's credible points had not been
+/// reached); the tiers do not depend on the energy reading.
 fn credible_bests(ctx: &Context, points: &[Point]) -> Vec<usize> {
     let credible = Objective::credible();
-    bests_by(
-        ctx,
-        points,
-        |_| true,
-        |_| true,
-        |p| p.scored.value(&credible),
-    )
+    let value = |p: &Point| p.scored.value(&credible);
+    let mut v: Vec<usize> = (0..ctx.opts.regimes.len())
+        .filter_map(|ri| {
+            points
+                .iter()
+                .enumerate()
+                .filter(|(_, p)| {
+                    p.regime == ri && Reading::ALL[p.reading].energy == EnergyReading::TwoPiIntegral
+                })
+                .map(|(i, p)| (i, value(p)))
+                .filter(|(_, v)| v.is_finite())
+                .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
+                .map(|(i, _)| i)
+        })
+        .collect();
+    v.sort_by(|&a, &b| {
+        value(&points[a])
+            .total_cmp(&value(&points[b]))
+            .then(a.cmp(&b))
+    });
+    v
 }
 
 /// Per regime and integral mode, under the default energy reading, the
@@ -123,15 +145,10 @@ fn table_bests(ctx: &Context, points: &[Point]) -> Vec<usize> {
 
 /// The shortlist (`best`, indices into `study.points`) assessed in full
 /// on the confirmation engine, one after the other (each assessment runs
-/// its own variants in parallel), best confirmed [`Objective::credible`]
-/// first (then by point).
+/// its own variants in parallel), best [`Standing`] first (then by point).
 pub(super) fn confirm_shortlist(ctx: &Context, study: &Study, best: &[usize]) -> Vec<Candidate> {
     let mut candidates: Vec<Candidate> = best.iter().map(|&i| candidate(ctx, study, i)).collect();
-    candidates.sort_by(|a, b| {
-        a.credible_value
-            .total_cmp(&b.credible_value)
-            .then(a.point.cmp(&b.point))
-    });
+    candidates.sort_by(|a, b| a.standing.order(&b.standing).then(a.point.cmp(&b.point)));
     candidates
 }
 
@@ -166,11 +183,13 @@ fn candidate(ctx: &Context, study: &Study, i: usize) -> Candidate {
         && assessment
             .as_ref()
             .is_ok_and(|a| a.level_settles && a.level_damped && a.phenomenon);
+    let standing = Standing::of(assessment.as_ref(), &confirmed);
     Candidate {
         point: i,
         config,
         value: confirmed.value(&Objective::full()),
         credible_value: confirmed.value(&Objective::credible()),
+        standing,
         confirmed,
         assessment,
         credible,

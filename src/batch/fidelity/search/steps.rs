@@ -9,6 +9,7 @@ use super::context::Context;
 use super::global;
 use super::local::local_phase;
 use super::random::random_phase;
+use super::sensitivity;
 use crate::batch::search::SearchError;
 
 /// The study ([`crate::batch::fidelity::study()`] without the checks it makes first): the
@@ -47,11 +48,14 @@ pub(crate) fn run_study(opts: &Options) -> Result<Study, SearchError> {
         first_pass_choice: None,
         power,
         folds: Vec::new(),
+        mass_sensitivity: Vec::new(),
         runs: 0,
         reported: Default::default(),
     };
     let candidates = confirm::confirm_shortlist(&ctx, &study, &best);
-    study.chosen = candidates.iter().position(|c| c.credible_and_phenomenon);
+    // The third pass's rule: the best by the declared order, whatever it
+    // fails (the candidates are sorted by it).
+    study.chosen = (!candidates.is_empty()).then_some(0);
     // The first pass's rule: the best full objective among the credible.
     study.first_pass_choice = (0..candidates.len())
         .filter(|&i| candidates[i].credible)
@@ -64,6 +68,7 @@ pub(crate) fn run_study(opts: &Options) -> Result<Study, SearchError> {
     study.candidates = candidates;
     confirm::out_of_sample(&ctx, &mut study);
     study.reported = confirm::confirm_tables(&ctx, &study);
+    study.mass_sensitivity = sensitivity::mass_sensitivity(&ctx, opts, &study);
     study.runs = ctx.progress.runs.load(Ordering::Relaxed);
     Ok(study)
 }

@@ -41,23 +41,22 @@ pub fn main(args: FidelityArgs, session: &mut Session) -> Result<(), CliError> {
     match study.chosen {
         Some(i) => {
             let c = &study.candidates[i];
+            let fails = c.standing.failed();
             outln!(
-                "chosen: shortlist #{} (objective {:.4} on {}), written to {}",
+                "chosen: shortlist #{} (first in the declared order on {}; {}), written to {}",
                 i + 1,
-                c.value,
                 study.confirm,
+                if fails.is_empty() {
+                    "passes every test".to_string()
+                } else {
+                    format!("fails {}", fails.join(", "))
+                },
                 tacit_reach::sim::param::shown(&args.out.join("chosen.toml"))
             );
         }
-        None if study.candidates.is_empty() => outln!(
+        None => outln!(
             "no point was plausible and complete: nothing was shortlisted (see {})",
             tacit_reach::sim::param::shown(&args.out.join("fidelity.md"))
-        ),
-        None => outln!(
-            "no shortlisted point passes every rule, level and criterion at once (see {}); \
-             the best is in {}",
-            tacit_reach::sim::param::shown(&args.out.join("fidelity.md")),
-            tacit_reach::sim::param::shown(&args.out.join("best.toml"))
         ),
     }
     outln!(
