@@ -29,7 +29,7 @@ TARGET_CPU ?= $(shell sh scripts/target-cpu.sh)
 RELEASE_RUSTFLAGS := $(strip $(RUSTFLAGS) $(if $(TARGET_CPU),-C target-cpu=$(TARGET_CPU)))
 RELEASE_CARGO := $(if $(RELEASE_RUSTFLAGS),RUSTFLAGS="$(RELEASE_RUSTFLAGS)") $(CARGO)
 
-.PHONY: simd-check all deps build release install uninstall test python bench-python man replicate extended animate slurm-check parallel-check assess fidelity xval sweep calibrate bench valgrind fuzz fmt clippy doc clean
+.PHONY: simd-check all deps build release install uninstall test python bench-python man replicate extended optimal animate slurm-check parallel-check assess fidelity xval sweep calibrate bench valgrind fuzz fmt clippy doc clean
 
 all: build
 
@@ -106,6 +106,8 @@ replicate: release
 	./target/release/reach replicate --out $(OUT)
 	./target/release/reach replicate --preset paper-calibrated --out $(OUT)/calibrated
 	./target/release/reach extended --out $(OUT)/extended
+	./target/release/reach optimal --out $(OUT)/optimal
+	./target/release/reach optimal --preset paper-calibrated --out $(OUT)/calibrated/optimal
 
 # Beyond the paper (docs/extended.md), for the paper and paper-calibrated
 # presets on ODE: the interaction-torque decomposition and claim C8, a
@@ -113,6 +115,15 @@ replicate: release
 # claims at 0.25, 0.5 and 1 Hz, into $(OUT)/extended/ (a few seconds).
 extended: release
 	./target/release/reach extended --out $(OUT)/extended
+
+# Is tacit learning optimal? (docs/extended.md section 9): the least energy of
+# the task's cycle at exact tracking and along a front of tracking
+# tolerances, PD, tacit learning and FEL placed against it, for the paper
+# preset into $(OUT)/optimal/ and paper-calibrated into
+# $(OUT)/calibrated/optimal/ (about 15 s each on 2 cores).
+optimal: release
+	./target/release/reach optimal --out $(OUT)/optimal
+	./target/release/reach optimal --preset paper-calibrated --out $(OUT)/calibrated/optimal
 
 # The last cycle of the calibrated replication as a GIF, PD beside tacit
 # learning (after `make replicate`): $(OUT)/calibrated/animation.gif, the
@@ -201,6 +212,9 @@ bench: release
 	@/usr/bin/time -f "  %e s wall, %M KB peak resident" \
 	  ./target/release/reach run --duration 3600 --out $(OUT)/bench/hour.csv > /dev/null
 	@rm -f $(OUT)/bench/hour.csv
+	@echo "reach optimal with its defaults (the exact optimum, 12 tolerances, 3 controllers, the ODE replay; target < 60 s on 2 cores):"
+	@/usr/bin/time -f "  %e s wall, %M KB peak resident" \
+	  ./target/release/reach optimal --out $(OUT)/bench/optimal > /dev/null
 
 # The release build for this machine's TARGET_CPU against a portable one: the
 # same bytes from runs on both engines, a calibration, a sweep and a small

@@ -77,7 +77,7 @@ fn unknown_laws_and_lineups_are_refused_before_anything_is_written() {
         (&["run", "--controller", "pid"], &["pid", "pd", "tacit"]),
         (
             &["config", "--set", "controller.kind=\"pid\""],
-            &["pid", "`pd` or `tacit`"],
+            &["pid", "`pd`, `tacit`, `fel`"],
         ),
     ];
     for (args, needles) in cases {

@@ -217,7 +217,7 @@ fn configuration_errors_name_the_field_and_what_it_allows() {
         ),
         (
             vec!["config", "--set", "controller.kind=\"pid\""],
-            "controller.kind: unknown variant `pid`, expected `pd` or `tacit`",
+            "controller.kind: unknown variant `pid`, expected one of `pd`, `tacit`, `fel`",
         ),
         (
             vec!["config", "--set", "world.gravity=[0]"],

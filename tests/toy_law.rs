@@ -27,7 +27,7 @@ fn short() -> tacit_reach::ValidConfig {
 
 #[test]
 fn the_toy_law_is_registered_after_the_paper_s() {
-    assert_eq!(Law::names(), ["pd", "tacit", "zero"]);
+    assert_eq!(Law::names(), ["pd", "tacit", "fel", "zero"]);
     let z = zero();
     assert!(z.keys().is_empty() && z.axes().is_empty());
     // No form in the lanes: its runs take the scalar path.

@@ -17,7 +17,7 @@ def config():
 
 
 def test_the_registry_holds_the_paper_s_laws_then_the_toy():
-    assert tr.LAWS == ["pd", "tacit", "zero"]
+    assert tr.LAWS == ["pd", "tacit", "fel", "zero"]
 
 
 def test_a_toy_law_runs_and_is_replicated():

@@ -16,6 +16,7 @@ mod fidelity_map;
 pub mod figures;
 pub mod format;
 pub mod markdown;
+pub mod optimal;
 pub mod plots;
 pub mod provenance;
 pub mod replicated;

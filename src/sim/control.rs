@@ -1,6 +1,7 @@
 //! Controllers: what a control law computes at each control step
 //! ([`Controller`]), and PD and tacit learning (the paper's eq. 1,
-//! [`TacitController`]); the laws that make them from a configuration are
+//! [`TacitController`]), and feedback-error learning beside them
+//! ([`FelController`]); the laws that make them from a configuration are
 //! [`crate::config::laws`].
 //!
 //! tau = -J^T(theta) k dx - A (theta - theta_n) - B thetadot + C * integral,
@@ -11,6 +12,10 @@
 use serde::{Deserialize, Serialize};
 
 use super::kinematics::{Kinematics, Pose};
+
+mod fel;
+
+pub use fel::{FelController, FEATURES as FEL_FEATURES};
 
 /// What a controller observes at one control step.
 #[derive(Debug, Clone, Copy)]

@@ -26,6 +26,7 @@ fn main() {
         Command::Assess(args) => cmd::assess::main(args, &mut session),
         Command::Fidelity(args) => cmd::fidelity::main(args, &mut session),
         Command::Extended(args) => cmd::extended::main(args, &mut session),
+        Command::Optimal(args) => cmd::optimal::main(args, &mut session),
         Command::Animate(args) => cmd::animate::main(args, &mut session),
         Command::Model(command) => cmd::model::main(command, &mut session),
         Command::Completions(args) => cmd::manual::completions(args),

@@ -40,6 +40,7 @@ macro_rules! registry {
 registry! {
     pd::Pd,
     tacit::Tacit,
+    fel::Fel,
     #[cfg(feature = "toy-law")]
     zero::Zero,
 }

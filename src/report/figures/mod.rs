@@ -18,6 +18,7 @@ mod energy;
 mod error;
 mod figure;
 pub mod font;
+mod front;
 mod gif_palette;
 mod legend;
 mod lines;
@@ -38,10 +39,11 @@ pub use energy::EnergyCurve;
 pub use error::FigureError;
 pub use figure::PlotRun;
 pub use font::{init_font, FONT_PATHS};
+pub use front::FrontPath;
 pub use lines::{Line, LinePanel, LinesFigure};
 pub use registry::{replication_figures, FigureSpec, ENERGY_FIGURE, RUN_FIGURES};
 pub use tradeoff::TradeoffFigurePoint;
 pub use write::{
-    write_compatibility_figure, write_energy_figure, write_lines_figure, write_run_figures,
-    write_tradeoff_figure,
+    write_compatibility_figure, write_energy_figure, write_front_figure, write_lines_figure,
+    write_run_figures, write_tradeoff_figure,
 };

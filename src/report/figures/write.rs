@@ -8,6 +8,7 @@ use super::compatibility::{CompatibilityFigure, CompatibilityPoint};
 use super::energy::{EnergyCurve, EnergyFigure};
 use super::error::FigureError;
 use super::figure::{save, PlotRun};
+use super::front::{FrontFigure, FrontPath};
 use super::lines::LinesFigure;
 use super::panel::{check_runs, AXIS_LIMIT};
 use super::registry::{RunsInput, ENERGY_FIGURE, RUN_FIGURES};
@@ -151,6 +152,28 @@ pub fn write_tradeoff_figure(
             chosen,
             cap_m,
             threshold,
+        },
+        base,
+    )
+}
+
+/// `reach optimal`'s figure ([`FrontPath`]): the front (the exact optimum
+/// first) and each controller's per-cycle path, at `base`.png and .svg.
+///
+/// # Errors
+///
+/// A [`FigureError`] naming the file.
+pub fn write_front_figure(
+    front: &[(f64, f64)],
+    paths: &[FrontPath],
+    title: &str,
+    base: &Path,
+) -> Result<Vec<PathBuf>, FigureError> {
+    save(
+        &FrontFigure {
+            front,
+            paths,
+            title,
         },
         base,
     )

@@ -144,3 +144,82 @@ pub struct ExtendedArgs {
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
     pub jobs: Option<u16>,
 }
+
+/// `--criterion` of `reach optimal`.
+#[derive(Clone, Copy, ValueEnum)]
+pub enum CriterionArg {
+    /// The paper's energy E = 2 pi sum_i integral |tau_i thetadot_i| dt (J).
+    Energy,
+    /// Minimum torque change: sum_i integral (dtau_i/dt)^2 dt.
+    TorqueChange,
+    /// The squared torques: sum_i integral tau_i^2 dt.
+    TorqueSquared,
+}
+
+impl From<CriterionArg> for tacit_reach::batch::optimal::Criterion {
+    fn from(c: CriterionArg) -> Self {
+        use tacit_reach::batch::optimal::Criterion;
+        match c {
+            CriterionArg::Energy => Criterion::Energy,
+            CriterionArg::TorqueChange => Criterion::TorqueChange,
+            CriterionArg::TorqueSquared => Criterion::TorqueSquared,
+        }
+    }
+}
+
+#[derive(Args)]
+pub struct OptimalArgs {
+    #[command(flatten)]
+    pub cfg: ConfigArgs,
+    /// Output folder: optimal.csv, optimal.json, optimal.md and the
+    /// figure optimal_front.png/.svg.
+    #[arg(long, value_name = "DIR", default_value = "results/optimal")]
+    pub out: PathBuf,
+    /// What a cycle is judged by.
+    #[arg(long, value_enum, default_value = "energy")]
+    pub criterion: CriterionArg,
+    /// Harmonics of each Fourier series (the hand angle, the fingertip's
+    /// deviation), 1 ..= 12.
+    #[arg(long, value_name = "N", default_value_t = 4)]
+    pub harmonics: usize,
+    /// Samples per cycle of the search's grid, 32 ..= 20000.
+    #[arg(long, value_name = "N", default_value_t = 400)]
+    pub samples: usize,
+    /// Evaluations per start of the exact-tracking search.
+    #[arg(long, value_name = "N", default_value_t = 3000)]
+    pub evaluations: usize,
+    /// Evaluations per start of each front tolerance's search.
+    #[arg(long, value_name = "N", default_value_t = 3000)]
+    pub front_evaluations: usize,
+    /// Starts of the exact-tracking search (each tolerance of the front
+    /// takes 2: from the exact optimum and from the previous tolerance's
+    /// best).
+    #[arg(long, value_name = "N", default_value_t = 4)]
+    pub starts: usize,
+    /// The seed of the starts and of CMA-ES.
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    pub seed: u64,
+    /// The front's tracking tolerances (m, ascending, comma-separated).
+    #[arg(
+        long,
+        value_name = "M",
+        value_delimiter = ',',
+        default_value = "0.0025,0.005,0.01,0.02,0.03,0.04,0.05,0.06,0.08,0.1,0.12,0.14",
+        allow_negative_numbers = true
+    )]
+    pub tolerances: Vec<f64>,
+    /// The controllers placed on the front, comma-separated (the first is
+    /// a baseline only by name here: each is placed alone).
+    #[arg(long, value_name = "LAW,...", default_value = "pd,tacit,fel",
+          value_parser = super::values::lineup_parser)]
+    pub controllers: tacit_reach::config::laws::Lineup,
+    /// The engine the optimum's torques are replayed on.
+    #[arg(long, value_enum, default_value = "ode")]
+    pub replay: EngineArg,
+    /// Skip the replay.
+    #[arg(long)]
+    pub no_replay: bool,
+    /// Worker threads (default: the number of CPUs).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    pub jobs: Option<u16>,
+}

@@ -9,7 +9,7 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
 
-pub use beyond::{AnimateArgs, ExtendedArgs, ModelCommand, ModelFormat};
+pub use beyond::{AnimateArgs, ExtendedArgs, ModelCommand, ModelFormat, OptimalArgs};
 pub use values::{ColormapArg, EngineArg, EngineChoice, IntegratorArg, Laws, ReadingArg};
 
 use tacit_reach::batch::sweep::Shard;
@@ -136,6 +136,11 @@ pub enum Command {
     /// a load taken in the hand, lesions of the learned integral, and the
     /// claims at other speeds, for each preset (docs/extended.md).
     Extended(ExtendedArgs),
+    /// Beyond the paper: the least energy (or torque change, or squared
+    /// torque) of the task's cycle at exact tracking and along a front of
+    /// tracking tolerances, with PD, tacit learning and feedback-error
+    /// learning placed against it (docs/extended.md).
+    Optimal(OptimalArgs),
     /// Model files: read a MatODE/odesim XML model into a configuration, or
     /// write the configuration's arm as MatODE XML, MuJoCo MJCF or an
     /// OpenSim model, or a run as an OpenSim motion (docs/model-files.md).

@@ -10,6 +10,7 @@ pub mod fidelity;
 pub mod manual;
 pub mod merge;
 pub mod model;
+pub mod optimal;
 pub mod plot;
 pub mod replicate;
 pub mod run;
