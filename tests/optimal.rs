@@ -188,6 +188,23 @@ fn reach_optimal_writes_its_files_and_refuses_bad_options() {
     .unwrap();
     assert!(json["exact"]["energy_j"].as_f64().unwrap() > 0.0);
     assert_eq!(json["front"].as_array().unwrap().len(), 2);
+    // The help states the library's defaults, which the command takes.
+    let help = reach_in(&["optimal", "--help"], dir.path());
+    let help = String::from_utf8_lossy(&help.stdout).to_string();
+    let s = Options::standard();
+    let tolerances: Vec<String> = s.tolerances.iter().map(|t| t.to_string()).collect();
+    for default in [
+        s.harmonics.to_string(),
+        s.samples.to_string(),
+        s.exact.evaluations.to_string(),
+        s.exact.starts.to_string(),
+        tolerances.join(","),
+    ] {
+        assert!(
+            help.contains(&format!("[default: {default}]")),
+            "{default}: {help}"
+        );
+    }
     for bad in [
         &["--tolerances", "0.1,0.05"][..],
         &["--harmonics", "0"],

@@ -78,11 +78,7 @@ impl Standing {
                 })
                 .collect(),
         };
-        let tier_value = tiers
-            .iter()
-            .filter(|t| !t.holds)
-            .map(|t| TIER + TIER_SLOPE * t.shortfall)
-            .sum();
+        let tier_value = tier_value(&tiers);
         let table_rms = confirmed.table_rms();
         Standing {
             tiers,
@@ -131,6 +127,16 @@ pub const NAMES: [&str; 9] = [
     "P2",
     "P3",
 ];
+
+/// The tiers' part of the order: [`TIER`] plus [`TIER_SLOPE`] times the
+/// shortfall for each failed test, summed.
+fn tier_value(tiers: &[Tier]) -> f64 {
+    tiers
+        .iter()
+        .filter(|t| !t.holds)
+        .map(|t| TIER + TIER_SLOPE * t.shortfall)
+        .sum()
+}
 
 /// `excess` over `threshold` as a fraction of it, in [0, 1]; 1 for NaN.
 fn excess(value: f64, threshold: f64) -> f64 {
@@ -231,11 +237,7 @@ mod tests {
                 }
             })
             .collect();
-        let tier_value = tiers
-            .iter()
-            .filter(|t| !t.holds)
-            .map(|t| TIER + TIER_SLOPE * t.shortfall)
-            .sum();
+        let tier_value = tier_value(&tiers);
         Standing {
             tiers,
             tier_value,

@@ -178,36 +178,41 @@ pub struct OptimalArgs {
     /// What a cycle is judged by.
     #[arg(long, value_enum, default_value = "energy")]
     pub criterion: CriterionArg,
+    // The budgets' and the tolerances' defaults are `Options::standard()`'s
+    // (src/batch/optimal/mod.rs), stated in the help rather than repeated
+    // here.
     /// Harmonics of each Fourier series (the hand angle, the fingertip's
-    /// deviation), 1 ..= 12.
-    #[arg(long, value_name = "N", default_value_t = 4)]
-    pub harmonics: usize,
-    /// Samples per cycle of the search's grid, 32 ..= 20000.
-    #[arg(long, value_name = "N", default_value_t = 400)]
-    pub samples: usize,
-    /// Evaluations per start of the exact-tracking search.
-    #[arg(long, value_name = "N", default_value_t = 3000)]
-    pub evaluations: usize,
-    /// Evaluations per start of each front tolerance's search.
-    #[arg(long, value_name = "N", default_value_t = 3000)]
-    pub front_evaluations: usize,
+    /// deviation), 1 ..= 12 [default: 4].
+    #[arg(long, value_name = "N")]
+    pub harmonics: Option<usize>,
+    /// Samples per cycle of the search's grid, at least 16 per harmonic and
+    /// 32, at most 20000 [default: 400].
+    #[arg(long, value_name = "N")]
+    pub samples: Option<usize>,
+    /// Evaluations per start of the exact-tracking search [default: 3000].
+    #[arg(long, value_name = "N")]
+    pub evaluations: Option<usize>,
+    /// Evaluations per start of each front tolerance's search [default:
+    /// 3000].
+    #[arg(long, value_name = "N")]
+    pub front_evaluations: Option<usize>,
     /// Starts of the exact-tracking search (each tolerance of the front
     /// takes 2: from the exact optimum and from the previous tolerance's
-    /// best).
-    #[arg(long, value_name = "N", default_value_t = 4)]
-    pub starts: usize,
+    /// best) [default: 4].
+    #[arg(long, value_name = "N")]
+    pub starts: Option<usize>,
     /// The seed of the starts and of CMA-ES.
     #[arg(long, value_name = "N", default_value_t = 1)]
     pub seed: u64,
-    /// The front's tracking tolerances (m, ascending, comma-separated).
+    /// The front's tracking tolerances (m, ascending, comma-separated)
+    /// [default: 0.0025,0.005,0.01,0.02,0.03,0.04,0.05,0.06,0.08,0.1,0.12,0.14].
     #[arg(
         long,
         value_name = "M",
         value_delimiter = ',',
-        default_value = "0.0025,0.005,0.01,0.02,0.03,0.04,0.05,0.06,0.08,0.1,0.12,0.14",
         allow_negative_numbers = true
     )]
-    pub tolerances: Vec<f64>,
+    pub tolerances: Option<Vec<f64>>,
     /// The controllers placed on the front, comma-separated (the first is
     /// a baseline only by name here: each is placed alone).
     #[arg(long, value_name = "LAW,...", default_value = "pd,tacit,fel",

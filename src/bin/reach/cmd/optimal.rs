@@ -15,19 +15,19 @@ pub fn main(args: OptimalArgs, session: &mut Session) -> Result<(), CliError> {
     let standard = Options::standard();
     let options = Options {
         criterion: args.criterion.into(),
-        harmonics: args.harmonics,
-        samples: args.samples,
+        harmonics: args.harmonics.unwrap_or(standard.harmonics),
+        samples: args.samples.unwrap_or(standard.samples),
         exact: Budget {
-            evaluations: args.evaluations,
-            starts: args.starts,
+            evaluations: args.evaluations.unwrap_or(standard.exact.evaluations),
+            starts: args.starts.unwrap_or(standard.exact.starts),
             seed: args.seed,
         },
         front: Budget {
-            evaluations: args.front_evaluations,
+            evaluations: args.front_evaluations.unwrap_or(standard.front.evaluations),
             seed: args.seed.wrapping_add(1),
             ..standard.front
         },
-        tolerances: args.tolerances,
+        tolerances: args.tolerances.unwrap_or(standard.tolerances),
         lineup: args.controllers,
         replay: (!args.no_replay).then_some(args.replay.into()),
     };
