@@ -82,13 +82,8 @@ impl Layout {
     }
 
     /// Coefficients in all.
-    pub fn len(self) -> usize {
+    pub fn coefficients(self) -> usize {
         self.per_series() * if self.deviates { 3 } else { 1 }
-    }
-
-    /// Whether there is nothing to search (never: a series has its mean).
-    pub fn is_empty(self) -> bool {
-        false
     }
 }
 

@@ -325,7 +325,7 @@ pub fn run(config: &ValidConfig, options: &Options) -> Result<Optimum, OptimalEr
         &model,
         (exact_layout, 0.0),
         options.criterion,
-        &[vec![0.0; exact_layout.len()]],
+        &[vec![0.0; exact_layout.coefficients()]],
         options.exact,
     );
     let front = front(&model, options, &exact.x);
@@ -407,7 +407,7 @@ fn front(model: &CycleModel, options: &Options, exact: &[f64]) -> Vec<FrontPoint
         deviates: true,
     };
     let mut warm_exact = exact.to_vec();
-    warm_exact.resize(layout.len(), 0.0);
+    warm_exact.resize(layout.coefficients(), 0.0);
     let mut previous: Option<Vec<f64>> = None;
     let mut points = Vec::with_capacity(options.tolerances.len());
     for &tol in &options.tolerances {

@@ -151,9 +151,9 @@ pub fn replay(
     let last = metrics.cycles().last().cloned();
     let last = last.ok_or_else(|| {
         RunError::Invalid(crate::sim::ParameterError::new(
-            "metrics.window",
-            format!("{period} s"),
-            "a window the replay completes",
+            "sim.duration",
+            format!("{} s", c.sim.duration),
+            "a replay long enough to complete a task cycle",
         ))
     })?;
     Ok(Replay {

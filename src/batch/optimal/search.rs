@@ -94,7 +94,7 @@ pub fn minimise(
     budget: Budget,
 ) -> Found {
     assert!(!warm.is_empty(), "a search needs a warm start");
-    assert!(warm.iter().all(|w| w.len() == layout.len()));
+    assert!(warm.iter().all(|w| w.len() == layout.coefficients()));
     let starts = budget.starts.max(warm.len());
     let found: Vec<(Best, StartOutcome)> = (0..starts)
         .into_par_iter()
@@ -161,7 +161,7 @@ fn one_start(
     x0: &[f64],
     (evals, seed): (usize, u64),
 ) -> (Best, StartOutcome) {
-    let scale: Vec<f64> = (0..layout.len())
+    let scale: Vec<f64> = (0..layout.coefficients())
         .map(|i| coefficient_scale(layout, i))
         .collect();
     let mut scratch = Sampled::default();

@@ -67,22 +67,41 @@ fn bests_by(
         .iter()
         .filter(|&&(_, k)| reading(&Reading::ALL[k]))
         .filter_map(|&(ri, k)| {
-            points
-                .iter()
-                .enumerate()
-                .filter(|(_, p)| p.regime == ri && p.reading == k && keep(p))
-                .map(|(i, p)| (i, value(p)))
-                .filter(|(_, v)| v.is_finite())
-                .min_by(|a, b| a.1.total_cmp(&b.1))
-                .map(|(i, _)| i)
+            best_index(
+                points,
+                |p| p.regime == ri && p.reading == k && keep(p),
+                &value,
+            )
         })
         .collect();
+    sort_by_value(&mut v, points, &value);
+    v
+}
+
+/// The index of the point of `points` that `keep` keeps with the least
+/// finite `value` (the first of equals), if any.
+fn best_index(
+    points: &[Point],
+    keep: impl Fn(&Point) -> bool,
+    value: &impl Fn(&Point) -> f64,
+) -> Option<usize> {
+    points
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| keep(p))
+        .map(|(i, p)| (i, value(p)))
+        .filter(|(_, v)| v.is_finite())
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(i, _)| i)
+}
+
+/// Sorts indices into `points` by `value`, least first, then by index.
+fn sort_by_value(v: &mut [usize], points: &[Point], value: &impl Fn(&Point) -> f64) {
     v.sort_by(|&a, &b| {
         value(&points[a])
             .total_cmp(&value(&points[b]))
             .then(a.cmp(&b))
     });
-    v
 }
 
 /// Per regime and reading, the best plausible point of `points` with a
@@ -109,23 +128,16 @@ fn credible_bests(ctx: &Context, points: &[Point]) -> Vec<usize> {
     let value = |p: &Point| p.scored.value(&credible);
     let mut v: Vec<usize> = (0..ctx.opts.regimes.len())
         .filter_map(|ri| {
-            points
-                .iter()
-                .enumerate()
-                .filter(|(_, p)| {
+            best_index(
+                points,
+                |p| {
                     p.regime == ri && Reading::ALL[p.reading].energy == EnergyReading::TwoPiIntegral
-                })
-                .map(|(i, p)| (i, value(p)))
-                .filter(|(_, v)| v.is_finite())
-                .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
-                .map(|(i, _)| i)
+                },
+                &value,
+            )
         })
         .collect();
-    v.sort_by(|&a, &b| {
-        value(&points[a])
-            .total_cmp(&value(&points[b]))
-            .then(a.cmp(&b))
-    });
+    sort_by_value(&mut v, points, &value);
     v
 }
 
