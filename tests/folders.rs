@@ -161,7 +161,7 @@ fn two_writers_of_one_folder_give_one_success_and_one_clear_refusal() {
         dir.path(),
     );
     wait_until("the first sweep takes its folder", || {
-        dir.path().join(".out.reach-lock").exists()
+        lock_held(&dir.path().join(".out.reach-lock"))
     });
     let second = reach_in(
         &["sweep", short.to_str().unwrap(), "--quiet", "--out", "out"],

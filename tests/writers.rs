@@ -156,7 +156,7 @@ fn names_near_name_max_are_written() {
 /// left by Ctrl-C, and with it the folders).
 #[test]
 fn a_signalled_sharer_leaves_no_lock_file() {
-    use common::folders::{signal, spawn_in, wait_until};
+    use common::folders::{lock_held, signal, spawn_in, wait_until};
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     for (sig, code) in [
@@ -176,7 +176,7 @@ fn a_signalled_sharer_leaves_no_lock_file() {
             d,
         );
         wait_until("the run takes its folder's lock", || {
-            d.join("a/.b.reach-lock").exists()
+            lock_held(&d.join("a/.b.reach-lock"))
         });
         signal(&child, sig);
         let o = child.wait_with_output().unwrap();

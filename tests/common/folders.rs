@@ -35,6 +35,14 @@ pub fn wait_until(what: &str, mut ready: impl FnMut() -> bool) {
     }
 }
 
+/// Whether a command holds the folder lock at `path`: its holder line is
+/// written, which a command does only once it has taken the lock (the file
+/// itself exists from just before, while the lock may still go to another
+/// command: waiting for the file alone raced with the lock).
+pub fn lock_held(path: &Path) -> bool {
+    std::fs::metadata(path).is_ok_and(|m| m.len() > 0)
+}
+
 /// The names under `dir` that belong to the output machinery (temporaries,
 /// staging folders, file sets, locks, markers).
 pub fn machinery(dir: &Path) -> Vec<String> {
