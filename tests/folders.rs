@@ -154,7 +154,10 @@ fn an_interrupted_parallel_sweep_leaves_no_temporary() {
 #[test]
 fn two_writers_of_one_folder_give_one_success_and_one_clear_refusal() {
     let dir = tempfile::tempdir().unwrap();
-    let long = spec(dir.path(), 6, 20.0);
+    // Long enough that the first sweep still holds its folder when the
+    // second starts: runs of 20 s took well under a second, and the second
+    // writer, started after it, once found the folder free (status 0).
+    let long = spec(dir.path(), 6, 200.0);
     let short = spec(dir.path(), 1, 2.0);
     let first = spawn_in(
         &["sweep", long.to_str().unwrap(), "--quiet", "--out", "out"],
