@@ -77,4 +77,10 @@ pub mod thresholds {
     /// error, the RMS that costs as much as one missed claim
     /// (docs/fidelity.md).
     pub const TABLE1_PARTLY_RMS: f64 = 0.10;
+    /// C9 (the abstract's "optimality"): replicated when the learner's
+    /// last-cycle energy is within this fraction above the least energy
+    /// the search found at its tracking error (docs/extended.md, section
+    /// 9). The bound is an upper estimate, so a learner within it may still
+    /// be further from the true least energy.
+    pub const C9_WITHIN: f64 = 0.10;
 }

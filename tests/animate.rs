@@ -34,6 +34,7 @@ fn one_run_or_two_side_by_side() {
         &[
             "replicate",
             "--no-assess",
+            "--no-optimal",
             "--set",
             "sim.duration=4",
             "--out",

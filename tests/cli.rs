@@ -276,8 +276,16 @@ fn replicate_writes_four_files_deterministically() {
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(stdout.contains("paper PD"), "{stdout}");
     assert!(stdout.contains("assessment on ode: plausible"), "{stdout}");
-    let o = reach_in(&["replicate", "--no-assess", "--out", "r2"], dir.path());
+    // C9, the learner against the least-energy bound, by default.
+    assert!(stdout.contains("\nC9: "), "{stdout}");
+    let o = reach_in(
+        &["replicate", "--no-assess", "--no-optimal", "--out", "r2"],
+        dir.path(),
+    );
     assert!(o.status.success(), "{}", stderr(&o));
+    let verdict = |d: &str| std::fs::read_to_string(dir.path().join(d).join("verdict.md")).unwrap();
+    assert!(verdict("r1").contains("\n| C9 | "), "{}", verdict("r1"));
+    assert!(!verdict("r2").contains("C9"), "{}", verdict("r2"));
     assert!(dir.path().join("r1/assessment.md").exists());
     assert!(!dir.path().join("r2/assessment.md").exists());
     for f in ["pd.csv", "tacit.csv", "table1.csv"] {

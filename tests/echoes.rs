@@ -73,7 +73,7 @@ fn a_bad_memory_limit_is_quoted_short() {
     let dir = tempfile::tempdir().unwrap();
     for value in ["x".repeat(100_000), "8G\nerror: forged".into()] {
         let o = std::process::Command::new(env!("CARGO_BIN_EXE_reach"))
-            .args(["replicate", "--no-assess", "--out", "o"])
+            .args(["replicate", "--no-assess", "--no-optimal", "--out", "o"])
             .env("REACH_MEMORY_LIMIT", &value)
             .current_dir(dir.path())
             .output()

@@ -41,6 +41,7 @@ fn the_integrator_is_refused_where_no_rigid_engine_runs() {
         ],
         &[
             "replicate",
+            "--no-optimal",
             "--integrator",
             "rk4",
             "--no-assess",
@@ -60,6 +61,7 @@ fn the_integrator_is_refused_where_no_rigid_engine_runs() {
     let o = common::reach_in(
         &[
             "replicate",
+            "--no-optimal",
             "--integrator",
             "rk4",
             "--set",
@@ -99,6 +101,7 @@ fn replicate_both_writes_both_tables() {
     let out = dir.path().to_str().unwrap();
     let o = reach(&[
         "replicate",
+        "--no-optimal",
         "--engine",
         "both",
         "--out",
@@ -136,6 +139,7 @@ fn replicate_rigid_alone_leaves_the_ode_names_alone() {
     let out = dir.path().to_str().unwrap();
     let o = reach(&[
         "replicate",
+        "--no-optimal",
         "--engine",
         "rigid",
         "--integrator",

@@ -76,6 +76,7 @@ fn reach_runs_and_replicates_fel() {
     ok(&reach_in(
         &[
             "replicate",
+            "--no-optimal",
             "--controllers",
             "pd,tacit,fel",
             "--engine",

@@ -64,11 +64,23 @@ fn every_refusal_comes_before_any_work() {
     refused(&o, "a symbolic link", "wrote");
     assert_eq!(files_in(&d.join("man")), vec!["reach-run.1".to_string()]);
     // `--out DIR/.` too (it used to fail only after the work).
-    let o = reach_in(&["replicate", "--no-assess", "--out", "real/."], d);
+    let o = reach_in(
+        &[
+            "replicate",
+            "--no-assess",
+            "--no-optimal",
+            "--out",
+            "real/.",
+        ],
+        d,
+    );
     refused(&o, "names no folder by its name", "running");
     // `--out .` names no folder that can be swapped.
     std::fs::create_dir(d.join("here")).unwrap();
-    let o = reach_in(&["replicate", "--no-assess", "--out", "."], &d.join("here"));
+    let o = reach_in(
+        &["replicate", "--no-assess", "--no-optimal", "--out", "."],
+        &d.join("here"),
+    );
     refused(&o, "names no folder by its name", "running");
     assert!(stderr(&o).contains("/here"), "{}", stderr(&o));
 }
@@ -384,13 +396,28 @@ fn an_unwritable_parent_is_bad_input_named_before_any_work() {
         std::os::unix::fs::chown(d.join("results"), Some(65534), Some(65534)).unwrap();
         Command::new("setpriv")
             .args(["--reuid=65534", "--regid=65534", "--clear-groups", REACH])
-            .args(["replicate", "--no-assess", "--out", "results"])
+            .args([
+                "replicate",
+                "--no-assess",
+                "--no-optimal",
+                "--out",
+                "results",
+            ])
             .current_dir(&d)
             .output()
             .unwrap()
     } else {
         std::fs::set_permissions(&d, std::fs::Permissions::from_mode(0o555)).unwrap();
-        let o = reach_in(&["replicate", "--no-assess", "--out", "results"], &d);
+        let o = reach_in(
+            &[
+                "replicate",
+                "--no-assess",
+                "--no-optimal",
+                "--out",
+                "results",
+            ],
+            &d,
+        );
         std::fs::set_permissions(&d, std::fs::Permissions::from_mode(0o755)).unwrap();
         o
     };

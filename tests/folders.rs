@@ -35,6 +35,7 @@ fn a_target_never_claims_the_staging_folders_of_a_longer_name() {
         &[
             "replicate",
             "--no-assess",
+            "--no-optimal",
             "--engine",
             "rigid",
             "--set",

@@ -13,6 +13,7 @@ fn the_paper_s_lineup_is_the_default_replication_byte_for_byte() {
     let dir = tempfile::tempdir().unwrap();
     let base = [
         "replicate",
+        "--no-optimal",
         "--set",
         "sim.duration=6",
         "--engine",

@@ -8,6 +8,7 @@
 //! its quick start. `REACH_UPDATE_README=1 cargo test --test readme` writes
 //! the computed table into README (then review the diff).
 
+use tacit_reach::batch::optimal;
 use tacit_reach::config::laws::Lineup;
 use tacit_reach::report::verdict_md::verdict_table;
 use tacit_reach::sim::engine::EngineKind;
@@ -28,7 +29,9 @@ fn computed_table() -> String {
         .flat_map(|preset| {
             let config = Config::preset(preset).unwrap();
             let engines = vec![EngineKind::Ode];
-            let plan = Plan::new(config, Lineup::paper(), engines, false, preset).unwrap();
+            let plan = Plan::new(config, Lineup::paper(), engines, false, preset)
+                .and_then(|p| p.with_optimality(optimal::Options::standard()))
+                .unwrap();
             tacit_reach::compute(&plan, &mut |_| {}).unwrap().verdict
         })
         .collect();

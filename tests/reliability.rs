@@ -62,6 +62,7 @@ fn a_fifo_or_a_device_as_output_is_refused_and_left_alone() {
                 vec![
                     "replicate",
                     "--no-assess",
+                    "--no-optimal",
                     "--set",
                     "sim.duration=4",
                     "--out",
@@ -72,7 +73,7 @@ fn a_fifo_or_a_device_as_output_is_refused_and_left_alone() {
                 if args[0] == "replicate" {
                     // The device sits where report.md would go.
                     std::fs::rename(&dev, dir.path().join("report.md")).unwrap();
-                    args.truncate(6);
+                    args.truncate(7);
                 }
                 let o = reach_in(&args, dir.path());
                 assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
@@ -104,6 +105,7 @@ fn a_link_at_an_output_name_is_refused_and_its_target_untouched() {
         &[
             "replicate",
             "--no-assess",
+            "--no-optimal",
             "--set",
             "sim.duration=4",
             "--out",
@@ -383,6 +385,7 @@ fn a_replication_killed_at_any_moment_leaves_the_old_set_or_the_new() {
         vec![
             "replicate".to_string(),
             "--no-assess".into(),
+            "--no-optimal".into(),
             "--set".into(),
             "sim.duration=4".into(),
             "--set".into(),
@@ -502,6 +505,7 @@ fn a_full_disk_is_an_error_and_leaves_the_old_set() {
             &[
                 "replicate",
                 "--no-assess",
+                "--no-optimal",
                 "--set",
                 &format!("sim.duration={secs}"),
                 "--out",

@@ -19,6 +19,7 @@ fn replicated(engine: &str, sets: &[&str], check: impl FnOnce(&Path)) {
     let mut args = vec![
         "replicate",
         "--no-assess",
+        "--no-optimal",
         "--engine",
         engine,
         "--out",

@@ -87,6 +87,7 @@ fn replicate_writes_a_column_and_claims_per_learner() {
     let out = dir.path().join("rep");
     let o = reach(&[
         "replicate",
+        "--no-optimal",
         "--set",
         "sim.duration=6",
         "--engine",

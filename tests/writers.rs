@@ -96,7 +96,10 @@ fn writers_of_single_files_share_a_folder_and_keep_out_whole_writers() {
     ok(&run_into(dir.path(), "M/pd.csv"));
     ok(&run_into(&m, "tacit.csv"));
     ok(&reach_in(&["plot", "pd.csv"], &m));
-    let o = reach_in(&["replicate", "--no-assess", "--out", "M"], dir.path());
+    let o = reach_in(
+        &["replicate", "--no-assess", "--no-optimal", "--out", "M"],
+        dir.path(),
+    );
     busy(&o, "replicate");
     let o = reach_in(&["merge", "M", "--out", "M"], dir.path());
     busy(&o, "merge");
@@ -130,6 +133,7 @@ fn names_near_name_max_are_written() {
         &[
             "replicate",
             "--no-assess",
+            "--no-optimal",
             "--engine",
             "rigid",
             "--out",

@@ -311,28 +311,41 @@ fn lineup_of(controllers: Option<Vec<String>>) -> PyResult<Lineup> {
 /// agreement, robustness, the credibility levels and the phenomenon): it
 /// runs dozens of further simulations on both engines (several seconds for
 /// the 60-s paper preset in a release build), so it is off by default.
+/// With `optimal=True`, also C9 (each verdict's "optimality": the learner
+/// against the task's least-energy bound, `reach optimal`'s search at its
+/// defaults, about 12 s on 2 cores), which `reach replicate` computes
+/// unless `--no-optimal`; off by default for the same reason.
 ///
 /// Returns a dict: "controllers" (their names, in order), "table1" (numpy
 /// record array, as `table1`), "claims" (the first learner's: a list of
 /// dicts: id, statement, verdict, reason, the quantities),
 /// "claims_by_learner" (each learner's, by name), "measures" (period_s and
 /// each run's claim measures, by name), "verdict" (each learner's verdict
-/// rows C1-C8 and Table I), "assessment" (dict, or None), and each run by
+/// rows C1-C8 and Table I, and "optimality", C9's row or None),
+/// "assessment" (dict, or None), and each run by
 /// its controller's name ("pd", "tacit").
 #[pyfunction]
-#[pyo3(signature = (config, engine = None, assess = false, controllers = None))]
+#[pyo3(signature = (config, engine = None, assess = false, controllers = None, optimal = false))]
 pub fn replicate<'py>(
     py: Python<'py>,
     config: &PyConfig,
     engine: Option<&str>,
     assess: bool,
     controllers: Option<Vec<String>>,
+    optimal: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let lineup = lineup_of(controllers)?;
     let chosen = chosen(config, None, engine)?;
     let valid = chosen.inner.clone();
     let engine = valid.sim.engine;
     let plan = replication::Plan::new(valid, lineup, vec![engine], assess, "python")
+        .and_then(|p| {
+            if optimal {
+                p.with_optimality(tacit_reach::batch::optimal::Options::standard())
+            } else {
+                Ok(p)
+            }
+        })
         .map_err(simulation_error)?;
     let rep = py
         .detach(|| replication::compute(&plan, &mut |_| {}))

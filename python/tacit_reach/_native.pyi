@@ -103,6 +103,7 @@ def replicate(
     engine: Optional[str] = None,
     assess: bool = False,
     controllers: Optional[Sequence[str]] = None,
+    optimal: bool = False,
 ) -> Dict[str, Any]: ...
 def decompose(
     series: Union[Run, Mapping[str, npt.ArrayLike]], config: Optional[Config] = None

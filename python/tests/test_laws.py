@@ -31,6 +31,8 @@ def test_a_toy_law_runs_and_is_replicated():
     assert sorted(rep["claims_by_learner"]) == ["tacit", "zero"]
     assert rep["claims"] == rep["claims_by_learner"]["tacit"]
     assert [len(v["rows"]) for v in rep["verdict"]] == [9, 9]
+    # C9 only when asked for (optimal=True: the least-energy bound's search).
+    assert [v["optimality"] for v in rep["verdict"]] == [None, None]
     assert rep["zero"].controller == "zero"
     assert np.all(rep["zero"].cycles["energy_j"] == 0.0)
     t = tr.table1(rep["pd"], rep["zero"])
@@ -45,3 +47,12 @@ def test_bad_lineups_are_refused_by_name():
             tr.replicate(config(), controllers=bad)
     with pytest.raises(tr.ConfigError):
         tr.run(config(), controller="pid")
+
+
+def test_c9_judges_each_learner_against_the_least_energy_bound():
+    rep = tr.replicate(config(), controllers=["pd", "tacit", "fel"], optimal=True)
+    rows = [v["optimality"] for v in rep["verdict"]]
+    assert [r["id"] for r in rows] == ["C9", "C9"]
+    for r in rows:
+        assert r["verdict"] in ("replicated", "partly", "not replicated"), r
+        assert "the least found at its error" in r["measure"], r

@@ -11,7 +11,7 @@ use super::claims::{Claim, Verdict};
 use super::compensation::C8;
 use super::judged::JudgedRuns;
 use crate::config::laws::Law;
-use crate::paper::thresholds::{TABLE1_CELL_WITHIN, TABLE1_PARTLY_RMS};
+use crate::paper::thresholds::{C9_WITHIN, TABLE1_CELL_WITHIN, TABLE1_PARTLY_RMS};
 use crate::paper::{self, DISPLACEMENT_RATIO};
 
 /// One row: a claim (or Table I), its verdict, and the number it rests on.
@@ -37,6 +37,9 @@ pub struct VerdictColumn {
     pub laws: [Law; 2],
     /// C1-C8, then Table I.
     pub rows: Vec<VerdictRow>,
+    /// C9, the learner against the least-energy bound ([`optimality_row`]);
+    /// none where the bound was not computed.
+    pub optimality: Option<VerdictRow>,
     /// Whether the runs are those of a credible arm showing the paper's
     /// phenomenon, as far as the runs themselves can tell (levels a and c,
     /// P1-P3; docs/fidelity.md); none where not judged.
@@ -71,6 +74,83 @@ pub const CLAIMS: [(&str, &str); 9] = [
     ("C8", "tacit cancels interaction torques"),
     ("Table I", "the energies of Table I"),
 ];
+
+/// C9's name and what it asks, in a few words.
+pub const OPTIMALITY: (&str, &str) = (
+    "C9",
+    "tacit learning finds energy-optimal solutions (the abstract)",
+);
+
+/// One controller's run against the least-energy bound of its task
+/// (`batch::optimal`): its last cycle, and its first cycle's ratio.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct EnergyGap {
+    /// Its last cycle's RMS tracking error (m).
+    pub rms_error_m: f64,
+    /// Its last cycle's energy E (J).
+    pub energy_j: f64,
+    /// The least E the search found at that tracking error or less (J).
+    pub bound_j: f64,
+    /// Its first cycle's E over the bound at the first cycle's error: where
+    /// its path over the run starts.
+    pub first_ratio: f64,
+}
+
+impl EnergyGap {
+    /// Its last cycle's E over the bound.
+    pub fn ratio(&self) -> f64 {
+        self.energy_j / self.bound_j
+    }
+}
+
+/// C9 judged by a rule fixed with the bound (docs/extended.md, section
+/// 9): **replicated** if the learner's last-cycle E is at most
+/// 1 + [`C9_WITHIN`] times the least E found at its tracking error;
+/// **partly** if not, but its ratio is below the baseline's (it sits
+/// nearer the bound than the controller without learning); otherwise
+/// **not replicated**; **not measured** without a last cycle or a bound.
+pub fn optimality_row(
+    laws: [Law; 2],
+    baseline: Option<EnergyGap>,
+    learner: Option<EnergyGap>,
+) -> VerdictRow {
+    let (b, l) = (laws[0].label(), laws[1].label());
+    let (verdict, measure) = match learner.filter(|g| g.ratio().is_finite()) {
+        None => (
+            Verdict::NotMeasured,
+            format!("no last cycle of {l}, or no bound at its error"),
+        ),
+        Some(g) => {
+            let base = baseline.map(|g| g.ratio()).filter(|r| r.is_finite());
+            let verdict = if g.ratio() <= 1.0 + C9_WITHIN {
+                Verdict::Replicated
+            } else if base.is_some_and(|r| g.ratio() < r) {
+                Verdict::Partly
+            } else {
+                Verdict::NotReplicated
+            };
+            let mut m = format!(
+                "{l}'s E {:.2}x the least found at its error ({:.2} J against {:.2} J at \
+                 {:.3} m RMS; cycle 1: {:.2}x)",
+                g.ratio(),
+                g.energy_j,
+                g.bound_j,
+                g.rms_error_m,
+                g.first_ratio
+            );
+            if let Some(r) = base {
+                m += &format!(", {b}'s {r:.2}x");
+            }
+            (verdict, m)
+        }
+    };
+    VerdictRow {
+        id: OPTIMALITY.0,
+        claim: OPTIMALITY.1,
+        verdict,
+        measure,
+    }
+}
 
 /// Our Table I at the paper's times ([`paper::TABLE1`]'s rows, in order):
 /// the baseline's and the learner's energy (J), where their runs reached
@@ -109,6 +189,7 @@ pub fn column(label: &str, judged: &JudgedRuns, c8: &C8, cells: &Table1Cells) ->
         label: label.to_string(),
         laws,
         rows: out,
+        optimality: None,
         credibility: None,
     }
 }
@@ -274,6 +355,37 @@ mod tests {
         assert!(
             text.starts_with("no window ending at 30, 40, 50, 60 s"),
             "{text}"
+        );
+    }
+
+    #[test]
+    fn the_optimality_rule() {
+        let gap = |energy_j: f64, bound_j: f64| EnergyGap {
+            rms_error_m: 0.04,
+            energy_j,
+            bound_j,
+            first_ratio: 2.0,
+        };
+        let laws = [Law::PD, Law::TACIT];
+        let pd = Some(gap(10.0, 4.0));
+        let judge = |learner| optimality_row(laws, pd, learner).verdict;
+        assert_eq!(judge(Some(gap(4.2, 4.0))), Verdict::Replicated);
+        assert_eq!(judge(Some(gap(4.4, 4.0))), Verdict::Replicated);
+        assert_eq!(judge(Some(gap(4.5, 4.0))), Verdict::Partly);
+        assert_eq!(judge(Some(gap(9.9, 4.0))), Verdict::Partly);
+        assert_eq!(judge(Some(gap(10.5, 4.0))), Verdict::NotReplicated);
+        // No bound found (NaN) or no cycle: not measured, never a verdict.
+        assert_eq!(judge(Some(gap(9.9, f64::NAN))), Verdict::NotMeasured);
+        assert_eq!(judge(None), Verdict::NotMeasured);
+        // Without the baseline's ratio, only the bound itself can judge.
+        let alone = optimality_row(laws, None, Some(gap(9.9, 4.0)));
+        assert_eq!(alone.verdict, Verdict::NotReplicated);
+        let row = optimality_row(laws, pd, Some(gap(9.0, 4.0)));
+        assert_eq!(row.id, "C9");
+        assert!(
+            row.measure.contains("2.25x") && row.measure.contains("PD's 2.50x"),
+            "{}",
+            row.measure
         );
     }
 }

@@ -9,6 +9,7 @@ use crate::analysis::compensation::{self, C8};
 use crate::analysis::torques::decompose;
 use crate::analysis::verdict::{self, Table1Cells, VerdictColumn};
 use crate::analysis::{judge_lineup, JudgedRuns};
+use crate::batch::optimal;
 use crate::config::laws::Law;
 use crate::config::Config;
 use crate::experiment::text::engine_label;
@@ -92,6 +93,12 @@ pub enum Progress {
         /// The engine.
         engine: EngineKind,
     },
+    /// The least-energy bound's search starts (C9), after every
+    /// simulation: at most `evaluations` evaluations of CMA-ES.
+    Bounding {
+        /// The search's budget in all.
+        evaluations: usize,
+    },
     /// The assessment starts, after every simulation: `runs` simulations
     /// ([`study::assess::run_count`]) on `engine` and the other engine.
     Assessing {
@@ -107,7 +114,9 @@ pub enum Progress {
 /// ([`Progress::Assessing`]): every law's run on every engine, each series
 /// recorded in memory; the assessment; Table I per engine; each learner
 /// judged against the baseline on the first engine's series; C8 from their
-/// torque decompositions; and the verdicts.
+/// torque decompositions; when the plan asks for C9, the least-energy
+/// bound of the task (searched only where a learner's run holds a cycle);
+/// and the verdicts.
 ///
 /// # Errors
 ///
@@ -129,6 +138,18 @@ pub fn compute(
             table,
         });
     }
+    // Searched only where a learner has a cycle to place against it.
+    let placed = |e: &EngineRuns| e.runs[1..].iter().any(|r| r.result.last_cycle().is_some());
+    let bound = match plan.optimality() {
+        Some(options) if placed(&engines[0]) => {
+            progress(Progress::Bounding {
+                evaluations: options.exact.evaluations * options.exact.starts
+                    + options.tolerances.len() * options.front.evaluations * options.front.starts,
+            });
+            Some(optimal::bound(config, options)?)
+        }
+        _ => None,
+    };
     let assessment = if plan.assess() {
         let engine = plan.engines()[0];
         progress(Progress::Assessing {
@@ -155,6 +176,13 @@ pub fn compute(
             };
             let mut column = verdict::column(&label, j, c8, &table1_cells(&first.table, j.laws));
             column.credibility = credibility_of(config, first, j.laws);
+            column.optimality = plan.optimality().map(|_| {
+                let gap = |law: Law| {
+                    let b = bound.as_ref()?;
+                    first.run_of(law).and_then(|r| energy_gap(b, &r.result))
+                };
+                verdict::optimality_row(j.laws, gap(j.laws[0]), gap(j.laws[1]))
+            });
             column
         })
         .collect();
@@ -166,6 +194,18 @@ pub fn compute(
         verdict,
         assessment,
         provenance,
+    })
+}
+
+/// A run's last cycle against `bound`, and its first cycle's ratio; none
+/// without a cycle.
+fn energy_gap(bound: &optimal::Bound, result: &RunResult) -> Option<verdict::EnergyGap> {
+    let (first, last) = (result.cycles.first()?, result.last_cycle()?);
+    Some(verdict::EnergyGap {
+        rms_error_m: last.rms_error_m,
+        energy_j: last.energy_j,
+        bound_j: bound.at(last.rms_error_m),
+        first_ratio: first.energy_j / bound.at(first.rms_error_m),
     })
 }
 

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use thiserror::Error;
 
 use crate::analysis::torques::DecompositionError;
+use crate::batch::optimal;
 use crate::config::laws::{Law, Lineup};
 use crate::config::{Config, ValidConfig};
 use crate::experiment::RunError;
@@ -45,6 +46,10 @@ pub enum ReplicateError {
     /// A run's joint torques could not be decomposed (claim C8).
     #[error(transparent)]
     Decomposition(#[from] DecompositionError),
+    /// A value out of range: of the least-energy bound's options, or a
+    /// key of the configuration it reads.
+    #[error(transparent)]
+    Invalid(#[from] crate::sim::ParameterError),
     /// No engine was asked for.
     #[error("a replication needs an engine")]
     NoEngine,
@@ -101,6 +106,7 @@ pub struct Plan {
     lineup: Lineup,
     engines: Vec<EngineKind>,
     assess: bool,
+    optimality: Option<optimal::Options>,
     label: String,
     out: Option<PathBuf>,
 }
@@ -139,9 +145,35 @@ impl Plan {
             lineup,
             engines,
             assess,
+            optimality: None,
             label: label.to_string(),
             out: None,
         })
+    }
+
+    /// This plan judging each learner's energy against the least-energy
+    /// bound of its task (C9; `reach optimal`'s search under `options`,
+    /// whose lineup and replay are not used), computed once before the
+    /// judging; without it the verdicts have no C9.
+    ///
+    /// # Errors
+    ///
+    /// [`ReplicateError::Invalid`] naming an option out of range, or an
+    /// arm the bound's cycle model cannot take; under a criterion other
+    /// than the energy, whose front bounds no energy.
+    pub fn with_optimality(mut self, options: optimal::Options) -> Result<Plan, ReplicateError> {
+        options.validate()?;
+        if options.criterion != optimal::Criterion::Energy {
+            return Err(crate::sim::ParameterError::new(
+                "criterion",
+                options.criterion.name(),
+                "energy (C9 judges the learner's energy E)",
+            )
+            .into());
+        }
+        optimal::cycle_model(&self.config, options.samples)?;
+        self.optimality = Some(options);
+        Ok(self)
     }
 
     /// This plan writing into the folder `out`, once every output name
@@ -182,6 +214,11 @@ impl Plan {
     /// Whether the configuration is assessed.
     pub fn assess(&self) -> bool {
         self.assess
+    }
+
+    /// The least-energy bound's options, when C9 is judged.
+    pub fn optimality(&self) -> Option<&optimal::Options> {
+        self.optimality.as_ref()
     }
 
     /// The verdict column's label.

@@ -28,6 +28,18 @@ pub fn verdict_table(columns: &[VerdictColumn]) -> String {
         }
         s += "\n";
     }
+    if let Some(first) = columns.iter().find_map(|c| c.optimality.as_ref()) {
+        let _ = write!(s, "| {} | {} |", first.id, first.claim);
+        for c in columns {
+            match &c.optimality {
+                Some(r) => {
+                    let _ = write!(s, " **{}**: {} |", r.verdict, r.measure);
+                }
+                None => s += " - |",
+            }
+        }
+        s += "\n";
+    }
     if columns.iter().any(|c| c.credibility.is_some()) {
         let _ = write!(s, "| {} | {} |", CREDIBILITY.0, CREDIBILITY.1);
         for c in columns {

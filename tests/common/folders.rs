@@ -75,6 +75,7 @@ pub fn replicate(dir: &Path, out: &str) -> std::process::Output {
         &[
             "replicate",
             "--no-assess",
+            "--no-optimal",
             "--engine",
             "rigid",
             "--set",

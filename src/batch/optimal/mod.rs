@@ -11,21 +11,20 @@
 //! the optimum is a computation on the configuration's arm.
 
 pub mod cycle;
+pub mod placed;
 pub mod replay;
 pub mod search;
 
-use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::analysis::learning;
 use crate::config::laws::{Law, Lineup};
 use crate::config::{Config, ValidConfig};
-use crate::experiment::{self, RunError, RunOptions};
+use crate::experiment::RunError;
 use crate::sim::engine::{EngineKind, PlanarChain};
-use crate::sim::series::Series;
 use crate::sim::ParameterError;
 
 pub use cycle::{Criterion, CycleModel, Evaluation, Layout, Sampled};
+pub use placed::{bound_at, learning_cycles, place, Placed, SETTLED_WITHIN};
 pub use replay::Replay;
 pub use search::{Budget, Found, StartOutcome};
 
@@ -183,49 +182,6 @@ pub struct Exact {
     pub coefficients: Vec<f64>,
 }
 
-/// A realised controller on the front.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Placed {
-    /// The law.
-    pub controller: Law,
-    /// Its last cycle's RMS tracking error (m).
-    pub rms_error_m: f64,
-    /// Its last cycle's energy E (J).
-    pub energy_j: f64,
-    /// The front's least energy at a tolerance no larger than its error
-    /// (J): what a periodic cycle tracking as well as it does needs at
-    /// most (the exact optimum's when its error is below the first
-    /// tolerance). NaN (null in JSON) under another criterion than the
-    /// energy, whose front bounds no energy.
-    pub bound_j: f64,
-    /// Its energy over the bound.
-    pub ratio: f64,
-    /// The feedback's share of its last cycle's torque (the study's
-    /// definition, sum |u| / (sum |u| + sum |learned|); 1 for PD).
-    pub feedback_share: f64,
-    /// Its learning time: the first cycle (from 1) from which every
-    /// cycle's E and RMS error stay within 5 % of the last cycle's.
-    pub learning_cycles: usize,
-    /// Every cycle's (RMS error (m), E (J)), in order: the path it takes
-    /// as it learns.
-    pub path: Vec<[f64; 2]>,
-}
-
-/// The share of the last value within which a measure counts as settled
-/// ([`Placed::learning_cycles`]).
-pub const SETTLED_WITHIN: f64 = 0.05;
-
-/// The first cycle (from 1) from which every one of `path`'s (error, E)
-/// stays within [`SETTLED_WITHIN`] of the last's; 0 for an empty path.
-pub fn learning_cycles(path: &[[f64; 2]]) -> usize {
-    let Some(last) = path.last() else {
-        return 0;
-    };
-    let near =
-        |p: &[f64; 2]| (0..2).all(|i| (p[i] - last[i]).abs() <= SETTLED_WITHIN * last[i].abs());
-    path.len() - path.iter().rev().take_while(|p| near(p)).count() + 1
-}
-
 /// What `reach optimal` found.
 #[derive(Debug, Clone, Serialize)]
 pub struct Optimum {
@@ -263,22 +219,14 @@ pub enum OptimalError {
     Run(#[from] RunError),
 }
 
-/// The cycle model of `config`: its arm's chain, its target, its start
-/// posture and its ranges of motion.
+/// The cycle model of `config` ([`cycle_model`]), for a run whose
+/// controllers are placed against it: their runs must hold a cycle.
 ///
 /// # Errors
 ///
-/// When the arm has other than 3 segments or is out of range, or the runs
-/// are shorter than one cycle of the task.
+/// As [`cycle_model`]; also when the runs are shorter than one cycle of
+/// the task.
 pub fn model_of(config: &Config, samples: usize) -> Result<CycleModel, ParameterError> {
-    let n = config.arm.segments.len();
-    if n != 3 {
-        return Err(ParameterError::new(
-            "arm.segments",
-            format!("{n} segments"),
-            "3 (the least-energy cycle is of the paper's 3-joint arm)",
-        ));
-    }
     let period = 1.0 / config.target.frequency;
     if config.sim.duration < period {
         // Checked before the search, which would otherwise be thrown away.
@@ -288,6 +236,24 @@ pub fn model_of(config: &Config, samples: usize) -> Result<CycleModel, Parameter
             format!(
                 "at least one cycle of the task ({period} s), for the controllers' last cycles"
             ),
+        ));
+    }
+    cycle_model(config, samples)
+}
+
+/// The cycle model of `config`: its arm's chain, its target, its start
+/// posture and its ranges of motion.
+///
+/// # Errors
+///
+/// When the arm has other than 3 segments or is out of range.
+pub fn cycle_model(config: &Config, samples: usize) -> Result<CycleModel, ParameterError> {
+    let n = config.arm.segments.len();
+    if n != 3 {
+        return Err(ParameterError::new(
+            "arm.segments",
+            format!("{n} segments"),
+            "3 (the least-energy cycle is of the paper's 3-joint arm)",
         ));
     }
     let arm = config.arm()?;
@@ -309,6 +275,84 @@ pub fn model_of(config: &Config, samples: usize) -> Result<CycleModel, Parameter
     ))
 }
 
+/// The least criterion of a task's cycle: the exact-tracking optimum and
+/// the front of tracking tolerances. Under the energy criterion, an upper
+/// estimate of the least energy E (J) any periodic cycle needs at a given
+/// tracking error ([`Bound::at`]).
+#[derive(Debug, Clone)]
+pub struct Bound {
+    /// The exact-tracking search's best (the hand angle's coefficients).
+    pub exact: Found,
+    /// The front, one point per tolerance.
+    pub front: Vec<FrontPoint>,
+}
+
+impl Bound {
+    /// The exact optimum's energy E (J); NaN where it is infeasible.
+    pub fn exact_j(&self) -> f64 {
+        if self.exact.eval.feasible() {
+            self.exact.eval.energy_j
+        } else {
+            f64::NAN
+        }
+    }
+
+    /// The least E found for an RMS tracking error of at most `error` (m)
+    /// ([`bound_at`]); NaN where none was found.
+    pub fn at(&self, error: f64) -> f64 {
+        bound_at(self.exact_j(), &self.front, error)
+    }
+
+    /// Evaluations spent in all.
+    pub fn evaluations(&self) -> usize {
+        self.exact
+            .starts
+            .iter()
+            .map(|s| s.evaluations)
+            .sum::<usize>()
+            + self
+                .front
+                .iter()
+                .flat_map(|p| &p.starts)
+                .map(|s| s.evaluations)
+                .sum::<usize>()
+    }
+}
+
+/// The bound of `config`'s task under `options` (its criterion, family
+/// and budgets; the lineup and the replay are not used): the search of
+/// [`run`] without the controllers' runs or the replay. Under a criterion
+/// other than the energy, [`Bound::at`] bounds that criterion's cycles'
+/// E, not every cycle's.
+///
+/// # Errors
+///
+/// A [`ParameterError`] naming the option or key out of range.
+pub fn bound(config: &Config, options: &Options) -> Result<Bound, ParameterError> {
+    options.validate()?;
+    Ok(search_bound(
+        &cycle_model(config, options.samples)?,
+        options,
+    ))
+}
+
+/// The exact optimum, then the front started from it.
+fn search_bound(model: &CycleModel, options: &Options) -> Bound {
+    let exact_layout = Layout {
+        harmonics: options.harmonics,
+        deviates: false,
+    };
+    let exact = search::minimise(
+        model,
+        (exact_layout, 0.0),
+        options.criterion,
+        &[vec![0.0; exact_layout.coefficients()]],
+        options.exact,
+    );
+    let front = front(model, options, &exact.x);
+    Bound { exact, front }
+}
+
 /// Computes the exact optimum, the front and the controllers' places.
 ///
 /// # Errors
@@ -317,18 +361,13 @@ pub fn model_of(config: &Config, samples: usize) -> Result<CycleModel, Parameter
 pub fn run(config: &ValidConfig, options: &Options) -> Result<Optimum, OptimalError> {
     options.validate()?;
     let model = model_of(config, options.samples)?;
+    let bound = search_bound(&model, options);
+    let (evaluations, exact_j) = (bound.evaluations(), bound.exact_j());
+    let Bound { exact, front } = bound;
     let exact_layout = Layout {
         harmonics: options.harmonics,
         deviates: false,
     };
-    let exact = search::minimise(
-        &model,
-        (exact_layout, 0.0),
-        options.criterion,
-        &[vec![0.0; exact_layout.coefficients()]],
-        options.exact,
-    );
-    let front = front(&model, options, &exact.x);
     let mut cycle = Sampled::default();
     let mut m = model.clone();
     m.evaluate_into(&exact.x, exact_layout, 0.0, options.criterion, &mut cycle);
@@ -339,11 +378,6 @@ pub fn run(config: &ValidConfig, options: &Options) -> Result<Optimum, OptimalEr
         options.criterion,
     );
     let period = model.period;
-    let exact_j = if exact.eval.feasible() {
-        exact.eval.energy_j
-    } else {
-        f64::NAN
-    };
     let mut controllers = place(config, &options.lineup, exact_j, &front)?;
     if options.criterion != Criterion::Energy {
         // The front is of another criterion: its E is no bound on a
@@ -357,12 +391,6 @@ pub fn run(config: &ValidConfig, options: &Options) -> Result<Optimum, OptimalEr
         .replay
         .map(|e| replay::replay(config, &cycle, period, e))
         .transpose()?;
-    let evaluations = exact.starts.iter().map(|s| s.evaluations).sum::<usize>()
-        + front
-            .iter()
-            .flat_map(|p| &p.starts)
-            .map(|s| s.evaluations)
-            .sum::<usize>();
     Ok(Optimum {
         parameterisation: format!(
             "the fingertip's path (the target plus a deviation, x and y, {h} harmonics each, \
@@ -432,98 +460,4 @@ fn front(model: &CycleModel, options: &Options, exact: &[f64]) -> Vec<FrontPoint
         previous = Some(f.x);
     }
     points
-}
-
-/// The least energy the search found for a tracking error of at most
-/// `error` (m): the exact optimum's (`exact_j`, NaN where it is
-/// infeasible), or the front's feasible point at the largest tolerance
-/// within `error`, whichever is less; NaN where there is none (no bound
-/// found, which is not a bound of zero).
-pub fn bound_at(exact_j: f64, front: &[FrontPoint], error: f64) -> f64 {
-    front
-        .iter()
-        .filter(|p| p.feasible && p.tolerance_m <= error)
-        .map(|p| p.energy_j)
-        .chain(exact_j.is_finite().then_some(exact_j))
-        .reduce(f64::min)
-        .unwrap_or(f64::NAN)
-}
-
-/// Runs each controller of `lineup` on `config` and places its last cycle
-/// against the bound of exact tracking `exact_j` (J) and `front` (of the
-/// same arm and task).
-///
-/// # Errors
-///
-/// When a run stops.
-pub fn place(
-    config: &ValidConfig,
-    lineup: &Lineup,
-    exact_j: f64,
-    front: &[FrontPoint],
-) -> Result<Vec<Placed>, OptimalError> {
-    let laws: Vec<Law> = lineup.laws().to_vec();
-    let runs: Vec<Result<(experiment::RunResult, f64), RunError>> = laws
-        .par_iter()
-        .map(|law| {
-            let mut c: Config = (**config).clone();
-            c.controller.kind = *law;
-            let c = c.validated()?;
-            let mut series = Series::with_capacity(3, c.timing().samples());
-            let r = experiment::run(&c, RunOptions::new().observe(&mut series))?;
-            let shares = learning::per_cycle(&series, &c, c.window_steps());
-            let share = shares.last().map_or(f64::NAN, |l| l.shares.absolute);
-            Ok((r, share))
-        })
-        .collect();
-    let mut placed = Vec::with_capacity(laws.len());
-    for (law, r) in laws.iter().zip(runs) {
-        let (r, feedback_share) = r?;
-        let Some(last) = r.last_cycle() else {
-            return Err(ParameterError::new(
-                "sim.duration",
-                format!("{} s", config.sim.duration),
-                "at least one cycle of the task, for a controller's last cycle",
-            )
-            .into());
-        };
-        let bound = bound_at(exact_j, front, last.rms_error_m);
-        let path: Vec<[f64; 2]> = r
-            .cycles
-            .iter()
-            .map(|c| [c.rms_error_m, c.energy_j])
-            .collect();
-        placed.push(Placed {
-            controller: *law,
-            rms_error_m: last.rms_error_m,
-            energy_j: last.energy_j,
-            bound_j: bound,
-            ratio: last.energy_j / bound,
-            feedback_share,
-            learning_cycles: learning_cycles(&path),
-            path,
-        });
-    }
-    Ok(placed)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn learning_time_is_the_first_cycle_that_stays_settled() {
-        assert_eq!(learning_cycles(&[]), 0);
-        assert_eq!(learning_cycles(&[[1.0, 10.0]]), 1);
-        let p = [
-            [2.0, 10.0],
-            [1.2, 10.0],
-            [1.0, 10.0],
-            [1.04, 10.2],
-            [1.0, 10.0],
-        ];
-        assert_eq!(learning_cycles(&p), 3);
-        let q = [[1.0, 10.0], [1.0, 12.0], [1.0, 10.0]];
-        assert_eq!(learning_cycles(&q), 3);
-    }
 }

@@ -184,7 +184,8 @@ impl From<ReplicateError> for CliError {
             } => CliError::Input(e.into()),
             // Checked before anything runs: an arm the figures cannot draw.
             ReplicateError::Report(ReportError::Figure(FigureError::Runs(_)))
-            | ReplicateError::NoEngine => CliError::Input(e.into()),
+            | ReplicateError::NoEngine
+            | ReplicateError::Invalid(_) => CliError::Input(e.into()),
             ReplicateError::Output(e) => e.into(),
             ReplicateError::Run { .. }
             | ReplicateError::Ode(_)

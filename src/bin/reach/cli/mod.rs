@@ -316,6 +316,11 @@ pub struct ReplicateArgs {
     /// follows the simulations into report.md and summary.json.
     #[arg(long)]
     pub no_assess: bool,
+    /// Skip C9, the learners' energy against the task's least-energy bound
+    /// (the search of `reach optimal` with its defaults, about 12 s on 2
+    /// cores), which otherwise follows the simulations into verdict.md.
+    #[arg(long)]
+    pub no_optimal: bool,
 }
 
 #[derive(Args)]

@@ -31,7 +31,12 @@ pub fn main(args: ReplicateArgs, session: &mut Session) -> Result<(), CliError> 
         engines,
         !args.no_assess,
         &super::label(&args.cfg),
-    )?
+    )?;
+    let plan = if args.no_optimal {
+        plan
+    } else {
+        plan.with_optimality(tacit_reach::batch::optimal::Options::standard())?
+    }
     .writing_to(&args.out)?;
     let config = plan.config();
     let jobs = rayon::current_num_threads();
@@ -66,6 +71,10 @@ pub fn main(args: ReplicateArgs, session: &mut Session) -> Result<(), CliError> 
             text::engine_label(engine, config),
             config.sim.duration
         ),
+        Progress::Bounding { evaluations } => errln!(
+            "the least-energy bound for C9: up to {evaluations} evaluations of CMA-ES \
+             (reach optimal's defaults; --no-optimal skips it)..."
+        ),
         Progress::Assessing { engine, runs } => errln!(
             "assessing on {}: {runs} runs (physics step halved, time grid halved and \
              doubled, the other engine, every gain +-10 %, two {}-s runs for the credibility \
@@ -76,6 +85,14 @@ pub fn main(args: ReplicateArgs, session: &mut Session) -> Result<(), CliError> 
                 .duration
         ),
     })?;
+    print_results(&rep, config);
+    outln!("wrote {}", tacit_reach::sim::param::shown(&args.out));
+    Ok(())
+}
+
+/// What a replication prints: each engine's Table I and last cycles, each
+/// learner's claims, C9 and the assessment's line.
+fn print_results(rep: &replication::Replication, config: &tacit_reach::config::ValidConfig) {
     for e in &rep.engines {
         match e.engine {
             EngineKind::Ode => {
@@ -102,6 +119,14 @@ pub fn main(args: ReplicateArgs, session: &mut Session) -> Result<(), CliError> 
             outln!("{}: {} ({})", c.id, c.verdict, c.reason);
         }
     }
+    for v in &rep.verdict {
+        if let Some(r) = &v.optimality {
+            if rep.verdict.len() > 1 {
+                out!("{}: ", v.label);
+            }
+            outln!("{}: {} ({})", r.id, r.verdict, r.measure);
+        }
+    }
     if let Some(a) = &rep.assessment {
         let yes = |b: bool| if b { "yes" } else { "no" };
         outln!(
@@ -122,6 +147,4 @@ pub fn main(args: ReplicateArgs, session: &mut Session) -> Result<(), CliError> 
                 .map_or("-".into(), |s| format!("{:.1} %", 100.0 * s))
         );
     }
-    outln!("wrote {}", tacit_reach::sim::param::shown(&args.out));
-    Ok(())
 }
