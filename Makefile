@@ -84,11 +84,12 @@ test: deps
 # environment) built in release by maturin and installed with pip into the
 # active virtual environment ($$VIRTUAL_ENV), or else into
 # target/python-venv (made when missing; then use
-# target/python-venv/bin/python). Needs cargo and the package index.
+# target/python-venv/bin/python). Needs cargo and the package index. pip
+# runs verbose: the release build takes minutes, and its progress shows.
 PYTHON_VENV ?= $(if $(VIRTUAL_ENV),$(VIRTUAL_ENV),target/python-venv)
 python: deps
 	@[ -x "$(PYTHON_VENV)/bin/python" ] || python3 -m venv "$(PYTHON_VENV)"
-	"$(PYTHON_VENV)/bin/python" -m pip install --quiet "./python[gym]"
+	"$(PYTHON_VENV)/bin/python" -m pip install --verbose "./python[gym]"
 	@echo "make python: installed tacit_reach into $(PYTHON_VENV) ($(PYTHON_VENV)/bin/python)"
 
 # The per-step cost of driving the arm from Python (Simulation.step,

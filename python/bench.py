@@ -8,7 +8,8 @@ and on the rigid engine:
   writing its CSV, as a user runs it;
 - `tacit_reach.run`, the same simulation in this process, without a file;
 - `Simulation.step` called from Python with a fixed torque (the extension's
-  own cost per step);
+  own cost per step), and the same through the native class alone, without
+  the wrapper's check of the thread;
 - `ReachEnv.step` (Gymnasium's API: the action array, the reward, the info
   dict) with a fixed action;
 - `ReachEnv.step` driven by tacit learning written in Python
@@ -47,7 +48,7 @@ def main():
     config = tr.Config.preset("paper")
     steps = round(config.duration / config.control_period)
     print(f"paper preset, {config.duration:g} s, {steps} control steps; best of {REPEATS}")
-    print(f"{'':44} {'s':>7} {'steps/s':>10} {'us/step':>8} {'overhead us/step':>17}")
+    print(f"{'':52} {'s':>7} {'steps/s':>10} {'us/step':>8} {'overhead us/step':>17}")
     for engine in ("ode", "rigid"):
         rows = []
         with tempfile.TemporaryDirectory() as d:
@@ -67,6 +68,16 @@ def main():
                 sim.step(tau)
 
         rows.append((f"Simulation.step, fixed torque ({engine})", best(raw)))
+        # The native class alone, without the wrapper's thread check: what
+        # the check costs a step.
+        bare = tr._native.Simulation(config, engine=engine)
+
+        def native_raw():
+            bare.reset()
+            for _ in range(steps):
+                bare.step(tau)
+
+        rows.append((f"_native.Simulation.step, no thread check ({engine})", best(native_raw)))
         env = ReachEnv(config, engine=engine)
         action = np.array(tau)
 
@@ -87,7 +98,7 @@ def main():
         for name, s in rows:
             per = s / steps * 1e6
             over = per - native / steps * 1e6
-            print(f"{name:44} {s:7.3f} {steps / s:10.0f} {per:8.2f} {over:17.2f}")
+            print(f"{name:52} {s:7.3f} {steps / s:10.0f} {per:8.2f} {over:17.2f}")
 
 
 if __name__ == "__main__":

@@ -91,8 +91,20 @@ fn interrupted_plots_leave_nothing_and_exit_with_the_signal() {
     let dir = tempfile::tempdir().unwrap();
     let series = dir.path().join("s");
     std::fs::create_dir(&series).unwrap();
-    ok(&rigid_run(dir.path(), "s/pd.csv", "20"));
+    ok(&rigid_run(dir.path(), "s/pd.csv", "60"));
+    // The whole set a plot writes, and a clean folder again.
+    ok(&reach_in(&["plot", "s/pd.csv"], dir.path()));
+    let complete = files_in(&series);
+    assert!(complete.len() > 1, "{complete:?}");
+    let only_series = vec!["pd.csv".to_string()];
+    let clean = || {
+        for f in files_in(&series).iter().filter(|f| *f != "pd.csv") {
+            std::fs::remove_file(series.join(f)).unwrap();
+        }
+    };
+    clean();
     let signals = [(Signal::INT, 130), (Signal::TERM, 143), (Signal::HUP, 129)];
+    let mut cut_short = 0;
     for i in 0..60 {
         let (sig, code) = if i % 10 == 9 {
             signals[1 + (i / 10) % 2]
@@ -105,18 +117,34 @@ fn interrupted_plots_leave_nothing_and_exit_with_the_signal() {
         std::thread::sleep(Duration::from_millis(40 + (i as u64 * 37) % 130));
         signal(&child, sig);
         let o = child.wait_with_output().unwrap();
-        assert_eq!(
-            o.status.code(),
-            Some(code),
-            "plot {i}, {sig:?}: {}",
-            stderr(&o)
-        );
-        assert_eq!(
-            files_in(&series),
-            vec!["pd.csv".to_string()],
-            "plot {i} left something"
-        );
+        let left = files_in(&series);
+        if left == only_series {
+            // Cut short: nothing of the set, and the signal's status.
+            assert_eq!(
+                o.status.code(),
+                Some(code),
+                "plot {i}, {sig:?}: {}",
+                stderr(&o)
+            );
+            cut_short += 1;
+        } else {
+            // A plot that had put its set in place when the signal came (an
+            // optimised build draws a 60-s run in about 0.1 s): the whole
+            // set, never a part of it or a temporary.
+            assert_eq!(left, complete, "plot {i} left part of its set");
+            assert!(
+                [Some(0), Some(code)].contains(&o.status.code()),
+                "plot {i}, {sig:?}: {}",
+                stderr(&o)
+            );
+            clean();
+        }
     }
+    // Not vacuous: most signals land before the set is in place.
+    assert!(
+        cut_short >= 30,
+        "only {cut_short} of 60 plots were cut short"
+    );
 }
 
 #[test]

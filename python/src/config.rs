@@ -235,6 +235,26 @@ impl PyConfig {
         self.inner.to_toml()
     }
 
+    /// Pickling: the configuration as its TOML text, read back by
+    /// `Config.from_toml` (every number printed so that it reads back to
+    /// the same bits), so that it crosses to another process (spawn,
+    /// `SubprocVecEnv`, Ray) equal to itself.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let from_toml = py.get_type::<PyConfig>().getattr("from_toml")?;
+        Ok((from_toml, (self.inner.to_toml(),)))
+    }
+
+    /// A configuration cannot change (`with_overrides` makes a new one), so
+    /// a copy is itself.
+    fn __copy__(slf: PyRef<'_, Self>) -> PyRef<'_, Self> {
+        slf
+    }
+
+    /// As `__copy__`.
+    fn __deepcopy__<'py>(slf: PyRef<'py, Self>, _memo: &Bound<'py, PyAny>) -> PyRef<'py, Self> {
+        slf
+    }
+
     /// The configuration as nested dicts and lists, every key included.
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         toml_to_python(py, &self.tree())

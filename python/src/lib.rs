@@ -11,6 +11,7 @@
 
 mod config;
 mod convert;
+mod guard;
 mod runs;
 mod simulation;
 
@@ -50,5 +51,10 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // The registered control laws, by name (PD, the baseline, first).
     m.add("LAWS", tacit_reach::config::laws::Law::names().to_vec())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    // numpy's C API is looked up once, on first use; done here, at import,
+    // so that a first array made while Ctrl-C is pending cannot find the
+    // lookup interrupted (a panic, "Failed to access NumPy array API
+    // capsule").
+    numpy::PyArray1::<f64>::zeros(m.py(), 0, false);
     Ok(())
 }

@@ -13,13 +13,14 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{IntoPyDict, PyDict, PyList};
 use tacit_reach::config::laws::{Law, Lineup};
-use tacit_reach::experiment::{RunError, RunResult};
+use tacit_reach::experiment::RunResult;
 use tacit_reach::replication;
 use tacit_reach::sim::metrics::CycleMetrics;
 use tacit_reach::{RunOptions, Series, ValidConfig};
 
 use crate::config::PyConfig;
 use crate::convert::{rows_to_array, series_from_dict, series_to_dict, to_python};
+use crate::guard;
 use crate::SimulationError;
 
 /// A run's failure as a Python `SimulationError`.
@@ -50,10 +51,22 @@ pub fn chosen(
     config.overridden(&sets)
 }
 
-/// One run with its series recorded in memory.
-fn simulate(config: &ValidConfig) -> Result<(RunResult, Series), RunError> {
+/// One run with its series recorded in memory, after the memory check
+/// ([`guard::check_memory`]: the series, the metrics and the arrays made
+/// of them), with the GIL released; Ctrl-C stops it within about
+/// a tenth of a second as `KeyboardInterrupt` ([`guard::Interruptible`]).
+fn simulate(py: Python<'_>, config: &ValidConfig) -> PyResult<(RunResult, Series)> {
+    use tacit_reach::study::memory;
+    guard::check_memory(config, "a time series and its numpy arrays", |c| {
+        memory::recorded_bytes(c).saturating_add(memory::series_bytes(c))
+    })?;
     let mut series = Series::with_capacity(config.arm.segments.len(), config.timing().samples());
-    let result = tacit_reach::run(config, RunOptions::new().observe(&mut series))?;
+    let mut observer = guard::Interruptible::new(py, &mut series);
+    let result = py.detach(|| tacit_reach::run(config, RunOptions::new().observe(&mut observer)));
+    if let Some(e) = observer.raised.take() {
+        return Err(e);
+    }
+    let result = result.map_err(simulation_error)?;
     Ok((result, series))
 }
 
@@ -175,7 +188,7 @@ pub fn run(
 ) -> PyResult<PyRun> {
     let config = chosen(config, controller, engine)?;
     let valid = &config.inner;
-    let (result, series) = py.detach(|| simulate(valid)).map_err(simulation_error)?;
+    let (result, series) = simulate(py, valid)?;
     PyRun::new(py, config, result, series)
 }
 
@@ -338,6 +351,21 @@ pub fn replicate<'py>(
     let chosen = chosen(config, None, engine)?;
     let valid = chosen.inner.clone();
     let engine = valid.sim.engine;
+    // The assessment runs on rayon's global pool (RAYON_NUM_THREADS, else
+    // the CPUs).
+    let jobs = rayon::current_num_threads();
+    let laws = lineup.laws().len();
+    // The replication's own peak, then each run's copy and its numpy
+    // arrays, made while the replication is still held.
+    guard::check_memory(
+        &valid,
+        &format!("{laws} series held until judged, each copied and made arrays"),
+        |c| {
+            let copies =
+                tacit_reach::study::memory::series_bytes(c).saturating_mul(2 * laws as u64);
+            replication::peak_bytes(c, laws, 1, assess, jobs).saturating_add(copies)
+        },
+    )?;
     let plan = replication::Plan::new(valid, lineup, vec![engine], assess, "python")
         .and_then(|p| {
             if optimal {

@@ -122,6 +122,40 @@ pub struct Simulation {
     episode: Option<Episode>,
 }
 
+/// What a frame draws: the recorded samples of the last `trail_s` seconds
+/// (none without recording), then the observation now (its torque 0: a
+/// frame draws no torque).
+fn trail_and_now(e: &Episode, joints: usize, trail_s: f64) -> Series {
+    let recorded = e.recorder.series.as_ref();
+    let from = recorded.map_or(0, |s| s.t.partition_point(|&t| t < e.t - trail_s));
+    let rows = recorded.map_or(0, |s| s.len() - from);
+    let mut out = Series::with_capacity(joints, rows + 1);
+    if let Some(s) = recorded {
+        out.t.extend_from_slice(&s.t[from..]);
+        out.x.extend_from_slice(&s.x[from..]);
+        out.y.extend_from_slice(&s.y[from..]);
+        out.target_x.extend_from_slice(&s.target_x[from..]);
+        out.target_y.extend_from_slice(&s.target_y[from..]);
+        for j in 0..joints {
+            out.theta[j].extend_from_slice(&s.theta[j][from..]);
+            out.omega[j].extend_from_slice(&s.omega[j][from..]);
+            out.tau[j].extend_from_slice(&s.tau[j][from..]);
+        }
+    }
+    let o = &e.observation;
+    out.t.push(e.t);
+    out.x.push(o[2 * joints]);
+    out.y.push(o[2 * joints + 1]);
+    out.target_x.push(o[2 * joints + 2]);
+    out.target_y.push(o[2 * joints + 3]);
+    for j in 0..joints {
+        out.theta[j].push(o[j]);
+        out.omega[j].push(o[joints + j]);
+        out.tau[j].push(0.0);
+    }
+    out
+}
+
 /// The episode under way, or why there is none.
 fn under_way(episode: &mut Option<Episode>) -> PyResult<&mut Episode> {
     match episode {
@@ -205,6 +239,14 @@ impl Simulation {
             );
         }
         let arm = c.arm().map_err(|e| PyValueError::new_err(e.to_string()))?;
+        if record {
+            // The series and the arrays series() makes of it; without
+            // recording an episode holds its per-cycle metrics only.
+            crate::guard::check_memory(c, "an episode's series and its numpy arrays", |c| {
+                use tacit_reach::study::memory::{recorded_bytes, series_bytes};
+                recorded_bytes(c).saturating_add(series_bytes(c))
+            })?;
+        }
         Ok(Simulation {
             kin: Kinematics::new(arm.lengths()),
             target: c.target.clone(),
@@ -356,6 +398,12 @@ impl Simulation {
         self.config.inner.sim.engine.to_string()
     }
 
+    /// Whether the series is recorded.
+    #[getter]
+    fn record(&self) -> bool {
+        self.record
+    }
+
     /// The series recorded since reset (as `Run.series`), or None when the
     /// simulation does not record.
     fn series<'py>(&mut self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
@@ -368,6 +416,42 @@ impl Simulation {
             .as_ref()
             .map(|s| series_to_dict(py, s))
             .transpose()
+    }
+
+    /// The arm at the last observation as `reach animate` draws it, with
+    /// the target and, when recording, the fingertip's trail over the last
+    /// task cycle: a (480, 480, 3) uint8 array, rows from the top.
+    fn render<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        use tacit_reach::report::figures::animation::{last_frame, AnimatedRun};
+        let trail_s = 1.0 / self.config.inner.target.frequency;
+        let arm = self
+            .config
+            .inner
+            .arm()
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let e = self
+            .episode
+            .as_ref()
+            .ok_or_else(|| PyRuntimeError::new_err("call reset() before render()"))?;
+        let shown = trail_and_now(e, self.kin.joints(), trail_s);
+        let run = AnimatedRun {
+            label: "arm",
+            series: &shown,
+        };
+        let (rgb, h, w) = last_frame(run, &arm, trail_s).map_err(simulation_error)?;
+        let flat = PyArray1::from_vec(py, rgb);
+        flat.call_method1("reshape", ((h as usize, w as usize, 3usize),))
+    }
+
+    /// Pickling and copying: a new simulation of the same configuration,
+    /// engine and recording, without the episode under way (an ODE world
+    /// cannot cross processes): call reset() on the copy.
+    fn __reduce__<'py>(
+        slf: PyRef<'py, Self>,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, (PyConfig, String, bool))> {
+        let class = py.get_type::<Simulation>().into_any();
+        Ok((class, (slf.config.clone(), slf.engine(), slf.record)))
     }
 
     /// The metrics of the cycles completed since reset (as `Run.cycles`).

@@ -23,7 +23,16 @@ library as the ``reach`` command:
   ``"tacit"``), what ``controller=`` and ``controllers=`` take.
 - :func:`decompose`: the joint-torque decomposition of a series.
 - :class:`Simulation`: the arm stepped one control period at a time, on
-  which :class:`tacit_reach.env.ReachEnv` (a Gymnasium environment) is built.
+  which :class:`tacit_reach.env.ReachEnv` (a Gymnasium environment) is built;
+  used from another thread than its own, it raises :class:`SimulationError`.
+- Gymnasium ids, registered on import where Gymnasium is installed
+  (:data:`GYM_IDS`): ``gymnasium.make("TacitReach-v0")``.
+- :class:`Config`, :class:`Simulation` and the environment pickle and copy
+  (a simulation's copy starts anew: call ``reset()``).
+- ``run``, ``replicate`` and :class:`Simulation` check the memory they would
+  hold first, as ``reach`` does (``REACH_MEMORY_LIMIT``, else half of the
+  machine's memory), raising ``MemoryError``; Ctrl-C stops ``run`` within
+  milliseconds (``KeyboardInterrupt``).
 - :mod:`tacit_reach.controllers`: PD and tacit learning written in Python,
   which reproduce ``reach run`` bit for bit through :class:`Simulation`.
 """
@@ -34,7 +43,6 @@ from ._native import (
     Config,
     ConfigError,
     Run,
-    Simulation,
     SimulationError,
     __version__,
     decompose,
@@ -43,8 +51,13 @@ from ._native import (
     run,
     table1,
 )
+from .registration import GYM_IDS, register_gym_ids
+from .simulation import Simulation
+
+register_gym_ids()
 
 __all__ = [
+    "GYM_IDS",
     "LAWS",
     "PRESETS",
     "Config",
@@ -57,5 +70,6 @@ __all__ = [
     "read_series",
     "replicate",
     "run",
+    "register_gym_ids",
     "table1",
 ]

@@ -4,7 +4,7 @@ Each computes, from an observation of :class:`tacit_reach.Simulation` (or of
 :class:`tacit_reach.env.ReachEnv`), the torques that ``reach run``'s Rust
 controller computes, in the same order of floating-point operations, so that
 stepping the simulation with them reproduces ``reach run``'s series bit for
-bit (tests/python/test_equivalence.py). Everything that needs sin or cos
+bit (python/tests/test_env.py, test_python_controllers_reproduce_reach_run_bit_for_bit). Everything that needs sin or cos
 (the fingertip, the target, the segments' directions for the Jacobian) comes
 from Rust, in the observation and :meth:`tacit_reach.Simulation.pose`::
 

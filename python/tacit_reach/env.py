@@ -11,9 +11,17 @@ Observation (float64): theta_1..n (rad), omega_1..n (rad/s), the fingertip
 (x, y in m) and the target (x, y in m), the frame of docs/model.md (x
 forward, y up, the shoulder at the origin).
 
+The observation space bounds the fingertip by the arm's reach (the sum of
+the segment lengths, m) and the target by its centre plus and minus its
+amplitude; the angles and rates are unbounded (the joints have no stops).
+
 Action (float64): the joint torques tau_1..n (N m), clipped to
 [-torque_bound, torque_bound] (default 20 N m per joint, about twice the
-largest torque of the paper's runs).
+largest torque of the paper's runs). With ``normalize_actions=True`` the
+action space is float32 in [-1, 1] instead, what most agents expect, and
+the torque is the action (clipped to [-1, 1], in float64) times
+``torque_bound``; the default keeps the torques in N m, bit for bit as
+before.
 
 Reward, by default, of the step from t_k to t_k + dt::
 
@@ -32,10 +40,32 @@ controller needs for the Jacobian (see :mod:`tacit_reach.controllers`).
 
 ``reset(seed=...)`` seeds ``self.np_random``; the arm itself starts in the
 configuration's initial posture at rest, deterministically.
+
+``render_mode="rgb_array"`` makes ``render()`` return the arm at the last
+observation, drawn by the project's own renderer (``reach animate``'s
+frame: 480 x 480 RGB, uint8), with the target and the fingertip's trail
+over the last cycle; it records the series for the trail (``record=True``).
+These are the frames Gymnasium's ``RecordVideo`` wrapper takes (it needs
+moviepy, which the tests here do not install).
+
+A step the engine cannot take (the arm diverging, such as a joint spun
+past the rigid engine's 1e4 rad/s under full torque) ends the episode as
+*terminated*, its message in ``info["error"]`` and the last observation
+returned, so that a training loop goes on with ``reset()``;
+``terminate_on_divergence=False`` raises :class:`tacit_reach.SimulationError`
+instead. An action that is not finite raises ``ValueError``.
+
+Pickling, ``copy.copy`` and ``copy.deepcopy`` give an environment of the same
+configuration and options that starts anew (an ODE world cannot cross
+processes): call ``reset()`` on the copy. So ``AsyncVectorEnv`` with the
+``spawn`` context works (tested), as should Stable-Baselines3's
+``SubprocVecEnv``, which pickles its environment functions the same way
+(not tested here); a ``reward`` function must itself pickle for that.
 """
 
 from __future__ import annotations
 
+import copy
 import math
 from typing import Callable, Optional
 
@@ -43,7 +73,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from ._native import Config, Simulation
+from ._native import Config, SimulationError
+from .simulation import Simulation
 
 RewardFn = Callable[[np.ndarray, np.ndarray, np.ndarray, dict], float]
 
@@ -57,7 +88,8 @@ class ReachEnv(gym.Env):
     measured.
     """
 
-    metadata = {"render_modes": []}
+    # render_fps: a frame per control step (the instance's own, set below).
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 1000}
 
     def __init__(
         self,
@@ -67,21 +99,68 @@ class ReachEnv(gym.Env):
         energy_weight: float = 0.01,
         reward: Optional[RewardFn] = None,
         record: bool = False,
+        normalize_actions: bool = False,
+        render_mode: Optional[str] = None,
+        terminate_on_divergence: bool = True,
     ):
         if not (np.isfinite(torque_bound) and torque_bound > 0):
             raise ValueError(f"torque_bound: {torque_bound!r} must be finite and > 0 (N m)")
         if not (np.isfinite(energy_weight) and energy_weight >= 0):
             raise ValueError(f"energy_weight: {energy_weight!r} must be finite and >= 0 (m s/J)")
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode: {render_mode!r} must be None or 'rgb_array'")
+        self.render_mode = render_mode
+        self.terminate_on_divergence = bool(terminate_on_divergence)
         self.config = config if config is not None else Config.preset("paper")
+        # A frame draws the fingertip's trail from the recorded series.
+        record = record or render_mode == "rgb_array"
         self.sim = Simulation(self.config, engine=engine, record=record)
         n = self.sim.joints
         self.torque_bound = float(torque_bound)
         self.energy_weight = float(energy_weight)
         self.reward_fn = reward
+        self.normalize_actions = bool(normalize_actions)
         self.dt = self.sim.control_period
-        self.action_space = spaces.Box(-self.torque_bound, self.torque_bound, (n,), np.float64)
-        self.observation_space = spaces.Box(-np.inf, np.inf, (2 * n + 4,), np.float64)
+        # A frame per step, played at the simulation's own pace.
+        self.metadata = {**self.metadata, "render_fps": round(1.0 / self.dt)}
+        if self.normalize_actions:
+            self.action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
+        else:
+            self.action_space = spaces.Box(-self.torque_bound, self.torque_bound, (n,), np.float64)
+        self.observation_space = self._observation_space(n)
         self._obs: Optional[np.ndarray] = None
+
+    def _observation_space(self, n: int) -> spaces.Box:
+        """theta and omega unbounded; the fingertip within the reach, the
+        target within its centre +- amplitude (m), each widened by a
+        relative 1e-9 so that round-off cannot step outside."""
+        reach = sum(self.sim.lengths) * (1 + 1e-9)
+        cx, cy = self.config.get("target.center")
+        amp = abs(self.config.get("target.amplitude"))
+        slack = 1e-9 * max(abs(cx), abs(cy), amp, 1.0)
+        low = np.full(2 * n + 4, -np.inf)
+        high = np.full(2 * n + 4, np.inf)
+        low[2 * n : 2 * n + 2], high[2 * n : 2 * n + 2] = -reach, reach
+        low[2 * n + 2 : 2 * n + 4] = [cx - slack, cy - amp - slack]
+        high[2 * n + 2 : 2 * n + 4] = [cx + slack, cy + amp + slack]
+        return spaces.Box(low, high, (2 * n + 4,), np.float64)
+
+    def __copy__(self) -> "ReachEnv":
+        # A shallow copy sharing the simulation would let one reset the
+        # other's episode: the copy gets a new simulation, as a pickle does.
+        new = type(self).__new__(type(self))
+        new.__dict__.update(self.__getstate__())
+        new.sim = copy.copy(self.sim)
+        return new
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        # The simulation pickles as a new one; the episode does not travel.
+        state["_obs"] = None
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
 
     def _info(self) -> dict:
         cos, sin = self.sim.pose()
@@ -95,9 +174,30 @@ class ReachEnv(gym.Env):
     def step(self, action):
         if self._obs is None:
             raise RuntimeError("call reset() before step()")
-        tau = np.clip(np.asarray(action, dtype=np.float64), -self.torque_bound, self.torque_bound)
+        if self.normalize_actions:
+            tau = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0) * self.torque_bound
+        else:
+            tau = np.clip(
+                np.asarray(action, dtype=np.float64), -self.torque_bound, self.torque_bound
+            )
+        if not np.all(np.isfinite(tau)):
+            raise ValueError(f"action: {action!r} must be finite")
         before = self._obs
-        self._obs = self.sim.step(tau.tolist())
+        try:
+            self._obs = self.sim.step(tau.tolist())
+        except SimulationError as e:
+            if not self.terminate_on_divergence:
+                raise
+            # The arm left what the engine integrates (such as a joint
+            # spinning past 1e4 rad/s): a terminal state, the episode over
+            # until reset(); the observation is the last one it had.
+            self._obs = None
+            info = {"t": math.nan, "step": math.nan, "error": str(e)}
+            if self.reward_fn is not None:
+                reward = float(self.reward_fn(before, tau, before, info))
+            else:
+                reward = self.default_reward(before, tau)
+            return before, reward, True, False, info
         info = self._info()
         if self.reward_fn is not None:
             reward = float(self.reward_fn(before, tau, self._obs, info))
@@ -114,6 +214,16 @@ class ReachEnv(gym.Env):
         error = math.hypot(o[2 * n] - o[2 * n + 2], o[2 * n + 1] - o[2 * n + 3])
         power = sum(abs(t * w) for t, w in zip(action.tolist(), o[n : 2 * n]))
         return -(error + self.energy_weight * power) * self.dt
+
+    def render(self) -> Optional[np.ndarray]:
+        """With ``render_mode="rgb_array"``, the arm at the last observation
+        as ``reach animate`` draws it (the target, the fingertip's trail over
+        the last cycle): a (480, 480, 3) uint8 array; None otherwise."""
+        if self.render_mode != "rgb_array":
+            return None
+        if self._obs is None:
+            raise RuntimeError("call reset() before render()")
+        return self.sim.render()
 
     def series(self) -> Optional[dict]:
         """The episode's series (with ``record=True``), as ``Run.series``."""

@@ -186,29 +186,34 @@ def test_divergence_is_a_simulation_error():
 def test_simulations_release_the_gil():
     import sys
     import threading
+    import time
 
     config = tr.Config.preset("paper", {"sim.duration": 40})
-    started, done = threading.Event(), threading.Event()
 
-    def simulate():
-        started.set()
-        tr.run(config, engine="rigid")
-        done.set()
+    def turns_per_second(start_work, finished):
+        """This thread's loop rate from start_work() until finished."""
+        turns, start = 0, time.perf_counter()
+        start_work()
+        while not finished.is_set():
+            turns += 1
+        return turns / (time.perf_counter() - start)
 
-    # The GIL changes hands every 10 us, so that held for the whole run it
-    # would let this loop turn only until the run began: measured, 0 to
-    # 42000 turns beside a C call that holds the GIL for 0.9 s, and 690000
-    # to 1900000 beside half this run (0.3 s in a debug build).
+    # The GIL changes hands every 10 us: held for the whole run, it would
+    # stop this loop for the run's length (measured: a C call holding it
+    # for 0.3 s left the loop under 0.0001 of its rate alone); released, the loop
+    # keeps most of its rate. A rate, not a count, so that a faster build
+    # of the run cannot fail the test.
     interval = sys.getswitchinterval()
     sys.setswitchinterval(1e-5)
     try:
-        thread = threading.Thread(target=simulate)
-        thread.start()
-        started.wait()
-        turns = 0
-        while not done.is_set():
-            turns += 1
+        timer = threading.Event()
+        alone = turns_per_second(
+            lambda: threading.Timer(0.2, timer.set).start(), timer
+        )
+        done = threading.Event()
+        thread = threading.Thread(target=lambda: (tr.run(config, engine="rigid"), done.set()))
+        beside = turns_per_second(thread.start, done)
         thread.join()
     finally:
         sys.setswitchinterval(interval)
-    assert turns > 250_000, turns
+    assert beside > 0.1 * alone, (beside, alone)

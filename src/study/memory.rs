@@ -345,6 +345,54 @@ pub fn largest_fitting(hi: f64, limit: u64, estimate: impl Fn(f64) -> u64) -> Op
     Some(lo)
 }
 
+/// Why [`check_need`] refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Refusal {
+    /// [`LIMIT_VAR`] is not a size.
+    #[error("{0}")]
+    Limit(String),
+    /// The estimate exceeds the limit.
+    #[error(transparent)]
+    Exceeded(#[from] MemoryError),
+}
+
+/// Checks, before anything is allocated, that what `value` (of `flag`, in
+/// `unit`) makes a command hold, `estimate(value)` bytes plus
+/// [`BASE_BYTES`], fits this process's [`MemoryLimit`]; the refusal names
+/// the flag, what is held (`what`) and the largest value that fits. The
+/// one check of `reach`'s commands and the Python module.
+///
+/// # Errors
+///
+/// A [`Refusal`].
+pub fn check_need(
+    flag: &str,
+    value: f64,
+    unit: &str,
+    what: String,
+    estimate: impl Fn(f64) -> u64,
+) -> Result<(), Refusal> {
+    let limit = MemoryLimit::from_env().map_err(Refusal::Limit)?;
+    let total = |v: f64| estimate(v).saturating_add(BASE_BYTES);
+    let bytes = total(value);
+    if bytes <= limit.bytes {
+        return Ok(());
+    }
+    let largest = largest_fitting(value, limit.bytes, total)
+        .map(|v| format!("about {} {unit}", round_down(v)));
+    let shown = if flag.starts_with("--") {
+        format!("{flag} {value}")
+    } else {
+        format!("{flag} = {value}")
+    };
+    Ok(limit.check(Need {
+        flag: shown,
+        what,
+        bytes,
+        largest,
+    })?)
+}
+
 /// Rounds `x` down to 2 significant digits, for a message.
 pub fn round_down(x: f64) -> f64 {
     if !(x.is_finite() && x > 0.0) {

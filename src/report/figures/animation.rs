@@ -194,6 +194,48 @@ fn render(
     Ok(())
 }
 
+/// One frame of `run` (a run of `arm`) at its last sample, as `reach
+/// animate` draws it, the fingertip's trail over the last `trail_s`
+/// seconds: `SIZE` by `SIZE` pixels (the returned height and width),
+/// 3 bytes a pixel, rows from the top. What an environment's
+/// `render()` shows.
+///
+/// # Errors
+///
+/// [`FigureError`] for a series of another arm or without rows, or no
+/// font.
+pub fn last_frame(
+    run: AnimatedRun<'_>,
+    arm: &Arm,
+    trail_s: f64,
+) -> Result<(Vec<u8>, u32, u32), FigureError> {
+    let s = run.series;
+    if s.joints() != arm.len() || s.is_empty() {
+        return Err(FigureError::Draw {
+            file: None,
+            message: format!(
+                "{}: the series has {} joints and {} rows; the arm has {} joints",
+                run.label,
+                s.joints(),
+                s.len(),
+                arm.len()
+            ),
+        });
+    }
+    init_font()?;
+    let t = s.t[s.len() - 1];
+    let spec = AnimationSpec {
+        from_s: t,
+        to_s: t,
+        fps: 1,
+        trail_s,
+    };
+    let mut rgb = vec![255u8; (SIZE * SIZE * 3) as usize];
+    let reach_m: f64 = arm.lengths().iter().sum();
+    render(&mut rgb, &[run], arm, &spec, t, reach_m)?;
+    Ok((rgb, SIZE, SIZE))
+}
+
 /// Writes the animation of `runs` (runs of `arm`), side by side, to `path`
 /// as a GIF; each run shows its sample at each frame's time, so runs of
 /// other lengths or steps are drawn over the span they share. Calls

@@ -232,26 +232,9 @@ pub fn check_memory(
     what: String,
     estimate: impl Fn(f64) -> u64,
 ) -> Result<(), CliError> {
-    use tacit_reach::study::memory::{self, MemoryLimit, Need, BASE_BYTES};
-    let limit = MemoryLimit::from_env().map_err(CliError::input)?;
-    let total = |v: f64| estimate(v).saturating_add(BASE_BYTES);
-    let bytes = total(value);
-    if bytes <= limit.bytes {
-        return Ok(());
-    }
-    let largest = memory::largest_fitting(value, limit.bytes, total)
-        .map(|v| format!("about {} {unit}", memory::round_down(v)));
-    let shown = if flag.starts_with("--") {
-        format!("{flag} {value}")
-    } else {
-        format!("{flag} = {value}")
-    };
-    limit
-        .check(Need {
-            flag: shown,
-            what,
-            bytes,
-            largest,
-        })
-        .map_err(|e| CliError::Input(e.into()))
+    use tacit_reach::study::memory::{check_need, Refusal};
+    check_need(flag, value, unit, what, estimate).map_err(|e| match e {
+        Refusal::Limit(m) => CliError::input(m),
+        Refusal::Exceeded(e) => CliError::Input(e.into()),
+    })
 }
