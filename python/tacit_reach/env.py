@@ -38,8 +38,13 @@ integral of the tracking error (m s) minus ``energy_weight`` times the work
 "sin", each segment's direction as the engine computed it, which a
 controller needs for the Jacobian (see :mod:`tacit_reach.controllers`).
 
-``reset(seed=...)`` seeds ``self.np_random``; the arm itself starts in the
-configuration's initial posture at rest, deterministically.
+``reset(seed=...)`` seeds ``self.np_random``; the arm starts at rest in the
+configuration's initial posture, or, with ``start_spread_deg`` (at most 30
+deg; 0 by default and in the registered ids), with each joint's angle drawn
+uniformly within +- that of it from ``np_random`` (``reset(seed=k)`` then
+gives the same posture every time; ``options={"start_spread_deg": x}`` sets
+one episode's). The target's phase is not varied (the configuration has no
+key for it).
 
 ``render_mode="rgb_array"`` makes ``render()`` return the arm at the last
 observation, drawn by the project's own renderer (``reach animate``'s
@@ -78,6 +83,9 @@ from .simulation import Simulation
 
 RewardFn = Callable[[np.ndarray, np.ndarray, np.ndarray, dict], float]
 
+#: The largest spread of a randomised start posture (deg, each joint).
+MAX_START_SPREAD_DEG = 30.0
+
 
 class ReachEnv(gym.Env):
     """The arm of ``config`` (default: the paper preset) on ``engine``
@@ -102,7 +110,9 @@ class ReachEnv(gym.Env):
         normalize_actions: bool = False,
         render_mode: Optional[str] = None,
         terminate_on_divergence: bool = True,
+        start_spread_deg: float = 0.0,
     ):
+        self.start_spread_deg = self._spread(start_spread_deg)
         if not (np.isfinite(torque_bound) and torque_bound > 0):
             raise ValueError(f"torque_bound: {torque_bound!r} must be finite and > 0 (N m)")
         if not (np.isfinite(energy_weight) and energy_weight >= 0):
@@ -129,6 +139,28 @@ class ReachEnv(gym.Env):
             self.action_space = spaces.Box(-self.torque_bound, self.torque_bound, (n,), np.float64)
         self.observation_space = self._observation_space(n)
         self._obs: Optional[np.ndarray] = None
+
+    @staticmethod
+    def _spread(value) -> float:
+        """The start posture's spread (deg), checked."""
+        v = float(value)
+        if not (np.isfinite(v) and 0.0 <= v <= MAX_START_SPREAD_DEG):
+            raise ValueError(
+                f"start_spread_deg: {value!r} must be in [0, {MAX_START_SPREAD_DEG}] (deg)"
+            )
+        return v
+
+    def _start(self, spread_deg: float) -> None:
+        """The simulation of this episode: the configuration's posture, or
+        each joint's angle drawn uniformly within +-``spread_deg`` of it
+        from ``np_random`` (a new configuration, checked as any is)."""
+        config = self.config
+        if spread_deg > 0.0:
+            base = np.asarray(self.config.get("arm.initial_angles_deg"), dtype=np.float64)
+            drawn = base + self.np_random.uniform(-spread_deg, spread_deg, base.shape)
+            config = self.config.with_overrides({"arm.initial_angles_deg": drawn.tolist()})
+        if config != self.sim.config:
+            self.sim = Simulation(config, engine=self.sim.engine, record=self.sim.record)
 
     def _observation_space(self, n: int) -> spaces.Box:
         """theta and omega unbounded; the fingertip within the reach, the
@@ -167,7 +199,15 @@ class ReachEnv(gym.Env):
         return {"t": self.sim.t, "step": self.sim.step_index, "cos": cos, "sin": sin}
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+        """Starts an episode. ``options`` may hold ``"start_spread_deg"``,
+        this episode's spread of the start posture (default: the
+        environment's ``start_spread_deg``)."""
         super().reset(seed=seed)
+        options = options or {}
+        unknown = set(options) - {"start_spread_deg"}
+        if unknown:
+            raise ValueError(f"reset options: {sorted(unknown)} unknown (known: start_spread_deg)")
+        self._start(self._spread(options.get("start_spread_deg", self.start_spread_deg)))
         self._obs = self.sim.reset()
         return self._obs, self._info()
 

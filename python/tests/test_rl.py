@@ -284,3 +284,32 @@ def test_rgb_array_frames_are_the_animation_s_and_deterministic(engine):
     assert ReachEnv(tr.Config.preset("paper", SHORT)).render() is None
     with pytest.raises(ValueError, match="render_mode"):
         ReachEnv(render_mode="human")
+
+
+def test_a_randomised_start_is_drawn_from_the_seed_within_its_spread():
+    config = tr.Config.preset("paper", SHORT)
+    base = np.deg2rad(config.get("arm.initial_angles_deg"))
+    plain = ReachEnv(config, engine="rigid")
+    env = ReachEnv(config, engine="rigid", start_spread_deg=10.0)
+    a, _ = env.reset(seed=1)
+    b, _ = env.reset(seed=1)
+    c, _ = env.reset(seed=2)
+    assert np.array_equal(a, b) and not np.array_equal(a, c)
+    for o in (a, c):
+        assert np.all(np.abs(o[:3] - base) <= np.deg2rad(10.0) + 1e-12), o
+        assert not np.allclose(o[:3], base)
+    # Spread 0 (the default, and one episode's option) is the plain start.
+    p, _ = plain.reset(seed=1)
+    assert np.array_equal(env.reset(seed=1, options={"start_spread_deg": 0})[0], p)
+    assert np.array_equal(plain.reset(seed=5)[0], p)
+    # An episode from a drawn start steps as a lone env of that posture.
+    angles = np.rad2deg(a[:3]).tolist()
+    env.reset(seed=1)
+    lone = ReachEnv(config.with_overrides({"arm.initial_angles_deg": angles}), engine="rigid")
+    lone_obs, _ = lone.reset()
+    assert np.allclose(lone_obs, a, rtol=0, atol=1e-12)
+    for bad in (-1.0, 31.0, float("nan")):
+        with pytest.raises(ValueError, match="start_spread_deg"):
+            ReachEnv(config, start_spread_deg=bad)
+    with pytest.raises(ValueError, match="unknown"):
+        env.reset(options={"phase": 1})
