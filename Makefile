@@ -29,7 +29,7 @@ TARGET_CPU ?= $(shell sh scripts/target-cpu.sh)
 RELEASE_RUSTFLAGS := $(strip $(RUSTFLAGS) $(if $(TARGET_CPU),-C target-cpu=$(TARGET_CPU)))
 RELEASE_CARGO := $(if $(RELEASE_RUSTFLAGS),RUSTFLAGS="$(RELEASE_RUSTFLAGS)") $(CARGO)
 
-.PHONY: simd-check all deps build release install uninstall test python bench-python man replicate extended optimal animate slurm-check parallel-check assess fidelity xval sweep calibrate bench valgrind fuzz fmt clippy doc clean
+.PHONY: simd-check all deps build release install uninstall test python wheel bench-python man replicate extended optimal animate slurm-check parallel-check assess fidelity xval sweep calibrate bench valgrind fuzz fmt clippy doc clean
 
 all: build
 
@@ -91,6 +91,23 @@ python: deps
 	@[ -x "$(PYTHON_VENV)/bin/python" ] || python3 -m venv "$(PYTHON_VENV)"
 	"$(PYTHON_VENV)/bin/python" -m pip install --verbose "./python[gym]"
 	@echo "make python: installed tacit_reach into $(PYTHON_VENV) ($(PYTHON_VENV)/bin/python)"
+
+# A wheel anyone can install: `pip install target/wheels/tacit_reach-*.whl`
+# on x86-64 Linux with CPython >= 3.9, no Rust and no libode needed. maturin
+# builds it in release for the baseline x86-64 (not this machine's CPU
+# level), stripped, and repairs it for manylinux (its own auditwheel):
+# libode and libccd are copied into the wheel (tacit_reach.libs/) and the
+# extension is pointed at them. maturin and patchelf come from the package
+# index into $(WHEEL_VENV). tests/wheel.rs installs the wheel into a fresh
+# venv and runs README's example without cargo on PATH.
+WHEEL_VENV ?= target/wheel-venv
+WHEEL_DIR ?= target/wheels
+wheel: deps
+	@[ -x "$(WHEEL_VENV)/bin/maturin" ] && [ -x "$(WHEEL_VENV)/bin/patchelf" ] || \
+	  { python3 -m venv "$(WHEEL_VENV)" && "$(WHEEL_VENV)/bin/python" -m pip install --quiet "maturin>=1.5,<2" patchelf; }
+	PATH="$(abspath $(WHEEL_VENV))/bin:$$PATH" "$(WHEEL_VENV)/bin/maturin" build --release --strip \
+	  --auditwheel repair --out "$(WHEEL_DIR)" --manifest-path python/Cargo.toml
+	@echo "make wheel: $$(ls -t "$(WHEEL_DIR)"/tacit_reach-*.whl | head -n 1)"
 
 # The per-step cost of driving the arm from Python (Simulation.step,
 # ReachEnv.step, with tacit learning written in Python) against reach run's
