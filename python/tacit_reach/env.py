@@ -233,18 +233,17 @@ class ReachEnv(gym.Env):
             # until reset(); the observation is the last one it had.
             self._obs = None
             info = {"t": math.nan, "step": math.nan, "error": str(e)}
-            if self.reward_fn is not None:
-                reward = float(self.reward_fn(before, tau, before, info))
-            else:
-                reward = self.default_reward(before, tau)
-            return before, reward, True, False, info
+            return before, self._reward(before, tau, before, info), True, False, info
         info = self._info()
+        reward = self._reward(before, tau, self._obs, info)
+        return self._obs, reward, False, self.sim.done, info
+
+    def _reward(self, before: np.ndarray, tau: np.ndarray, after: np.ndarray, info: dict) -> float:
+        """The step's reward: ``reward(before, tau, after, info)`` when
+        given, else :meth:`default_reward` of the state before it."""
         if self.reward_fn is not None:
-            reward = float(self.reward_fn(before, tau, self._obs, info))
-        else:
-            reward = self.default_reward(before, tau)
-        truncated = self.sim.done
-        return self._obs, reward, False, truncated, info
+            return float(self.reward_fn(before, tau, after, info))
+        return self.default_reward(before, tau)
 
     def default_reward(self, observation: np.ndarray, action: np.ndarray) -> float:
         """-(|x - r| + energy_weight * sum |tau_i omega_i|) * dt at the state
