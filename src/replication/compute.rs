@@ -143,8 +143,7 @@ pub fn compute(
     let bound = match plan.optimality() {
         Some(options) if placed(&engines[0]) => {
             progress(Progress::Bounding {
-                evaluations: options.exact.evaluations * options.exact.starts
-                    + options.tolerances.len() * options.front.evaluations * options.front.starts,
+                evaluations: options.most_evaluations(),
             });
             Some(optimal::bound(config, options)?)
         }

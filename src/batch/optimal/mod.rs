@@ -85,6 +85,13 @@ impl Options {
         }
     }
 
+    /// The most evaluations the searches may spend: every start of the
+    /// exact-tracking search and of each tolerance at its full budget.
+    pub fn most_evaluations(&self) -> usize {
+        let per = |b: Budget| b.evaluations.saturating_mul(b.starts);
+        per(self.exact).saturating_add(self.tolerances.len().saturating_mul(per(self.front)))
+    }
+
     /// Checks every value.
     ///
     /// # Errors
