@@ -29,7 +29,7 @@ TARGET_CPU ?= $(shell sh scripts/target-cpu.sh)
 RELEASE_RUSTFLAGS := $(strip $(RUSTFLAGS) $(if $(TARGET_CPU),-C target-cpu=$(TARGET_CPU)))
 RELEASE_CARGO := $(if $(RELEASE_RUSTFLAGS),RUSTFLAGS="$(RELEASE_RUSTFLAGS)") $(CARGO)
 
-.PHONY: simd-check all deps build release install uninstall test python wheel bench-python man replicate extended optimal animate slurm-check parallel-check assess fidelity xval sweep calibrate bench valgrind fuzz fmt clippy doc clean
+.PHONY: simd-check all deps build release install uninstall test python wheel bench-python rl-check man replicate extended optimal animate slurm-check parallel-check assess fidelity xval sweep calibrate bench valgrind fuzz fmt clippy doc clean
 
 all: build
 
@@ -111,9 +111,28 @@ wheel: deps
 
 # The per-step cost of driving the arm from Python (Simulation.step,
 # ReachEnv.step, with tacit learning written in Python) against reach run's
-# steps per second, on a release build (python/bench.py; docs/python.md quotes it).
+# steps per second, and the vector environment at 16 sub-environments
+# against Gymnasium's SyncVectorEnv and EnvPool's Pendulum-v1 (EnvPool is
+# installed here, about 50 MB), on a release build (python/bench.py;
+# docs/python.md and README quote it).
 bench-python: python release
+	"$(PYTHON_VENV)/bin/python" -m pip install --quiet "envpool>=1.2" || \
+	  echo "make bench-python: envpool could not be installed; its row is left out"
 	"$(PYTHON_VENV)/bin/python" python/bench.py target/release/reach
+
+# A real agent library on the registered environment (python/rl_check.py):
+# Stable-Baselines3's PPO through SubprocVecEnv with spawned workers, the
+# wheel of `make wheel` installed beside it in $(RL_VENV). Outside `make
+# test`: SB3 pulls PyTorch from the package index (with its CUDA libraries,
+# some gigabytes), too heavy for CI.
+RL_VENV ?= target/rl-venv
+rl-check: wheel
+	@[ -x "$(RL_VENV)/bin/python" ] || python3 -m venv "$(RL_VENV)"
+	"$(RL_VENV)/bin/python" -m pip install --quiet "stable-baselines3>=2.3" "gymnasium>=1.1"
+	"$(RL_VENV)/bin/python" -m pip install --quiet --force-reinstall --no-deps "$$(ls -t "$(WHEEL_DIR)"/tacit_reach-*.whl | head -n 1)"
+	@# Run from a copy: python/ beside the script would shadow the wheel.
+	cp python/rl_check.py "$(RL_VENV)/rl_check.py"
+	cd "$(RL_VENV)" && bin/python rl_check.py
 
 # The paper with the built-in paper preset (docs/model.md's readings and preliminary
 # gains) into $(OUT)/, then the same with the fidelity study's chosen point

@@ -20,7 +20,7 @@ const PACKAGES: [&str; 8] = [
     "maturin>=1.5,<2",
     "numpy",
     "pytest",
-    "gymnasium>=1.0",
+    "gymnasium>=1.1",
     "nbclient",
     "nbformat",
     "ipykernel",

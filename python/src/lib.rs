@@ -11,9 +11,11 @@
 
 mod config;
 mod convert;
+mod episode;
 mod guard;
 mod runs;
 mod simulation;
+mod vector;
 
 use pyo3::prelude::*;
 
@@ -40,6 +42,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyConfig>()?;
     m.add_class::<PyRun>()?;
     m.add_class::<Simulation>()?;
+    m.add_class::<vector::VectorSimulation>()?;
     m.add_function(wrap_pyfunction!(runs::run, m)?)?;
     m.add_function(wrap_pyfunction!(runs::table1, m)?)?;
     m.add_function(wrap_pyfunction!(runs::replicate, m)?)?;

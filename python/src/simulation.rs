@@ -9,93 +9,15 @@ use numpy::PyArray1;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use tacit_reach::sim::driver::{Observer, ObserverError, Sample, Stepping, Timing};
-use tacit_reach::sim::engine::{Engine, EngineError, EngineKind, OdeArm, RigidArm, Stepper};
+use tacit_reach::sim::driver::Timing;
 use tacit_reach::sim::kinematics::Kinematics;
-use tacit_reach::sim::metrics::MetricsRecorder;
 use tacit_reach::sim::target::VerticalSine;
-use tacit_reach::{Series, ValidConfig};
+use tacit_reach::Series;
 
 use crate::config::PyConfig;
 use crate::convert::series_to_dict;
+use crate::episode::{check_steppable, Episode};
 use crate::runs::{chosen, simulation_error};
-use crate::ConfigError;
-
-self_cell::self_cell!(
-    /// An ODE world and the arm built in it, which borrows it.
-    struct OdeEngine {
-        owner: ode::World,
-        #[covariant]
-        dependent: OdeArm,
-    }
-);
-
-/// The engine of a simulation.
-enum Arm {
-    Ode(OdeEngine),
-    // Boxed: the rigid engine's state is some hundred bytes, ODE's a pointer.
-    Rigid(Box<RigidArm>),
-}
-
-impl Arm {
-    fn build(config: &ValidConfig) -> Result<Arm, EngineError> {
-        let arm = config.arm()?;
-        Ok(match config.sim.engine {
-            EngineKind::Ode => {
-                let settings = config.ode_settings();
-                Arm::Ode(OdeEngine::try_new(ode::World::new()?, |world| {
-                    OdeArm::new(world, &arm, &settings)
-                })?)
-            }
-            EngineKind::Rigid => Arm::Rigid(Box::new(RigidArm::new(
-                &arm,
-                config.world.gravity,
-                config.sim.integrator,
-            )?)),
-        })
-    }
-
-    /// Calls `f` with the engine.
-    fn with<R>(&mut self, f: impl FnOnce(&mut dyn Engine) -> R) -> R {
-        match self {
-            Arm::Ode(cell) => cell.with_dependent_mut(|_, arm| f(arm)),
-            Arm::Rigid(rigid) => f(&mut **rigid),
-        }
-    }
-}
-
-/// What a simulation records of each sample: the per-cycle metrics always,
-/// the series when asked to.
-struct Recorder {
-    metrics: MetricsRecorder,
-    series: Option<Series>,
-}
-
-impl Observer for Recorder {
-    fn observe(&mut self, sample: &Sample<'_>) -> Result<(), ObserverError> {
-        self.metrics.observe(sample)?;
-        if let Some(s) = &mut self.series {
-            s.push(sample);
-        }
-        Ok(())
-    }
-}
-
-/// The run as it goes.
-struct Episode {
-    arm: Arm,
-    stepping: Stepping,
-    recorder: Recorder,
-    /// The last observation: theta (rad), omega (rad/s), fingertip (m),
-    /// target (m).
-    observation: Vec<f64>,
-    /// cos and sin of each segment's absolute angle at the last observation.
-    cos: Vec<f64>,
-    sin: Vec<f64>,
-    t: f64,
-    /// Set when a step failed: the episode cannot go on.
-    failed: bool,
-}
 
 /// The arm of a configuration on ODE or the rigid engine, stepped one
 /// control period at a time: `reset()` builds it in its initial posture and
@@ -171,37 +93,6 @@ impl Simulation {
     fn episode(&mut self) -> PyResult<&mut Episode> {
         under_way(&mut self.episode)
     }
-
-    /// Copies the observation at the current step out of the driver.
-    fn read(
-        episode: &mut Episode,
-        kin: &Kinematics,
-        target: &VerticalSine,
-    ) -> Result<(), tacit_reach::sim::driver::DriverError> {
-        let Episode {
-            arm,
-            stepping,
-            observation,
-            cos,
-            sin,
-            t,
-            ..
-        } = episode;
-        arm.with(|engine| {
-            let obs = stepping.observe(engine, kin, target, &mut (), &mut ())?;
-            observation.clear();
-            observation.extend_from_slice(obs.theta);
-            observation.extend_from_slice(obs.omega);
-            observation.extend_from_slice(&obs.pose.fingertip());
-            observation.extend_from_slice(&obs.target);
-            cos.clear();
-            cos.extend_from_slice(obs.pose.cos());
-            sin.clear();
-            sin.extend_from_slice(obs.pose.sin());
-            *t = obs.t;
-            Ok(())
-        })
-    }
 }
 
 #[pymethods]
@@ -213,31 +104,7 @@ impl Simulation {
     fn new(config: &PyConfig, engine: Option<&str>, record: bool) -> PyResult<Simulation> {
         let config = chosen(config, None, engine)?;
         let c = &config.inner;
-        let refuse = |key: &str, why: &str| {
-            let err = ConfigError::new_err(format!("{key}: {why}"));
-            Python::attach(|py| {
-                let _ = err.value(py).setattr("key", key);
-            });
-            Err(err)
-        };
-        if c.load.is_active() {
-            return refuse(
-                "load.mass",
-                "the step-by-step simulation applies no load; use run()",
-            );
-        }
-        if c.lesion.kind != tacit_reach::sim::control::Lesion::None {
-            return refuse(
-                "lesion.kind",
-                "the step-by-step simulation applies no lesion; use run()",
-            );
-        }
-        if c.sim.engine == EngineKind::Ode && c.world.stepper == Stepper::Quick {
-            return refuse(
-                "world.stepper",
-                "the step-by-step simulation steps ODE with \"step\" only: the quick stepper draws from ODE's process-wide random generator",
-            );
-        }
+        check_steppable(c)?;
         let arm = c.arm().map_err(|e| PyValueError::new_err(e.to_string()))?;
         if record {
             // The series and the arrays series() makes of it; without
@@ -262,32 +129,7 @@ impl Simulation {
     fn reset<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         self.episode = None;
         let c = &self.config.inner;
-        let arm = Arm::build(c).map_err(simulation_error)?;
-        let mut arm = arm;
-        let stepping = arm
-            .with(|e| Stepping::new(e, &self.kin, &self.timing))
-            .map_err(simulation_error)?;
-        let n = self.kin.joints();
-        let samples = self.timing.samples();
-        let metrics = MetricsRecorder::with_capacity(
-            c.window_steps(),
-            self.timing.sample_period(),
-            samples / c.window_steps() + 1,
-        );
-        let mut episode = Episode {
-            arm,
-            stepping,
-            recorder: Recorder {
-                metrics,
-                series: self.record.then(|| Series::with_capacity(n, samples)),
-            },
-            observation: Vec::with_capacity(2 * n + 4),
-            cos: Vec::with_capacity(n),
-            sin: Vec::with_capacity(n),
-            t: 0.0,
-            failed: false,
-        };
-        Simulation::read(&mut episode, &self.kin, &self.target).map_err(simulation_error)?;
+        let episode = Episode::start(c, &self.kin, &self.target, &self.timing, self.record)?;
         let obs = PyArray1::from_slice(py, &episode.observation);
         self.episode = Some(episode);
         Ok(obs)
@@ -312,20 +154,9 @@ impl Simulation {
                 "the episode is over (t = sim.duration); call reset()",
             ));
         }
-        let applied = {
-            let Episode {
-                arm,
-                stepping,
-                recorder,
-                ..
-            } = &mut *episode;
-            arm.with(|e| stepping.apply(e, kin, target, &tau, recorder))
-        };
-        let outcome = applied.and_then(|()| Simulation::read(episode, kin, target));
-        if let Err(e) = outcome {
-            episode.failed = true;
-            return Err(simulation_error(e));
-        }
+        episode
+            .advance(kin, target, &tau)
+            .map_err(simulation_error)?;
         Ok(PyArray1::from_slice(py, &episode.observation))
     }
 

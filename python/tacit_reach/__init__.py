@@ -26,7 +26,10 @@ library as the ``reach`` command:
   which :class:`tacit_reach.env.ReachEnv` (a Gymnasium environment) is built;
   used from another thread than its own, it raises :class:`SimulationError`.
 - Gymnasium ids, registered on import where Gymnasium is installed
-  (:data:`GYM_IDS`): ``gymnasium.make("TacitReach-v0")``.
+  (:data:`GYM_IDS`): ``gymnasium.make("TacitReach-v0")``, and
+  ``gymnasium.make_vec("TacitReachRigid-v0", num_envs=16)``, the package's
+  own vector environment (:class:`tacit_reach.vector.ReachVectorEnv`: every
+  arm stepped in one native call, each sub-environment the lone one's bits).
 - :class:`Config`, :class:`Simulation` and the environment pickle and copy
   (a simulation's copy starts anew: call ``reset()``).
 - ``run``, ``replicate`` and :class:`Simulation` check the memory they would

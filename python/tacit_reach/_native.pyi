@@ -100,6 +100,53 @@ class Simulation:
     @property
     def record(self) -> bool: ...
 
+class VectorSimulation:
+    """num_envs arms of one configuration stepped together (the vector environment's core)."""
+
+    def __init__(
+        self,
+        config: Config,
+        num_envs: int,
+        engine: Optional[str] = None,
+        torque_bound: float = 20.0,
+        normalize_actions: bool = False,
+        energy_weight: float = 0.01,
+        max_episode_steps: Optional[int] = None,
+    ) -> None: ...
+    def reset(self, index: int, config: Optional[Config] = None, autoreset: bool = False) -> None: ...
+    def step(
+        self, actions: FloatArray
+    ) -> Tuple[
+        FloatArray,
+        FloatArray,
+        npt.NDArray[np.bool_],
+        npt.NDArray[np.bool_],
+        FloatArray,
+        FloatArray,
+        FloatArray,
+        npt.NDArray[np.int64],
+        List[Tuple[int, str]],
+    ]: ...
+    def state(
+        self,
+    ) -> Tuple[FloatArray, FloatArray, FloatArray, FloatArray, npt.NDArray[np.int64]]: ...
+    @property
+    def num_envs(self) -> int: ...
+    @property
+    def batched(self) -> bool: ...
+    @property
+    def config(self) -> Config: ...
+    @property
+    def engine(self) -> str: ...
+    @property
+    def control_period(self) -> float: ...
+    @property
+    def joints(self) -> int: ...
+    @property
+    def lengths(self) -> List[float]: ...
+    @property
+    def steps(self) -> int: ...
+
 def run(config: Config, controller: Optional[str] = None, engine: Optional[str] = None) -> Run: ...
 def table1(*runs: Run) -> np.recarray: ...
 def replicate(

@@ -55,7 +55,7 @@ moviepy, which the tests here do not install).
 
 A step the engine cannot take (the arm diverging, such as a joint spun
 past the rigid engine's 1e4 rad/s under full torque) ends the episode as
-*terminated*, its message in ``info["error"]`` and the last observation
+*terminated*, its message in ``info["error"]`` (``info["t"]`` NaN, ``info["step"]`` -1) and the last observation
 returned, so that a training loop goes on with ``reset()``;
 ``terminate_on_divergence=False`` raises :class:`tacit_reach.SimulationError`
 instead. An action that is not finite raises ``ValueError``.
@@ -87,6 +87,42 @@ RewardFn = Callable[[np.ndarray, np.ndarray, np.ndarray, dict], float]
 MAX_START_SPREAD_DEG = 30.0
 
 
+def spread_deg(value) -> float:
+    """The start posture's spread (deg), checked: in [0, MAX_START_SPREAD_DEG]."""
+    v = float(value)
+    if not (np.isfinite(v) and 0.0 <= v <= MAX_START_SPREAD_DEG):
+        raise ValueError(f"start_spread_deg: {value!r} must be in [0, {MAX_START_SPREAD_DEG}] (deg)")
+    return v
+
+
+def start_config(config: Config, spread: float, rng: np.random.Generator) -> Config:
+    """An episode's configuration: ``config`` itself for ``spread`` 0, else
+    with each joint's initial angle drawn uniformly within +-``spread`` deg
+    of ``config``'s from ``rng`` (a new configuration, checked as any is)."""
+    if spread <= 0.0:
+        return config
+    base = np.asarray(config.get("arm.initial_angles_deg"), dtype=np.float64)
+    drawn = base + rng.uniform(-spread, spread, base.shape)
+    return config.with_overrides({"arm.initial_angles_deg": drawn.tolist()})
+
+
+def observation_box(config: Config, lengths, n: int) -> spaces.Box:
+    """The observation space of ``n`` joints: theta and omega unbounded; the
+    fingertip within the reach (the sum of ``lengths``), the target within
+    its centre +- amplitude (m), each widened by a relative 1e-9 so that
+    round-off cannot step outside."""
+    reach = sum(lengths) * (1 + 1e-9)
+    cx, cy = config.get("target.center")
+    amp = abs(config.get("target.amplitude"))
+    slack = 1e-9 * max(abs(cx), abs(cy), amp, 1.0)
+    low = np.full(2 * n + 4, -np.inf)
+    high = np.full(2 * n + 4, np.inf)
+    low[2 * n : 2 * n + 2], high[2 * n : 2 * n + 2] = -reach, reach
+    low[2 * n + 2 : 2 * n + 4] = [cx - slack, cy - amp - slack]
+    high[2 * n + 2 : 2 * n + 4] = [cx + slack, cy + amp + slack]
+    return spaces.Box(low, high, (2 * n + 4,), np.float64)
+
+
 class ReachEnv(gym.Env):
     """The arm of ``config`` (default: the paper preset) on ``engine``
     ("ode" or "rigid"; default the configuration's ``sim.engine``).
@@ -112,7 +148,7 @@ class ReachEnv(gym.Env):
         terminate_on_divergence: bool = True,
         start_spread_deg: float = 0.0,
     ):
-        self.start_spread_deg = self._spread(start_spread_deg)
+        self.start_spread_deg = spread_deg(start_spread_deg)
         if not (np.isfinite(torque_bound) and torque_bound > 0):
             raise ValueError(f"torque_bound: {torque_bound!r} must be finite and > 0 (N m)")
         if not (np.isfinite(energy_weight) and energy_weight >= 0):
@@ -137,45 +173,17 @@ class ReachEnv(gym.Env):
             self.action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
         else:
             self.action_space = spaces.Box(-self.torque_bound, self.torque_bound, (n,), np.float64)
-        self.observation_space = self._observation_space(n)
+        self.observation_space = observation_box(self.config, self.sim.lengths, n)
         self._obs: Optional[np.ndarray] = None
 
-    @staticmethod
-    def _spread(value) -> float:
-        """The start posture's spread (deg), checked."""
-        v = float(value)
-        if not (np.isfinite(v) and 0.0 <= v <= MAX_START_SPREAD_DEG):
-            raise ValueError(
-                f"start_spread_deg: {value!r} must be in [0, {MAX_START_SPREAD_DEG}] (deg)"
-            )
-        return v
-
-    def _start(self, spread_deg: float) -> None:
-        """The simulation of this episode: the configuration's posture, or
-        each joint's angle drawn uniformly within +-``spread_deg`` of it
-        from ``np_random`` (a new configuration, checked as any is)."""
-        config = self.config
-        if spread_deg > 0.0:
-            base = np.asarray(self.config.get("arm.initial_angles_deg"), dtype=np.float64)
-            drawn = base + self.np_random.uniform(-spread_deg, spread_deg, base.shape)
-            config = self.config.with_overrides({"arm.initial_angles_deg": drawn.tolist()})
-        if config != self.sim.config:
-            self.sim = Simulation(config, engine=self.sim.engine, record=self.sim.record)
-
-    def _observation_space(self, n: int) -> spaces.Box:
-        """theta and omega unbounded; the fingertip within the reach, the
-        target within its centre +- amplitude (m), each widened by a
-        relative 1e-9 so that round-off cannot step outside."""
-        reach = sum(self.sim.lengths) * (1 + 1e-9)
-        cx, cy = self.config.get("target.center")
-        amp = abs(self.config.get("target.amplitude"))
-        slack = 1e-9 * max(abs(cx), abs(cy), amp, 1.0)
-        low = np.full(2 * n + 4, -np.inf)
-        high = np.full(2 * n + 4, np.inf)
-        low[2 * n : 2 * n + 2], high[2 * n : 2 * n + 2] = -reach, reach
-        low[2 * n + 2 : 2 * n + 4] = [cx - slack, cy - amp - slack]
-        high[2 * n + 2 : 2 * n + 4] = [cx + slack, cy + amp + slack]
-        return spaces.Box(low, high, (2 * n + 4,), np.float64)
+    def _start(self, spread: float) -> None:
+        """The simulation of this episode (see :func:`start_config`)."""
+        if spread > 0.0:
+            config = start_config(self.config, spread, self.np_random)
+            if config != self.sim.config:
+                self.sim = Simulation(config, engine=self.sim.engine, record=self.sim.record)
+        elif self.sim.config != self.config:
+            self.sim = Simulation(self.config, engine=self.sim.engine, record=self.sim.record)
 
     def __copy__(self) -> "ReachEnv":
         # A shallow copy sharing the simulation would let one reset the
@@ -207,7 +215,7 @@ class ReachEnv(gym.Env):
         unknown = set(options) - {"start_spread_deg"}
         if unknown:
             raise ValueError(f"reset options: {sorted(unknown)} unknown (known: start_spread_deg)")
-        self._start(self._spread(options.get("start_spread_deg", self.start_spread_deg)))
+        self._start(spread_deg(options.get("start_spread_deg", self.start_spread_deg)))
         self._obs = self.sim.reset()
         return self._obs, self._info()
 
@@ -232,7 +240,7 @@ class ReachEnv(gym.Env):
             # spinning past 1e4 rad/s): a terminal state, the episode over
             # until reset(); the observation is the last one it had.
             self._obs = None
-            info = {"t": math.nan, "step": math.nan, "error": str(e)}
+            info = {"t": math.nan, "step": -1, "error": str(e)}
             return before, self._reward(before, tau, before, info), True, False, info
         info = self._info()
         reward = self._reward(before, tau, self._obs, info)
@@ -250,8 +258,13 @@ class ReachEnv(gym.Env):
         ``observation`` under the torques ``action``."""
         n = self.sim.joints
         o = observation.tolist()
-        error = math.hypot(o[2 * n] - o[2 * n + 2], o[2 * n + 1] - o[2 * n + 3])
-        power = sum(abs(t * w) for t, w in zip(action.tolist(), o[n : 2 * n]))
+        # In this order, so that the vector environment's native code gives
+        # the same bits (math.hypot and sum() differ across Python versions).
+        ex, ey = o[2 * n] - o[2 * n + 2], o[2 * n + 1] - o[2 * n + 3]
+        error = math.sqrt(ex * ex + ey * ey)
+        power = 0.0
+        for t, w in zip(action.tolist(), o[n : 2 * n]):
+            power += abs(t * w)
         return -(error + self.energy_weight * power) * self.dt
 
     def render(self) -> Optional[np.ndarray]:

@@ -8,7 +8,12 @@ engine, the action space (joint torques in N m within +-20, float64, unless
 reward, and an episode of 10,000 control steps: five cycles of the target
 (10 s at the paper's 1-ms control period), cut by Gymnasium's TimeLimit.
 Every keyword of :class:`tacit_reach.env.ReachEnv` may be given to
-``gymnasium.make`` beside the id. In a process that has not imported the
+``gymnasium.make`` beside the id. ``gymnasium.make_vec(id, num_envs=N)``
+gives the package's own vector environment
+(:class:`tacit_reach.vector.ReachVectorEnv`, the ids' ``vector_entry_point``:
+all N arms stepped in one native call, on the rigid id in the batched
+engine's lanes), each sub-environment the lone environment's bits;
+``vectorization_mode="sync"`` or ``"async"`` gives Gymnasium's own. In a process that has not imported the
 package (a spawned worker), ``gymnasium.make("tacit_reach:TacitReach-v0")``
 imports it first.
 """
@@ -40,6 +45,7 @@ def register_gym_ids() -> bool:
             gymnasium.register(
                 id=name,
                 entry_point="tacit_reach.env:ReachEnv",
+                vector_entry_point="tacit_reach.vector:ReachVectorEnv",
                 kwargs=dict(kwargs),
                 max_episode_steps=EPISODE_STEPS,
             )

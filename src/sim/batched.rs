@@ -23,9 +23,12 @@ use super::metrics::{Abandoned, CycleLimits, CycleMetrics};
 use super::model::Arm;
 use super::target::VerticalSine;
 
+pub mod driven;
 mod eq1;
 mod state;
 mod step;
+
+pub use driven::{DrivenLanes, DrivenObservation, DrivenRun};
 
 /// A control law's form in the lanes: eq. (1) with its gains, with or
 /// without the integral term (what [`crate::config::laws`]'s PD and tacit
