@@ -123,8 +123,9 @@ bench-python: python release
 # A real agent library on the registered environment (python/rl_check.py):
 # Stable-Baselines3's PPO through SubprocVecEnv with spawned workers, the
 # wheel of `make wheel` installed beside it in $(RL_VENV). Outside `make
-# test`: SB3 pulls PyTorch from the package index (with its CUDA libraries,
-# some gigabytes), too heavy for CI.
+# test`: SB3 pulls PyTorch from the package index with its CUDA libraries
+# (the venv is 5.7 GB; about 6 minutes here with the wheel's build), too
+# heavy for CI.
 RL_VENV ?= target/rl-venv
 rl-check: wheel
 	@[ -x "$(RL_VENV)/bin/python" ] || python3 -m venv "$(RL_VENV)"

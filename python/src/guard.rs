@@ -3,11 +3,16 @@
 //! estimate and limit (`REACH_MEMORY_LIMIT`, else half the machine's
 //! memory), raising `MemoryError`; and Ctrl-C heard while a simulation
 //! runs with the GIL released, raising `KeyboardInterrupt` within a
-//! fraction of a second instead of at the run's end.
+//! fraction of a second instead of at the run's end: in a run's own
+//! observer ([`Interruptible`]), or, for a computation of many stages (the
+//! replication), by running it on a thread of its own that a flag stops
+//! ([`stoppable`]).
 
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use pyo3::exceptions::{PyMemoryError, PyValueError};
+use pyo3::exceptions::{PyMemoryError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use tacit_reach::sim::driver::{Observer, ObserverError, Sample};
 use tacit_reach::study::memory::{self, Refusal};
@@ -72,16 +77,68 @@ pub struct Interruptible<'a, O: Observer> {
     pub raised: Option<PyErr>,
 }
 
+/// Whether this is Python's main thread, where it runs signal handlers.
+fn on_main_thread(py: Python<'_>) -> bool {
+    py.import("threading")
+        .and_then(|t| {
+            let now = t.call_method0("current_thread")?;
+            Ok(now.is(&t.call_method0("main_thread")?))
+        })
+        .unwrap_or(false)
+}
+
+/// How often a caller waiting for [`stoppable`]'s thread looks whether it
+/// has finished.
+const WAIT_STEP: Duration = Duration::from_millis(5);
+
+/// Runs `work` on a thread of its own, the GIL released, and waits for it;
+/// on Python's main thread the signal handlers run every [`POLL_EVERY`]
+/// meanwhile, and the first exception they raise (KeyboardInterrupt) is
+/// raised at once, the flag handed to `work` set so that it stops at its
+/// next check (its result is then dropped on its thread). Off the main
+/// thread it only waits.
+///
+/// # Errors
+///
+/// The handlers' exception, or `RuntimeError` if the thread could not be
+/// started or panicked.
+pub fn stoppable<T: Send + 'static>(
+    py: Python<'_>,
+    work: impl FnOnce(&AtomicBool) -> T + Send + 'static,
+) -> PyResult<T> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = Arc::clone(&stop);
+    let handle = std::thread::Builder::new()
+        .name("tacit-reach".into())
+        .spawn(move || work(&flag))
+        .map_err(|e| PyRuntimeError::new_err(format!("cannot start a thread: {e}")))?;
+    let main = on_main_thread(py);
+    loop {
+        let finished = py.detach(|| {
+            let since = Instant::now();
+            while !handle.is_finished() && since.elapsed() < POLL_EVERY {
+                std::thread::sleep(WAIT_STEP);
+            }
+            handle.is_finished()
+        });
+        if finished {
+            return handle
+                .join()
+                .map_err(|_| PyRuntimeError::new_err("the computation's thread panicked"));
+        }
+        if main {
+            if let Err(e) = py.check_signals() {
+                stop.store(true, Ordering::Relaxed);
+                return Err(e);
+            }
+        }
+    }
+}
+
 impl<'a, O: Observer> Interruptible<'a, O> {
     /// `inner`, interruptible when made on Python's main thread.
     pub fn new(py: Python<'_>, inner: &'a mut O) -> Interruptible<'a, O> {
-        let main = py
-            .import("threading")
-            .and_then(|t| {
-                let now = t.call_method0("current_thread")?;
-                Ok(now.is(&t.call_method0("main_thread")?))
-            })
-            .unwrap_or(false);
+        let main = on_main_thread(py);
         Interruptible {
             inner,
             count: 0,

@@ -375,9 +375,13 @@ pub fn replicate<'py>(
             }
         })
         .map_err(simulation_error)?;
-    let rep = py
-        .detach(|| replication::compute(&plan, &mut |_| {}))
-        .map_err(simulation_error)?;
+    // On a thread of its own, so that Ctrl-C is raised at once; the
+    // replication then stops at its next stage.
+    let (plan, rep) = guard::stoppable(py, move |stop| {
+        let rep = replication::compute_until(&plan, &mut |_| {}, stop);
+        (plan, rep)
+    })?;
+    let rep = rep.map_err(simulation_error)?;
     let d = PyDict::new(py);
     let names: Vec<&str> = plan.lineup().laws().iter().map(|l| l.name()).collect();
     d.set_item("controllers", names)?;

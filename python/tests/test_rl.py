@@ -10,6 +10,7 @@ import signal
 import subprocess
 import sys
 import threading
+import time
 
 import gymnasium as gym
 import numpy as np
@@ -263,6 +264,40 @@ def test_ctrl_c_interrupts_a_run():
         p.kill()
     assert "KeyboardInterrupt" in err, err
     assert "finished" not in out and "panicked" not in err, (out, err)
+
+
+def test_ctrl_c_interrupts_a_replication_at_once():
+    # Two 600-s runs of 50 ODE sub-steps a control step: minutes each. The
+    # replication runs on a thread of its own while the caller's thread
+    # runs the signal handlers every 0.1 s, so KeyboardInterrupt comes at
+    # once, not when the replication ends.
+    script = (
+        "import sys, tacit_reach as tr\n"
+        "c = tr.Config.preset('paper', {'sim.duration': 600, 'sim.substeps': 50})\n"
+        "print('go', flush=True)\n"
+        "tr.replicate(c)\n"
+        "print('finished', flush=True)\n"
+    )
+    env = dict(os.environ, REACH_MEMORY_LIMIT="unlimited")
+    p = subprocess.Popen(
+        [sys.executable, "-c", script],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+    )
+    assert p.stdout.readline().strip() == "go"
+    try:
+        threading.Event().wait(1.0)
+        sent = time.monotonic()
+        p.send_signal(signal.SIGINT)
+        out, err = p.communicate(timeout=60)
+        took = time.monotonic() - sent
+    finally:
+        p.kill()
+    assert "KeyboardInterrupt" in err, err
+    assert "finished" not in out and "panicked" not in err, (out, err)
+    assert took < 5.0, took
 
 
 @pytest.mark.parametrize("engine", ["ode", "rigid"])

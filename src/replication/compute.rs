@@ -2,6 +2,8 @@
 //! assessment, Table I per engine, each learner judged against the
 //! baseline, C8 and the verdicts. Nothing is written here.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use serde::Serialize;
 
 use super::plan::{Plan, ReplicateError};
@@ -126,10 +128,26 @@ pub fn compute(
     plan: &Plan,
     progress: &mut dyn FnMut(Progress),
 ) -> Result<Replication, ReplicateError> {
+    compute_until(plan, progress, &AtomicBool::new(false))
+}
+
+/// [`compute`], stopping with [`ReplicateError::Stopped`] at the first of
+/// its stages (each simulation, the bound's search, the assessment) that
+/// begins after `stop` is set: how a caller on another thread (the Python
+/// module, on Ctrl-C) ends a replication it no longer waits for.
+///
+/// # Errors
+///
+/// As [`compute`], and [`ReplicateError::Stopped`].
+pub fn compute_until(
+    plan: &Plan,
+    progress: &mut dyn FnMut(Progress),
+    stop: &AtomicBool,
+) -> Result<Replication, ReplicateError> {
     let config = plan.config();
     let mut engines = Vec::new();
     for &engine in plan.engines() {
-        let runs = simulate(plan, engine, progress)?;
+        let runs = simulate(plan, engine, progress, stop)?;
         let results: Vec<&RunResult> = runs.iter().map(|r| &r.result).collect();
         let table = experiment::table1_of(config, &results);
         engines.push(EngineRuns {
@@ -142,6 +160,7 @@ pub fn compute(
     let placed = |e: &EngineRuns| e.runs[1..].iter().any(|r| r.result.last_cycle().is_some());
     let bound = match plan.optimality() {
         Some(options) if placed(&engines[0]) => {
+            go_on(stop)?;
             progress(Progress::Bounding {
                 evaluations: options.most_evaluations(),
             });
@@ -151,6 +170,7 @@ pub fn compute(
     };
     let assessment = if plan.assess() {
         let engine = plan.engines()[0];
+        go_on(stop)?;
         progress(Progress::Assessing {
             engine,
             runs: plan.assessment_runs(),
@@ -226,17 +246,28 @@ fn credibility_of(
     Some(study::credibility::credibility_row(&e))
 }
 
+/// [`ReplicateError::Stopped`] once `stop` is set.
+fn go_on(stop: &AtomicBool) -> Result<(), ReplicateError> {
+    if stop.load(Ordering::Relaxed) {
+        Err(ReplicateError::Stopped)
+    } else {
+        Ok(())
+    }
+}
+
 /// Runs every law of the plan's lineup on `engine`, each series recorded.
 fn simulate(
     plan: &Plan,
     engine: EngineKind,
     progress: &mut dyn FnMut(Progress),
+    stop: &AtomicBool,
 ) -> Result<Vec<LawRun>, ReplicateError> {
     let config = plan.config();
     plan.lineup()
         .laws()
         .iter()
         .map(|&law| {
+            go_on(stop)?;
             progress(Progress::Run {
                 controller: law,
                 engine,
@@ -324,5 +355,40 @@ impl Serialize for RunsByName<'_> {
             m.serialize_entry(r.law.name(), &r.result)?;
         }
         m.end()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::laws::Lineup;
+
+    fn plan() -> Plan {
+        let c = Config::load_preset("paper", None, &["sim.duration=2".into()]).unwrap();
+        Plan::new(c, Lineup::paper(), vec![EngineKind::Rigid], false, "paper").unwrap()
+    }
+
+    /// A stop asked before the replication begins runs nothing; one asked
+    /// during the first run lets that run end and stops before the next.
+    #[test]
+    fn a_replication_stops_at_the_next_stage_once_asked() {
+        let stop = AtomicBool::new(true);
+        let mut seen = Vec::new();
+        let out = compute_until(&plan(), &mut |p| seen.push(p), &stop);
+        assert!(matches!(out, Err(ReplicateError::Stopped)) && seen.is_empty());
+
+        let stop = AtomicBool::new(false);
+        let mut stages = 0;
+        let out = compute_until(
+            &plan(),
+            &mut |_| {
+                stages += 1;
+                stop.store(true, Ordering::Relaxed);
+            },
+            &stop,
+        );
+        assert!(matches!(out, Err(ReplicateError::Stopped)));
+        assert_eq!(stages, 1);
+        assert!(compute_until(&plan(), &mut |_| {}, &AtomicBool::new(false)).is_ok());
     }
 }

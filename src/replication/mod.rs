@@ -18,6 +18,6 @@ mod compute;
 mod plan;
 mod write;
 
-pub use compute::{compute, EngineRuns, LawRun, Progress, Replication};
+pub use compute::{compute, compute_until, EngineRuns, LawRun, Progress, Replication};
 pub use plan::{output_names, peak_bytes, suffix, Plan, ReplicateError};
 pub use write::{replicate, write};

@@ -57,6 +57,10 @@ pub enum ReplicateError {
     /// ([`Plan::writing_to`] names one).
     #[error("a replication's plan names no output folder")]
     NoOutput,
+    /// The caller asked the replication to stop
+    /// ([`compute_until`](super::compute_until)'s flag) before it ended.
+    #[error("the replication was stopped before it ended")]
+    Stopped,
 }
 
 /// The file-name suffix of an engine's outputs: "" for ODE (pd.csv), `_rigid`

@@ -192,7 +192,8 @@ impl From<ReplicateError> for CliError {
             | ReplicateError::Series(_)
             | ReplicateError::Report(_)
             | ReplicateError::Decomposition(_)
-            | ReplicateError::NoOutput => CliError::Failure(e.into()),
+            | ReplicateError::NoOutput
+            | ReplicateError::Stopped => CliError::Failure(e.into()),
         }
     }
 }
