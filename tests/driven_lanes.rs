@@ -12,7 +12,7 @@ use tacit_reach::sim::driver::{DriverError, Sampling, Stepping, Timing};
 use tacit_reach::sim::engine::{Integrator, RigidArm};
 use tacit_reach::sim::kinematics::Kinematics;
 use tacit_reach::sim::model::{Arm, ArmConfig};
-use tacit_reach::sim::target::VerticalSine;
+use tacit_reach::sim::target::{Shifted, VerticalSine};
 
 /// One arm alone on the scalar engine, stepped as the lone Python
 /// simulation steps it.
@@ -20,7 +20,7 @@ struct Alone {
     engine: RigidArm,
     stepping: Stepping,
     kin: Kinematics,
-    target: VerticalSine,
+    target: Shifted<VerticalSine>,
 }
 
 impl Alone {
@@ -71,16 +71,30 @@ impl Alone {
 }
 
 fn run(mass_scale: f64, angles: [f64; 3], gravity: [f64; 2], amplitude: f64) -> DrivenRun {
+    at_phase(mass_scale, angles, gravity, amplitude, 0.0)
+}
+
+fn at_phase(
+    mass_scale: f64,
+    angles: [f64; 3],
+    gravity: [f64; 2],
+    amplitude: f64,
+    phase_deg: f64,
+) -> DrivenRun {
     let mut c = ArmConfig::paper();
     c.mass_scale = mass_scale;
     c.initial_angles_deg = angles.to_vec();
     DrivenRun {
         arm: Arm::new(c).unwrap(),
         gravity,
-        target: VerticalSine {
-            amplitude,
-            ..VerticalSine::paper()
-        },
+        target: Shifted::at_phase(
+            VerticalSine {
+                amplitude,
+                ..VerticalSine::paper()
+            },
+            phase_deg,
+        )
+        .unwrap(),
     }
 }
 
@@ -129,7 +143,7 @@ fn every_lane_is_the_arm_alone_under_the_same_torques() {
             run(0.3, [0.0, 90.0, 0.0], [0.0, -9.81], 0.2),
             run(0.5, [10.0, 80.0, -5.0], [0.0, -9.81], 0.15),
             run(1.0, [-20.0, 45.0, 30.0], [0.0, -3.7], 0.0),
-            run(0.7, [5.0, 100.0, 10.0], [1.0, -9.81], 0.2),
+            at_phase(0.7, [5.0, 100.0, 10.0], [1.0, -9.81], 0.2, 137.5),
         ];
         let mut lanes = DrivenLanes::new(&timing, &runs[0]).unwrap();
         let mut alone: Vec<Alone> = runs.iter().map(|r| Alone::new(r, &timing)).collect();
@@ -137,6 +151,11 @@ fn every_lane_is_the_arm_alone_under_the_same_torques() {
             lanes.load(i, r).unwrap().unwrap();
             same(&lanes, i, &alone[i].observe().unwrap());
         }
+        // Lane 3's target starts part-way through its cycle.
+        assert_ne!(
+            lanes.observation(3).unwrap().target,
+            lanes.observation(0).unwrap().target
+        );
         let mut k = [0usize; 4];
         for tick in 0..1600 {
             // Lane 1 pauses every third tick, lane 3 for a stretch; lane 2

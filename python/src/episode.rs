@@ -9,7 +9,7 @@ use tacit_reach::sim::driver::{DriverError, Observer, ObserverError, Sample, Ste
 use tacit_reach::sim::engine::{Engine, EngineError, EngineKind, OdeArm, RigidArm, Stepper};
 use tacit_reach::sim::kinematics::Kinematics;
 use tacit_reach::sim::metrics::MetricsRecorder;
-use tacit_reach::sim::target::VerticalSine;
+use tacit_reach::sim::target::{Shifted, VerticalSine};
 use tacit_reach::{Series, ValidConfig};
 
 use crate::ConfigError;
@@ -74,9 +74,20 @@ impl Observer for Recorder {
     }
 }
 
+/// An episode's task: the configuration's target, started at a phase of
+/// its cycle (0 unless asked).
+pub type Task = Shifted<VerticalSine>;
+
+/// The task of `c` started at `phase_deg` (0 to 360) of its cycle.
+pub fn task(c: &ValidConfig, phase_deg: f64) -> PyResult<Task> {
+    Shifted::at_phase(c.target.clone(), phase_deg)
+        .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))
+}
+
 /// The run as it goes.
 pub struct Episode {
     pub arm: Arm,
+    pub target: Task,
     pub stepping: Stepping,
     pub recorder: Recorder,
     /// The last observation: theta (rad), omega (rad/s), fingertip (m),
@@ -128,7 +139,7 @@ impl Episode {
     pub fn start(
         c: &ValidConfig,
         kin: &Kinematics,
-        target: &VerticalSine,
+        target: Task,
         timing: &Timing,
         record: bool,
     ) -> PyResult<Episode> {
@@ -146,6 +157,7 @@ impl Episode {
         );
         let mut episode = Episode {
             arm,
+            target,
             stepping,
             recorder: Recorder {
                 metrics,
@@ -157,14 +169,15 @@ impl Episode {
             t: 0.0,
             failed: false,
         };
-        episode.read(kin, target).map_err(simulation_error)?;
+        episode.read(kin).map_err(simulation_error)?;
         Ok(episode)
     }
 
     /// Copies the observation at the current step out of the driver.
-    pub fn read(&mut self, kin: &Kinematics, target: &VerticalSine) -> Result<(), DriverError> {
+    pub fn read(&mut self, kin: &Kinematics) -> Result<(), DriverError> {
         let Episode {
             arm,
+            target,
             stepping,
             observation,
             cos,
@@ -191,22 +204,18 @@ impl Episode {
     /// Holds `tau` (N m) over one control period and reads the next
     /// observation; on an error the episode is marked failed. The caller
     /// checks that the episode is not at its final state.
-    pub fn advance(
-        &mut self,
-        kin: &Kinematics,
-        target: &VerticalSine,
-        tau: &[f64],
-    ) -> Result<(), DriverError> {
+    pub fn advance(&mut self, kin: &Kinematics, tau: &[f64]) -> Result<(), DriverError> {
         let applied = {
             let Episode {
                 arm,
+                target,
                 stepping,
                 recorder,
                 ..
             } = &mut *self;
-            arm.with(|e| stepping.apply(e, kin, target, tau, recorder))
+            arm.with(|e| stepping.apply(e, kin, &*target, tau, recorder))
         };
-        let outcome = applied.and_then(|()| self.read(kin, target));
+        let outcome = applied.and_then(|()| self.read(kin));
         if outcome.is_err() {
             self.failed = true;
         }

@@ -11,12 +11,11 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use tacit_reach::sim::driver::Timing;
 use tacit_reach::sim::kinematics::Kinematics;
-use tacit_reach::sim::target::VerticalSine;
 use tacit_reach::Series;
 
 use crate::config::PyConfig;
 use crate::convert::series_to_dict;
-use crate::episode::{check_steppable, Episode};
+use crate::episode::{check_steppable, task, Episode};
 use crate::runs::{chosen, simulation_error};
 
 /// The arm of a configuration on ODE or the rigid engine, stepped one
@@ -38,7 +37,6 @@ use crate::runs::{chosen, simulation_error};
 pub struct Simulation {
     config: PyConfig,
     kin: Kinematics,
-    target: VerticalSine,
     timing: Timing,
     record: bool,
     episode: Option<Episode>,
@@ -116,7 +114,6 @@ impl Simulation {
         }
         Ok(Simulation {
             kin: Kinematics::new(arm.lengths()),
-            target: c.target.clone(),
             timing: c.timing(),
             record,
             episode: None,
@@ -125,11 +122,19 @@ impl Simulation {
     }
 
     /// Builds the arm anew in its initial posture (the recorded series and
-    /// metrics start again) and returns the observation at t = 0.
-    fn reset<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    /// metrics start again) and returns the observation at t = 0; the
+    /// target starts `target_phase_deg` (0 to 360) into its cycle, at the
+    /// configuration's phase by default.
+    #[pyo3(signature = (target_phase_deg = 0.0))]
+    fn reset<'py>(
+        &mut self,
+        py: Python<'py>,
+        target_phase_deg: f64,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         self.episode = None;
         let c = &self.config.inner;
-        let episode = Episode::start(c, &self.kin, &self.target, &self.timing, self.record)?;
+        let target = task(c, target_phase_deg)?;
+        let episode = Episode::start(c, &self.kin, target, &self.timing, self.record)?;
         let obs = PyArray1::from_slice(py, &episode.observation);
         self.episode = Some(episode);
         Ok(obs)
@@ -147,16 +152,14 @@ impl Simulation {
                 tau.len()
             )));
         }
-        let (kin, target) = (&self.kin, &self.target);
+        let kin = &self.kin;
         let episode = under_way(&mut self.episode)?;
         if episode.stepping.is_final() {
             return Err(PyRuntimeError::new_err(
                 "the episode is over (t = sim.duration); call reset()",
             ));
         }
-        episode
-            .advance(kin, target, &tau)
-            .map_err(simulation_error)?;
+        episode.advance(kin, &tau).map_err(simulation_error)?;
         Ok(PyArray1::from_slice(py, &episode.observation))
     }
 

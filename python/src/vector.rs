@@ -19,11 +19,10 @@ use tacit_reach::sim::driver::Timing;
 use tacit_reach::sim::engine::{EngineKind, Integrator};
 use tacit_reach::sim::kinematics::Kinematics;
 use tacit_reach::sim::lanes::LANES;
-use tacit_reach::sim::target::VerticalSine;
 use tacit_reach::ValidConfig;
 
 use crate::config::PyConfig;
-use crate::episode::{check_steppable, Episode};
+use crate::episode::{check_steppable, task, Episode};
 use crate::runs::{chosen, simulation_error};
 
 /// The most arms a vector simulation holds.
@@ -124,7 +123,6 @@ struct Rows {
 pub struct VectorSimulation {
     config: PyConfig,
     kin: Kinematics,
-    target: VerticalSine,
     timing: Timing,
     options: Options,
     arms: Arms,
@@ -140,7 +138,7 @@ fn lane_run(c: &ValidConfig) -> Option<DrivenRun> {
     let run = DrivenRun {
         arm: c.arm().ok()?,
         gravity: c.world.gravity,
-        target: c.target.clone(),
+        target: task(c, 0.0).ok()?,
     };
     (run.batchable() && DrivenLanes::new(&c.timing(), &run).is_ok()).then_some(run)
 }
@@ -282,8 +280,10 @@ impl VectorSimulation {
             .map_err(|e| PyValueError::new_err(e.to_string()))
     }
 
-    /// Builds arm `i` anew from `c` (checked by the caller).
-    fn start(&mut self, i: usize, c: &ValidConfig) -> PyResult<()> {
+    /// Builds arm `i` anew from `c` (checked by the caller), its target
+    /// started `phase_deg` into its cycle.
+    fn start(&mut self, i: usize, c: &ValidConfig, phase_deg: f64) -> PyResult<()> {
+        let target = task(c, phase_deg)?;
         self.rows.live[i] = false;
         self.rows.pending[i] = false;
         self.rows.fresh[i] = false;
@@ -293,7 +293,7 @@ impl VectorSimulation {
                 let run = DrivenRun {
                     arm: c.arm().map_err(|e| PyValueError::new_err(e.to_string()))?,
                     gravity: c.world.gravity,
-                    target: c.target.clone(),
+                    target,
                 };
                 let lanes = &mut groups[i / LANES];
                 lanes
@@ -305,7 +305,7 @@ impl VectorSimulation {
             }
             Arms::Alone(episodes) => {
                 episodes[i] = None;
-                let e = Episode::start(c, &self.kin, &self.target, &self.timing, false)?;
+                let e = Episode::start(c, &self.kin, target, &self.timing, false)?;
                 self.rows.set_from_episode(i, &e);
                 episodes[i] = Some(e);
             }
@@ -365,7 +365,7 @@ impl VectorSimulation {
             };
             let torque = &tau[i * n..(i + 1) * n];
             rewards[i] = reward(&self.rows.obs[i * width..(i + 1) * width], torque, w, dt);
-            match e.advance(&self.kin, &self.target, torque) {
+            match e.advance(&self.kin, torque) {
                 Ok(()) => self.rows.set_from_episode(i, e),
                 Err(err) => {
                     *slot = None;
@@ -427,7 +427,6 @@ impl VectorSimulation {
         Ok(VectorSimulation {
             rows: Rows::new(num_envs, kin.joints()),
             kin,
-            target: c.target.clone(),
             timing,
             options: Options {
                 bound: torque_bound,
@@ -449,8 +448,16 @@ impl VectorSimulation {
     /// last step: the next step then takes this episode as its reset
     /// (leaving it at step 0, its action ignored) instead of resetting it
     /// from this simulation's configuration.
-    #[pyo3(signature = (index, config = None, autoreset = false))]
-    fn reset(&mut self, index: usize, config: Option<PyConfig>, autoreset: bool) -> PyResult<()> {
+    ///
+    /// Its target starts `target_phase_deg` (0 to 360) into its cycle.
+    #[pyo3(signature = (index, config = None, autoreset = false, target_phase_deg = 0.0))]
+    fn reset(
+        &mut self,
+        index: usize,
+        config: Option<PyConfig>,
+        autoreset: bool,
+        target_phase_deg: f64,
+    ) -> PyResult<()> {
         let i = self.index(index)?;
         if autoreset && !self.rows.pending[i] {
             return Err(PyRuntimeError::new_err(format!(
@@ -458,7 +465,7 @@ impl VectorSimulation {
             )));
         }
         let c = self.start_config(config.as_ref())?;
-        self.start(i, &c)?;
+        self.start(i, &c, target_phase_deg)?;
         self.rows.pending[i] = autoreset;
         self.rows.fresh[i] = autoreset;
         Ok(())
@@ -477,7 +484,7 @@ impl VectorSimulation {
         let base = self.config.inner.clone();
         for i in (0..num).filter(|&i| !active[i]) {
             if !std::mem::take(&mut self.rows.fresh[i]) {
-                self.start(i, &base)?;
+                self.start(i, &base, 0.0)?;
             }
         }
         let (w, dt) = (self.options.energy_weight, self.timing.control_period);

@@ -43,8 +43,12 @@ configuration's initial posture, or, with ``start_spread_deg`` (at most 30
 deg; 0 by default and in the registered ids), with each joint's angle drawn
 uniformly within +- that of it from ``np_random`` (``reset(seed=k)`` then
 gives the same posture every time; ``options={"start_spread_deg": x}`` sets
-one episode's). The target's phase is not varied (the configuration has no
-key for it).
+one episode's). The target starts at the paper's phase (at its centre at t = 0,
+moving down), or, with ``random_target_phase=True`` (off in the
+registered ids), at a phase drawn uniformly in [0, 360) deg from
+``np_random`` after the posture (the task's time shifted by that part of its
+period; ``options={"target_phase_deg": x}`` sets one episode's, 0 to 360).
+``reach``'s own runs always start at the paper's phase.
 
 ``render_mode="rgb_array"`` makes ``render()`` return the arm at the last
 observation, drawn by the project's own renderer (``reach animate``'s
@@ -93,6 +97,37 @@ def spread_deg(value) -> float:
     if not (np.isfinite(v) and 0.0 <= v <= MAX_START_SPREAD_DEG):
         raise ValueError(f"start_spread_deg: {value!r} must be in [0, {MAX_START_SPREAD_DEG}] (deg)")
     return v
+
+
+#: What ``reset(options=...)`` takes.
+RESET_OPTIONS = ("start_spread_deg", "target_phase_deg")
+
+
+def check_options(options: Optional[dict]) -> dict:
+    """``options`` of a reset, refusing a key it does not know."""
+    options = options or {}
+    unknown = set(options) - set(RESET_OPTIONS)
+    if unknown:
+        raise ValueError(
+            f"reset options: {sorted(unknown)} unknown (known: {', '.join(RESET_OPTIONS)})"
+        )
+    return options
+
+
+def phase_deg(value) -> float:
+    """A target phase (deg), checked: in [0, 360]."""
+    v = float(value)
+    if not (np.isfinite(v) and 0.0 <= v <= 360.0):
+        raise ValueError(f"target_phase_deg: {value!r} must be in [0, 360] (deg)")
+    return v
+
+
+def start_phase(given, random_phase: bool, rng: np.random.Generator) -> float:
+    """An episode's target phase (deg): ``given`` when not None, else drawn
+    uniformly in [0, 360) from ``rng`` when ``random_phase``, else 0."""
+    if given is not None:
+        return phase_deg(given)
+    return float(rng.uniform(0.0, 360.0)) if random_phase else 0.0
 
 
 def start_config(config: Config, spread: float, rng: np.random.Generator) -> Config:
@@ -147,8 +182,10 @@ class ReachEnv(gym.Env):
         render_mode: Optional[str] = None,
         terminate_on_divergence: bool = True,
         start_spread_deg: float = 0.0,
+        random_target_phase: bool = False,
     ):
         self.start_spread_deg = spread_deg(start_spread_deg)
+        self.random_target_phase = bool(random_target_phase)
         if not (np.isfinite(torque_bound) and torque_bound > 0):
             raise ValueError(f"torque_bound: {torque_bound!r} must be finite and > 0 (N m)")
         if not (np.isfinite(energy_weight) and energy_weight >= 0):
@@ -209,14 +246,16 @@ class ReachEnv(gym.Env):
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
         """Starts an episode. ``options`` may hold ``"start_spread_deg"``,
         this episode's spread of the start posture (default: the
-        environment's ``start_spread_deg``)."""
+        environment's ``start_spread_deg``), and ``"target_phase_deg"``,
+        its target's phase (default: drawn with ``random_target_phase``,
+        else 0)."""
         super().reset(seed=seed)
-        options = options or {}
-        unknown = set(options) - {"start_spread_deg"}
-        if unknown:
-            raise ValueError(f"reset options: {sorted(unknown)} unknown (known: start_spread_deg)")
+        options = check_options(options)
         self._start(spread_deg(options.get("start_spread_deg", self.start_spread_deg)))
-        self._obs = self.sim.reset()
+        phase = start_phase(
+            options.get("target_phase_deg"), self.random_target_phase, self.np_random
+        )
+        self._obs = self.sim.reset(phase)
         return self._obs, self._info()
 
     def step(self, action):

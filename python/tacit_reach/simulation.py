@@ -56,9 +56,10 @@ class Simulation:
         s = self._sim()
         return (Simulation, (s.config, s.engine, s.record))
 
-    def reset(self):
-        """Builds the arm anew in its initial posture; the observation at t = 0."""
-        return self._sim().reset()
+    def reset(self, target_phase_deg: float = 0.0):
+        """Builds the arm anew in its initial posture; the observation at t = 0.
+        The target starts ``target_phase_deg`` (0 to 360) into its cycle."""
+        return self._sim().reset(target_phase_deg)
 
     def step(self, tau):
         """Holds ``tau`` (N m) over one control period; the next observation."""

@@ -55,7 +55,14 @@ from gymnasium.vector.utils import batch_space
 
 from . import _native
 from ._native import Config, SimulationError
-from .env import MAX_START_SPREAD_DEG, observation_box, spread_deg, start_config
+from .env import (
+    MAX_START_SPREAD_DEG,
+    check_options,
+    observation_box,
+    spread_deg,
+    start_config,
+    start_phase,
+)
 
 
 class ReachVectorEnv(VectorEnv):
@@ -63,7 +70,8 @@ class ReachVectorEnv(VectorEnv):
     ``engine`` ("ode" or "rigid"; default the configuration's
     ``sim.engine``); ``torque_bound``, ``energy_weight``,
     ``normalize_actions``, ``terminate_on_divergence`` and
-    ``start_spread_deg`` as :class:`tacit_reach.env.ReachEnv`'s."""
+    ``start_spread_deg`` and ``random_target_phase`` as
+    :class:`tacit_reach.env.ReachEnv`'s."""
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
 
@@ -77,6 +85,7 @@ class ReachVectorEnv(VectorEnv):
         normalize_actions: bool = False,
         terminate_on_divergence: bool = True,
         start_spread_deg: float = 0.0,
+        random_target_phase: bool = False,
         max_episode_steps: Optional[int] = None,
         render_mode: Optional[str] = None,
     ):
@@ -89,6 +98,7 @@ class ReachVectorEnv(VectorEnv):
             normalize_actions=normalize_actions,
             terminate_on_divergence=terminate_on_divergence,
             start_spread_deg=start_spread_deg,
+            random_target_phase=random_target_phase,
             max_episode_steps=max_episode_steps,
             render_mode=render_mode,
         )
@@ -103,6 +113,10 @@ class ReachVectorEnv(VectorEnv):
         ):
             raise ValueError(f"max_episode_steps: {max_episode_steps!r} must be an integer >= 1")
         self.start_spread_deg = spread_deg(start_spread_deg)
+        self.random_target_phase = bool(random_target_phase)
+        # Whether episodes start from the sub-environments' generators
+        # (otherwise the native step makes its autoresets itself).
+        self._drawn = self.start_spread_deg > 0.0 or self.random_target_phase
         self.config = config if config is not None else Config.preset("paper")
         self._owner = current_thread()
         # The options are checked, and the actions turned into torques, by
@@ -158,13 +172,14 @@ class ReachVectorEnv(VectorEnv):
                 f"({self._owner.name}); this is {current_thread().name}: make one per thread"
             )
 
-    def _reset_one(self, j: int, spread: float, autoreset: bool = False) -> None:
-        """Sub-environment j's new episode, its posture drawn from its own
-        generator as the lone environment draws it."""
-        if spread > 0.0 and self._rngs[j] is None:
+    def _reset_one(self, j: int, spread: float, phase=None, autoreset: bool = False) -> None:
+        """Sub-environment j's new episode, its posture and target phase
+        drawn from its own generator as the lone environment draws them."""
+        if (spread > 0.0 or (phase is None and self.random_target_phase)) and self._rngs[j] is None:
             self._rngs[j], _ = seeding.np_random(None)
         config = start_config(self.config, spread, self._rngs[j])
-        self._sim.reset(j, None if config is self.config else config, autoreset)
+        phase = start_phase(phase, self.random_target_phase, self._rngs[j])
+        self._sim.reset(j, None if config is self.config else config, autoreset, phase)
 
     def reset(
         self,
@@ -174,14 +189,13 @@ class ReachVectorEnv(VectorEnv):
     ):
         """Resets every sub-environment: sub-environment j seeded with
         ``seed + j`` (or ``seed[j]`` from a list; None keeps its generator).
-        ``options`` may hold ``"start_spread_deg"``, as the lone
-        environment's."""
+        ``options`` may hold ``"start_spread_deg"`` and
+        ``"target_phase_deg"``, as the lone environment's (for every
+        sub-environment, this reset only)."""
         self._check_thread()
-        options = options or {}
-        unknown = set(options) - {"start_spread_deg"}
-        if unknown:
-            raise ValueError(f"reset options: {sorted(unknown)} unknown (known: start_spread_deg)")
+        options = check_options(options)
         spread = spread_deg(options.get("start_spread_deg", self.start_spread_deg))
+        phase = options.get("target_phase_deg")
         if seed is None:
             seeds = [None] * self.num_envs
         elif isinstance(seed, (int, np.integer)):
@@ -194,7 +208,7 @@ class ReachVectorEnv(VectorEnv):
             if s is not None:
                 self._rngs[j], _ = seeding.np_random(s)
         for j in range(self.num_envs):
-            self._reset_one(j, spread)
+            self._reset_one(j, spread, phase)
         self._started = True
         self._pending = None
         obs, cos, sin, t, step = self._sim.state()
@@ -217,7 +231,7 @@ class ReachVectorEnv(VectorEnv):
             j, message = failed[0]
             self._started = False
             raise SimulationError(f"sub-environment {j}: {message}")
-        if self.start_spread_deg > 0.0:
+        if self._drawn:
             self._pending = terminated | truncated
         return obs, rewards, terminated, truncated, self._infos(t, step, cos, sin, failed)
 

@@ -348,3 +348,34 @@ def test_a_randomised_start_is_drawn_from_the_seed_within_its_spread():
             ReachEnv(config, start_spread_deg=bad)
     with pytest.raises(ValueError, match="unknown"):
         env.reset(options={"phase": 1})
+
+
+def test_a_random_target_phase_is_drawn_from_the_seed_and_shifts_the_task():
+    config = tr.Config.preset("paper", SHORT)
+    cx, cy = config.get("target.center")
+    amp = config.get("target.amplitude")
+    plain = ReachEnv(config, engine="rigid")
+    env = ReachEnv(config, engine="rigid", random_target_phase=True)
+    a, _ = env.reset(seed=1)
+    b, _ = env.reset(seed=1)
+    c, _ = env.reset(seed=2)
+    assert np.array_equal(a, b) and not np.array_equal(a[8:10], c[8:10])
+    # The arm starts as ever; the target is elsewhere on its segment.
+    p, _ = plain.reset()
+    assert np.array_equal(a[:8], p[:8]) and a[8] == cx and abs(a[9] - cy) <= amp
+    assert p[8:10].tolist() == [cx, cy]
+    # A quarter cycle in: the lowest point, then the paper's task 0.5 s on.
+    q, _ = plain.reset(options={"target_phase_deg": 90})
+    assert abs(q[9] - (cy - amp)) < 1e-12
+    shifted = []
+    for _ in range(20):
+        shifted.append(plain.step(np.zeros(3))[0][9])
+    later = ReachEnv(config, engine="rigid")
+    later.reset()
+    paper = [later.step(np.zeros(3))[0][9] for _ in range(520)]
+    assert np.allclose(shifted, paper[500:], rtol=0, atol=1e-12)
+    # Phase 0 is the paper's task bit for bit; 360 the same cycle.
+    assert np.array_equal(plain.reset(options={"target_phase_deg": 0})[0], p)
+    for bad in (-1.0, 361.0, float("nan")):
+        with pytest.raises(ValueError, match="target_phase_deg"):
+            plain.reset(options={"target_phase_deg": bad})

@@ -7,7 +7,11 @@ copying, threads and refusals."""
 
 import copy
 import pickle
+import signal
+import subprocess
+import sys
 import threading
+import time
 
 import gymnasium as gym
 import numpy as np
@@ -48,7 +52,9 @@ def assert_same_step(a, b, k):
 def test_each_sub_environment_is_the_lone_environment(name):
     # 5 sub-environments: a lane group of four and one alone on the rigid
     # engine; 120-step episodes, so that the 400 steps autoreset three times.
-    own, sync = pair(name, 5, max_episode_steps=120, start_spread_deg=8.0)
+    own, sync = pair(
+        name, 5, max_episode_steps=120, start_spread_deg=8.0, random_target_phase=True
+    )
     assert own.unwrapped.batched == (ENGINES[name] == "rigid")
     assert own.single_observation_space == sync.single_observation_space
     assert own.single_action_space == sync.single_action_space
@@ -56,8 +62,10 @@ def test_each_sub_environment_is_the_lone_environment(name):
     oa, ia = own.reset(seed=11)
     ob, ib = sync.reset(seed=11)
     assert np.array_equal(oa, ob) and np.array_equal(ia["t"], ib["t"])
-    # The spread posture differs per sub-environment (seed + j).
+    # The spread posture and the target's phase differ per sub-environment
+    # (seed + j).
     assert len({tuple(row[:3]) for row in oa}) == 5
+    assert len({tuple(row[8:10]) for row in oa}) == 5
     rng = np.random.default_rng(3)
     ends = 0
     for k in range(400):
@@ -118,8 +126,9 @@ def test_a_diverging_arm_ends_terminated_as_the_lone_one():
             strict.step(a)
 
 
-def test_pickled_and_copied_vector_environments_start_anew_and_step_the_same():
-    env = gym.make_vec("TacitReachRigid-v0", num_envs=6, start_spread_deg=5.0)
+@pytest.mark.parametrize("name", list(ENGINES))
+def test_pickled_and_copied_vector_environments_start_anew_and_step_the_same(name):
+    env = gym.make_vec(name, num_envs=6, start_spread_deg=5.0, random_target_phase=True)
     base = env.unwrapped
     rng = np.random.default_rng(2)
     actions = rng.uniform(-3, 3, (50, 6, 3))
@@ -168,3 +177,30 @@ def test_another_thread_and_bad_input_are_refused():
         env.reset(options={"target_phase": 1.0})
     with pytest.raises(tr.ConfigError, match="load.mass"):
         ReachVectorEnv(num_envs=1, config=tr.Config.preset("paper", {"load.mass": 1.0}))
+
+
+def test_ctrl_c_interrupts_a_loop_of_vector_steps():
+    # Python hears the signal between two native steps (each microseconds).
+    script = (
+        "import numpy as np, gymnasium as gym, tacit_reach\n"
+        "env = gym.make_vec('TacitReach-v0', num_envs=8)\n"
+        "env.reset(seed=0)\n"
+        "a = np.zeros((8, 3))\n"
+        "print('go', flush=True)\n"
+        "while True:\n"
+        "    env.step(a)\n"
+    )
+    p = subprocess.Popen(
+        [sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    assert p.stdout.readline().strip() == "go"
+    try:
+        threading.Event().wait(0.5)
+        sent = time.monotonic()
+        p.send_signal(signal.SIGINT)
+        _, err = p.communicate(timeout=30)
+        took = time.monotonic() - sent
+    finally:
+        p.kill()
+    assert "KeyboardInterrupt" in err and "panicked" not in err, err
+    assert took < 5.0, took

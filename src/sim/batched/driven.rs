@@ -20,12 +20,13 @@ use super::super::engine::planar3::{Planar3, Trig3};
 use super::super::engine::EngineError;
 use super::super::lanes::{lane, mask, set, F64x4, Real, LANES};
 use super::super::model::Arm;
-use super::super::target::{Target, VerticalSine};
+use super::super::target::{Shifted, Target, VerticalSine};
 use super::BatchError;
 
 /// One arm's run in a lane: a 3-segment arm whose closed-form dynamics can
 /// be built, starting at rest in its initial posture, under `gravity`
-/// (m/s^2, world x-y), tracking `target`.
+/// (m/s^2, world x-y), tracking `target` (the paper's task, possibly
+/// started part-way through its cycle).
 #[derive(Debug, Clone)]
 pub struct DrivenRun {
     /// The arm.
@@ -33,7 +34,7 @@ pub struct DrivenRun {
     /// Gravity (m/s^2).
     pub gravity: [f64; 2],
     /// The task.
-    pub target: VerticalSine,
+    pub target: Shifted<VerticalSine>,
 }
 
 impl DrivenRun {
@@ -77,7 +78,7 @@ pub struct DrivenObservation {
 /// A lane's run and where it is.
 #[derive(Debug, Clone)]
 struct Driven {
-    target: VerticalSine,
+    target: Shifted<VerticalSine>,
     /// The segment lengths (m).
     lengths: [f64; 3],
     /// The control step of the state the lane holds.
