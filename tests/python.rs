@@ -16,7 +16,7 @@ use std::path::Path;
 use std::process::Command;
 
 /// The packages the tests and the notebook import, from the package index.
-const PACKAGES: [&str; 8] = [
+const PACKAGES: [&str; 9] = [
     "maturin>=1.5,<2",
     "numpy",
     "pytest",
@@ -25,10 +25,12 @@ const PACKAGES: [&str; 8] = [
     "nbformat",
     "ipykernel",
     "matplotlib",
+    // Gymnasium's RecordVideo writes its mp4 through moviepy.
+    "moviepy",
 ];
 
 /// What they import, one module per package.
-const MODULES: [&str; 8] = [
+const MODULES: [&str; 9] = [
     "maturin",
     "numpy",
     "pytest",
@@ -37,6 +39,7 @@ const MODULES: [&str; 8] = [
     "nbformat",
     "ipykernel",
     "matplotlib",
+    "moviepy",
 ];
 
 #[test]

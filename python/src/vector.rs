@@ -481,9 +481,9 @@ impl VectorSimulation {
     ) -> PyResult<Stepped<'py>> {
         let (tau, active) = self.torques(&actions)?;
         let num = self.num_envs;
-        let base = self.config.inner.clone();
         for i in (0..num).filter(|&i| !active[i]) {
             if !std::mem::take(&mut self.rows.fresh[i]) {
+                let base = self.config.inner.clone();
                 self.start(i, &base, 0.0)?;
             }
         }

@@ -54,8 +54,8 @@ period; ``options={"target_phase_deg": x}`` sets one episode's, 0 to 360).
 observation, drawn by the project's own renderer (``reach animate``'s
 frame: 480 x 480 RGB, uint8), with the target and the fingertip's trail
 over the last cycle; it records the series for the trail (``record=True``).
-These are the frames Gymnasium's ``RecordVideo`` wrapper takes (it needs
-moviepy, which the tests here do not install).
+These are the frames Gymnasium's ``RecordVideo`` wrapper films (with
+moviepy installed; tested).
 
 A step the engine cannot take (the arm diverging, such as a joint spun
 past the rigid engine's 1e4 rad/s under full torque) ends the episode as

@@ -45,8 +45,20 @@ def register_gym_ids() -> bool:
             gymnasium.register(
                 id=name,
                 entry_point="tacit_reach.env:ReachEnv",
-                vector_entry_point="tacit_reach.vector:ReachVectorEnv",
+                vector_entry_point="tacit_reach.registration:make_vector_env",
                 kwargs=dict(kwargs),
                 max_episode_steps=EPISODE_STEPS,
             )
     return True
+
+
+def make_vector_env(num_envs: int = 1, max_episode_steps=None, **kwargs):
+    """The registered ids' ``vector_entry_point``: a
+    :class:`tacit_reach.vector.ReachVectorEnv` whose time limit reads
+    ``max_episode_steps`` as ``gymnasium.make`` does for a lone environment
+    (None: the registered :data:`EPISODE_STEPS`; -1: none)."""
+    from .vector import ReachVectorEnv
+
+    if max_episode_steps is None:
+        max_episode_steps = EPISODE_STEPS
+    return ReachVectorEnv(num_envs=num_envs, max_episode_steps=max_episode_steps, **kwargs)

@@ -17,9 +17,11 @@ the default reward, terminated and truncated) reset with ``seed + j``, as
 Gymnasium's own vector environments seed theirs, and autoresets as they do
 (``AutoresetMode.NEXT_STEP``: the step after an episode ends resets that
 sub-environment, ignores its action, and returns its first observation with
-reward 0). ``max_episode_steps`` truncates as Gymnasium's ``TimeLimit`` (the
-registered ids give 10,000 control steps; ``None``: the configuration's
-``sim.duration``).
+reward 0). ``max_episode_steps`` truncates as Gymnasium's ``TimeLimit``: through
+``gymnasium.make_vec`` the registered ids give 10,000 control steps, also
+for ``max_episode_steps=None``, as ``gymnasium.make`` does, and ``-1`` turns
+the limit off; made directly, None or -1 leave the configuration's
+``sim.duration`` as the only end.
 
 Spaces: ``single_observation_space`` and ``single_action_space`` are the lone
 environment's; ``observation_space`` and ``action_space`` are batched
@@ -108,10 +110,15 @@ class ReachVectorEnv(VectorEnv):
             raise ValueError(f"torque_bound: {torque_bound!r} must be finite and > 0 (N m)")
         if not (np.isfinite(energy_weight) and energy_weight >= 0):
             raise ValueError(f"energy_weight: {energy_weight!r} must be finite and >= 0 (m s/J)")
+        if max_episode_steps == -1:
+            # Gymnasium's make: -1 turns the time limit off.
+            max_episode_steps = None
         if max_episode_steps is not None and not (
             isinstance(max_episode_steps, (int, np.integer)) and max_episode_steps >= 1
         ):
-            raise ValueError(f"max_episode_steps: {max_episode_steps!r} must be an integer >= 1")
+            raise ValueError(
+                f"max_episode_steps: {max_episode_steps!r} must be an integer >= 1, -1 or None"
+            )
         self.start_spread_deg = spread_deg(start_spread_deg)
         self.random_target_phase = bool(random_target_phase)
         # Whether episodes start from the sub-environments' generators
@@ -131,6 +138,8 @@ class ReachVectorEnv(VectorEnv):
             max_episode_steps=None if max_episode_steps is None else int(max_episode_steps),
         )
         self.num_envs = self._sim.num_envs
+        # Read once here: the native object answers on its own thread only.
+        self._engine, self._batched = self._sim.engine, self._sim.batched
         n = self._sim.joints
         self.torque_bound = float(torque_bound)
         self.energy_weight = float(energy_weight)
@@ -158,12 +167,12 @@ class ReachVectorEnv(VectorEnv):
     @property
     def engine(self) -> str:
         """The engine: "ode" or "rigid"."""
-        return self._sim.engine
+        return self._engine
 
     @property
     def batched(self) -> bool:
         """Whether the arms step in the batched engine's lanes."""
-        return self._sim.batched
+        return self._batched
 
     def _check_thread(self) -> None:
         if current_thread() is not self._owner:
@@ -191,8 +200,13 @@ class ReachVectorEnv(VectorEnv):
         ``seed + j`` (or ``seed[j]`` from a list; None keeps its generator).
         ``options`` may hold ``"start_spread_deg"`` and
         ``"target_phase_deg"``, as the lone environment's (for every
-        sub-environment, this reset only)."""
+        sub-environment, this reset only), and Gymnasium's ``"reset_mask"``
+        (a bool array of ``num_envs``): then only those sub-environments are
+        reset, the others keep their episodes, and the infos' masks name the
+        reset ones."""
         self._check_thread()
+        options = dict(options or {})
+        mask = self._reset_mask(options.pop("reset_mask", None))
         options = check_options(options)
         spread = spread_deg(options.get("start_spread_deg", self.start_spread_deg))
         phase = options.get("target_phase_deg")
@@ -204,15 +218,34 @@ class ReachVectorEnv(VectorEnv):
             seeds = list(seed)
             if len(seeds) != self.num_envs:
                 raise ValueError(f"seed: {len(seeds)} seeds for {self.num_envs} sub-environments")
-        for j, s in enumerate(seeds):
-            if s is not None:
-                self._rngs[j], _ = seeding.np_random(s)
-        for j in range(self.num_envs):
-            self._reset_one(j, spread, phase)
+        if mask is not None and not self._started:
+            raise RuntimeError("call reset() without reset_mask first")
+        chosen = range(self.num_envs) if mask is None else np.flatnonzero(mask)
+        for j in chosen:
+            if seeds[j] is not None:
+                self._rngs[j], _ = seeding.np_random(seeds[j])
+            self._reset_one(int(j), spread, phase)
         self._started = True
-        self._pending = None
+        if mask is None:
+            self._pending = None
+        elif self._pending is not None:
+            self._pending[mask] = False
         obs, cos, sin, t, step = self._sim.state()
-        return obs, self._infos(t, step, cos, sin, [])
+        return obs, self._infos(t, step, cos, sin, [], mask)
+
+    def _reset_mask(self, mask) -> Optional[np.ndarray]:
+        """Gymnasium's reset_mask, checked as SyncVectorEnv checks it."""
+        if mask is None:
+            return None
+        if not isinstance(mask, np.ndarray) or mask.dtype != np.bool_:
+            raise TypeError(f"options['reset_mask']: {mask!r} must be a numpy bool array")
+        if mask.shape != (self.num_envs,):
+            raise ValueError(
+                f"options['reset_mask']: shape {mask.shape} must be ({self.num_envs},)"
+            )
+        if not mask.any():
+            raise ValueError("options['reset_mask'] must hold at least one True value")
+        return mask.copy()
 
     def step(self, actions):
         """One control period of every sub-environment (those whose episode
@@ -235,18 +268,24 @@ class ReachVectorEnv(VectorEnv):
             self._pending = terminated | truncated
         return obs, rewards, terminated, truncated, self._infos(t, step, cos, sin, failed)
 
-    def _infos(self, t, step, cos, sin, failed) -> dict:
-        # Every key is set for every sub-environment: one mask for the four.
-        every = np.ones(self.num_envs, dtype=bool)
+    def _infos(self, t, step, cos, sin, failed, reset_mask=None) -> dict:
+        # Each key is set for every sub-environment (those reset, after a
+        # reset with a mask), but cos and sin not for one that failed, as a
+        # lone environment's info lacks them then; one mask array per key.
+        every = np.ones(self.num_envs, dtype=bool) if reset_mask is None else reset_mask
+        posed = every.copy()
+        for j, _ in failed:
+            posed[j] = False
+            cos[j], sin[j] = np.nan, np.nan
         infos: dict[str, Any] = {
             "t": t,
-            "_t": every,
+            "_t": every.copy(),
             "step": step,
-            "_step": every,
+            "_step": every.copy(),
             "cos": cos,
-            "_cos": every,
+            "_cos": posed,
             "sin": sin,
-            "_sin": every,
+            "_sin": posed.copy(),
         }
         if failed:
             errors = np.full(self.num_envs, None, dtype=object)

@@ -321,6 +321,23 @@ def test_rgb_array_frames_are_the_animation_s_and_deterministic(engine):
         ReachEnv(render_mode="human")
 
 
+def test_record_video_films_the_rendered_frames(tmp_path):
+    # Gymnasium's RecordVideo (moviepy, installed by tests/python.rs) on the
+    # registered id: one 60-step episode, a frame per step, into an mp4.
+    from gymnasium.wrappers import RecordVideo
+
+    env = gym.make("TacitReachRigid-v0", render_mode="rgb_array", max_episode_steps=60)
+    env = RecordVideo(env, str(tmp_path), episode_trigger=lambda e: e == 0, fps=30)
+    env.reset(seed=0)
+    done = False
+    while not done:
+        _, _, terminated, truncated, _ = env.step(np.array([2.0, -1.0, 0.5]))
+        done = terminated or truncated
+    env.close()
+    videos = sorted(tmp_path.glob("*.mp4"))
+    assert len(videos) == 1 and videos[0].stat().st_size > 1000, videos
+
+
 def test_a_randomised_start_is_drawn_from_the_seed_within_its_spread():
     config = tr.Config.preset("paper", SHORT)
     base = np.deg2rad(config.get("arm.initial_angles_deg"))

@@ -35,11 +35,14 @@ def assert_same_step(a, b, k):
         assert x.shape == y.shape and x.dtype == y.dtype, (k, what, x.dtype, y.dtype)
         assert np.array_equal(x.view(np.uint8), y.view(np.uint8)), (k, what, x, y)
     ia, ib = a[4], b[4]
-    alive = ~np.isnan(ia["t"])
+    for key in ("t", "step", "cos", "sin", "error"):
+        if "_" + key in ib:
+            assert np.array_equal(ia["_" + key], ib["_" + key]), (k, key)
+    alive = ~np.isnan(ia["t"]) & ia["_cos"]
     assert np.array_equal(ia["t"][alive], ib["t"][alive]), k
     assert np.array_equal(ia["step"][alive], ib["step"][alive]), k
     for key in ("cos", "sin"):
-        theirs = np.array([list(v) for v in ib[key][alive]], dtype=np.float64)
+        theirs = np.array([list(v) for v in ib[key][alive]], dtype=np.float64).reshape(-1, 3)
         assert np.array_equal(ia[key][alive], theirs), (k, key)
     assert ("error" in ia) == ("error" in ib), k
     if "error" in ia:
@@ -77,6 +80,20 @@ def test_each_sub_environment_is_the_lone_environment(name):
     assert ends == 15
     # Reset with the same seed: the same episode again.
     assert np.array_equal(own.reset(seed=11)[0], oa)
+    sync.reset(seed=11)
+    # Gymnasium's reset_mask: only those sub-environments start anew.
+    for k in range(30):
+        a = rng.uniform(-4.0, 4.0, (5, 3))
+        assert_same_step(own.step(a), sync.step(a), k)
+    mask = np.array([True, False, False, True, False])
+    ra, rb = own.reset(seed=3, options={"reset_mask": mask}), sync.reset(
+        seed=3, options={"reset_mask": mask.copy()}
+    )
+    assert np.array_equal(ra[0], rb[0])
+    assert np.array_equal(ra[1]["_t"], mask) and np.array_equal(ra[1]["t"][mask], rb[1]["t"][mask])
+    for k in range(150):
+        a = rng.uniform(-4.0, 4.0, (5, 3))
+        assert_same_step(own.step(a), sync.step(a), k)
 
 
 @pytest.mark.parametrize("name", list(ENGINES))
@@ -124,6 +141,16 @@ def test_a_diverging_arm_ends_terminated_as_the_lone_one():
             a = np.zeros((3, 3))
             a[1, 2] = 300.0
             strict.step(a)
+
+
+def test_the_time_limit_reads_as_gymnasium_make_reads_it():
+    for given, limit in ((None, 10_000), (-1, None), (50, 50)):
+        env = gym.make_vec("TacitReachRigid-v0", num_envs=2, max_episode_steps=given)
+        assert env.unwrapped.max_episode_steps == limit, given
+    assert gym.make_vec("TacitReachRigid-v0", num_envs=2).unwrapped.max_episode_steps == 10_000
+    assert ReachVectorEnv(num_envs=1, max_episode_steps=-1).max_episode_steps is None
+    with pytest.raises(ValueError, match="reset_mask"):
+        env.reset(options={"reset_mask": np.zeros(2, dtype=bool)})
 
 
 @pytest.mark.parametrize("name", list(ENGINES))
