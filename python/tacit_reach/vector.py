@@ -184,7 +184,7 @@ class ReachVectorEnv(VectorEnv):
     def _reset_one(self, j: int, spread: float, phase=None, autoreset: bool = False) -> None:
         """Sub-environment j's new episode, its posture and target phase
         drawn from its own generator as the lone environment draws them."""
-        if (spread > 0.0 or (phase is None and self.random_target_phase)) and self._rngs[j] is None:
+        if self._rngs[j] is None:
             self._rngs[j], _ = seeding.np_random(None)
         config = start_config(self.config, spread, self._rngs[j])
         phase = start_phase(phase, self.random_target_phase, self._rngs[j])

@@ -4,13 +4,8 @@ the normalised action space, finite observation bounds, the memory check
 before a run, Ctrl-C during a run, and use from another thread."""
 
 import copy
-import os
 import pickle
-import signal
-import subprocess
-import sys
 import threading
-import time
 
 import gymnasium as gym
 import numpy as np
@@ -236,7 +231,7 @@ def test_a_diverging_arm_ends_its_episode_terminated():
         e.step(np.array([np.nan, 0.0, 0.0]))
 
 
-def test_ctrl_c_interrupts_a_run():
+def test_ctrl_c_interrupts_a_run(interrupted):
     # 1000 s of 100 ODE steps per sample: minutes of stepping, unless
     # interrupted (the handlers run every 0.1 s); the series' 1e6 samples
     # are reserved, not touched.
@@ -247,26 +242,12 @@ def test_ctrl_c_interrupts_a_run():
         "tr.run(c, engine='ode')\n"
         "print('finished', flush=True)\n"
     )
-    env = dict(os.environ, REACH_MEMORY_LIMIT="unlimited")
-    p = subprocess.Popen(
-        [sys.executable, "-c", script],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        env=env,
-    )
-    assert p.stdout.readline().strip() == "go"
-    try:
-        threading.Event().wait(0.5)
-        p.send_signal(signal.SIGINT)
-        out, err = p.communicate(timeout=30)
-    finally:
-        p.kill()
+    out, err, _ = interrupted(script)
     assert "KeyboardInterrupt" in err, err
     assert "finished" not in out and "panicked" not in err, (out, err)
 
 
-def test_ctrl_c_interrupts_a_replication_at_once():
+def test_ctrl_c_interrupts_a_replication_at_once(interrupted):
     # Two 600-s runs of 50 ODE sub-steps a control step: minutes each. The
     # replication runs on a thread of its own while the caller's thread
     # runs the signal handlers every 0.1 s, so KeyboardInterrupt comes at
@@ -278,23 +259,7 @@ def test_ctrl_c_interrupts_a_replication_at_once():
         "tr.replicate(c)\n"
         "print('finished', flush=True)\n"
     )
-    env = dict(os.environ, REACH_MEMORY_LIMIT="unlimited")
-    p = subprocess.Popen(
-        [sys.executable, "-c", script],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        env=env,
-    )
-    assert p.stdout.readline().strip() == "go"
-    try:
-        threading.Event().wait(1.0)
-        sent = time.monotonic()
-        p.send_signal(signal.SIGINT)
-        out, err = p.communicate(timeout=60)
-        took = time.monotonic() - sent
-    finally:
-        p.kill()
+    out, err, took = interrupted(script, after=1.0, timeout=60)
     assert "KeyboardInterrupt" in err, err
     assert "finished" not in out and "panicked" not in err, (out, err)
     assert took < 5.0, took

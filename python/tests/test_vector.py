@@ -7,11 +7,7 @@ copying, threads and refusals."""
 
 import copy
 import pickle
-import signal
-import subprocess
-import sys
 import threading
-import time
 
 import gymnasium as gym
 import numpy as np
@@ -206,7 +202,7 @@ def test_another_thread_and_bad_input_are_refused():
         ReachVectorEnv(num_envs=1, config=tr.Config.preset("paper", {"load.mass": 1.0}))
 
 
-def test_ctrl_c_interrupts_a_loop_of_vector_steps():
+def test_ctrl_c_interrupts_a_loop_of_vector_steps(interrupted):
     # Python hears the signal between two native steps (each microseconds).
     script = (
         "import numpy as np, gymnasium as gym, tacit_reach\n"
@@ -217,17 +213,6 @@ def test_ctrl_c_interrupts_a_loop_of_vector_steps():
         "while True:\n"
         "    env.step(a)\n"
     )
-    p = subprocess.Popen(
-        [sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
-    )
-    assert p.stdout.readline().strip() == "go"
-    try:
-        threading.Event().wait(0.5)
-        sent = time.monotonic()
-        p.send_signal(signal.SIGINT)
-        _, err = p.communicate(timeout=30)
-        took = time.monotonic() - sent
-    finally:
-        p.kill()
+    _, err, took = interrupted(script)
     assert "KeyboardInterrupt" in err and "panicked" not in err, err
     assert took < 5.0, took
