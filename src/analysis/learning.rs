@@ -12,7 +12,7 @@
 use serde::Serialize;
 
 use crate::config::Config;
-use crate::sim::kinematics::Kinematics;
+use crate::sim::kinematics::{Kinematics, Pose};
 use crate::sim::metrics::{windows, Extent};
 use crate::sim::series::Series;
 
@@ -82,122 +82,200 @@ fn share(num: f64, den: f64, empty: f64) -> f64 {
 /// `window_steps` samples); empty when the arm's joint count is not the
 /// series'.
 pub fn per_cycle(s: &Series, config: &Config, window_steps: usize) -> Vec<CycleLearning> {
-    let n = s.joints();
-    let lengths: Vec<f64> = config.arm.segments.iter().map(|g| g.length).collect();
-    if lengths.len() != n || n == 0 {
+    let Some(mut meter) = CycleMeter::new(s, config) else {
         return Vec::new();
-    }
-    let kin = Kinematics::new(&lengths);
-    let g = config.gains();
-    let excursion = 2.0 * config.target.amplitude;
-    let line_x = config.target.center[0];
-    let mut pose = kin.new_pose();
-    let (mut theta, mut jt) = (vec![0.0; n], vec![0.0; n]);
-    // The controller computes u at each control instant and holds it over
-    // the period; a series sampled at every physics step has `held` rows a
-    // period, the first of them (row 0, then every `held`-th) the instant.
-    // u is rebuilt there and held, so that PD's share is 1 whatever the
-    // sampling.
-    let held = match config.sim.sampling {
-        crate::sim::driver::Sampling::Physics => config.sim.substeps.max(1) as usize,
-        crate::sim::driver::Sampling::Control => 1,
     };
-    let mut u_held = vec![0.0; n];
     windows(s.len(), window_steps)
         .into_iter()
-        .map(|rows| {
-            let len = rows.len() as f64;
-            // Per joint: u over the cycle; and the first definition's two
-            // sums in the order feedback_share has always added them (sample
-            // by sample, joint by joint), so that its value is the same bits.
-            let mut u = vec![Vec::with_capacity(rows.len()); n];
-            let (mut fb, mut learned) = (0.0, 0.0);
-            for k in rows.clone() {
-                let instant = k - k % held;
-                if k == instant || k == rows.start {
-                    for i in 0..n {
-                        theta[i] = s.theta[i][instant];
-                    }
-                    kin.set_pose(&theta, &mut pose);
-                    let force = [
-                        -g.k * (s.x[instant] - s.target_x[instant]),
-                        -g.k * (s.y[instant] - s.target_y[instant]),
-                    ];
-                    kin.jacobian_transpose_at(&pose, force, &mut jt);
-                    for i in 0..n {
-                        u_held[i] = jt[i]
-                            - g.a[i] * (theta[i] - g.neutral[i])
-                            - g.b[i] * s.omega[i][instant];
-                    }
-                }
-                for i in 0..n {
-                    let ui = u_held[i];
-                    fb += ui.abs();
-                    learned += (s.tau[i][k] - ui).abs();
-                    u[i].push(ui);
-                }
-            }
-            let mut abs_tau = 0.0;
-            let (mut rms_u, mut rms_tau) = (0.0, 0.0);
-            let (mut pow_u, mut pow_l, mut pow_tau, mut pow_mean) = (0.0, 0.0, 0.0, 0.0);
-            let (mut p2p_u, mut p2p_l, mut mean_l_abs) = (0.0, 0.0, 0.0);
-            let (mut pow_l_static, mut pow_l_dynamic) = (0.0, 0.0);
-            let mut per_joint = Vec::with_capacity(n);
-            let mut learned_mean_nm = Vec::with_capacity(n);
-            let mut mean_posture_rad = Vec::with_capacity(n);
-            for i in 0..n {
-                let tau = &s.tau[i][rows.clone()];
-                let omega = &s.omega[i][rows.clone()];
-                let l: Vec<f64> = tau.iter().zip(&u[i]).map(|(t, u)| t - u).collect();
-                let (au, al) = (
-                    u[i].iter().map(|v| v.abs()).sum::<f64>(),
-                    l.iter().map(|v| v.abs()).sum::<f64>(),
-                );
-                per_joint.push(share(au, au + al, 1.0));
-                abs_tau += tau.iter().map(|v| v.abs()).sum::<f64>();
-                rms_u += (u[i].iter().map(|v| v * v).sum::<f64>() / len).sqrt();
-                rms_tau += (tau.iter().map(|v| v * v).sum::<f64>() / len).sqrt();
-                let mean_tau = tau.iter().sum::<f64>() / len;
-                for k in 0..tau.len() {
-                    pow_u += (u[i][k] * omega[k]).abs();
-                    pow_l += (l[k] * omega[k]).abs();
-                    pow_tau += (tau[k] * omega[k]).abs();
-                    pow_mean += (mean_tau * omega[k]).abs();
-                }
-                p2p_u += Extent::of(&u[i]).span();
-                p2p_l += Extent::of(&l).span();
-                let mean_l = l.iter().sum::<f64>() / len;
-                mean_l_abs += mean_l.abs();
-                for (lk, wk) in l.iter().zip(omega) {
-                    pow_l_static += (mean_l * wk).abs();
-                    pow_l_dynamic += ((lk - mean_l) * wk).abs();
-                }
-                learned_mean_nm.push(mean_l);
-                mean_posture_rad.push(s.theta[i][rows.clone()].iter().sum::<f64>() / len);
-            }
-            let xs = &s.x[rows.clone()];
-            CycleLearning {
-                t_end: s.t[rows.start] + rows.len() as f64 * s.dt(),
-                path_curvature: xs.iter().map(|x| (x - line_x).abs()).fold(0.0, f64::max)
-                    / excursion,
-                horizontal_excursion: Extent::of(xs).span() / excursion,
-                shares: FeedbackShares {
-                    absolute: share(fb, fb + learned, 1.0),
-                    of_torque: share(fb, abs_tau, 1.0),
-                    rms: share(rms_u, rms_tau, 1.0),
-                    power: share(pow_u, pow_u + pow_l, 1.0),
-                    per_joint,
-                },
-                learned_dynamic: share(p2p_l, p2p_u, 0.0),
-                learned_static: share(mean_l_abs, p2p_u, 0.0),
-                learned_mean_nm,
-                static_energy_fraction: share(pow_mean, pow_tau, 0.0),
-                learned_static_power: share(pow_l_static, pow_tau, 0.0),
-                learned_dynamic_power: share(pow_l_dynamic, pow_tau, 0.0),
-                mean_posture_rad,
-            }
-        })
+        .map(|rows| meter.cycle(rows))
         .collect()
+}
+
+/// The measures of the first and of the last complete cycle of `s` (the
+/// same cycle twice when there is one), each the bits [`per_cycle`] gives
+/// it: all that a search's score reads ([`crate::study::evaluation::Detail`]),
+/// without the cycles between. `(None, None)` where [`per_cycle`] is empty.
+pub fn first_and_last(
+    s: &Series,
+    config: &Config,
+    window_steps: usize,
+) -> (Option<CycleLearning>, Option<CycleLearning>) {
+    let all = windows(s.len(), window_steps);
+    match (CycleMeter::new(s, config), all.first(), all.last()) {
+        (Some(mut meter), Some(first), Some(last)) => {
+            let head = meter.cycle(first.clone());
+            let tail = if all.len() == 1 {
+                head.clone()
+            } else {
+                meter.cycle(last.clone())
+            };
+            (Some(head), Some(tail))
+        }
+        _ => (None, None),
+    }
+}
+
+/// What measures a cycle of one series: the arm's kinematics and gains, and
+/// the buffers of eq. (1)'s rebuilt feedback. Each cycle is measured from
+/// its own rows alone (the feedback is rebuilt at its first row), so a
+/// cycle's measures do not depend on which cycles were measured before.
+struct CycleMeter<'a> {
+    s: &'a Series,
+    kin: Kinematics,
+    gains: crate::sim::control::Gains,
+    excursion: f64,
+    line_x: f64,
+    held: usize,
+    pose: Pose,
+    theta: Vec<f64>,
+    jt: Vec<f64>,
+    u_held: Vec<f64>,
+}
+
+impl<'a> CycleMeter<'a> {
+    /// The meter of `s`, a run of `config`; `None` when the arm's joint
+    /// count is not the series'.
+    fn new(s: &'a Series, config: &Config) -> Option<CycleMeter<'a>> {
+        let n = s.joints();
+        let lengths: Vec<f64> = config.arm.segments.iter().map(|g| g.length).collect();
+        if lengths.len() != n || n == 0 {
+            return None;
+        }
+        let kin = Kinematics::new(&lengths);
+        // The controller computes u at each control instant and holds it
+        // over the period; a series sampled at every physics step has
+        // `held` rows a period, the first of them (row 0, then every
+        // `held`-th) the instant. u is rebuilt there and held, so that PD's
+        // share is 1 whatever the sampling.
+        let held = match config.sim.sampling {
+            crate::sim::driver::Sampling::Physics => config.sim.substeps.max(1) as usize,
+            crate::sim::driver::Sampling::Control => 1,
+        };
+        Some(CycleMeter {
+            s,
+            pose: kin.new_pose(),
+            kin,
+            gains: config.gains(),
+            excursion: 2.0 * config.target.amplitude,
+            line_x: config.target.center[0],
+            held,
+            theta: vec![0.0; n],
+            jt: vec![0.0; n],
+            u_held: vec![0.0; n],
+        })
+    }
+
+    /// The measures of the cycle of rows `rows`.
+    fn cycle(&mut self, rows: std::ops::Range<usize>) -> CycleLearning {
+        let u = self.feedback(rows.clone());
+        self.measures(rows, u)
+    }
+
+    /// eq. (1)'s feedback u over the cycle of rows `rows`, per joint.
+    fn feedback(&mut self, rows: std::ops::Range<usize>) -> (Vec<Vec<f64>>, f64, f64) {
+        let (s, g, n, held) = (self.s, &self.gains, self.theta.len(), self.held);
+        let (theta, jt, u_held) = (&mut self.theta, &mut self.jt, &mut self.u_held);
+        // Per joint: u over the cycle; and the first definition's two sums
+        // in the order feedback_share has always added them (sample by
+        // sample, joint by joint), so that its value is the same bits.
+        let mut u = vec![Vec::with_capacity(rows.len()); n];
+        let (mut fb, mut learned) = (0.0, 0.0);
+        for k in rows.clone() {
+            let instant = k - k % held;
+            if k == instant || k == rows.start {
+                for i in 0..n {
+                    theta[i] = s.theta[i][instant];
+                }
+                self.kin.set_pose(theta, &mut self.pose);
+                let force = [
+                    -g.k * (s.x[instant] - s.target_x[instant]),
+                    -g.k * (s.y[instant] - s.target_y[instant]),
+                ];
+                self.kin.jacobian_transpose_at(&self.pose, force, jt);
+                for i in 0..n {
+                    u_held[i] =
+                        jt[i] - g.a[i] * (theta[i] - g.neutral[i]) - g.b[i] * s.omega[i][instant];
+                }
+            }
+            for i in 0..n {
+                let ui = u_held[i];
+                fb += ui.abs();
+                learned += (s.tau[i][k] - ui).abs();
+                u[i].push(ui);
+            }
+        }
+        (u, fb, learned)
+    }
+
+    /// The cycle's measures from its rows `rows` and its feedback (u per
+    /// joint, and the sums of |u| and |tau - u|).
+    fn measures(
+        &self,
+        rows: std::ops::Range<usize>,
+        (u, fb, learned): (Vec<Vec<f64>>, f64, f64),
+    ) -> CycleLearning {
+        let (s, n) = (self.s, self.theta.len());
+        let (excursion, line_x) = (self.excursion, self.line_x);
+        let len = rows.len() as f64;
+        let mut abs_tau = 0.0;
+        let (mut rms_u, mut rms_tau) = (0.0, 0.0);
+        let (mut pow_u, mut pow_l, mut pow_tau, mut pow_mean) = (0.0, 0.0, 0.0, 0.0);
+        let (mut p2p_u, mut p2p_l, mut mean_l_abs) = (0.0, 0.0, 0.0);
+        let (mut pow_l_static, mut pow_l_dynamic) = (0.0, 0.0);
+        let mut per_joint = Vec::with_capacity(n);
+        let mut learned_mean_nm = Vec::with_capacity(n);
+        let mut mean_posture_rad = Vec::with_capacity(n);
+        for i in 0..n {
+            let tau = &s.tau[i][rows.clone()];
+            let omega = &s.omega[i][rows.clone()];
+            let l: Vec<f64> = tau.iter().zip(&u[i]).map(|(t, u)| t - u).collect();
+            let (au, al) = (
+                u[i].iter().map(|v| v.abs()).sum::<f64>(),
+                l.iter().map(|v| v.abs()).sum::<f64>(),
+            );
+            per_joint.push(share(au, au + al, 1.0));
+            abs_tau += tau.iter().map(|v| v.abs()).sum::<f64>();
+            rms_u += (u[i].iter().map(|v| v * v).sum::<f64>() / len).sqrt();
+            rms_tau += (tau.iter().map(|v| v * v).sum::<f64>() / len).sqrt();
+            let mean_tau = tau.iter().sum::<f64>() / len;
+            for k in 0..tau.len() {
+                pow_u += (u[i][k] * omega[k]).abs();
+                pow_l += (l[k] * omega[k]).abs();
+                pow_tau += (tau[k] * omega[k]).abs();
+                pow_mean += (mean_tau * omega[k]).abs();
+            }
+            p2p_u += Extent::of(&u[i]).span();
+            p2p_l += Extent::of(&l).span();
+            let mean_l = l.iter().sum::<f64>() / len;
+            mean_l_abs += mean_l.abs();
+            for (lk, wk) in l.iter().zip(omega) {
+                pow_l_static += (mean_l * wk).abs();
+                pow_l_dynamic += ((lk - mean_l) * wk).abs();
+            }
+            learned_mean_nm.push(mean_l);
+            mean_posture_rad.push(s.theta[i][rows.clone()].iter().sum::<f64>() / len);
+        }
+        let xs = &s.x[rows.clone()];
+        CycleLearning {
+            t_end: s.t[rows.start] + rows.len() as f64 * s.dt(),
+            path_curvature: xs.iter().map(|x| (x - line_x).abs()).fold(0.0, f64::max) / excursion,
+            horizontal_excursion: Extent::of(xs).span() / excursion,
+            shares: FeedbackShares {
+                absolute: share(fb, fb + learned, 1.0),
+                of_torque: share(fb, abs_tau, 1.0),
+                rms: share(rms_u, rms_tau, 1.0),
+                power: share(pow_u, pow_u + pow_l, 1.0),
+                per_joint,
+            },
+            learned_dynamic: share(p2p_l, p2p_u, 0.0),
+            learned_static: share(mean_l_abs, p2p_u, 0.0),
+            learned_mean_nm,
+            static_energy_fraction: share(pow_mean, pow_tau, 0.0),
+            learned_static_power: share(pow_l_static, pow_tau, 0.0),
+            learned_dynamic_power: share(pow_l_dynamic, pow_tau, 0.0),
+            mean_posture_rad,
+        }
+    }
 }
 
 #[cfg(test)]

@@ -8,7 +8,7 @@
 use serde::Serialize;
 
 use super::stats::mean;
-use crate::sim::metrics::{peak_to_peak, windows, MetricsRecorder};
+use crate::sim::metrics::{peak_to_peak, windows, CycleMetrics, MetricsRecorder};
 use crate::sim::series::Series;
 
 /// The principal variances (larger, smaller) of the 2-D point cloud
@@ -237,18 +237,41 @@ impl RunMeasures {
     /// [`MetricsRecorder`], the measures a running simulation takes: a
     /// cycle's numbers here are the same bits as in the run's summary.
     pub fn new(s: &Series, window_steps: usize, dt: f64) -> RunMeasures {
+        RunMeasures::of_run(s, window_steps, dt, None)
+    }
+
+    /// [`RunMeasures::new`] of a run's own series `s`, with the per-cycle
+    /// metrics the run took as it went (`running`, its
+    /// [`crate::RunResult::cycles`]) instead of replaying the series
+    /// through a [`MetricsRecorder`]: the same bits (the recorder saw the
+    /// samples the series holds), without the replay. `running` is
+    /// replayed all the same when it does not have a cycle per complete
+    /// window of `s` (a series that is not that run's).
+    pub fn of_run(
+        s: &Series,
+        window_steps: usize,
+        dt: f64,
+        running: Option<&[CycleMetrics]>,
+    ) -> RunMeasures {
         let wins = windows(s.len(), window_steps);
-        let running = if wins.is_empty() || s.joints() == 0 {
-            Vec::new()
-        } else {
-            let mut rec = MetricsRecorder::with_capacity(window_steps, dt, wins.len());
-            s.replay(0..wins.len() * window_steps, &mut rec)
-                .expect("the metrics recorder takes every sample");
-            rec.into_cycles()
+        let replayed;
+        let running = match running {
+            Some(r) if r.len() == wins.len() => r,
+            _ => {
+                replayed = if wins.is_empty() || s.joints() == 0 {
+                    Vec::new()
+                } else {
+                    let mut rec = MetricsRecorder::with_capacity(window_steps, dt, wins.len());
+                    s.replay(0..wins.len() * window_steps, &mut rec)
+                        .expect("the metrics recorder takes every sample");
+                    rec.into_cycles()
+                };
+                &replayed[..]
+            }
         };
         let cycles = wins
             .iter()
-            .zip(&running)
+            .zip(running)
             .map(|(r, m)| CycleMeasures {
                 t_start: m.t_start,
                 t_end: m.t_end,

@@ -236,10 +236,14 @@ fn credibility_of(
     laws: [Law; 2],
 ) -> Option<verdict::CredibilityRow> {
     let record = |law: Law| {
-        runs.runs
-            .iter()
-            .find(|r| r.law == law)
-            .map(|r| study::evaluation::record_of(config, r.result.clone(), &r.series))
+        runs.runs.iter().find(|r| r.law == law).map(|r| {
+            study::evaluation::record_of(
+                config,
+                r.result.clone(),
+                &r.series,
+                study::evaluation::Detail::Full,
+            )
+        })
     };
     let (baseline, learner) = (record(laws[0])?, record(laws[1])?);
     let e = study::evaluation::judge(config, &baseline, &learner);

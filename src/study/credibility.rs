@@ -31,7 +31,7 @@ use serde::Serialize;
 
 use super::criteria::rules;
 use super::criteria::{Criterion, Damping};
-use super::evaluation::{judge, record_of, Evaluation, Plausibility};
+use super::evaluation::{judge, record_of, Detail, Evaluation, Plausibility};
 use crate::analysis::compensation::{self, C8Reading, CycleCompensation};
 use crate::analysis::learning::CycleLearning;
 use crate::analysis::torques::decompose;
@@ -131,7 +131,7 @@ fn long_run(config: &ValidConfig, kind: Law, engine: EngineKind) -> Result<LongR
         .unwrap_or_default();
     Ok(LongRun {
         compensation,
-        record: record_of(config, result, &s),
+        record: record_of(config, result, &s, Detail::Full),
     })
 }
 
@@ -224,7 +224,11 @@ pub fn credibility(
     let (pd_c, pd_g) = compensation::cancellations(&own_cycles(&pd));
     let (tacit_c, tacit_g) = compensation::cancellations(&own_cycles(&tacit));
     let c8 = compensation::judge_c8_readings((&pd_c, &tacit_c), (&pd_g, &tacit_g));
-    let tail = &tacit.record.learning;
+    let tail = tacit
+        .record
+        .learning
+        .every()
+        .expect("a long run's record has every cycle (Detail::Full)");
     let shares = vec![
         ShareRow {
             definition: "absolute",

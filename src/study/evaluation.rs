@@ -34,9 +34,72 @@ pub struct RunRecord {
     pub ranges: Vec<JointRange>,
     /// The last cycle's shoulder torque readings.
     pub shoulder: Option<ShoulderTorque>,
-    /// The phenomenon's measures per cycle (the feedback share among
-    /// them).
-    pub learning: Vec<CycleLearning>,
+    /// The phenomenon's measures (the feedback share among them), of
+    /// every cycle or of the first and last only ([`Detail`]).
+    pub learning: Learning,
+}
+
+/// How much of a run's phenomenon measures ([`learning::per_cycle`]) a
+/// [`RunRecord`] takes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Detail {
+    /// Every complete cycle's: what reports, the assessment and its long
+    /// runs read.
+    Full,
+    /// The first and the last complete cycle's only, the same bits: all
+    /// that a search's score reads (the fidelity study's `Scored`: PD's
+    /// last cycle, tacit's first and last), without measuring the cycles
+    /// between, which cost most of a search run's measuring.
+    Score,
+}
+
+/// A run's phenomenon measures per cycle, as a [`Detail`] asked.
+#[derive(Debug, Clone, Serialize)]
+pub enum Learning {
+    /// Every complete cycle's, in order ([`Detail::Full`]).
+    Every(Vec<CycleLearning>),
+    /// The first and the last complete cycle's (the same cycle twice when
+    /// the run has one; `None` without one) ([`Detail::Score`]); boxed,
+    /// as two cycles' measures are large beside a vector's handle.
+    Ends(Box<(Option<CycleLearning>, Option<CycleLearning>)>),
+}
+
+impl Learning {
+    /// The measures of `s`, a run of `config`, in cycles of `window_steps`
+    /// samples, as `detail` asks.
+    pub fn of(s: &Series, config: &Config, window_steps: usize, detail: Detail) -> Learning {
+        match detail {
+            Detail::Full => Learning::Every(learning::per_cycle(s, config, window_steps)),
+            Detail::Score => {
+                Learning::Ends(Box::new(learning::first_and_last(s, config, window_steps)))
+            }
+        }
+    }
+
+    /// The first complete cycle's measures.
+    pub fn first(&self) -> Option<&CycleLearning> {
+        match self {
+            Learning::Every(v) => v.first(),
+            Learning::Ends(ends) => ends.0.as_ref(),
+        }
+    }
+
+    /// The last complete cycle's measures.
+    pub fn last(&self) -> Option<&CycleLearning> {
+        match self {
+            Learning::Every(v) => v.last(),
+            Learning::Ends(ends) => ends.1.as_ref(),
+        }
+    }
+
+    /// Every complete cycle's measures, in order; `None` for a record of
+    /// the ends only.
+    pub fn every(&self) -> Option<&[CycleLearning]> {
+        match self {
+            Learning::Every(v) => Some(v),
+            Learning::Ends(_) => None,
+        }
+    }
 }
 
 /// Runs `config` with `kind` on `engine` and measures it; with `limits`, a
@@ -53,32 +116,33 @@ pub fn record(
     limits: Option<CycleLimits>,
 ) -> Result<RunRecord, RunError> {
     let (result, s) = super::recorded(config, kind, engine, limits)?;
-    Ok(record_of(config, result, &s))
+    Ok(record_of(config, result, &s, Detail::Full))
 }
 
 /// [`record`] of each (configuration, controller) of `runs` on `engine`:
 /// the rigid engine's that can share lanes run batched, a lane that ends
 /// taking the next run ([`experiment::run_all_recorded_with`]), each
 /// measured as it ends so that only the series in progress are held; the
-/// same records as [`record`] gives.
+/// same records as [`record`] gives (with `detail`'s phenomenon measures).
 pub fn record_all(
     runs: &[(&ValidConfig, Law)],
     engine: EngineKind,
     limits: Option<CycleLimits>,
+    detail: Detail,
 ) -> Vec<Result<RunRecord, RunError>> {
     let configs: Vec<ValidConfig> = runs.iter().map(|(c, k)| c.for_run(*k, engine)).collect();
     experiment::run_all_recorded_with(&configs, limits, |i, r| {
-        r.map(|(result, s)| record_of(runs[i].0, result, &s))
+        r.map(|(result, s)| record_of(runs[i].0, result, &s, detail))
     })
 }
 
 /// The record of a run of `config` already made: its `result` and its
-/// series `s`.
-pub fn record_of(config: &Config, result: RunResult, s: &Series) -> RunRecord {
+/// series `s`, with `detail`'s phenomenon measures.
+pub fn record_of(config: &Config, result: RunResult, s: &Series, detail: Detail) -> RunRecord {
     let steps = config.window_steps();
-    let learning = learning::per_cycle(s, config, steps);
+    let learning = Learning::of(s, config, steps, detail);
     RunRecord {
-        measures: RunMeasures::new(s, steps, config.sample_period()),
+        measures: RunMeasures::of_run(s, steps, config.sample_period(), Some(&result.cycles)),
         ranges: joint_ranges(s),
         shoulder: shoulder_torque(s, steps),
         learning,
@@ -161,7 +225,8 @@ pub struct Evaluation {
     pub displacement_ratio: Option<f64>,
     /// Range of motion and tracking.
     pub plausibility: Plausibility,
-    /// Tacit learning's feedback share per cycle.
+    /// Tacit learning's feedback share per cycle (empty when its record
+    /// has the ends only, [`Detail::Score`]).
     pub feedback_share: Vec<f64>,
     /// The end (s) of each of tacit learning's complete cycles.
     pub cycle_end_s: Vec<f64>,
@@ -229,7 +294,7 @@ impl Evaluation {
 
     /// The feedback share of tacit learning's last complete cycle.
     pub fn settled_share(&self) -> Option<f64> {
-        self.feedback_share.last().copied()
+        self.tacit_last.as_ref().map(|c| c.shares.absolute)
     }
 }
 
@@ -355,7 +420,10 @@ pub fn judge(config: &Config, pd: &RunRecord, tacit: &RunRecord) -> Evaluation {
             pd.measures.last_cycle().map(|c| c.vertical_displacement_m),
         ),
         plausibility,
-        feedback_share: tacit.learning.iter().map(|c| c.shares.absolute).collect(),
+        feedback_share: tacit
+            .learning
+            .every()
+            .map_or_else(Vec::new, |v| v.iter().map(|c| c.shares.absolute).collect()),
         cycle_end_s: tacit.measures.cycles.iter().map(|c| c.t_end).collect(),
         pd_rms_m: pd.measures.cycles.iter().map(|c| c.rms_error_m).collect(),
         tacit_rms_m: tacit

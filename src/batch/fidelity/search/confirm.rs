@@ -156,10 +156,18 @@ fn table_bests(ctx: &Context, points: &[Point]) -> Vec<usize> {
 }
 
 /// The shortlist (`best`, indices into `study.points`) assessed in full
-/// on the confirmation engine, one after the other (each assessment runs
-/// its own variants in parallel), best [`Standing`] first (then by point).
+/// on the confirmation engine, the candidates in parallel on the study's
+/// workers (and each assessment's own runs in parallel within them: one
+/// pool, so the runs at once stay `--jobs`), best [`Standing`] first (then
+/// by point). Each candidate is the same whatever ran beside it, and the
+/// order is a sort on what they hold, so the list is the same bits as one
+/// after the other.
 pub(super) fn confirm_shortlist(ctx: &Context, study: &Study, best: &[usize]) -> Vec<Candidate> {
-    let mut candidates: Vec<Candidate> = best.iter().map(|&i| candidate(ctx, study, i)).collect();
+    let mut candidates: Vec<Candidate> = best
+        .par_iter()
+        .with_max_len(1)
+        .map(|&i| candidate(ctx, study, i))
+        .collect();
     candidates.sort_by(|a, b| a.standing.order(&b.standing).then(a.point.cmp(&b.point)));
     candidates
 }

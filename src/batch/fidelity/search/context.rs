@@ -18,7 +18,7 @@ use crate::experiment::RunError;
 use crate::sim::control::IntegralMode;
 use crate::sim::engine::EngineKind;
 use crate::sim::metrics::CycleLimits;
-use crate::study::evaluation::{judge, record_all, RunRecord};
+use crate::study::evaluation::{judge, record_all, Detail, RunRecord};
 
 /// The runs started so far, counted by every phase from every thread, and
 /// (with `show`) a line on stderr at most every 5 s naming the phase.
@@ -170,7 +170,7 @@ impl<'a> Context<'a> {
         let point = (&self.bases[ri], &self.spaces[ri][..], x);
         let record = |runs: &[(&ValidConfig, Law)]| match runner {
             Some(r) => r.record(runs),
-            None => record_all(runs, engine, limits),
+            None => record_all(runs, engine, limits, Detail::Score),
         };
         evaluate_points(&[point], &[integral], &record)
             .pop()

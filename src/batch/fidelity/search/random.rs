@@ -14,7 +14,7 @@ use crate::batch::search::SEARCH_LIMITS;
 use crate::config::laws::Law;
 use crate::config::{Config, ValidConfig};
 use crate::sim::control::IntegralMode;
-use crate::study::evaluation::record_all;
+use crate::study::evaluation::{record_all, Detail};
 
 /// The random phase's points, in order: in each regime, the base's own
 /// point, each seed configuration's, then `opts.points` draws uniform in
@@ -67,7 +67,7 @@ pub(super) fn random_phase(ctx: &Context) -> Vec<Point> {
                 .map(|(ri, _, x)| (&ctx.bases[*ri], &ctx.spaces[*ri][..], &x[..]))
                 .collect();
             let record = |runs: &[(&ValidConfig, Law)]| {
-                record_all(runs, ctx.opts.engine, Some(SEARCH_LIMITS))
+                record_all(runs, ctx.opts.engine, Some(SEARCH_LIMITS), Detail::Score)
             };
             let scored = evaluate_points(&points, &both, &record);
             ctx.progress.add(3 * chunk.len(), "random phase");

@@ -18,7 +18,7 @@ use crate::experiment::RunError;
 use crate::sim::engine::EngineKind;
 use crate::sim::lanes::LANES;
 use crate::sim::metrics::CycleLimits;
-use crate::study::evaluation::{record_all, record_of, RunRecord};
+use crate::study::evaluation::{record_all, record_of, Detail, RunRecord};
 
 /// One queued run: its configuration and controller, its lane job when it
 /// can have a lane, and its ticket.
@@ -153,7 +153,12 @@ impl Runner {
     /// group as lanes free up, each record handed back as its run ends.
     fn run_from(&self, mut first: Request) {
         let Some(job) = first.job.take() else {
-            let record = record_all(&[(&first.config, first.kind)], self.engine, self.limits);
+            let record = record_all(
+                &[(&first.config, first.kind)],
+                self.engine,
+                self.limits,
+                Detail::Score,
+            );
             let mut q = self.lock();
             q.done.extend([first.ticket].into_iter().zip(record));
             self.changed.notify_all();
@@ -175,8 +180,14 @@ impl Runner {
         let done = |id: usize, outcome: crate::experiment::batched::Outcome| {
             let ticket = id;
             let config = open.borrow_mut().remove(&ticket).expect("a run in a lane");
-            let record = outcome
-                .map(|(result, s)| record_of(&config, result, &s.expect("a recorded lane job")));
+            let record = outcome.map(|(result, s)| {
+                record_of(
+                    &config,
+                    result,
+                    &s.expect("a recorded lane job"),
+                    Detail::Score,
+                )
+            });
             let mut q = self.lock();
             q.done.insert(ticket, record);
             self.changed.notify_all();
