@@ -2,8 +2,9 @@
 //! series, per-cycle metrics, abandonment or error, and Table I, the bits of
 //! the same configuration run alone, on configurations that include the
 //! presets, per-joint gains, both integral modes, a load, lesions, other
-//! targets, runs that diverge or are abandoned while the others go on, and
-//! runs that cannot share lanes. Short runs (4 s) keep it cheap.
+//! targets, every physics step sampled (`sim.sampling = "physics"` with
+//! sub-steps), runs that diverge or are abandoned while the others go on,
+//! and runs that cannot share lanes. Short runs (4 s) keep it cheap.
 
 use tacit_reach::config::laws::Law;
 use tacit_reach::config::{Config, ValidConfig};
@@ -74,6 +75,45 @@ fn drawn() -> Vec<(String, ValidConfig)> {
     add("gravity", config("paper", &["world.gravity=[0.5,-9.81]"]));
     add("rk4", config("paper", &["sim.integrator=\"rk4\""]));
     add("substeps", config("paper", &["sim.substeps=2"]));
+    // Every physics step sampled: the fidelity study's regimes of more
+    // than one physics step a period.
+    let physics = |n: &str| {
+        [
+            format!("sim.substeps={n}"),
+            "sim.sampling=\"physics\"".into(),
+        ]
+    };
+    let sets = |n: &str, more: &[&str]| {
+        let mut v: Vec<String> = physics(n).to_vec();
+        v.extend(more.iter().map(|s| s.to_string()));
+        v
+    };
+    let with = |preset: &str, all: Vec<String>| {
+        let all: Vec<&str> = all.iter().map(String::as_str).collect();
+        config(preset, &all)
+    };
+    add("physics", with("paper", sets("3", &[])));
+    add(
+        "physics diverging",
+        with(
+            "paper",
+            sets(
+                "2",
+                &["controller.integral=\"output\"", "controller.c=[40,40,40]"],
+            ),
+        ),
+    );
+    add(
+        "physics reset",
+        with(
+            "table1-level",
+            sets("2", &["lesion.kind=\"reset\"", "lesion.at=1"]),
+        ),
+    );
+    add(
+        "physics load",
+        with("paper", sets("4", &["load.mass=0.5", "load.at=1.5"])),
+    );
     v
 }
 
@@ -261,4 +301,48 @@ fn runs_handed_in_late_give_the_bits_of_the_run_alone() {
         }
     }
     assert!(late_starts > 4, "{late_starts} runs started late");
+}
+
+/// With every physics step sampled, the lanes' series, cycles, abandonment
+/// and errors are the run's alone (the samples inside each period under the
+/// held torque, the state checked at each, the metrics at the physics step).
+#[test]
+fn a_physics_sampled_lanes_series_is_the_series_of_the_run_alone() {
+    let picked: Vec<(String, ValidConfig)> = drawn()
+        .into_iter()
+        .filter(|(n, _)| n.starts_with("physics"))
+        .collect();
+    assert_eq!(picked.len(), 8);
+    let configs: Vec<ValidConfig> = picked.iter().map(|(_, c)| c.clone()).collect();
+    for (name, c) in &picked {
+        assert!(batched_shares(c), "{name} runs in a lane");
+    }
+    let (mut abandoned, mut failed) = (0, 0);
+    for limits in [None, Some(LIMITS)] {
+        let together = tacit_reach::experiment::batched::run_all_recorded(&configs, limits);
+        for ((name, c), t) in picked.iter().zip(together) {
+            let mut alone = Series::with_capacity(3, c.timing().samples());
+            let r = experiment::run(c, RunOptions::new().limits(limits).observe(&mut alone));
+            match (t, r) {
+                (Ok((tr, ts)), Ok(r)) => {
+                    assert_eq!(format!("{ts:?}"), format!("{alone:?}"), "{name}");
+                    assert_eq!(describe(&Ok(tr)), describe(&Ok(r.clone())), "{name}");
+                    abandoned += usize::from(r.abandoned.is_some());
+                }
+                (Err(a), Err(b)) => {
+                    assert_eq!(a.to_string(), b.to_string(), "{name}");
+                    failed += 1;
+                }
+                (t, r) => panic!("{name}: {:?} against {:?}", t.map(|t| t.0), r),
+            }
+        }
+    }
+    assert!(
+        abandoned > 0 && failed > 0,
+        "{abandoned} abandoned, {failed} failed"
+    );
+}
+
+fn batched_shares(c: &ValidConfig) -> bool {
+    tacit_reach::experiment::batched::shares_lanes(c)
 }

@@ -23,9 +23,8 @@ type GroupKey = ([u64; 2], u32, bool, usize);
 
 /// The lane of `config`, when it can have one: a control law with a form in
 /// the lanes ([`crate::config::laws::ControlLaw::lanes`]: PD and tacit
-/// learning), the rigid engine with semi-implicit Euler, a 3-segment arm,
-/// the control grid sampled (or one physics step per period), and
-/// everything [`super::run`] would build from it buildable (otherwise its
+/// learning), the rigid engine with semi-implicit Euler, a 3-segment arm
+/// (either sampling, [`crate::sim::driver::Sampling`]), and everything [`super::run`] would build from it buildable (otherwise its
 /// run alone reports why).
 fn lane_of(config: &ValidConfig) -> Option<(GroupKey, LaneRun)> {
     if config.sim.engine != EngineKind::Rigid || config.sim.integrator != Integrator::Sie {
@@ -33,9 +32,6 @@ fn lane_of(config: &ValidConfig) -> Option<(GroupKey, LaneRun)> {
     }
     let timing = config.timing();
     let physics = timing.sampling == crate::sim::driver::Sampling::Physics;
-    if physics && timing.substeps > 1 {
-        return None;
-    }
     let arm = config.arm().ok()?;
     let schedule = Schedule::of(config).ok()?;
     let lane = LaneRun {
@@ -214,13 +210,12 @@ pub fn run_lane_jobs(
     done: impl FnMut(usize, Outcome),
 ) {
     let (timing, window) = (first.timing, first.window_steps);
-    let grid = "lane_of accepts only the grids the lanes follow";
     if first.record {
         let mut stream = JobStream::<_, _, true>::new(first, next, done);
-        batched::run_stream(&mut stream, &timing, window, limits).expect(grid);
+        batched::run_stream(&mut stream, &timing, window, limits);
     } else {
         let mut stream = JobStream::<_, _, false>::new(first, next, done);
-        batched::run_stream(&mut stream, &timing, window, limits).expect(grid);
+        batched::run_stream(&mut stream, &timing, window, limits);
     }
 }
 

@@ -16,7 +16,7 @@
 //! until the batch ends.
 
 use super::control::{Gains, IntegralMode, Lesion};
-use super::driver::{DriverError, Sample, Sampling, Timing};
+use super::driver::{DriverError, Sample, Timing};
 use super::engine::planar3::Planar3;
 
 use super::metrics::{Abandoned, CycleLimits, CycleMetrics};
@@ -84,9 +84,9 @@ pub enum BatchError {
     /// A run that is not [`LaneRun::batchable`].
     #[error("run {0} of the batch cannot go in a lane (it needs a 3-segment arm)")]
     NotBatchable(usize),
-    /// A time grid the lanes do not follow: the observer samples the
-    /// control grid only.
-    #[error("the batched engine samples the control grid only (sim.sampling = \"control\")")]
+    /// A time grid the driven lanes ([`DrivenLanes`]) do not follow: they
+    /// are driven, and observed, once a control period.
+    #[error("the driven lanes sample the control grid only (sim.sampling = \"control\")")]
     Sampling,
 }
 
@@ -148,7 +148,7 @@ pub fn run_observed<O: LaneObserver>(
         outcomes: (0..runs.len()).map(|_| None).collect(),
         observer,
     };
-    run_stream(&mut stream, timing, window_steps, limits)?;
+    run_stream(&mut stream, timing, window_steps, limits);
     Ok(stream
         .outcomes
         .into_iter()
@@ -199,16 +199,12 @@ impl<O: LaneObserver> LaneStream for SliceStream<'_, O> {
 }
 
 /// Runs the runs of `stream` over `timing`, in the lanes four at a time,
-/// each measured over windows of `window_steps` control steps (stopping at
+/// each measured over windows of `window_steps` samples (stopping at
 /// `limits` as [`MetricsRecorder::with_limits`](super::metrics::MetricsRecorder::with_limits) does), until every lane is
 /// free and the stream has nothing more. Each run's samples and outcome are
 /// the bits of the same run alone, whatever it shared the lanes with and
-/// whenever it started.
-///
-/// # Errors
-///
-/// [`BatchError::Sampling`] for a time grid the lanes do not follow; then
-/// nothing ran.
+/// whenever it started; with [`super::driver::Sampling::Physics`], every physics step is
+/// sampled, as the driver samples it.
 ///
 /// # Panics
 ///
@@ -218,16 +214,12 @@ pub fn run_stream<S: LaneStream>(
     timing: &Timing,
     window_steps: usize,
     limits: Option<CycleLimits>,
-) -> Result<(), BatchError> {
-    if timing.sampling == Sampling::Physics && timing.substeps > 1 {
-        return Err(BatchError::Sampling);
-    }
+) {
     let Some(first) = stream.next_run() else {
-        return Ok(());
+        return;
     };
     let mut batch = step::Batch::new(first, timing, window_steps, limits);
     while batch.refill(stream) {
         batch.step(stream);
     }
-    Ok(())
 }

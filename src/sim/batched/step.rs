@@ -8,7 +8,7 @@
 //! the observer, and the engine's sub-steps.
 
 use super::super::driver::{
-    first_out_of_range, DriverError, Sample, Timing, MAX_JOINT_RATE, MAX_TORQUE,
+    first_out_of_range, DriverError, Sample, Sampling, Timing, MAX_JOINT_RATE, MAX_TORQUE,
 };
 use super::super::engine::planar3::{Planar3, Trig3};
 use super::super::engine::EngineError;
@@ -28,9 +28,11 @@ pub(super) struct Batch<'t> {
     limits: Option<CycleLimits>,
     /// Steps since the batch began (when free lanes ask for runs).
     tick: usize,
-    /// The control period and the physics step (s), in every lane.
+    /// The control period, the physics step and the time between two
+    /// samples (s), in every lane.
     vdt: F64x4,
     vh: F64x4,
+    vs: F64x4,
 }
 
 /// The steps' bounds in every lane: the largest double (a finite angle),
@@ -68,6 +70,7 @@ impl<'t> Batch<'t> {
             tick: 0,
             vdt: F64x4::splat(timing.control_period),
             vh: F64x4::splat(timing.physics_step()),
+            vs: F64x4::splat(timing.sample_period()),
         };
         let recorder = batch.recorder();
         batch.st.load(0, first, recorder, timing);
@@ -126,7 +129,7 @@ impl<'t> Batch<'t> {
         if !self.st.live().iter().any(|a| *a) {
             return;
         }
-        let (tip, target) = self.pose_and_target(&t);
+        let (tip, target) = self.pose_and_target(&t, true);
         let seen = Seen {
             cphi: &self.trig.cphi,
             sphi: &self.trig.sphi,
@@ -141,7 +144,9 @@ impl<'t> Batch<'t> {
         self.check_torque(stream, &b, &mut tau, &k, &t);
         self.measure(stream, [tip, target], &q, &qd, &tau);
         if S::OBSERVES {
-            self.observe(stream, [tip, target], (&q, &qd, &tau), &k, &t);
+            let per = self.timing.samples_per_period();
+            let samples = k.map(|k| k * per);
+            self.observe(stream, [tip, target], (&q, &qd, &tau), &samples, &t);
         }
         self.integrate(stream, &tau, &k, &t);
         for slot in self.st.slots.iter_mut().flatten() {
@@ -227,8 +232,10 @@ impl<'t> Batch<'t> {
     }
 
     /// The fingertip (`Kinematics::set_pose_from_directions`) and the
-    /// target of every lane at its run's time (m).
-    fn pose_and_target(&self, t: &[f64; LANES]) -> ([F64x4; 2], [F64x4; 2]) {
+    /// target of every lane at its run's time `t` (m): the target from the
+    /// run's table at its control step when `at_control_step` and it has
+    /// one (the same values), else computed at `t`.
+    fn pose_and_target(&self, t: &[f64; LANES], at_control_step: bool) -> ([F64x4; 2], [F64x4; 2]) {
         let st = &self.st;
         let (c, s) = (self.trig.cphi, self.trig.sphi);
         let mut tip = [F64x4::splat(0.0); 2];
@@ -237,7 +244,7 @@ impl<'t> Batch<'t> {
             tip[1] += st.neg_len[j] * c[j];
         }
         let p: [[f64; 2]; LANES] = std::array::from_fn(|i| match &st.slots[i] {
-            Some(slot) => match slot.table {
+            Some(slot) => match slot.table.filter(|_| at_control_step) {
                 Some(ti) => st.tables[ti].1[slot.k],
                 None => slot.run.target.position(t[i]),
             },
@@ -290,12 +297,13 @@ impl<'t> Batch<'t> {
         qd: &[F64x4; 3],
         tau: &[F64x4; 3],
     ) {
-        let vdt = self.vdt;
+        // The recorder's dt: the time between two samples.
+        let vs = self.vs;
         let w = &mut self.st.window;
         for j in 0..3 {
             let p = tau[j] * qd[j];
-            w.work_abs += p.abs() * vdt;
-            w.work_pos += p.max(F64x4::splat(0.0)) * vdt;
+            w.work_abs += p.abs() * vs;
+            w.work_pos += p.max(F64x4::splat(0.0)) * vs;
         }
         let (ex, ey) = (tip[0] - target[0], tip[1] - target[1]);
         w.err2 += ex * ex + ey * ey;
@@ -332,7 +340,9 @@ impl<'t> Batch<'t> {
         }
     }
 
-    /// Each lane's sample to the stream.
+    /// Each lane's sample to the stream, as sample `k` (the control step,
+    /// or the physics step with [`super::super::driver::Sampling::Physics`])
+    /// at time `t`.
     fn observe<S: LaneStream>(
         &self,
         stream: &mut S,
@@ -362,6 +372,8 @@ impl<'t> Batch<'t> {
 
     /// The engine's sub-steps (`RigidArm::step`, semi-implicit Euler): a
     /// lane whose mass matrix is singular ends with the engine's error.
+    /// With [`Sampling::Physics`], the state inside the period is sampled
+    /// before each sub-step after the first ([`Batch::sample_inside`]).
     fn integrate<S: LaneStream>(
         &mut self,
         stream: &mut S,
@@ -369,8 +381,12 @@ impl<'t> Batch<'t> {
         k: &[usize; LANES],
         t: &[f64; LANES],
     ) {
-        let (st, vh) = (&mut self.st, self.vh);
-        for _ in 0..self.timing.substeps {
+        let inside = self.timing.sampling == Sampling::Physics;
+        for j in 0..self.timing.substeps as usize {
+            if j > 0 && inside {
+                self.sample_inside(stream, tau, k, j);
+            }
+            let (st, vh) = (&mut self.st, self.vh);
             let (qdd, ok) = st.model.joint_accelerations(&self.trig, &st.qd, tau);
             let failed: Vec<usize> = (0..LANES).filter(|&i| lane(ok, i) == 0.0).collect();
             for &i in &failed {
@@ -389,6 +405,34 @@ impl<'t> Batch<'t> {
                 st.rest(i);
             }
             self.trig = Trig3::lanes(&st.q);
+        }
+    }
+
+    /// The sample at physics step `j` (> 0) of control step `k`'s period,
+    /// as the driver's `Stepping::apply` takes it with
+    /// [`Sampling::Physics`]: the state checked at its time (a lane out of
+    /// range ends diverged, at control step `k`), then the metrics and the
+    /// observer under the torque `tau` held since the period began.
+    fn sample_inside<S: LaneStream>(
+        &mut self,
+        stream: &mut S,
+        tau: &[F64x4; 3],
+        k: &[usize; LANES],
+        j: usize,
+    ) {
+        let per = self.timing.substeps as usize;
+        let h = self.timing.physics_step();
+        let samples: [usize; LANES] = k.map(|k| k * per + j);
+        let ts = samples.map(|i| i as f64 * h);
+        self.check_state(stream, &BOUNDS(), k, &ts);
+        if !self.st.live().iter().any(|a| *a) {
+            return;
+        }
+        let (tip, target) = self.pose_and_target(&ts, false);
+        let (q, qd) = (self.st.q, self.st.qd);
+        self.measure(stream, [tip, target], &q, &qd, tau);
+        if S::OBSERVES {
+            self.observe(stream, [tip, target], (&q, &qd, tau), &samples, &ts);
         }
     }
 }
