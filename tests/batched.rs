@@ -12,8 +12,8 @@ use tacit_reach::experiment::batched::{lane_job, run_lane_jobs, LaneJob, Outcome
 use tacit_reach::experiment::{self, run_all, RunOptions, RunResult};
 use tacit_reach::sim::batched::{self, LaneObserver, LaneRun};
 use tacit_reach::sim::control::Lesion;
-use tacit_reach::sim::driver::Observer;
 use tacit_reach::sim::driver::Sample;
+use tacit_reach::sim::driver::{DriverError, Observer};
 use tacit_reach::sim::engine::EngineKind;
 use tacit_reach::sim::metrics::CycleLimits;
 use tacit_reach::Series;
@@ -113,6 +113,15 @@ fn drawn() -> Vec<(String, ValidConfig)> {
     add(
         "physics load",
         with("paper", sets("4", &["load.mass=0.5", "load.at=1.5"])),
+    );
+    // So stiff and undamped that a wrist rate passes its bound between two
+    // control steps: the state's check inside the period ends it.
+    add(
+        "physics stiff",
+        with(
+            "paper",
+            sets("10", &["controller.k=1e6", "controller.b=[0,0,0]"]),
+        ),
     );
     v
 }
@@ -312,12 +321,19 @@ fn a_physics_sampled_lanes_series_is_the_series_of_the_run_alone() {
         .into_iter()
         .filter(|(n, _)| n.starts_with("physics"))
         .collect();
-    assert_eq!(picked.len(), 8);
+    assert_eq!(picked.len(), 10);
     let configs: Vec<ValidConfig> = picked.iter().map(|(_, c)| c.clone()).collect();
     for (name, c) in &picked {
         assert!(batched_shares(c), "{name} runs in a lane");
     }
     let (mut abandoned, mut failed) = (0, 0);
+    // Whether a run diverged inside a period (a window never closes
+    // there: the control period must divide the task period).
+    let mut diverged_inside = false;
+    let inside = |t: f64, c: &ValidConfig| {
+        let k = (t / c.sim.control_period).round();
+        (k * c.sim.control_period - t).abs() > 1e-9
+    };
     for limits in [None, Some(LIMITS)] {
         let together = tacit_reach::experiment::batched::run_all_recorded(&configs, limits);
         for ((name, c), t) in picked.iter().zip(together) {
@@ -332,6 +348,9 @@ fn a_physics_sampled_lanes_series_is_the_series_of_the_run_alone() {
                 (Err(a), Err(b)) => {
                     assert_eq!(a.to_string(), b.to_string(), "{name}");
                     failed += 1;
+                    if let experiment::RunError::Simulation(DriverError::Diverged { t, .. }) = b {
+                        diverged_inside |= inside(t, c);
+                    }
                 }
                 (t, r) => panic!("{name}: {:?} against {:?}", t.map(|t| t.0), r),
             }
@@ -341,6 +360,7 @@ fn a_physics_sampled_lanes_series_is_the_series_of_the_run_alone() {
         abandoned > 0 && failed > 0,
         "{abandoned} abandoned, {failed} failed"
     );
+    assert!(diverged_inside, "a run diverged inside a period");
 }
 
 fn batched_shares(c: &ValidConfig) -> bool {

@@ -24,8 +24,9 @@ type GroupKey = ([u64; 2], u32, bool, usize);
 /// The lane of `config`, when it can have one: a control law with a form in
 /// the lanes ([`crate::config::laws::ControlLaw::lanes`]: PD and tacit
 /// learning), the rigid engine with semi-implicit Euler, a 3-segment arm
-/// (either sampling, [`crate::sim::driver::Sampling`]), and everything [`super::run`] would build from it buildable (otherwise its
-/// run alone reports why).
+/// (either sampling, [`crate::sim::driver::Sampling`]), and everything
+/// [`super::run`] would build from it buildable (otherwise its run alone
+/// reports why).
 fn lane_of(config: &ValidConfig) -> Option<(GroupKey, LaneRun)> {
     if config.sim.engine != EngineKind::Rigid || config.sim.integrator != Integrator::Sie {
         return None;

@@ -108,7 +108,7 @@ impl LaneObserver for () {
 
 /// Runs `runs` (one or more) over `timing`, four at a time in the lanes, a
 /// lane that ends taking the next run at once, each measured over windows
-/// of `window_steps` control steps (stopping at `limits` as
+/// of `window_steps` samples (stopping at `limits` as
 /// [`MetricsRecorder::with_limits`](super::metrics::MetricsRecorder::with_limits) does): one outcome per run, in order.
 ///
 /// # Errors

@@ -5,7 +5,9 @@
 //! step ([`Batch::step`]), each run's load and lesion at its step, the
 //! state's check, the runs at their last step ended, the posture and the
 //! target, the controller ([`super::eq1`]), the torque's check, the metrics,
-//! the observer, and the engine's sub-steps.
+//! the observer, and the engine's sub-steps (with every physics step
+//! sampled, each sub-step after the first preceded by the state's check,
+//! the metrics and the observer at its time, [`Batch::sample_inside`]).
 
 use super::super::driver::{
     first_out_of_range, DriverError, Sample, Sampling, Timing, MAX_JOINT_RATE, MAX_TORQUE,
