@@ -244,9 +244,10 @@ impl RunMeasures {
     /// metrics the run took as it went (`running`, its
     /// [`crate::RunResult::cycles`]) instead of replaying the series
     /// through a [`MetricsRecorder`]: the same bits (the recorder saw the
-    /// samples the series holds), without the replay. `running` is
-    /// replayed all the same when it does not have a cycle per complete
-    /// window of `s` (a series that is not that run's).
+    /// samples the series holds), without the replay. The series is
+    /// replayed all the same when `running` does not have one cycle per
+    /// complete window of `s`: a run abandoned at its limits has the
+    /// crossing cycle in `running` but not that cycle's last sample in `s`.
     pub fn of_run(
         s: &Series,
         window_steps: usize,

@@ -203,8 +203,8 @@ impl<O: LaneObserver> LaneStream for SliceStream<'_, O> {
 /// `limits` as [`MetricsRecorder::with_limits`](super::metrics::MetricsRecorder::with_limits) does), until every lane is
 /// free and the stream has nothing more. Each run's samples and outcome are
 /// the bits of the same run alone, whatever it shared the lanes with and
-/// whenever it started; with [`super::driver::Sampling::Physics`], every physics step is
-/// sampled, as the driver samples it.
+/// whenever it started; with [`super::driver::Sampling::Physics`], every
+/// physics step is sampled, as the driver samples it.
 ///
 /// # Panics
 ///
