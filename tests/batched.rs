@@ -8,12 +8,13 @@
 
 use tacit_reach::config::laws::Law;
 use tacit_reach::config::{Config, ValidConfig};
-use tacit_reach::experiment::batched::{lane_job, run_lane_jobs, LaneJob, Outcome};
+use tacit_reach::experiment::batched::{lane_job, run_lane_jobs, Keep, Kept, LaneJob, Outcome};
 use tacit_reach::experiment::{self, run_all, RunOptions, RunResult};
 use tacit_reach::sim::batched::{self, LaneObserver, LaneRun};
 use tacit_reach::sim::control::Lesion;
 use tacit_reach::sim::driver::Sample;
 use tacit_reach::sim::driver::{DriverError, Observer};
+use tacit_reach::sim::ends::SeriesEnds;
 use tacit_reach::sim::engine::EngineKind;
 use tacit_reach::sim::metrics::CycleLimits;
 use tacit_reach::Series;
@@ -272,15 +273,19 @@ fn runs_handed_in_late_give_the_bits_of_the_run_alone() {
     let lane_jobs: Vec<(usize, LaneJob)> = drawn
         .iter()
         .enumerate()
-        .filter_map(|(i, (_, c))| lane_job(i, c, true).map(|j| (i, j)))
+        .filter_map(|(i, (_, c))| lane_job(i, c, Keep::Series).map(|j| (i, j)))
         .collect();
     let group = lane_jobs[0].1.group();
     let mut late_starts = 0;
-    for limits in [None, Some(LIMITS)] {
+    let (mut ends_compared, mut series_compared) = (0, 0);
+    for (limits, keep) in [None, Some(LIMITS)]
+        .into_iter()
+        .flat_map(|l| [(l, Keep::Series), (l, Keep::Ends)])
+    {
         let mut jobs = lane_jobs
             .iter()
             .filter(|(_, j)| j.group() == group)
-            .map(|(i, _)| lane_job(*i, &drawn[*i].1, true).unwrap());
+            .map(|(i, _)| lane_job(*i, &drawn[*i].1, keep).unwrap());
         let mut outcomes: Vec<(usize, Outcome)> = Vec::new();
         let mut asked = 0;
         while let Some(first) = jobs.next() {
@@ -302,14 +307,27 @@ fn runs_handed_in_late_give_the_bits_of_the_run_alone() {
                 Err(e) => format!("error: {e}"),
             };
             assert_eq!(streamed, describe(&alone), "{name}, limits {limits:?}");
-            if let Ok((_, Some(s))) = &outcome {
-                if alone.is_ok() {
+            // What the run kept is what the run alone records, or its ends.
+            match (&outcome, alone.is_ok()) {
+                (Ok((_, Some(Kept::Series(s)))), true) => {
                     assert_eq!(format!("{s:?}"), format!("{series:?}"), "{name}");
+                    series_compared += 1;
                 }
+                (Ok((_, Some(Kept::Ends(e)))), true) => {
+                    let of_alone = SeriesEnds::of(&series, c.window_steps());
+                    assert_eq!(format!("{e:?}"), format!("{of_alone:?}"), "{name}");
+                    ends_compared += 1;
+                }
+                (Ok((_, kept)), true) => panic!("{name}: kept {kept:?} for {keep:?}"),
+                _ => {}
             }
         }
     }
     assert!(late_starts > 4, "{late_starts} runs started late");
+    assert!(
+        series_compared > 8 && ends_compared > 8,
+        "{series_compared} series and {ends_compared} ends compared"
+    );
 }
 
 /// With every physics step sampled, the lanes' series, cycles, abandonment

@@ -1,6 +1,8 @@
-//! A search's record (`Detail::Score`: the phenomenon measures of the first
-//! and last cycle only, the claim measures' per-cycle metrics taken from the
-//! run's own cycles instead of a replay of its series) holds the bits of
+//! A search's record (`Detail::Score`: the run kept at its ends, the rows of
+//! its first and last cycles and the other cycles' extents; the phenomenon
+//! measures of the first and last cycle only; the claim measures' per-cycle
+//! metrics taken from the run's own cycles instead of a replay of its
+//! series) holds the bits of
 //! what the recorded series gives when measured in full: `per_cycle`'s first
 //! and last cycle and `RunMeasures::new`'s replay. On drawn configurations:
 //! both engines (the rigid one in the lanes, as the study's searches run
@@ -147,14 +149,24 @@ fn an_abandoned_search_record_is_the_series_measured_in_full() {
     // A heavy load taken at 4 s raises the energy of a later cycle; the
     // limit between it and the cycles before abandons the run there, after
     // complete cycles. (An abandoned run's series lacks the last sample of
-    // the cycle that crossed, so its measures are replayed, as before.)
+    // the cycle that crossed; its record takes the run's own cycles up to
+    // there, which the series' replay must give.)
+    // Sampled on the control grid, and at every physics step of a 2-ms
+    // period of two sub-steps (u held over two rows).
     let mut c = Config::paper();
     c.sim.duration = 12.0;
     c.load.mass = 2.0;
     c.load.at = 4.0;
-    let config = c.validated().unwrap();
-    for engine in [EngineKind::Rigid, EngineKind::Ode] {
-        let (free, _) = recorded(&config, Law::TACIT, engine, None).unwrap();
+    let mut physics = c.clone();
+    physics.sim.control_period = 0.002;
+    physics.sim.substeps = 2;
+    physics.sim.sampling = Sampling::Physics;
+    let cases = [c.validated().unwrap(), physics.validated().unwrap()];
+    for (config, engine) in cases
+        .iter()
+        .flat_map(|c| [(c, EngineKind::Rigid), (c, EngineKind::Ode)])
+    {
+        let (free, _) = recorded(config, Law::TACIT, engine, None).unwrap();
         let e: Vec<f64> = free.cycles.iter().map(|c| c.energy_j).collect();
         let j = (1..e.len())
             .find(|&j| e[j] > e[..j].iter().copied().fold(0.0, f64::max))
@@ -164,9 +176,9 @@ fn an_abandoned_search_record_is_the_series_measured_in_full() {
             max_energy_j: 0.5 * (before + e[j]),
             ..SEARCH_LIMITS
         });
-        let records = record_all(&[(&config, Law::TACIT)], engine, limits, Detail::Score);
+        let records = record_all(&[(config, Law::TACIT)], engine, limits, Detail::Score);
         let r = records[0].as_ref().unwrap();
         assert_eq!(r.result.abandoned.as_ref().map(|a| a.index), Some(j));
-        holds_to_series(r, &config, Law::TACIT, engine, limits);
+        holds_to_series(r, config, Law::TACIT, engine, limits);
     }
 }

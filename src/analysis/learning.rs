@@ -12,6 +12,7 @@
 use serde::Serialize;
 
 use crate::config::Config;
+use crate::sim::ends::SeriesEnds;
 use crate::sim::kinematics::{Kinematics, Pose};
 use crate::sim::metrics::{windows, Extent};
 use crate::sim::series::Series;
@@ -82,32 +83,52 @@ fn share(num: f64, den: f64, empty: f64) -> f64 {
 /// `window_steps` samples); empty when the arm's joint count is not the
 /// series'.
 pub fn per_cycle(s: &Series, config: &Config, window_steps: usize) -> Vec<CycleLearning> {
-    let Some(mut meter) = CycleMeter::new(s, config) else {
+    let Some(mut meter) = CycleMeter::new(s.joints(), config) else {
         return Vec::new();
     };
+    let dt = s.dt();
     windows(s.len(), window_steps)
         .into_iter()
-        .map(|rows| meter.cycle(rows))
+        .map(|rows| meter.cycle(s, rows, dt))
         .collect()
 }
 
-/// The measures of the first and of the last complete cycle of `s` (the
-/// same cycle twice when there is one), each the bits [`per_cycle`] gives
-/// it: all that a search's score reads ([`crate::study::evaluation::Detail`]),
-/// without the cycles between. `(None, None)` where [`per_cycle`] is empty.
+/// The measures of the first and of the last complete cycle of a run of
+/// `config` kept at its ends (the same cycle twice when there is one), each
+/// the bits [`per_cycle`] gives it of the whole series: all that a search's
+/// score reads ([`crate::study::evaluation::Detail`]), without the cycles
+/// between. `(None, None)` where [`per_cycle`] is empty.
+///
+/// A cycle's rows begin at a control instant (validation asks that the
+/// control period divide the task period, and a cycle is then a whole
+/// number of periods of `held` rows each), so that eq. (1)'s feedback,
+/// rebuilt at each instant and held, is rebuilt at the same rows in the
+/// cycle's rows alone as in the whole series.
+///
+/// # Panics
+///
+/// If a cycle is not a whole number of control periods (the rows of a
+/// period would be split between cycles).
 pub fn first_and_last(
-    s: &Series,
+    ends: &SeriesEnds,
     config: &Config,
-    window_steps: usize,
 ) -> (Option<CycleLearning>, Option<CycleLearning>) {
-    let all = windows(s.len(), window_steps);
-    match (CycleMeter::new(s, config), all.first(), all.last()) {
+    let meter = CycleMeter::new(ends.joints(), config);
+    match (meter, ends.first_cycle(), ends.last_cycle()) {
         (Some(mut meter), Some(first), Some(last)) => {
-            let head = meter.cycle(first.clone());
-            let tail = if all.len() == 1 {
+            assert_eq!(
+                ends.window_steps() % meter.held,
+                0,
+                "a cycle of {} rows is not a whole number of periods of {}",
+                ends.window_steps(),
+                meter.held
+            );
+            let dt = ends.dt();
+            let head = meter.cycle(first, 0..first.len(), dt);
+            let tail = if ends.cycles() == 1 {
                 head.clone()
             } else {
-                meter.cycle(last.clone())
+                meter.cycle(last, 0..last.len(), dt)
             };
             (Some(head), Some(tail))
         }
@@ -115,12 +136,12 @@ pub fn first_and_last(
     }
 }
 
-/// What measures a cycle of one series: the arm's kinematics and gains, and
-/// the buffers of eq. (1)'s rebuilt feedback. Each cycle is measured from
-/// its own rows alone (the feedback is rebuilt at its first row), so a
-/// cycle's measures do not depend on which cycles were measured before.
-struct CycleMeter<'a> {
-    s: &'a Series,
+/// What measures a cycle of a run: the arm's kinematics and gains, and the
+/// buffers of eq. (1)'s rebuilt feedback. Each cycle is measured from its
+/// own rows alone (the feedback is rebuilt at its first row), so a cycle's
+/// measures do not depend on which cycles were measured before, nor on the
+/// rows kept beside them.
+struct CycleMeter {
     kin: Kinematics,
     gains: crate::sim::control::Gains,
     excursion: f64,
@@ -132,11 +153,11 @@ struct CycleMeter<'a> {
     u_held: Vec<f64>,
 }
 
-impl<'a> CycleMeter<'a> {
-    /// The meter of `s`, a run of `config`; `None` when the arm's joint
-    /// count is not the series'.
-    fn new(s: &'a Series, config: &Config) -> Option<CycleMeter<'a>> {
-        let n = s.joints();
+impl CycleMeter {
+    /// The meter of a run of `config` recorded with `joints` joints; `None`
+    /// when the arm's joint count is not that.
+    fn new(joints: usize, config: &Config) -> Option<CycleMeter> {
+        let n = joints;
         let lengths: Vec<f64> = config.arm.segments.iter().map(|g| g.length).collect();
         if lengths.len() != n || n == 0 {
             return None;
@@ -152,7 +173,6 @@ impl<'a> CycleMeter<'a> {
             crate::sim::driver::Sampling::Control => 1,
         };
         Some(CycleMeter {
-            s,
             pose: kin.new_pose(),
             kin,
             gains: config.gains(),
@@ -165,15 +185,16 @@ impl<'a> CycleMeter<'a> {
         })
     }
 
-    /// The measures of the cycle of rows `rows`.
-    fn cycle(&mut self, rows: std::ops::Range<usize>) -> CycleLearning {
-        let u = self.feedback(rows.clone());
-        self.measures(rows, u)
+    /// The measures of the cycle of rows `rows` of `s`, sampled every `dt`
+    /// seconds.
+    fn cycle(&mut self, s: &Series, rows: std::ops::Range<usize>, dt: f64) -> CycleLearning {
+        let u = self.feedback(s, rows.clone());
+        self.measures(s, rows, u, dt)
     }
 
     /// eq. (1)'s feedback u over the cycle of rows `rows`, per joint.
-    fn feedback(&mut self, rows: std::ops::Range<usize>) -> (Vec<Vec<f64>>, f64, f64) {
-        let (s, g, n, held) = (self.s, &self.gains, self.theta.len(), self.held);
+    fn feedback(&mut self, s: &Series, rows: std::ops::Range<usize>) -> (Vec<Vec<f64>>, f64, f64) {
+        let (g, n, held) = (&self.gains, self.theta.len(), self.held);
         let (theta, jt, u_held) = (&mut self.theta, &mut self.jt, &mut self.u_held);
         // Per joint: u over the cycle; and the first definition's two sums
         // in the order feedback_share has always added them (sample by
@@ -211,10 +232,12 @@ impl<'a> CycleMeter<'a> {
     /// joint, and the sums of |u| and |tau - u|).
     fn measures(
         &self,
+        s: &Series,
         rows: std::ops::Range<usize>,
         (u, fb, learned): (Vec<Vec<f64>>, f64, f64),
+        dt: f64,
     ) -> CycleLearning {
-        let (s, n) = (self.s, self.theta.len());
+        let n = self.theta.len();
         let (excursion, line_x) = (self.excursion, self.line_x);
         let len = rows.len() as f64;
         let mut abs_tau = 0.0;
@@ -257,7 +280,7 @@ impl<'a> CycleMeter<'a> {
         }
         let xs = &s.x[rows.clone()];
         CycleLearning {
-            t_end: s.t[rows.start] + rows.len() as f64 * s.dt(),
+            t_end: s.t[rows.start] + rows.len() as f64 * dt,
             path_curvature: xs.iter().map(|x| (x - line_x).abs()).fold(0.0, f64::max) / excursion,
             horizontal_excursion: Extent::of(xs).span() / excursion,
             shares: FeedbackShares {

@@ -8,7 +8,8 @@
 use serde::Serialize;
 
 use super::stats::mean;
-use crate::sim::metrics::{peak_to_peak, windows, CycleMetrics, MetricsRecorder};
+use crate::sim::ends::SeriesEnds;
+use crate::sim::metrics::{windows, CycleMetrics, Extent, MetricsRecorder};
 use crate::sim::series::Series;
 
 /// The principal variances (larger, smaller) of the 2-D point cloud
@@ -273,44 +274,49 @@ impl RunMeasures {
         let cycles = wins
             .iter()
             .zip(running)
-            .map(|(r, m)| CycleMeasures {
-                t_start: m.t_start,
-                t_end: m.t_end,
-                energy_j: m.energy_j,
-                rms_error_m: m.rms_error_m,
-                vertical_displacement_m: m.vertical_displacement_m,
-                horizontal_excursion_m: peak_to_peak(&s.x[r.clone()]),
-                target_vertical_m: peak_to_peak(&s.target_y[r.clone()]),
-                shoulder_torque_p2p_nm: m.shoulder_torque_p2p_nm,
+            .map(|(r, m)| {
+                let x = Extent::of(&s.x[r.clone()]);
+                cycle_measures(m, x, Extent::of(&s.target_y[r.clone()]))
             })
             .collect();
-        let last = wins.last().map(|r| {
-            let r = r.clone();
-            let phase_intersections = (0..s.joints())
-                .map(|i| {
-                    let pts: Vec<[f64; 2]> = s.theta[i][r.clone()]
-                        .iter()
-                        .zip(&s.omega[i][r.clone()])
-                        .map(|(a, w)| [*a, *w])
-                        .collect();
-                    self_intersections(&decimate(&pts, INTERSECTION_POINTS))
-                })
-                .collect();
-            let pair = |a: usize, b: usize| match (s.tau.get(a), s.tau.get(b)) {
-                (Some(ta), Some(tb)) => alignment_ratio(&ta[r.clone()], &tb[r.clone()]),
-                _ => None,
-            };
-            LastCycleShape {
-                phase_intersections,
-                align_shoulder_elbow: pair(0, 1),
-                align_wrist_elbow: pair(2, 1),
-            }
-        });
         RunMeasures {
             dt,
             window_steps,
             cycles,
-            last,
+            last: wins.last().map(|r| last_shape(s, r.clone())),
+        }
+    }
+
+    /// [`RunMeasures::of_run`] of a run kept at its ends (`ends`, cycles of
+    /// its [`SeriesEnds::window_steps`] samples of `dt` seconds), with the
+    /// per-cycle metrics the run took as it went (`running`): the same bits
+    /// as of the run's whole series. A run abandoned at its limits has the
+    /// crossing cycle in `running` but not that cycle's last sample in
+    /// `ends`; its complete cycles are `running`'s first, the cycles the
+    /// whole series' replay gives (the metrics of a cycle are taken from
+    /// its own and the earlier samples only).
+    ///
+    /// # Panics
+    ///
+    /// If `running` has fewer cycles than `ends` has complete ones (they
+    /// are not of the same run).
+    pub fn of_ends(ends: &SeriesEnds, dt: f64, running: &[CycleMetrics]) -> RunMeasures {
+        let n = ends.cycles();
+        assert!(
+            running.len() >= n,
+            "the run's {} cycles for {n} complete ones",
+            running.len()
+        );
+        let cycles = running[..n]
+            .iter()
+            .zip(ends.x_extents().iter().zip(ends.target_y_extents()))
+            .map(|(m, (x, target_y))| cycle_measures(m, *x, *target_y))
+            .collect();
+        RunMeasures {
+            dt,
+            window_steps: ends.window_steps(),
+            cycles,
+            last: ends.last_cycle().map(|s| last_shape(s, 0..s.len())),
         }
     }
 
@@ -329,6 +335,44 @@ impl RunMeasures {
     /// The first complete cycle.
     pub fn first_cycle(&self) -> Option<&CycleMeasures> {
         self.cycles.first()
+    }
+}
+
+/// One cycle's measures from the run's metrics of it and the extents of its
+/// fingertip x and target y (m).
+fn cycle_measures(m: &CycleMetrics, x: Extent, target_y: Extent) -> CycleMeasures {
+    CycleMeasures {
+        t_start: m.t_start,
+        t_end: m.t_end,
+        energy_j: m.energy_j,
+        rms_error_m: m.rms_error_m,
+        vertical_displacement_m: m.vertical_displacement_m,
+        horizontal_excursion_m: x.span(),
+        target_vertical_m: target_y.span(),
+        shoulder_torque_p2p_nm: m.shoulder_torque_p2p_nm,
+    }
+}
+
+/// The shape measures of the cycle of rows `r` of `s`.
+fn last_shape(s: &Series, r: std::ops::Range<usize>) -> LastCycleShape {
+    let phase_intersections = (0..s.joints())
+        .map(|i| {
+            let pts: Vec<[f64; 2]> = s.theta[i][r.clone()]
+                .iter()
+                .zip(&s.omega[i][r.clone()])
+                .map(|(a, w)| [*a, *w])
+                .collect();
+            self_intersections(&decimate(&pts, INTERSECTION_POINTS))
+        })
+        .collect();
+    let pair = |a: usize, b: usize| match (s.tau.get(a), s.tau.get(b)) {
+        (Some(ta), Some(tb)) => alignment_ratio(&ta[r.clone()], &tb[r.clone()]),
+        _ => None,
+    };
+    LastCycleShape {
+        phase_intersections,
+        align_shoulder_elbow: pair(0, 1),
+        align_wrist_elbow: pair(2, 1),
     }
 }
 

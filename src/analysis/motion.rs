@@ -22,14 +22,19 @@ pub struct JointRange {
 
 /// Each joint's range over every row of `s` (degrees).
 pub fn joint_ranges(s: &Series) -> Vec<JointRange> {
-    s.theta
+    let extents: Vec<Extent> = s.theta.iter().map(|col| Extent::of(col)).collect();
+    joint_ranges_of(&extents)
+}
+
+/// Each joint's range (degrees) from its angle's extent (rad) over a run:
+/// [`joint_ranges`] of a run kept at its ends
+/// ([`crate::sim::ends::SeriesEnds::theta_extents`]).
+pub fn joint_ranges_of(extents: &[Extent]) -> Vec<JointRange> {
+    extents
         .iter()
-        .map(|col| {
-            let e = Extent::of(col);
-            JointRange {
-                lo_deg: e.lo.to_degrees(),
-                hi_deg: e.hi.to_degrees(),
-            }
+        .map(|e| JointRange {
+            lo_deg: e.lo.to_degrees(),
+            hi_deg: e.hi.to_degrees(),
         })
         .collect()
 }

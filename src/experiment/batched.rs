@@ -12,7 +12,8 @@ use super::{run, RunError, RunOptions, RunResult, Schedule};
 use crate::config::laws::Law;
 use crate::config::ValidConfig;
 use crate::sim::batched::{self, LaneOutcome, LaneRun, LaneStream};
-use crate::sim::driver::{Observer, Sample, Timing};
+use crate::sim::driver::{Observer, ObserverError, Sample, Timing};
+use crate::sim::ends::SeriesEnds;
 use crate::sim::engine::{EngineKind, Integrator};
 use crate::sim::metrics::CycleLimits;
 use crate::sim::series::Series;
@@ -69,7 +70,7 @@ pub fn run_all(
 ) -> Vec<Result<RunResult, RunError>> {
     let mut out: Vec<Option<Result<RunResult, RunError>>> =
         (0..configs.len()).map(|_| None).collect();
-    run_each(configs, limits, false, &mut |i, r| {
+    run_each(configs, limits, Keep::Nothing, &mut |i, r| {
         out[i] = Some(r.map(|(r, _)| r));
     });
     out.into_iter()
@@ -95,28 +96,101 @@ pub fn run_all_recorded_with<T>(
     limits: Option<CycleLimits>,
     mut measure: impl FnMut(usize, Result<(RunResult, Series), RunError>) -> T,
 ) -> Vec<T> {
+    run_all_kept(configs, limits, Keep::Series, |i, r| {
+        measure(
+            i,
+            r.map(|(r, kept)| (r, kept.into_series().expect("a series kept"))),
+        )
+    })
+}
+
+/// [`run_all_recorded_with`] with each run's samples kept as `keep` asks.
+///
+/// # Panics
+///
+/// If `keep` is [`Keep::Nothing`] ([`run_all`] is that).
+pub fn run_all_kept<T>(
+    configs: &[ValidConfig],
+    limits: Option<CycleLimits>,
+    keep: Keep,
+    mut measure: impl FnMut(usize, Result<(RunResult, Kept), RunError>) -> T,
+) -> Vec<T> {
+    assert_ne!(keep, Keep::Nothing, "runs that keep their samples");
     let mut out: Vec<Option<T>> = (0..configs.len()).map(|_| None).collect();
-    run_each(configs, limits, true, &mut |i, r| {
-        out[i] = Some(measure(i, r.map(|(r, s)| (r, s.expect("recorded")))));
+    run_each(configs, limits, keep, &mut |i, r| {
+        out[i] = Some(measure(i, r.map(|(r, kept)| (r, kept.expect("kept")))));
     });
     out.into_iter()
         .map(|r| r.expect("every configuration ran"))
         .collect()
 }
 
-fn new_series(config: &ValidConfig) -> Series {
-    Series::with_capacity(config.arm.segments.len(), config.timing().samples())
+/// What a run keeps of its samples.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Keep {
+    /// Nothing: its per-cycle metrics ([`RunResult`]) only.
+    Nothing,
+    /// Every sample, as a [`Series`].
+    Series,
+    /// Its ends, in the configuration's cycles ([`SeriesEnds`]): what a
+    /// search's record measures, in three cycles' rows whatever the run's
+    /// length.
+    Ends,
 }
 
-/// One configuration alone, its series recorded when `record`.
-fn alone(config: &ValidConfig, limits: Option<CycleLimits>, record: bool) -> Outcome {
+/// The samples a run kept, as its [`Keep`] asked.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Kept {
+    /// Every sample.
+    Series(Series),
+    /// Its ends (boxed: they hold three cycles' series).
+    Ends(Box<SeriesEnds>),
+}
+
+impl Kept {
+    /// An empty record of a run of `joints` joints and `timing`, in cycles
+    /// of `window_steps` samples, as `keep` asks (`None` for nothing).
+    fn new(keep: Keep, joints: usize, timing: &Timing, window_steps: usize) -> Option<Kept> {
+        match keep {
+            Keep::Nothing => None,
+            Keep::Series => Some(Kept::Series(Series::with_capacity(
+                joints,
+                timing.samples(),
+            ))),
+            Keep::Ends => Some(Kept::Ends(Box::new(SeriesEnds::new(joints, window_steps)))),
+        }
+    }
+
+    /// The series, when every sample was kept.
+    pub fn into_series(self) -> Option<Series> {
+        match self {
+            Kept::Series(s) => Some(s),
+            Kept::Ends(_) => None,
+        }
+    }
+}
+
+/// Records every sample, as the record it is.
+impl Observer for Kept {
+    fn observe(&mut self, s: &Sample<'_>) -> Result<(), ObserverError> {
+        match self {
+            Kept::Series(series) => series.push(s),
+            Kept::Ends(ends) => ends.push(s),
+        }
+        Ok(())
+    }
+}
+
+/// One configuration alone, its samples kept as `keep` asks.
+fn alone(config: &ValidConfig, limits: Option<CycleLimits>, keep: Keep) -> Outcome {
     let options = RunOptions::new().limits(limits);
-    if record {
-        let mut s = new_series(config);
-        let r = run(config, options.observe(&mut s))?;
-        Ok((r, Some(s)))
-    } else {
-        Ok((run(config, options)?, None))
+    let joints = config.arm.segments.len();
+    match Kept::new(keep, joints, &config.timing(), config.window_steps()) {
+        Some(mut kept) => {
+            let r = run(config, options.observe(&mut kept))?;
+            Ok((r, Some(kept)))
+        }
+        None => Ok((run(config, options)?, None)),
     }
 }
 
@@ -150,7 +224,7 @@ pub fn set_lanes_enabled(on: bool) {
 pub struct LaneGroup(GroupKey);
 
 /// A run ready for a lane ([`lane_job`]): the caller's id for it, its
-/// group, and whether its samples are recorded (its series is made when it
+/// group, and what it keeps of its samples (its record is made when it
 /// takes a lane, so that queued jobs hold none).
 pub struct LaneJob {
     id: usize,
@@ -159,7 +233,7 @@ pub struct LaneJob {
     controller: Law,
     timing: Timing,
     window_steps: usize,
-    record: bool,
+    keep: Keep,
 }
 
 impl LaneJob {
@@ -176,9 +250,9 @@ impl LaneJob {
 }
 
 /// The lane job of `config` (its controller and engine chosen,
-/// [`ValidConfig::for_run`]) under the caller's `id`, its samples recorded
-/// when `record`; `None` when it must run alone (see [`shares_lanes`]).
-pub fn lane_job(id: usize, config: &ValidConfig, record: bool) -> Option<LaneJob> {
+/// [`ValidConfig::for_run`]) under the caller's `id`, its samples kept as
+/// `keep` asks; `None` when it must run alone (see [`shares_lanes`]).
+pub fn lane_job(id: usize, config: &ValidConfig, keep: Keep) -> Option<LaneJob> {
     if !lanes_enabled() {
         return None;
     }
@@ -190,17 +264,17 @@ pub fn lane_job(id: usize, config: &ValidConfig, record: bool) -> Option<LaneJob
         controller: config.controller.kind,
         timing: config.timing(),
         window_steps: config.window_steps(),
-        record,
+        keep,
     })
 }
 
-/// The outcome of a run made alone or in a lane: its result and, when
-/// recorded, its series.
-pub type Outcome = Result<(RunResult, Option<Series>), RunError>;
+/// The outcome of a run made alone or in a lane: its result and what it
+/// kept of its samples.
+pub type Outcome = Result<(RunResult, Option<Kept>), RunError>;
 
 /// Runs `first` and every job `next` hands in (asked whenever a lane is
-/// free, with `first`'s group: it must give jobs of that group, recorded as
-/// `first` is, or `None` when it has none now) on the batched engine with
+/// free, with `first`'s group: it must give jobs of that group, keeping what
+/// `first` keeps, or `None` when it has none now) on the batched engine with
 /// `limits`, until the lanes are free and `next` has nothing; each job's
 /// outcome goes to `done` with its id as the job ends. Each outcome is the
 /// one [`super::run`] gives for the job's configuration alone.
@@ -211,7 +285,7 @@ pub fn run_lane_jobs(
     done: impl FnMut(usize, Outcome),
 ) {
     let (timing, window) = (first.timing, first.window_steps);
-    if first.record {
+    if first.keep != Keep::Nothing {
         let mut stream = JobStream::<_, _, true>::new(first, next, done);
         batched::run_stream(&mut stream, &timing, window, limits);
     } else {
@@ -220,21 +294,23 @@ pub fn run_lane_jobs(
     }
 }
 
-/// Lane jobs as the batched engine's stream (`RECORD`: whether their
-/// samples are recorded): the runs in the lanes keep their controller and
-/// series here until they end.
+/// Lane jobs as the batched engine's stream (`RECORD`: whether they keep
+/// their samples): the runs in the lanes keep their controller and record
+/// here until they end.
 struct JobStream<N, D, const RECORD: bool> {
     group: LaneGroup,
     first: Option<LaneJob>,
     next: N,
     done: D,
-    open: Vec<(usize, Law, Option<Series>)>,
+    keep: Keep,
+    open: Vec<(usize, Law, Option<Kept>)>,
 }
 
 impl<N, D, const RECORD: bool> JobStream<N, D, RECORD> {
     fn new(first: LaneJob, next: N, done: D) -> Self {
         JobStream {
             group: first.group,
+            keep: first.keep,
             first: Some(first),
             next,
             done,
@@ -256,19 +332,19 @@ where
             None => (self.next)(self.group)?,
         };
         assert!(
-            job.group == self.group && job.record == RECORD,
-            "a lane job of another group or recording"
+            job.group == self.group && job.keep == self.keep,
+            "a lane job of another group or record"
         );
         let joints = job.run.arm.lengths().len();
-        let series = RECORD.then(|| Series::with_capacity(joints, job.timing.samples()));
-        self.open.push((job.id, job.controller, series));
+        let kept = Kept::new(job.keep, joints, &job.timing, job.window_steps);
+        self.open.push((job.id, job.controller, kept));
         Some((job.id, job.run))
     }
 
     fn observe(&mut self, id: usize, sample: &Sample<'_>) {
-        if let Some((_, _, Some(s))) = self.open.iter_mut().find(|o| o.0 == id) {
-            // A series in memory takes every sample.
-            let _ = s.observe(sample);
+        if let Some((_, _, Some(kept))) = self.open.iter_mut().find(|o| o.0 == id) {
+            // A record in memory takes every sample.
+            let _ = kept.observe(sample);
         }
     }
 
@@ -278,7 +354,7 @@ where
             .iter()
             .position(|o| o.0 == id)
             .expect("a run in a lane");
-        let (_, controller, series) = self.open.swap_remove(at);
+        let (_, controller, kept) = self.open.swap_remove(at);
         (self.done)(
             id,
             match outcome {
@@ -289,7 +365,7 @@ where
                         cycles,
                         abandoned,
                     },
-                    series,
+                    kept,
                 )),
                 Err(e) => Err(RunError::Simulation(e)),
             },
@@ -303,18 +379,18 @@ where
 fn run_each(
     configs: &[ValidConfig],
     limits: Option<CycleLimits>,
-    record: bool,
+    keep: Keep,
     done: &mut impl FnMut(usize, Outcome),
 ) {
     // The lanes' jobs by group, in order of their first configuration.
     let mut groups: Vec<Vec<LaneJob>> = Vec::new();
     for (i, config) in configs.iter().enumerate() {
-        match lane_job(i, config, record) {
+        match lane_job(i, config, keep) {
             Some(job) => match groups.iter_mut().find(|g| g[0].group == job.group) {
                 Some(g) => g.push(job),
                 None => groups.push(vec![job]),
             },
-            None => done(i, alone(config, limits, record)),
+            None => done(i, alone(config, limits, keep)),
         }
     }
     for group in groups {

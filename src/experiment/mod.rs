@@ -13,7 +13,7 @@ use std::path::Path;
 use serde::Serialize;
 use thiserror::Error;
 
-pub use batched::{run_all, run_all_recorded, run_all_recorded_with};
+pub use batched::{run_all, run_all_kept, run_all_recorded, run_all_recorded_with, Keep, Kept};
 pub use table1::{
     column as table1_column, table1, table1_of, unmeasured_times, write_table1, TableRow,
     NOT_MEASURED,

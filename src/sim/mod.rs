@@ -17,6 +17,8 @@
 //!   sample.
 //! - [`metrics`]: the per-cycle measures, taken while running.
 //! - [`series`]: the time series of a run, recorded in memory and replayed.
+//! - [`ends`]: a run's series kept at its ends (its first and last cycles'
+//!   rows, the other cycles' extents), what a search's record measures.
 //! - [`param`]: the error of a parameter out of range.
 //!
 //! A controller never knows which engine runs it: the [`driver`] hands it an
@@ -27,6 +29,7 @@
 pub mod batched;
 pub mod control;
 pub mod driver;
+pub mod ends;
 pub mod engine;
 pub mod kinematics;
 #[doc(hidden)]

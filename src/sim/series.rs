@@ -97,6 +97,27 @@ impl Series {
         }
     }
 
+    /// Removes every row, keeping the columns' room.
+    pub fn clear(&mut self) {
+        for col in [
+            &mut self.t,
+            &mut self.x,
+            &mut self.y,
+            &mut self.target_x,
+            &mut self.target_y,
+        ] {
+            col.clear();
+        }
+        for col in self
+            .theta
+            .iter_mut()
+            .chain(&mut self.omega)
+            .chain(&mut self.tau)
+        {
+            col.clear();
+        }
+    }
+
     /// Hands rows `rows` to `observer` as the samples they were recorded
     /// from, in order: how a recorded series is measured by the same code
     /// that measures a running simulation.

@@ -12,12 +12,15 @@ use crate::analysis::claims::{evaluate as evaluate_claims, ratio, Verdict};
 use crate::analysis::learning::{self, CycleLearning};
 use crate::analysis::margins::{margins, Margins};
 use crate::analysis::measures::RunMeasures;
-use crate::analysis::motion::{joint_ranges, shoulder_torque, JointRange, ShoulderTorque};
+use crate::analysis::motion::{
+    joint_ranges, joint_ranges_of, shoulder_torque, JointRange, ShoulderTorque,
+};
 use crate::analysis::stats::rms_of_residuals;
 use crate::config::laws::Law;
 use crate::config::{Config, ValidConfig};
-use crate::experiment::{self, RunError, RunResult, TableRow};
+use crate::experiment::{self, Keep, Kept, RunError, RunResult, TableRow};
 use crate::paper;
+use crate::sim::ends::SeriesEnds;
 use crate::sim::engine::EngineKind;
 use crate::sim::metrics::CycleLimits;
 pub use crate::sim::metrics::EnergyReading;
@@ -53,6 +56,17 @@ pub enum Detail {
     Score,
 }
 
+impl Detail {
+    /// What a run must keep of its samples for a record of this detail:
+    /// the whole series, or its ends.
+    pub fn keep(self) -> Keep {
+        match self {
+            Detail::Full => Keep::Series,
+            Detail::Score => Keep::Ends,
+        }
+    }
+}
+
 /// A run's phenomenon measures per cycle, as a [`Detail`] asked.
 #[derive(Debug, Clone, Serialize)]
 pub enum Learning {
@@ -70,10 +84,14 @@ impl Learning {
     pub fn of(s: &Series, config: &Config, window_steps: usize, detail: Detail) -> Learning {
         match detail {
             Detail::Full => Learning::Every(learning::per_cycle(s, config, window_steps)),
-            Detail::Score => {
-                Learning::Ends(Box::new(learning::first_and_last(s, config, window_steps)))
-            }
+            Detail::Score => Learning::of_ends(&SeriesEnds::of(s, window_steps), config),
         }
+    }
+
+    /// The first and last cycles' measures of a run of `config` kept at
+    /// its ends ([`Detail::Score`]'s).
+    pub fn of_ends(ends: &SeriesEnds, config: &Config) -> Learning {
+        Learning::Ends(Box::new(learning::first_and_last(ends, config)))
     }
 
     /// The first complete cycle's measures.
@@ -121,9 +139,10 @@ pub fn record(
 
 /// [`record`] of each (configuration, controller) of `runs` on `engine`:
 /// the rigid engine's that can share lanes run batched, a lane that ends
-/// taking the next run ([`experiment::run_all_recorded_with`]), each
-/// measured as it ends so that only the series in progress are held; the
-/// same records as [`record`] gives (with `detail`'s phenomenon measures).
+/// taking the next run ([`experiment::run_all_kept`]), each measured as it
+/// ends so that only the records in progress are held (a search's, of
+/// [`Detail::Score`], keeps each run at its ends only); the same records as
+/// [`record`] gives (with `detail`'s phenomenon measures).
 pub fn record_all(
     runs: &[(&ValidConfig, Law)],
     engine: EngineKind,
@@ -131,21 +150,61 @@ pub fn record_all(
     detail: Detail,
 ) -> Vec<Result<RunRecord, RunError>> {
     let configs: Vec<ValidConfig> = runs.iter().map(|(c, k)| c.for_run(*k, engine)).collect();
-    experiment::run_all_recorded_with(&configs, limits, |i, r| {
-        r.map(|(result, s)| record_of(runs[i].0, result, &s, detail))
+    experiment::run_all_kept(&configs, limits, detail.keep(), |i, r| {
+        r.map(|(result, kept)| record_of_kept(runs[i].0, result, &kept))
     })
 }
 
+/// The record of a run of `config` already made, from what it kept of its
+/// samples (`kept`, as [`Detail::keep`] asked): a [`Detail::Full`] record
+/// of a whole series, a [`Detail::Score`] one of a run's ends.
+pub fn record_of_kept(config: &Config, result: RunResult, kept: &Kept) -> RunRecord {
+    match kept {
+        Kept::Series(s) => record_of(config, result, s, Detail::Full),
+        Kept::Ends(ends) => record_of_ends(config, result, ends),
+    }
+}
+
 /// The record of a run of `config` already made: its `result` and its
-/// series `s`, with `detail`'s phenomenon measures.
+/// series `s`, with `detail`'s phenomenon measures. A [`Detail::Score`]
+/// record is [`record_of_ends`] of the series' ends, the bits a run kept at
+/// its ends gives.
+///
+/// # Panics
+///
+/// For a [`Detail::Score`] record, as [`record_of_ends`]: if `result` has
+/// fewer cycles than `s` has complete ones (they are not of one run).
 pub fn record_of(config: &Config, result: RunResult, s: &Series, detail: Detail) -> RunRecord {
     let steps = config.window_steps();
-    let learning = Learning::of(s, config, steps, detail);
+    match detail {
+        Detail::Full => RunRecord {
+            learning: Learning::of(s, config, steps, detail),
+            measures: RunMeasures::of_run(s, steps, config.sample_period(), Some(&result.cycles)),
+            ranges: joint_ranges(s),
+            shoulder: shoulder_torque(s, steps),
+            result,
+        },
+        Detail::Score => record_of_ends(config, result, &SeriesEnds::of(s, steps)),
+    }
+}
+
+/// The [`Detail::Score`] record of a run of `config` already made, kept at
+/// its ends (`ends`, in the configuration's cycles): the bits
+/// [`record_of`] gives of its whole series.
+///
+/// # Panics
+///
+/// If `result` has fewer cycles than `ends` has complete ones, or a cycle
+/// is not a whole number of control periods
+/// ([`RunMeasures::of_ends`], [`learning::first_and_last`]).
+pub fn record_of_ends(config: &Config, result: RunResult, ends: &SeriesEnds) -> RunRecord {
     RunRecord {
-        measures: RunMeasures::of_run(s, steps, config.sample_period(), Some(&result.cycles)),
-        ranges: joint_ranges(s),
-        shoulder: shoulder_torque(s, steps),
-        learning,
+        learning: Learning::of_ends(ends, config),
+        measures: RunMeasures::of_ends(ends, config.sample_period(), &result.cycles),
+        ranges: joint_ranges_of(ends.theta_extents()),
+        shoulder: ends
+            .last_cycle()
+            .and_then(|last| shoulder_torque(last, last.len())),
         result,
     }
 }

@@ -18,7 +18,7 @@ use crate::experiment::RunError;
 use crate::sim::engine::EngineKind;
 use crate::sim::lanes::LANES;
 use crate::sim::metrics::CycleLimits;
-use crate::study::evaluation::{record_all, record_of, Detail, RunRecord};
+use crate::study::evaluation::{record_all, record_of_kept, Detail, RunRecord};
 
 /// One queued run: its configuration and controller, its lane job when it
 /// can have a lane, and its ticket.
@@ -82,7 +82,7 @@ impl Runner {
             .map(|(config, kind)| Request {
                 config: (*config).clone(),
                 kind: *kind,
-                job: lane_job(0, &config.for_run(*kind, self.engine), true),
+                job: lane_job(0, &config.for_run(*kind, self.engine), Detail::Score.keep()),
                 ticket: 0,
             })
             .collect();
@@ -180,14 +180,8 @@ impl Runner {
         let done = |id: usize, outcome: crate::experiment::batched::Outcome| {
             let ticket = id;
             let config = open.borrow_mut().remove(&ticket).expect("a run in a lane");
-            let record = outcome.map(|(result, s)| {
-                record_of(
-                    &config,
-                    result,
-                    &s.expect("a recorded lane job"),
-                    Detail::Score,
-                )
-            });
+            let record =
+                outcome.map(|(result, kept)| record_of_kept(&config, result, &kept.expect("kept")));
             let mut q = self.lock();
             q.done.insert(ticket, record);
             self.changed.notify_all();
