@@ -136,8 +136,8 @@ rl-check: wheel
 	cd "$(RL_VENV)" && bin/python rl_check.py
 
 # The paper with the built-in paper preset (docs/model.md's readings and preliminary
-# gains) into $(OUT)/, then the same with the fidelity study's chosen point
-# (--preset paper-calibrated) into $(OUT)/calibrated/; each with its
+# gains) into $(OUT)/, then the same with the point first in the fidelity
+# study's declared order (--preset paper-calibrated) into $(OUT)/calibrated/; each with its
 # assessment (report.md, assessment.md); then the experiments beyond the
 # paper (`make extended`).
 replicate: release

@@ -162,8 +162,9 @@ impl PyConfig {
 #[pymethods]
 impl PyConfig {
     /// The built-in preset `name` (one of PRESETS: "paper",
-    /// "paper-calibrated", "table1-level", "table1-level-m07", "table1-fit") with `overrides`: a dict of dotted
-    /// keys ({"sim.duration": 6, "controller.a": [0.5, 0.5, 0.5]}) or a list
+    /// "paper-calibrated", "table1-level", "table1-level-m07",
+    /// "paper-calibrated-m07", "table1-fit") with `overrides`: a dict of
+    /// dotted keys ({"sim.duration": 6, "controller.a": [0.5, 0.5, 0.5]}) or a list
     /// of "key=value" strings as `reach --set` takes them. Raises ConfigError
     /// naming the key for an unknown key, a value of the wrong type or out of
     /// range, with `reach`'s message.

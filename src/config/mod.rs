@@ -198,11 +198,13 @@ impl Config {
 
     /// A built-in preset by name (one of [`PRESETS`]): `paper`, the readings
     /// of docs/model.md with section 4's preliminary gains;
-    /// `paper-calibrated`, the fidelity study's chosen point
-    /// (presets/paper-calibrated.toml, docs/fidelity.md); `table1-level`,
+    /// `paper-calibrated`, the point first in the fidelity study's declared
+    /// order (presets/paper-calibrated.toml, docs/fidelity.md); `table1-level`,
     /// its first pass's choice (presets/table1-level.toml);
     /// `table1-level-m07`, the same rule's point with the masses x 0.7
-    /// (presets/table1-level-m07.toml); or `table1-fit`,
+    /// (presets/table1-level-m07.toml); `paper-calibrated-m07`, the point
+    /// first in the study's declared order with the masses x 0.7
+    /// (presets/paper-calibrated-m07.toml); or `table1-fit`,
     /// the gains `reach calibrate` fitted to Table I alone
     /// (presets/table1-fit.toml).
     ///

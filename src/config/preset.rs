@@ -1,11 +1,14 @@
 //! The built-in configurations a run starts from: `paper` (the readings of
 //! docs/model.md with section 4's preliminary gains, [`super::Config::paper`]),
-//! `paper-calibrated` (the point the fidelity study chooses by its declared
-//! order, `presets/paper-calibrated.toml`, docs/fidelity.md), `table1-level`
+//! `paper-calibrated` (the point first in the fidelity study's declared
+//! order among those assessed on ODE, `presets/paper-calibrated.toml`,
+//! docs/fidelity.md), `table1-level`
 //! (the first pass's choice, the credible point of its rules closest to
 //! Table I's level, `presets/table1-level.toml`), `table1-level-m07` (the
 //! same rule's point under the second mass reading, masses x 0.7,
-//! `presets/table1-level-m07.toml`) and `table1-fit` (the gains
+//! `presets/table1-level-m07.toml`), `paper-calibrated-m07` (the point
+//! first in the declared order under the second mass reading,
+//! `presets/paper-calibrated-m07.toml`) and `table1-fit` (the gains
 //! `reach calibrate` fitted to Table I alone, an implausible arm kept for
 //! comparison, `presets/table1-fit.toml`).
 
@@ -13,11 +16,12 @@ use super::overrides::merge;
 use super::{Config, ConfigError};
 
 /// The names of the built-in presets, for `--preset`.
-pub const PRESETS: [&str; 5] = [
+pub const PRESETS: [&str; 6] = [
     "paper",
     "paper-calibrated",
     "table1-level",
     "table1-level-m07",
+    "paper-calibrated-m07",
     "table1-fit",
 ];
 
@@ -30,6 +34,10 @@ const TABLE1_LEVEL_TOML: &str = include_str!("../../presets/table1-level.toml");
 /// The second mass reading's Table I point's keys, merged over the paper
 /// preset.
 const TABLE1_LEVEL_M07_TOML: &str = include_str!("../../presets/table1-level-m07.toml");
+
+/// The second mass reading's point first in the declared order: its keys,
+/// merged over the paper preset.
+const PAPER_CALIBRATED_M07_TOML: &str = include_str!("../../presets/paper-calibrated-m07.toml");
 
 /// The Table I fit's keys, merged over the paper preset.
 const TABLE1_FIT_TOML: &str = include_str!("../../presets/table1-fit.toml");
@@ -63,6 +71,7 @@ pub fn preset_tree(name: &str) -> Result<toml::Value, ConfigError> {
         "paper-calibrated" => PAPER_CALIBRATED_TOML,
         "table1-level" => TABLE1_LEVEL_TOML,
         "table1-level-m07" => TABLE1_LEVEL_M07_TOML,
+        "paper-calibrated-m07" => PAPER_CALIBRATED_M07_TOML,
         "table1-fit" => TABLE1_FIT_TOML,
         other => {
             return Err(ConfigError::UnknownPreset {

@@ -43,11 +43,13 @@ pub struct Cli {
 #[derive(Args, Clone)]
 pub struct ConfigArgs {
     /// The built-in configuration to start from: `paper` (docs/model.md's
-    /// readings and preliminary gains), `paper-calibrated` (the fidelity
-    /// study's chosen point), `table1-level` (its first pass's choice, the
+    /// readings and preliminary gains), `paper-calibrated` (the point first
+    /// in the fidelity study's declared order), `table1-level` (its first pass's choice, the
     /// credible point of those rules closest to Table I), `table1-level-m07`
     /// (the same rule's point with the masses x 0.7: Table I within 2.5 %,
-    /// without P2 and P3) or `table1-fit` (the Table I fit of `reach
+    /// without P2 and P3), `paper-calibrated-m07` (the point first in the
+    /// study's declared order with the masses x 0.7: it fails P2 only) or
+    /// `table1-fit` (the Table I fit of `reach
     /// calibrate`, an implausible arm kept for comparison).
     #[arg(long, value_name = "NAME", default_value = "paper",
           value_parser = clap::builder::PossibleValuesParser::new(tacit_reach::config::PRESETS))]
